@@ -1,0 +1,326 @@
+"""Compile a symbolic vehicle model into CasADi functions, with an on-disk cache.
+
+:func:`compile` is the one entry point: ``compile(models.get("unicycle"))`` returns a
+:class:`CompiledModel` whose ``dynamics`` is a ``casadi.Function(x, u) -> xdot``. The cache key
+is a hash of the symbolic *definition* (not of the derived expressions), the parameter values,
+the CasADi version and this module's version, so a hit skips the derivation entirely.
+
+Every function exists in two flavours: with the parameter values baked in as constants (the
+default, fastest), and with a trailing parameter vector ``p`` (``compiled.parametric[name]``) for
+sweeps over parameters without regenerating.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from codegen.translate import to_casadi
+from models.core import VehicleModel
+from models.errors import InvalidParameterError, SwitchpotError
+
+#: Bump when the compiled layout changes: invalidates every cache entry.
+CODEGEN_VERSION = "1"
+
+
+class CacheError(SwitchpotError):
+    """The cache directory cannot be used (not writable, corrupt entry that cannot be replaced)."""
+
+
+def default_cache_dir() -> Path:
+    """``$SWITCHPOT_CACHE_DIR`` or ``~/.cache/switchpot``."""
+    env = os.environ.get("SWITCHPOT_CACHE_DIR")
+    if env:
+        return Path(env)
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "switchpot"
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CompiledModel:
+    """A vehicle model as CasADi functions.
+
+    Attributes
+    ----------
+    name : str
+        Model name.
+    key : str
+        Cache key (hash of the definition, parameters, CasADi and codegen versions).
+    state_names, input_names, parameter_names : tuple of str
+        Names in vector order.
+    parameter_values : numpy.ndarray
+        Default parameter vector baked into the functions, shape ``(np,)``.
+    dynamics : casadi.Function
+        ``(x[nx], u[nu]) -> xdot[nx]`` with the default parameters.
+    functions : dict of str to casadi.Function
+        ``dynamics`` and the model's other matrices (``M``, ``C``, ``S``, ``STMS``, ``B`` ...),
+        parameters baked in. Also reachable as attributes: ``compiled.B(q)``.
+    parametric : dict of str to casadi.Function
+        The same functions with a trailing parameter input ``p[np]``.
+    from_cache : bool
+        True when loaded from disk without deriving anything.
+    """
+
+    name: str
+    key: str
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    parameter_names: tuple[str, ...]
+    parameter_values: np.ndarray
+    functions: Mapping[str, ca.Function]
+    parametric: Mapping[str, ca.Function]
+    from_cache: bool = False
+
+    @property
+    def dynamics(self) -> ca.Function:
+        return self.functions["dynamics"]
+
+    @property
+    def nx(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def nu(self) -> int:
+        return len(self.input_names)
+
+    def __getattr__(self, item: str) -> ca.Function:
+        functions = self.__dict__.get("functions", {})
+        if item in functions:
+            return functions[item]
+        raise AttributeError(
+            f"{type(self).__name__} {self.__dict__.get('name')!r} has no function {item!r}; "
+            f"it has {sorted(functions)}."
+        )
+
+    def parameter_vector(self, **overrides: float) -> np.ndarray:
+        """Default parameter vector with some entries replaced, for the ``parametric`` functions.
+
+        Raises
+        ------
+        InvalidParameterError
+            Unknown parameter name.
+        """
+        unknown = sorted(set(overrides) - set(self.parameter_names))
+        if unknown:
+            raise InvalidParameterError(
+                f"unknown parameter(s) {unknown} for {self.name}; known: {list(self.parameter_names)}."
+            )
+        p = self.parameter_values.copy()
+        for k, v in overrides.items():
+            p[self.parameter_names.index(k)] = float(v)
+        return p
+
+    def index(self, state_name: str) -> int:
+        """Position of a state in ``x``."""
+        return self.state_names.index(state_name)
+
+
+def _symbols_for(model: VehicleModel) -> tuple[ca.SX, ca.SX, ca.SX, dict[sp.Symbol, ca.SX]]:
+    x = ca.SX.sym("x", len(model.state))
+    u = ca.SX.sym("u", len(model.inputs))
+    p = ca.SX.sym("p", len(model.parameter_symbols))
+    table: dict[sp.Symbol, ca.SX] = {}
+    for group, vec in ((model.state, x), (model.inputs, u), (model.parameter_symbols, p)):
+        for i, s in enumerate(group):
+            table[s] = vec[i]
+    return x, u, p, table
+
+
+def _identity_rows(W: sp.MatrixBase) -> list[int]:
+    """Rows of ``W`` that are unit vectors ``e_i^T`` (their ``xdot_i`` needs no solve)."""
+    n = W.shape[0]
+    return [i for i in range(n) if all(W[i, j] == (1 if i == j else 0) for j in range(n))]
+
+
+def _dynamics_expr(model: VehicleModel, table: dict[sp.Symbol, ca.SX]) -> ca.SX:
+    W, F = model.implicit_form()
+    F_sx = to_casadi(F, table)
+    plain = _identity_rows(W)
+    rest = [i for i in range(W.shape[0]) if i not in plain]
+    if not rest:
+        return F_sx
+    # The coupling block of W with the plain rows must vanish for this split to be exact.
+    if any(W[i, j] != 0 for i in rest for j in plain):
+        return ca.solve(to_casadi(W, table), F_sx)
+    W_rest = to_casadi(W.extract(rest, rest), table)
+    out = ca.SX.zeros(W.shape[0], 1)
+    out[plain] = F_sx[plain]
+    out[rest] = ca.solve(W_rest, F_sx[rest])
+    return out
+
+
+def _build(model: VehicleModel, key: str) -> CompiledModel:
+    x, u, p, table = _symbols_for(model)
+    parametric: dict[str, ca.Function] = {
+        "dynamics": ca.Function(
+            "dynamics", [x, u, p], [_dynamics_expr(model, table)], ["x", "u", "p"], ["xdot"]
+        )
+    }
+    for name, (args, expr) in model.functions().items():
+        arg_sx, arg_names = [], []
+        local = {s: table[s] for s in model.parameter_symbols}
+        for arg_name, syms in args:
+            vec = ca.SX.sym(arg_name, len(syms))
+            for i, s in enumerate(syms):
+                local[s] = vec[i]
+            arg_sx.append(vec)
+            arg_names.append(arg_name)
+        parametric[name] = ca.Function(
+            name, [*arg_sx, p], [to_casadi(expr, local)], [*arg_names, "p"], [name]
+        )
+    values = np.array(list(model.parameters.as_dict().values()), dtype=float)
+    return CompiledModel(
+        name=model.name,
+        key=key,
+        state_names=model.state_names,
+        input_names=model.input_names,
+        parameter_names=tuple(s.name for s in model.parameter_symbols),
+        parameter_values=values,
+        functions={k: _bake(f, values) for k, f in parametric.items()},
+        parametric=parametric,
+    )
+
+
+def _bake(f: ca.Function, values: np.ndarray) -> ca.Function:
+    """``f`` with its last input (parameters) replaced by constants, folded at build time."""
+    args = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in() - 1)]
+    out = f(*args, ca.DM(values))
+    out = out if isinstance(out, (list, tuple)) else [out]
+    return ca.Function(
+        f.name(), args, list(out), [f.name_in(i) for i in range(f.n_in() - 1)],
+        [f.name_out(i) for i in range(f.n_out())],
+    )
+
+
+def cache_key(model: VehicleModel) -> str:
+    """Hash of the symbolic definition, parameter values, CasADi and codegen versions."""
+    import hashlib
+
+    text = f"{model.fingerprint()}|casadi {ca.__version__}|codegen {CODEGEN_VERSION}"
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def _entry(cache_dir: Path, model: VehicleModel, key: str) -> Path:
+    return cache_dir / f"{model.name}-{key}"
+
+
+def _save(compiled: CompiledModel, target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=target.parent))
+    try:
+        for kind, table in (("baked", compiled.functions), ("parametric", compiled.parametric)):
+            for name, f in table.items():
+                f.save(str(tmp / f"{kind}.{name}.casadi"))
+        meta = {
+            "name": compiled.name,
+            "key": compiled.key,
+            "state_names": compiled.state_names,
+            "input_names": compiled.input_names,
+            "parameter_names": compiled.parameter_names,
+            "parameter_values": compiled.parameter_values.tolist(),
+            "functions": sorted(compiled.functions),
+            "casadi": ca.__version__,
+        }
+        (tmp / "meta.json").write_text(json.dumps(meta, indent=1))
+        if target.exists():
+            shutil.rmtree(target)
+        os.replace(tmp, target)  # atomic: readers see a whole entry or none
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not target.exists():
+            raise
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _load(entry: Path) -> CompiledModel | None:
+    meta_file = entry / "meta.json"
+    if not meta_file.is_file():
+        return None
+    try:
+        meta = json.loads(meta_file.read_text())
+        tables = {
+            kind: {
+                name: ca.Function.load(str(entry / f"{kind}.{name}.casadi"))
+                for name in meta["functions"]
+            }
+            for kind in ("baked", "parametric")
+        }
+    except (OSError, ValueError, KeyError, RuntimeError):
+        return None  # corrupt or partial entry: rebuild it
+    return CompiledModel(
+        name=meta["name"],
+        key=meta["key"],
+        state_names=tuple(meta["state_names"]),
+        input_names=tuple(meta["input_names"]),
+        parameter_names=tuple(meta["parameter_names"]),
+        parameter_values=np.array(meta["parameter_values"], dtype=float),
+        functions=tables["baked"],
+        parametric=tables["parametric"],
+        from_cache=True,
+    )
+
+
+def compile(  # noqa: A001 - the natural name for this entry point
+    model: VehicleModel,
+    *,
+    cache: bool = True,
+    cache_dir: str | os.PathLike | None = None,
+    rebuild: bool = False,
+) -> CompiledModel:
+    """Compile ``model`` to CasADi functions, reusing the on-disk cache when possible.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        From :func:`models.get` or :func:`models.reduce_lagrangian`.
+    cache : bool, optional
+        Read and write the on-disk cache (default True).
+    cache_dir : path, optional
+        Cache location; default :func:`default_cache_dir`.
+    rebuild : bool, optional
+        Derive and compile even on a cache hit, then overwrite the entry.
+
+    Returns
+    -------
+    CompiledModel
+    """
+    key = cache_key(model)
+    directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    entry = _entry(directory, model, key)
+    if cache and not rebuild:
+        hit = _load(entry)
+        if hit is not None:
+            return hit
+    compiled = _build(model, key)
+    if cache:
+        try:
+            _save(compiled, entry)
+        except OSError as exc:
+            raise CacheError(
+                f"cannot write the model cache at {directory} ({exc}); set SWITCHPOT_CACHE_DIR "
+                "to a writable folder or pass cache=False."
+            ) from exc
+    return compiled
+
+
+def clear_cache(cache_dir: str | os.PathLike | None = None) -> int:
+    """Remove every cache entry; returns how many were removed."""
+    directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    if not directory.is_dir():
+        return 0
+    count = 0
+    for child in directory.iterdir():
+        if child.is_dir() and (child / "meta.json").exists():
+            shutil.rmtree(child)
+            count += 1
+    return count

@@ -1,0 +1,131 @@
+"""Back-driven tricycle (dissertation Sec. 2.2.1, Fig. 2.2).
+
+``q = [x, y, theta, beta]`` (rear-axle midpoint ``O``, heading, steering angle),
+``nu = [v, betadot]``, ``tau = [tau_s, tau_m]`` (steering torque, drive torque split equally by
+a differential to the rear wheels). Kinematics (2.12): ``thetadot = v tan(beta) / l``.
+
+Kinetic energy. The dissertation writes (2.15)-(2.18) in terms of ``v`` and ``thetadot``; here the
+frame's translational energy is written with the true velocity of its centre of mass ``C`` (a
+distance ``d`` ahead of ``O``), ``1/2 mp |d/dt (O + d e_heading)|^2``. On the constraint the two
+agree, but the physical form keeps the terms linear in the lateral slip velocity, which give the
+centripetal coupling ``-mp d thetadot^2`` of an offset centre of mass in the reduced dynamics
+(the form of (2.15) with ``v^2 = xdot^2 + ydot^2`` loses it). Wheel spins are eliminated with the
+rolling relations (2.14); wheel masses sit at the wheel centres.
+
+The input map ``E`` comes from the virtual work (2.20) and equals (2.21).
+
+Parameters are our choice (a 1:10 car-like robot), documented in :class:`TricycleParameters`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import sympy as sp
+
+from models.core import NonholonomicModel, reduce_lagrangian
+from models.parameters import PhysicalParameters
+
+
+@dataclasses.dataclass(frozen=True)
+class TricycleParameters(PhysicalParameters):
+    """Physical constants of the back-driven tricycle (SI); defaults: a small car-like robot.
+
+    Attributes
+    ----------
+    mp : float
+        Frame mass without the wheels [kg].
+    Ip : float
+        Frame yaw inertia about its centre of mass C [kg m^2].
+    mw : float
+        Mass of each wheel [kg].
+    Iw : float
+        Spin inertia of each wheel about its axle [kg m^2].
+    Id : float
+        Inertia of each wheel about a diameter [kg m^2].
+    r : float
+        Wheel radius [m].
+    b : float
+        Half track: distance from O to each rear wheel [m].
+    l : float
+        Wheelbase: distance from O to the steering axis S [m].
+    d : float
+        Distance from O to the frame's centre of mass C, along the heading [m].
+    Ri : float
+        Radius of the enclosing disc, centred at O [m] (for bubbles).
+    """
+
+    positive = ("mp", "Ip", "mw", "Iw", "Id", "r", "b", "l", "d", "Ri")
+    mp: float = 8.0
+    Ip: float = 0.25
+    mw: float = 0.3
+    Iw: float = 0.0004
+    Id: float = 0.0002
+    r: float = 0.05
+    b: float = 0.15
+    l: float = 0.40
+    d: float = 0.18
+    Ri: float = 0.45
+
+
+#: Our default tricycle (the dissertation gives no numbers for it).
+TRICYCLE_DEFAULT = TricycleParameters()
+
+
+def build(parameters: TricycleParameters = TRICYCLE_DEFAULT) -> NonholonomicModel:
+    """The back-driven tricycle of Sec. 2.2.1 as a reduced nonholonomic model.
+
+    Returns
+    -------
+    NonholonomicModel
+        State ``x = [x, y, theta, beta, v, betadot]``, input ``[tau_s, tau_m]`` [N m].
+    """
+    x, y, th, be = sp.symbols("x y theta beta", real=True)
+    xd, yd, thd, bed = sp.symbols("x_dot y_dot theta_dot beta_dot", real=True)
+    v, betadot = sp.symbols("v betadot", real=True)
+    tau_s, tau_m = sp.symbols("tau_s tau_m", real=True)
+    dx, dy, dth, dbe = sp.symbols("delta_x delta_y delta_theta delta_beta", real=True)
+    mp, Ip, mw, Iw, Id, r, b, l, d, Ri = sp.symbols("mp Ip mw Iw Id r b l d Ri", positive=True)
+
+    heading = sp.Matrix([sp.cos(th), sp.sin(th)])
+    lateral = sp.Matrix([-sp.sin(th), sp.cos(th)])
+    vO = sp.Matrix([xd, yd])
+    forward = (vO.T * heading)[0, 0]  # rolling speed of O along the heading
+
+    def translational(offset_along: sp.Expr, offset_lateral: sp.Expr) -> sp.Expr:
+        vel = vO + thd * (offset_along * lateral - offset_lateral * heading)
+        return (vel.T * vel)[0, 0]
+
+    # rolling (2.14): r phil' = v - thd b, r phir' = v + thd b, (r phif')^2 = v^2 + thd^2 l^2
+    kinetic = sp.Rational(1, 2) * (
+        mp * translational(d, 0) + Ip * thd**2
+        + mw * translational(0, b) + Iw * ((forward - thd * b) / r) ** 2 + Id * thd**2
+        + mw * translational(0, -b) + Iw * ((forward + thd * b) / r) ** 2 + Id * thd**2
+        + mw * translational(l, 0) + Iw * (forward**2 + thd**2 * l**2) / r**2
+        + Id * (thd + bed) ** 2
+    )
+    # rear axle and front wheel roll without slipping sideways
+    constraints = sp.Matrix(
+        [
+            [sp.sin(th), -sp.cos(th), 0, 0],
+            [sp.sin(th + be), -sp.cos(th + be), -l * sp.cos(be), 0],
+        ]
+    )
+    null_space = sp.Matrix([[sp.cos(th), 0], [sp.sin(th), 0], [sp.tan(be) / l, 0], [0, 1]])
+    # (2.20): dW = tau_s dbeta + tau_m/2 (dphi_l + dphi_r), r(dphi_l + dphi_r) = 2(cos dx + sin dy)
+    work = tau_s * dbe + tau_m / 2 * (2 * (sp.cos(th) * dx + sp.sin(th) * dy) / r)
+    return reduce_lagrangian(
+        "tricycle",
+        (x, y, th, be),
+        velocities=(xd, yd, thd, bed),
+        lagrangian=kinetic,
+        constraints=constraints,
+        null_space=null_space,
+        speeds=(v, betadot),
+        inputs=(tau_s, tau_m),
+        virtual_work=work,
+        variations=(dx, dy, dth, dbe),
+        parameters=parameters,
+        parameter_symbols=(mp, Ip, mw, Iw, Id, r, b, l, d, Ri),
+        description="back-driven tricycle, Sec. 2.2.1 (x=[x,y,theta,beta,v,betadot])",
+    )
