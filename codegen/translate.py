@@ -95,6 +95,10 @@ class Translator:
             return ca.SX(1)
         if e is sp.S.false:
             return ca.SX(0)
+        if e is sp.I or (e.is_number and e.is_real is False):
+            raise UnsupportedExpressionError(
+                f"complex constant {e}: CasADi works in real numbers; keep the model real."
+            )
         if e.is_Number or isinstance(e, sp.NumberSymbol):
             if e.is_real is False or e in (sp.zoo, sp.oo, -sp.oo, sp.nan):
                 raise UnsupportedExpressionError(f"non-finite or complex constant {e}")
@@ -182,7 +186,7 @@ class Translator:
             result = self._walk(expr)
         else:
             # sympy leaves the value undefined where no condition holds: make that visible.
-            result = ca.if_else(self._walk(cond), self._walk(expr), ca.nan)
+            result = ca.if_else(self._walk(cond), self._walk(expr), float("nan"))
         for expr, cond in reversed(pieces[:-1]):
             result = ca.if_else(self._walk(cond), self._walk(expr), result)
         return result

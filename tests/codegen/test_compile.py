@@ -1,0 +1,118 @@
+"""Compiled models: numbers equal the symbolic model, the cache skips derivation, the C library
+returns the same numbers, parameter sweeps need no regeneration."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import codegen
+import models
+from models.core import NonholonomicModel
+from tests.conftest import compiled_model, symbolic_model
+
+PLANAR = ["unicycle", "tricycle"]
+
+
+@pytest.mark.parametrize("name", PLANAR)
+def test_compiled_dynamics_equal_symbolic_rhs(name, rng):
+    model, compiled = symbolic_model(name), compiled_model(name)
+    assert compiled.state_names == model.state_names
+    assert compiled.input_names == model.input_names
+    rhs = sp.lambdify([model.state, model.inputs], model.rhs.subs(model.parameter_values))
+    for _ in range(10):
+        x = rng.uniform(-1, 1, compiled.nx)
+        u = rng.uniform(-1, 1, compiled.nu)
+        expected = np.asarray(rhs(x, u), dtype=float).ravel()
+        np.testing.assert_allclose(np.array(compiled.dynamics(x, u)).ravel(), expected, rtol=1e-10)
+
+
+def test_unicycle_B_function(rng):
+    compiled = compiled_model("unicycle")
+    p = models.unicycle.UNICYCLE_TABLE_3_1
+    expected = p.rw / 2 * np.array([[1, 1 / p.bw], [1, -1 / p.bw]])
+    q = rng.uniform(-3, 3, 3)
+    np.testing.assert_allclose(np.array(compiled.B(q)), expected, rtol=1e-14)
+    assert compiled.functions["B"] is compiled.B
+
+
+def test_parametric_functions_sweep_without_regenerating(rng, tmp_path):
+    base = compiled_model("tricycle")
+    heavier = codegen.compile(models.get("tricycle", mp=12.0, d=0.1), cache_dir=tmp_path)
+    x, u = rng.uniform(-1, 1, base.nx), rng.uniform(-1, 1, base.nu)
+    p = base.parameter_vector(mp=12.0, d=0.1)
+    np.testing.assert_allclose(
+        np.array(base.parametric["dynamics"](x, u, p)), np.array(heavier.dynamics(x, u)), rtol=1e-12
+    )
+    assert not np.allclose(np.array(base.dynamics(x, u)), np.array(heavier.dynamics(x, u)))
+    with pytest.raises(models.InvalidParameterError, match="unknown parameter"):
+        base.parameter_vector(mass=3)
+
+
+def test_cache_hit_skips_derivation_and_returns_identical_functions(tmp_path, monkeypatch, rng):
+    model = models.get("unicycle")
+    first = codegen.compile(model, cache_dir=tmp_path)
+    assert not first.from_cache
+
+    def derivation_must_not_run(self):
+        raise AssertionError("derivation ran on a cache hit")
+
+    monkeypatch.setattr(NonholonomicModel, "implicit_form", derivation_must_not_run)
+    monkeypatch.setattr(NonholonomicModel, "functions", derivation_must_not_run)
+    second = codegen.compile(models.get("unicycle"), cache_dir=tmp_path)
+    assert second.from_cache and second.key == first.key
+    assert sorted(second.functions) == sorted(first.functions)
+    x, u = rng.uniform(-1, 1, 5), rng.uniform(-1, 1, 2)
+    for name, f in first.functions.items():
+        args = [x if f.name_in(i) == "x" else u if f.name_in(i) == "u" else x[: f.size1_in(i)]
+                for i in range(f.n_in())]
+        for a, b in zip(f.call(args), second.functions[name].call(args), strict=True):
+            np.testing.assert_array_equal(np.array(a), np.array(b))
+
+
+def test_cache_key_changes_with_the_symbols_and_parameters():
+    assert codegen.cache_key(models.get("unicycle")) == codegen.cache_key(models.get("unicycle"))
+    assert codegen.cache_key(models.get("unicycle")) != codegen.cache_key(models.get("unicycle", m=20))
+    assert codegen.cache_key(models.get("unicycle")) != codegen.cache_key(models.get("tricycle"))
+
+
+def test_corrupt_cache_entry_is_rebuilt(tmp_path):
+    model = models.get("unicycle")
+    first = codegen.compile(model, cache_dir=tmp_path)
+    entry = next(tmp_path.iterdir())
+    next(entry.glob("baked.dynamics.casadi")).write_text("garbage")
+    again = codegen.compile(model, cache_dir=tmp_path)
+    assert not again.from_cache
+    np.testing.assert_array_equal(
+        np.array(again.dynamics([0, 0, 0.3, 0.1, 0.2], [0.1, -0.2])),
+        np.array(first.dynamics([0, 0, 0.3, 0.1, 0.2], [0.1, -0.2])),
+    )
+    assert codegen.compile(model, cache_dir=tmp_path).from_cache
+    assert codegen.clear_cache(tmp_path) == 1
+
+
+def test_c_library_returns_the_same_numbers(tmp_path, rng):
+    compiled = compiled_model("tricycle")
+    library = codegen.export_c(compiled, tmp_path, functions=["dynamics", "B", "STMS"])
+    assert (tmp_path / "libswitchpot_tricycle.so").exists()
+    for _ in range(5):
+        x, u = rng.uniform(-1, 1, compiled.nx), rng.uniform(-1, 1, compiled.nu)
+        q = x[:4]
+        np.testing.assert_allclose(
+            np.array(library["dynamics"](x, u)), np.array(compiled.dynamics(x, u)), rtol=1e-13
+        )
+        np.testing.assert_allclose(np.array(library["B"](q)), np.array(compiled.B(q)), rtol=1e-13)
+        np.testing.assert_allclose(
+            np.array(library["STMS"](q)), np.array(compiled.STMS(q)), rtol=1e-13
+        )
+
+
+def test_c_export_of_unknown_function_is_refused(tmp_path):
+    with pytest.raises(codegen.CCompilerError, match="no function"):
+        codegen.export_c(compiled_model("unicycle"), tmp_path, functions=["nope"])
+
+
+def test_missing_function_attribute_names_the_available_ones():
+    with pytest.raises(AttributeError, match="STMS"):
+        _ = compiled_model("unicycle").not_a_function

@@ -1,0 +1,32 @@
+"""The command line: listing, regeneration, C export, and clear errors with exit code 2."""
+
+from __future__ import annotations
+
+from switchpot.cli import main
+
+
+def test_models_lists_every_model(capsys):
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    for name in ("unicycle", "tricycle", "wheeled_pendulum", "helicopter"):
+        assert name in out
+
+
+def test_regen_rebuilds_then_reuses_the_cache(tmp_path, capsys):
+    assert main(["--cache-dir", str(tmp_path), "regen", "unicycle"]) == 0
+    assert "derived+compiled" in capsys.readouterr().out
+    assert main(["--cache-dir", str(tmp_path), "regen", "--if-changed", "unicycle"]) == 0
+    assert "cache" in capsys.readouterr().out
+
+
+def test_unknown_model_is_exit_code_2_with_the_known_names(tmp_path, capsys):
+    assert main(["--cache-dir", str(tmp_path), "regen", "hovercraft"]) == 2
+    err = capsys.readouterr().err
+    assert "hovercraft" in err and "unicycle" in err
+
+
+def test_codegen_writes_a_working_library(tmp_path, capsys):
+    assert main(["--cache-dir", str(tmp_path / "cache"), "codegen", "unicycle", "--out",
+                 str(tmp_path / "c")]) == 0
+    assert (tmp_path / "c" / "libswitchpot_unicycle.so").exists()
+    assert "|C - CasADi| = 0.0e+00" in capsys.readouterr().out
