@@ -71,7 +71,9 @@ def export_c(
     names = list(functions) if functions is not None else sorted(compiled.functions)
     missing = [n for n in names if n not in compiled.functions]
     if missing:
-        raise CCompilerError(f"{compiled.name} has no function(s) {missing}; it has {sorted(compiled.functions)}.")
+        raise CCompilerError(
+            f"{compiled.name} has no function(s) {missing}; it has {sorted(compiled.functions)}."
+        )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     stem = f"switchpot_{compiled.name}"
@@ -85,6 +87,7 @@ def export_c(
     result = subprocess.run(command, capture_output=True, text=True, check=False)
     if result.returncode != 0:
         raise CCompilerError(
-            f"compiling {out / (stem + '.c')} failed ({' '.join(command)}):\n{result.stderr[-2000:]}"
+            f"compiling {out / (stem + '.c')} failed ({' '.join(command)}):\n"
+            f"{result.stderr[-2000:]}"
         )
     return {n: ca.external(n, str(library)) for n in names}

@@ -111,7 +111,8 @@ class CompiledModel:
         unknown = sorted(set(overrides) - set(self.parameter_names))
         if unknown:
             raise InvalidParameterError(
-                f"unknown parameter(s) {unknown} for {self.name}; known: {list(self.parameter_names)}."
+                f"unknown parameter(s) {unknown} for {self.name}; "
+                f"known: {list(self.parameter_names)}."
             )
         p = self.parameter_values.copy()
         for k, v in overrides.items():
@@ -195,7 +196,10 @@ def _bake(f: ca.Function, values: np.ndarray) -> ca.Function:
     out = f(*args, ca.DM(values))
     out = out if isinstance(out, (list, tuple)) else [out]
     return ca.Function(
-        f.name(), args, list(out), [f.name_in(i) for i in range(f.n_in() - 1)],
+        f.name(),
+        args,
+        list(out),
+        [f.name_in(i) for i in range(f.n_in() - 1)],
         [f.name_out(i) for i in range(f.n_out())],
     )
 

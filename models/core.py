@@ -217,7 +217,8 @@ class NonholonomicModel(VehicleModel):
         # velocity-dependent potentials) is outside the classical form (2.5).
         at_rest = {v: 0 for v in qd}
         residual = sp.expand(
-            self.lagrangian - (sp.Rational(1, 2) * (self.qdot.T * M * self.qdot)[0, 0])
+            self.lagrangian
+            - (sp.Rational(1, 2) * (self.qdot.T * M * self.qdot)[0, 0])
             - self.lagrangian.subs(at_rest)
         )
         if residual != 0 and sp.simplify(residual) != 0:
@@ -284,9 +285,7 @@ class NonholonomicModel(VehicleModel):
         if self.input_map is not None:
             return Matrix(self.input_map)
         dW = sp.expand(self.virtual_work)
-        E = Matrix(
-            [[sp.diff(dW, dq, t) for t in self.inputs] for dq in self.variations]
-        )
+        E = Matrix([[sp.diff(dW, dq, t) for t in self.inputs] for dq in self.variations])
         rebuilt = sp.expand((Matrix(self.variations).T * E * self.tau)[0, 0])
         if sp.simplify(rebuilt - dW) != 0:
             raise ModelDefinitionError(
@@ -393,9 +392,13 @@ class NonholonomicModel(VehicleModel):
         return (sp.Rational(1, 2) * (self.nu.T * self.STMS * self.nu))[0, 0]
 
     def functions(self) -> dict[str, tuple[tuple[tuple[str, Matrix], ...], Matrix]]:
-        q, qd, nu = (("q", self.q),), (("q", self.q), ("qdot", self.qdot)), (
-            ("q", self.q),
-            ("nu", self.nu),
+        q, qd, nu = (
+            (("q", self.q),),
+            (("q", self.q), ("qdot", self.qdot)),
+            (
+                ("q", self.q),
+                ("nu", self.nu),
+            ),
         )
         out = {
             "M": (q, self.M),
@@ -540,7 +543,8 @@ def reduce_lagrangian(
         )
     if constraints is None and null_space is None:
         raise ModelDefinitionError(
-            f"{name}: give the constraint matrix `constraints` (A) or its null space `null_space` (S)."
+            f"{name}: give the constraint matrix `constraints` (A) or its null space "
+            "`null_space` (S)."
         )
     if (input_map is None) == (virtual_work is None):
         raise ModelDefinitionError(
@@ -563,7 +567,9 @@ def reduce_lagrangian(
         ("input_map", input_map, (n, len(inputs))),
     ):
         if mat is not None and tuple(mat.shape) != shape:
-            raise ModelDefinitionError(f"{name}: `{label}` has shape {mat.shape}, expected {shape}.")
+            raise ModelDefinitionError(
+                f"{name}: `{label}` has shape {mat.shape}, expected {shape}."
+            )
     if constraints is not None and constraints.shape[1] != n:
         raise ModelDefinitionError(
             f"{name}: `constraints` has {constraints.shape[1]} columns, expected n = {n}."

@@ -82,5 +82,6 @@ def build(parameters: UnicycleParameters = UNICYCLE_TABLE_3_1) -> NonholonomicMo
         variations=(dx, dy, dth),
         parameters=parameters,
         parameter_symbols=(m, Iz, rw, bw, Ri),
-        description="differential-drive unicycle, Sec. 3.2 / Table 3.1 (x=[xc,yc,theta,v,thetadot])",
+        description="differential-drive unicycle, Sec. 3.2 / Table 3.1 "
+        "(x=[xc,yc,theta,v,thetadot])",
     )

@@ -29,12 +29,16 @@ from models.errors import SwitchpotError
 def _cmd_models(args: argparse.Namespace) -> int:
     for name in models.available():
         parameters = models.default_parameters(name)
-        print(f"{name:18s} {type(parameters).__name__}: " + ", ".join(
-            f"{k}={v:g}" for k, v in parameters.as_dict().items()))
+        print(
+            f"{name:18s} {type(parameters).__name__}: "
+            + ", ".join(f"{k}={v:g}" for k, v in parameters.as_dict().items())
+        )
     return 0
 
 
-def _regen(names: Sequence[str], cache_dir: str | None, rebuild: bool) -> list[codegen.CompiledModel]:
+def _regen(
+    names: Sequence[str], cache_dir: str | None, rebuild: bool
+) -> list[codegen.CompiledModel]:
     out = []
     for name in names or models.available():
         start = time.perf_counter()
@@ -59,9 +63,13 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     library = codegen.export_c(compiled, args.out)
     x = np.zeros(compiled.nx)
     u = np.zeros(compiled.nu)
-    worst = float(np.max(np.abs(np.array(library["dynamics"](x, u)) - np.array(compiled.dynamics(x, u)))))
-    print(f"wrote {args.out}/switchpot_{args.name}.c and lib{'switchpot_' + args.name}.so "
-          f"({len(library)} functions; |C - CasADi| = {worst:.1e} at x=0, u=0)")
+    worst = float(
+        np.max(np.abs(np.array(library["dynamics"](x, u)) - np.array(compiled.dynamics(x, u))))
+    )
+    print(
+        f"wrote {args.out}/switchpot_{args.name}.c and lib{'switchpot_' + args.name}.so "
+        f"({len(library)} functions; |C - CasADi| = {worst:.1e} at x=0, u=0)"
+    )
     return 0
 
 
@@ -75,29 +83,45 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and documentation)."""
     parser = argparse.ArgumentParser(
         prog="switchpot",
-        description="Vehicle Lagrangians to certified switched-potential and sinc-NMPC controllers.",
+        description="Vehicle Lagrangians to certified switched-potential and sinc-NMPC "
+        "controllers.",
         epilog="Exit codes: 0 ok, 2 bad input (message says what to fix), 1 internal error.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("--cache-dir", default=None, help="compiled-model cache "
-                        "(default $SWITCHPOT_CACHE_DIR or ~/.cache/switchpot)")
+    parser.add_argument(
+        "--cache-dir",
+        default=None,
+        help="compiled-model cache (default $SWITCHPOT_CACHE_DIR or ~/.cache/switchpot)",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("models", help="list the vehicle models and their default parameters",
-                       description="List the models. Example: switchpot models")
+    p = sub.add_parser(
+        "models",
+        help="list the vehicle models and their default parameters",
+        description="List the models. Example: switchpot models",
+    )
     p.set_defaults(run=_cmd_models)
 
-    p = sub.add_parser("regen", help="re-derive and recompile models into the cache",
-                       description="Re-derive models from their symbols and recompile them. "
-                       "Example: switchpot regen unicycle wheeled_pendulum")
+    p = sub.add_parser(
+        "regen",
+        help="re-derive and recompile models into the cache",
+        description="Re-derive models from their symbols and recompile them. "
+        "Example: switchpot regen unicycle wheeled_pendulum",
+    )
     p.add_argument("names", nargs="*", metavar="NAME", help="models (default: all)")
-    p.add_argument("--if-changed", action="store_true",
-                   help="only rebuild models whose symbols changed (use the cache otherwise)")
+    p.add_argument(
+        "--if-changed",
+        action="store_true",
+        help="only rebuild models whose symbols changed (use the cache otherwise)",
+    )
     p.set_defaults(run=_cmd_regen)
 
-    p = sub.add_parser("codegen", help="write and build a C library of a compiled model",
-                       description="Generate C with CasADi, compile it into a shared library and "
-                       "check it. Example: switchpot codegen unicycle --out build/c")
+    p = sub.add_parser(
+        "codegen",
+        help="write and build a C library of a compiled model",
+        description="Generate C with CasADi, compile it into a shared library and "
+        "check it. Example: switchpot codegen unicycle --out build/c",
+    )
     p.add_argument("name", metavar="NAME")
     p.add_argument("--out", required=True, metavar="DIR")
     p.set_defaults(run=_cmd_codegen)

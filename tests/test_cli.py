@@ -26,7 +26,18 @@ def test_unknown_model_is_exit_code_2_with_the_known_names(tmp_path, capsys):
 
 
 def test_codegen_writes_a_working_library(tmp_path, capsys):
-    assert main(["--cache-dir", str(tmp_path / "cache"), "codegen", "unicycle", "--out",
-                 str(tmp_path / "c")]) == 0
+    assert (
+        main(
+            [
+                "--cache-dir",
+                str(tmp_path / "cache"),
+                "codegen",
+                "unicycle",
+                "--out",
+                str(tmp_path / "c"),
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "c" / "libswitchpot_unicycle.so").exists()
     assert "|C - CasADi| = 0.0e+00" in capsys.readouterr().out

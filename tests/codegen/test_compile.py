@@ -65,15 +65,19 @@ def test_cache_hit_skips_derivation_and_returns_identical_functions(tmp_path, mo
     assert sorted(second.functions) == sorted(first.functions)
     x, u = rng.uniform(-1, 1, 5), rng.uniform(-1, 1, 2)
     for name, f in first.functions.items():
-        args = [x if f.name_in(i) == "x" else u if f.name_in(i) == "u" else x[: f.size1_in(i)]
-                for i in range(f.n_in())]
+        args = [
+            x if f.name_in(i) == "x" else u if f.name_in(i) == "u" else x[: f.size1_in(i)]
+            for i in range(f.n_in())
+        ]
         for a, b in zip(f.call(args), second.functions[name].call(args), strict=True):
             np.testing.assert_array_equal(np.array(a), np.array(b))
 
 
 def test_cache_key_changes_with_the_symbols_and_parameters():
     assert codegen.cache_key(models.get("unicycle")) == codegen.cache_key(models.get("unicycle"))
-    assert codegen.cache_key(models.get("unicycle")) != codegen.cache_key(models.get("unicycle", m=20))
+    assert codegen.cache_key(models.get("unicycle")) != codegen.cache_key(
+        models.get("unicycle", m=20)
+    )
     assert codegen.cache_key(models.get("unicycle")) != codegen.cache_key(models.get("tricycle"))
 
 

@@ -64,10 +64,16 @@ def test_null_space_is_computed_when_not_given():
     xd, yd, thd = sp.symbols("xc_dot yc_dot theta_dot", real=True)
     A = sp.Matrix([[sp.sin(th), -sp.cos(th), 0]])
     model = reduce_lagrangian(
-        "unicycle_noS", (x, y, th), velocities=(xd, yd, thd),
-        lagrangian=m * (xd**2 + yd**2) / 2 + Iz * thd**2 / 2, constraints=A, speeds=(v, w),
-        inputs=(tr, tl), input_map=sp.Matrix([[1, 1], [0, 0], [bw, -bw]]) / rw,
-        parameters=UNICYCLE_TABLE_3_1, parameter_symbols=(m, Iz, rw, bw, Ri),
+        "unicycle_noS",
+        (x, y, th),
+        velocities=(xd, yd, thd),
+        lagrangian=m * (xd**2 + yd**2) / 2 + Iz * thd**2 / 2,
+        constraints=A,
+        speeds=(v, w),
+        inputs=(tr, tl),
+        input_map=sp.Matrix([[1, 1], [0, 0], [bw, -bw]]) / rw,
+        parameters=UNICYCLE_TABLE_3_1,
+        parameter_symbols=(m, Iz, rw, bw, Ri),
     )
     assert (A * model.S).applyfunc(sp.simplify) == sp.zeros(1, 2)
     assert model.S.rank(simplify=True) == 2
@@ -141,7 +147,9 @@ def test_wrong_null_space_is_refused():
 def test_singular_input_matrix_is_refused_for_B():
     pieces, (x, y, th) = _unicycle_pieces()
     rw = sp.Symbol("rw", positive=True)
-    pieces["input_map"] = sp.Matrix([[sp.cos(th), sp.cos(th)], [sp.sin(th), sp.sin(th)], [0, 0]]) / rw
+    pieces["input_map"] = (
+        sp.Matrix([[sp.cos(th), sp.cos(th)], [sp.sin(th), sp.sin(th)], [0, 0]]) / rw
+    )
     model = reduce_lagrangian(**pieces, constraints=sp.Matrix([[sp.sin(th), -sp.cos(th), 0]]))
     with pytest.raises(models.SingularInputMatrixError, match="identically zero"):
         _ = model.B
