@@ -1,7 +1,8 @@
 """The ``switchpot`` command line: the one place that knows every package.
 
 Exit codes: 0 success, 2 bad input (one of our :class:`models.errors.SwitchpotError`; the message
-says what to fix), 1 anything else (a bug: please report it).
+says what to fix), 3 a run finished but its certificate does not hold (a bound or the goal was
+missed; details in summary.json), 1 anything else (a bug: please report it).
 
 Examples
 --------
@@ -9,6 +10,8 @@ Examples
 ``switchpot regen``                       re-derive and recompile every model into the cache
 ``switchpot regen unicycle tricycle``     only these
 ``switchpot codegen unicycle --out build/c``  C library of the compiled unicycle
+``switchpot run``                         navigate the default maze, write out/maze/*
+``switchpot run my_map.toml --gif``       a scenario file, with an animation
 ``switchpot demo``                        the default job (see README)
 """
 
@@ -18,6 +21,7 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -73,10 +77,46 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_certificate(info: dict) -> bool:
+    c = info["certificate"]
+    print(
+        f"  goal reached: {c['goal_reached']} (position error {100 * c['final_position_error']:.2f}"
+        f" cm, heading error {np.degrees(c['final_heading_error']):.2f} deg)\n"
+        f"  max |tau|/|tau|max = {c['max_torque_ratio']:.3f}   "
+        f"max U_KE/U_KE_max = {c['max_kinetic_ratio']:.3f}\n"
+        f"  min clearance = {100 * c['min_clearance']:.1f} cm   left bubble: {c['left_bubble']}   "
+        f"Lyapunov monotone: {c['lyapunov_monotone']}   switches: {c['switches']}\n"
+        f"  simulated {info['simulated_time_s']:.1f} s in {info['wall_time_s']:.2f} s wall "
+        f"(real-time factor {info['real_time_factor']:.0f})"
+    )
+    print("  wrote " + ", ".join(info["files"]))
+    return bool(c["holds"])
+
+
+def _run_unicycle(spec: str | None, out: str | None, gif: bool, progress: bool) -> int:
+    from switchpot.runner import run_unicycle_scenario
+    from switchpot.scenario import resolve_scenario
+
+    scenario = resolve_scenario(spec)
+    out_dir = Path(out) if out else Path("out") / scenario.name
+    print(f"switchpot run {scenario.name} ({scenario.source}) -> {out_dir}")
+    info = run_unicycle_scenario(scenario, out_dir, gif=gif, progress=progress)
+    holds = _print_certificate(info)
+    print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
+    return 0 if holds else 3
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    return _run_unicycle(args.scenario, args.out, args.gif, not args.no_progress)
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
-    print("switchpot demo: compile every model (cached after the first run)")
+    print(
+        "switchpot demo: compile the models (cached after the first run), then navigate the "
+        "default maze with switched potentials"
+    )
     _regen([], args.cache_dir, rebuild=False)
-    return 0
+    return _run_unicycle(None, args.out, args.gif, progress=True)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -85,7 +125,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="switchpot",
         description="Vehicle Lagrangians to certified switched-potential and sinc-NMPC "
         "controllers.",
-        epilog="Exit codes: 0 ok, 2 bad input (message says what to fix), 1 internal error.",
+        epilog="Exit codes: 0 ok, 2 bad input (message says what to fix), 3 certificate not met, "
+        "1 internal error.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
@@ -126,7 +167,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR")
     p.set_defaults(run=_cmd_codegen)
 
-    p = sub.add_parser("demo", help="the default job (what `make demo` runs)")
+    p = sub.add_parser(
+        "run",
+        help="plan and simulate a scenario, write figures and a certificate",
+        description="Plan a bubble chain, navigate it with switched potentials and certify every "
+        "bound. SCENARIO is a built-in name (maze) or a TOML file (see switchpot/scenario.py). "
+        "Examples: switchpot run; switchpot run maze --gif; switchpot run my_map.toml --out res",
+    )
+    p.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO")
+    p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")
+    p.add_argument("--gif", action="store_true", help="also write an animation")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(run=_cmd_run)
+
+    p = sub.add_parser(
+        "demo",
+        help="the default job (what `make demo` runs)",
+        description="Compile the models and run the default maze scenario.",
+    )
+    p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/maze)")
+    p.add_argument("--gif", action="store_true", help="also write an animation")
     p.set_defaults(run=_cmd_demo)
     return parser
 
@@ -134,6 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``switchpot`` console script; returns the exit code."""
     args = build_parser().parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI only writes files
     try:
         return args.run(args)
     except SwitchpotError as exc:

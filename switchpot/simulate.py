@@ -10,6 +10,7 @@ over ``steps`` fixed RK4 steps into a single ``casadi.Function`` (unrolled SX fo
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import casadi as ca
 import numpy as np
@@ -19,6 +20,47 @@ from models.errors import SwitchpotError
 
 class SimulationError(SwitchpotError):
     """Bad simulation settings (non-positive step, non-finite state...)."""
+
+
+class FastFunction:
+    """Call a ``casadi.Function`` through its zero-copy buffer: dense numpy in, numpy out.
+
+    A plain ``Function`` call from Python converts every argument and result (about 25 us per
+    call); the buffer path skips that, which matters when a decision loop calls small compiled
+    functions thousands of times.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Dense inputs and outputs.
+    """
+
+    def __init__(self, function: ca.Function):
+        self.function = function
+        self._buffer, self._evaluate = function.buffer()
+        self._args = [np.zeros(function.nnz_in(i)) for i in range(function.n_in())]
+        self._res = [np.zeros(function.nnz_out(i)) for i in range(function.n_out())]
+        self._shapes = [function.size_out(i) for i in range(function.n_out())]
+        for i, a in enumerate(self._args):
+            if function.nnz_in(i) != function.numel_in(i):
+                raise SimulationError(f"input {function.name_in(i)} of {function.name()} is sparse")
+            self._buffer.set_arg(i, memoryview(a))
+        for i, r in enumerate(self._res):
+            if function.nnz_out(i) != function.numel_out(i):
+                raise SimulationError(
+                    f"output {function.name_out(i)} of {function.name()} is sparse"
+                )
+            self._buffer.set_res(i, memoryview(r))
+
+    def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
+        """Evaluate; outputs are fresh arrays shaped like the function's (column-major)."""
+        for slot, value in zip(self._args, args, strict=True):
+            slot[:] = np.ravel(value, order="F")
+        self._evaluate()
+        return [
+            r.reshape(shape, order="F").copy()
+            for r, shape in zip(self._res, self._shapes, strict=True)
+        ]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,10 +91,14 @@ class ClosedLoop:
         """Simulated time per call [s]."""
         return self.dt * self.steps
 
+    @functools.cached_property
+    def _fast(self) -> FastFunction:
+        return FastFunction(self.function)
+
     def __call__(self, x0: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, ...]:
         """Run one period; returns numpy arrays ``(X, TAU, MON, x_end)``."""
-        X, TAU, MON, x_end = self.function(x0, theta)
-        return np.array(X), np.array(TAU), np.array(MON), np.array(x_end).ravel()
+        X, TAU, MON, x_end = self._fast(x0, theta)
+        return X, TAU, MON, x_end.ravel()
 
 
 def rk4_step(

@@ -1,0 +1,164 @@
+"""Figures of the unicycle navigation (Fig. 3.6 style): one function per figure, each returns
+the :class:`matplotlib.figure.Figure`; the CLI saves them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+from switchpot.geometry import Scene
+from switchpot.planner import BubbleChain
+
+
+def draw_scene(ax, scene: Scene) -> None:
+    """Obstacles of a 2-D scene on ``ax`` (circles filled grey, walls as thick lines)."""
+    if scene.ball_centres is not None:
+        for c, r in zip(scene.ball_centres, scene.ball_radii, strict=True):
+            ax.add_patch(Circle(c, r, color="0.45", zorder=2))
+    if scene.segments is not None:
+        for a, b in scene.segments:
+            ax.plot([a[0], b[0]], [a[1], b[1]], color="0.2", lw=3, zorder=2)
+    if scene.bounds is not None:
+        lo, hi = scene.bounds
+        ax.plot(
+            [lo[0], hi[0], hi[0], lo[0], lo[0]],
+            [lo[1], lo[1], hi[1], hi[1], lo[1]],
+            color="0.2",
+            lw=2,
+        )
+
+
+def draw_plan(ax, plan: BubbleChain) -> None:
+    """The planned bubble chain (Alg. 1.2.1) as dashed circles with their centres joined."""
+    for b in plan.bubbles:
+        ax.add_patch(
+            Circle(b.centre, b.radius, fill=False, ls="--", lw=0.7, color="tab:blue", alpha=0.6)
+        )
+    c = plan.centres()
+    ax.plot(c[:, 0], c[:, 1], ":", color="tab:blue", lw=1, label="plan")
+
+
+def plot_navigation_map(scene: Scene, result) -> Figure:
+    """Fig. 3.6(a): map, planned bubbles, the robot's bubbles at each switch and its path.
+
+    Parameters
+    ----------
+    scene : Scene
+    result : switchpot.switching.NavigationResult
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(figsize=(7, 5))
+    draw_scene(ax, scene)
+    draw_plan(ax, result.plan)
+    Ri = result.parameters.Ri
+    for s in result.segments[:: max(1, len(result.segments) // 60)]:
+        ax.add_patch(
+            Circle(
+                (s.bubble.x, s.bubble.y),
+                s.bubble.R + Ri,
+                fill=False,
+                lw=0.5,
+                color="tab:orange",
+                alpha=0.5,
+            )
+        )
+    ax.plot(result.x[:, 0], result.x[:, 1], color="tab:red", lw=1.5, label="robot centre")
+    ax.plot(*result.x[0, :2], "go", label="start")
+    ax.plot(*result.x[-1, :2], "k*", ms=10, label="end")
+    ax.add_patch(Circle(result.x[-1, :2], Ri, fill=False, color="k"))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    c = result.certificate
+    ax.set_title(
+        f"switched potentials: {c.switches} switches, {c.time:.0f} s, "
+        f"min clearance {100 * c.min_clearance:.1f} cm"
+    )
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_limits(result) -> Figure:
+    """Fig. 3.6(b): ``|tau| / |tau|max`` and ``U_KE / U_KE_max`` over time, with the three
+    regions (controller B running, A in the goal bubble, B in the final bubble) marked.
+
+    Parameters
+    ----------
+    result : switchpot.switching.NavigationResult
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    p = result.parameters
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(
+        result.t, np.linalg.norm(result.tau, axis=1) / p.tau_max, label=r"$|\tau|/|\tau|_{max}$"
+    )
+    ax.plot(result.t, result.kinetic_energy / p.U_KE_max, label=r"$U_{KE}/U_{KE,max}$")
+    for mode, t0 in result.mode_times().items():
+        if mode != "run":
+            ax.axvline(t0, color="k", lw=0.8, ls="--")
+            ax.text(t0, 1.02, mode, fontsize=8)
+    ax.set_ylim(0, 1.1)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("fraction of limit")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 120) -> Path:
+    """Write a GIF of the run (robot disc, heading and active bubble) to ``path``.
+
+    Parameters
+    ----------
+    scene : Scene
+    result : switchpot.switching.NavigationResult
+    path : path
+        Output ``.gif``.
+    frames : int, optional
+        Number of frames (sampled evenly over the run).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    draw_scene(ax, scene)
+    draw_plan(ax, result.plan)
+    ax.set_aspect("equal")
+    Ri = result.parameters.Ri
+    robot = Circle(result.x[0, :2], Ri, fill=False, color="tab:red", lw=1.5)
+    bubble = Circle(result.x[0, :2], Ri, fill=False, color="tab:orange", lw=1)
+    ax.add_patch(robot)
+    ax.add_patch(bubble)
+    (trail,) = ax.plot([], [], color="tab:red", lw=1)
+    (heading,) = ax.plot([], [], color="k", lw=1.5)
+    index = np.linspace(0, len(result.t) - 1, frames).astype(int)
+
+    def update(k):
+        i = index[k]
+        x = result.x[i]
+        robot.center = x[:2]
+        seg = result.segments[result.segment_index[i]]
+        bubble.center, bubble.radius = (seg.bubble.x, seg.bubble.y), seg.bubble.R + Ri
+        trail.set_data(result.x[: i + 1, 0], result.x[: i + 1, 1])
+        heading.set_data([x[0], x[0] + Ri * np.cos(x[2])], [x[1], x[1] + Ri * np.sin(x[2])])
+        return robot, bubble, trail, heading
+
+    animation = FuncAnimation(fig, update, frames=frames, blit=True)
+    path = Path(path)
+    animation.save(path, writer=PillowWriter(fps=12))
+    plt.close(fig)
+    return path

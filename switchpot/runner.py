@@ -1,0 +1,109 @@
+"""Run a unicycle scenario end to end: plan, navigate, certify, write figures and a summary.
+
+Outputs are written atomically (to a temporary name, then renamed), so an interrupted run never
+leaves a half-written file behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import codegen
+import models
+from switchpot.scenario import Scenario
+from switchpot.switching import NavigationResult, UnicycleNavigator
+
+
+def write_atomically(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Save a matplotlib figure as PNG atomically and close it."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    write_atomically(path, buffer.getvalue())
+    return path
+
+
+def navigate(scenario: Scenario, *, progress: bool = False) -> NavigationResult:
+    """Plan and simulate ``scenario``; returns the :class:`NavigationResult`."""
+    compiled = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
+    navigator = UnicycleNavigator(compiled, scenario.scene, scenario.control, scenario.settings)
+    return navigator.run(scenario.start, scenario.goal, progress=progress)
+
+
+def summary(scenario: Scenario, result: NavigationResult, setup_time: float) -> dict[str, Any]:
+    """JSON-able summary: the certificate, timings and the plan's size."""
+    return {
+        "scenario": scenario.name,
+        "source": scenario.source,
+        "certificate": result.certificate.as_dict(),
+        "plan_bubbles": len(result.plan),
+        "setup_time_s": setup_time,
+        "simulated_time_s": float(result.t[-1]),
+        "wall_time_s": result.wall_time,
+        "real_time_factor": result.real_time_factor,
+        "mode_start_times_s": result.mode_times(),
+        "final_state": result.x[-1].tolist(),
+    }
+
+
+def run_unicycle_scenario(
+    scenario: Scenario, out_dir: str | Path, *, gif: bool = False, progress: bool = False
+) -> dict[str, Any]:
+    """Plan, navigate and write ``map.png`` (Fig. 3.6a), ``limits.png`` (Fig. 3.6b),
+    ``summary.json`` and optionally ``navigation.gif`` into ``out_dir``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    out_dir : path
+    gif : bool, optional
+        Also write an animation (a few seconds more).
+    progress : bool, optional
+        Progress bar over simulated time.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json`` plus the list of files.
+    """
+    from switchpot import plots
+
+    out = Path(out_dir)
+    start = time.perf_counter()
+    result = navigate(scenario, progress=progress)
+    total = time.perf_counter() - start
+    info = summary(scenario, result, setup_time=max(total - result.wall_time, 0.0))
+    files = [
+        save_figure(plots.plot_navigation_map(scenario.scene, result), out / "map.png"),
+        save_figure(plots.plot_limits(result), out / "limits.png"),
+    ]
+    if gif:
+        with tempfile.TemporaryDirectory(dir=out) as tmp:
+            made = plots.animate_navigation(scenario.scene, result, Path(tmp) / "navigation.gif")
+            os.replace(made, out / "navigation.gif")
+        files.append(out / "navigation.gif")
+    info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
+    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
+    return info

@@ -1,0 +1,587 @@
+"""Switching navigation of the dynamic unicycle (Alg. 3.5.1, SPEC section 3).
+
+The robot is always inside a bubble of fixed radius ``Ro = sigma_o Ri`` and runs controller B
+(or A in the goal bubble) of :mod:`switchpot.control` with a gain ``Kp`` from the certified
+interval of :mod:`switchpot.bounds`. Every decision period ``Delta Ts`` it
+
+1. ``FindFreeBubble``: proposes the obstacle-free bubble of radius ``Ro`` centred within
+   ``xi_m = sigma_s (sigma_o - 1) Ri`` of the robot that is closest to the *target* (the parent,
+   in the plan, of the plan bubble enclosing the current bubble's centre; Fig. 3.5), with its X
+   axis pointing at the target;
+2. ``CheckDynamicFeasibility``: (2.24), (2.34) and (2.46) for the robot's state in that bubble;
+3. ``SwitchTo`` it with a feasible ``Kp`` if so, otherwise keeps the current bubble, whose
+   Lyapunov function keeps decreasing (damping slows the robot until a switch is feasible);
+4. ``HandleLastBubble``: in the bubble centred at the goal, controller A until
+   ``rho < delta Ri``, then controller B in a bubble of radius ``(1 + delta) Ri`` whose X axis
+   is the goal heading, as soon as that is feasible.
+
+Between decisions the closed loop runs inside one compiled CasADi function
+(:func:`switchpot.simulate.closed_loop`). The run returns the trajectory and a
+:class:`Certificate` of every bound.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Sequence
+from typing import Literal
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike
+
+from codegen.compiled import CompiledModel
+from models.errors import InvalidParameterError
+from switchpot.bounds import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    UnicycleControlParameters,
+    gain_interval,
+)
+from switchpot.control import BubbleFrame, unicycle_controller
+from switchpot.errors import PlannerError
+from switchpot.geometry import Scene
+from switchpot.planner import BubbleChain, plan_bubbles
+from switchpot.simulate import ClosedLoop, FastFunction, closed_loop, wrap_angle
+
+
+class NavigationError(PlannerError):
+    """A navigation request that cannot be carried out (goal too close to obstacles for the
+    robot's bubble, start state infeasible in every bubble...)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class NavigationSettings:
+    """Timing and search settings of the switching navigation.
+
+    Attributes
+    ----------
+    dt : float
+        RK4 integration step [s].
+    decision_period : float
+        ``Delta Ts`` between switching decisions [s] (0.15 s in Sec. 3.6).
+    t_max : float
+        Give up after this much simulated time [s].
+    kp_fraction : float
+        Where in the feasible ``Kp`` interval ``(lower, upper)`` to pick: ``lower + f (upper -
+        lower)``; close to 1 runs near the torque limit.
+    directions : int
+        Directions ``beta`` sampled by ``FindFreeBubble`` when the straight step is blocked.
+    radial_steps : int
+        Step lengths ``xi in (0, xi_m]`` sampled by ``FindFreeBubble``.
+    settle_speed : float
+        The run ends in the final bubble once ``|thetadot| < settle_speed`` [rad/s] and the
+        heading error is under ``settle_heading`` (the bubble itself holds the centre within
+        ``delta Ri`` of the goal).
+    settle_heading : float
+        [rad].
+    """
+
+    dt: float = 0.01
+    decision_period: float = 0.15
+    t_max: float = 600.0
+    kp_fraction: float = 0.95
+    directions: int = 48
+    radial_steps: int = 6
+    settle_speed: float = 1e-3
+    settle_heading: float = math.radians(1.0)
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "decision_period", "t_max", "settle_speed", "settle_heading"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise InvalidParameterError(f"NavigationSettings.{name} = {value!r} must be > 0.")
+        if not 0.0 < self.kp_fraction < 1.0:
+            raise InvalidParameterError(
+                f"NavigationSettings.kp_fraction = {self.kp_fraction!r} must be in (0, 1): the "
+                "ends of the Kp interval are excluded by (2.24) and (2.46)."
+            )
+        ratio = self.decision_period / self.dt
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise InvalidParameterError(
+                f"decision_period {self.decision_period} s must be a whole number of steps "
+                f"dt = {self.dt} s."
+            )
+
+    @property
+    def steps(self) -> int:
+        """Integration steps per decision period."""
+        return round(self.decision_period / self.dt)
+
+
+@dataclasses.dataclass(frozen=True)
+class Segment:
+    """One decision period: which bubble and controller ran, and from when."""
+
+    t0: float
+    kind: str
+    bubble: BubbleFrame
+    Kp: float
+    mode: Literal["run", "goal", "final"]
+    switched: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class Certificate:
+    """Every bound of the run, measured on the simulated trajectory.
+
+    Attributes
+    ----------
+    max_torque_ratio : float
+        ``max |tau|_2 / |tau|max`` (must be <= 1).
+    max_kinetic_ratio : float
+        ``max U_KE / U_KE_max`` (must be <= 1).
+    min_clearance : float
+        Smallest distance between the robot's disc (radius ``Ri``) and any obstacle [m] (> 0: no
+        collision).
+    left_bubble : bool
+        Whether ``rho >= R`` ever held in the active bubble.
+    max_lyapunov_increase : float
+        Largest increase of ``V = Kp U_Sigma + U_KE`` between consecutive steps inside one bubble,
+        relative to ``V`` (<= ``lyapunov_tolerance``: integration error only).
+    lyapunov_tolerance : float
+        The tolerance used for ``lyapunov_monotone``.
+    goal_reached : bool
+        The robot's centre ended within ``delta Ri`` of the goal, heading within
+        ``settle_heading`` of the goal heading.
+    final_position_error : float
+        [m].
+    final_heading_error : float
+        [rad], wrapped.
+    switches : int
+        Bubble switches.
+    time : float
+        Simulated time [s].
+    """
+
+    max_torque_ratio: float
+    max_kinetic_ratio: float
+    min_clearance: float
+    left_bubble: bool
+    max_lyapunov_increase: float
+    lyapunov_tolerance: float
+    goal_reached: bool
+    final_position_error: float
+    final_heading_error: float
+    switches: int
+    time: float
+
+    @property
+    def lyapunov_monotone(self) -> bool:
+        return self.max_lyapunov_increase <= self.lyapunov_tolerance
+
+    @property
+    def holds(self) -> bool:
+        """All bounds held and the goal was reached."""
+        return (
+            self.max_torque_ratio <= 1.0
+            and self.max_kinetic_ratio <= 1.0
+            and self.min_clearance > 0.0
+            and not self.left_bubble
+            and self.lyapunov_monotone
+            and self.goal_reached
+        )
+
+    def as_dict(self) -> dict[str, float | bool | int]:
+        out = dataclasses.asdict(self)
+        out["lyapunov_monotone"] = self.lyapunov_monotone
+        out["holds"] = self.holds
+        return out
+
+
+@dataclasses.dataclass(frozen=True)
+class NavigationResult:
+    """A navigation run.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times [s], shape ``(N,)``.
+    x : numpy.ndarray
+        States ``[xc, yc, theta, v, thetadot]``, shape ``(N, 5)``.
+    tau : numpy.ndarray
+        Wheel torques [N m], shape ``(N, 2)``.
+    kinetic_energy, lyapunov, rho_ratio : numpy.ndarray
+        ``U_KE`` [J], ``V`` and ``rho / R`` in the active bubble, shape ``(N,)``.
+    segment_index : numpy.ndarray
+        Index into ``segments`` of the segment active at each sample, shape ``(N,)``.
+    segments : list of Segment
+    plan : BubbleChain
+    certificate : Certificate
+    wall_time : float
+        Wall-clock time of the simulation (planning excluded) [s].
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    tau: np.ndarray
+    kinetic_energy: np.ndarray
+    lyapunov: np.ndarray
+    rho_ratio: np.ndarray
+    segment_index: np.ndarray
+    segments: list[Segment]
+    plan: BubbleChain
+    certificate: Certificate
+    wall_time: float
+    parameters: UnicycleControlParameters
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return float(self.t[-1] - self.t[0]) / max(self.wall_time, 1e-12)
+
+    def mode_times(self) -> dict[str, float]:
+        """Start time of each mode (``run``, ``goal``, ``final``) [s] (Fig. 3.6b's regions)."""
+        out: dict[str, float] = {}
+        for s in self.segments:
+            out.setdefault(s.mode, s.t0)
+        return out
+
+
+class UnicycleNavigator:
+    """Alg. 3.5.1 for the dynamic unicycle among known obstacles.
+
+    Parameters
+    ----------
+    model : CompiledModel
+        The compiled unicycle (``codegen.compile(models.get("unicycle"))``).
+    scene : Scene
+        2-D obstacles.
+    parameters : UnicycleControlParameters, optional
+        Table 3.1 by default; ``Ri`` is the robot radius.
+    settings : NavigationSettings, optional
+    """
+
+    def __init__(
+        self,
+        model: CompiledModel,
+        scene: Scene,
+        parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
+        settings: NavigationSettings | None = None,
+    ) -> None:
+        if scene.dim != 2:
+            raise NavigationError(f"the unicycle navigates in 2-D; the scene is {scene.dim}-D.")
+        self.model = model
+        self.scene = scene
+        self.parameters = parameters
+        self.settings = settings or NavigationSettings()
+        self.controllers = {k: unicycle_controller(k, parameters, model) for k in ("A", "B")}
+        # |B|_m is configuration-independent for the unicycle and chi_m depends only on the
+        # controller and R: compute them once, not at every decision
+        self._B_norm = self.controllers["B"].B_norm
+        self._chi_m: dict[tuple[str, float], float] = {}
+        self._energies = {k: FastFunction(c.lyapunov) for k, c in self.controllers.items()}
+        self._loops: dict[str, ClosedLoop] = {}
+
+    def prepare(self) -> None:
+        """Compile both closed loops and compute ``chi_m`` for the run and last bubbles (about
+        0.5 s; done once, before a run is timed)."""
+        for kind in ("A", "B"):
+            self.loop(kind)
+        for kind, R in (
+            ("B", self.parameters.R),
+            ("A", self.parameters.R),
+            ("B", self.parameters.R_last),
+        ):
+            if (kind, R) not in self._chi_m:
+                self._chi_m[(kind, R)] = self.controllers[kind].chi_m(R)
+
+    # -- compiled loops ---------------------------------------------------------------------
+    def loop(self, kind: str) -> ClosedLoop:
+        """The compiled closed loop of controller ``kind`` over one decision period."""
+        if kind not in self._loops:
+            controller = self.controllers[kind]
+            x, u = ca.SX.sym("x", 5), ca.SX.sym("u", 2)
+            theta = ca.SX.sym("theta", controller.law.size1_in(1))
+            V, _, U_KE = controller.lyapunov(x, theta)
+            monitor = ca.Function("monitor", [x, u, theta], [ca.vertcat(ca.norm_2(u), U_KE, V)])
+            self._loops[kind] = closed_loop(
+                self.model.dynamics,
+                controller.law,
+                self.settings.dt,
+                self.settings.steps,
+                monitor,
+                ("tau_norm", "U_KE", "V"),
+            )
+        return self._loops[kind]
+
+    # -- Alg. 3.5.1 procedures ----------------------------------------------------------------
+    @property
+    def xi_m(self) -> float:
+        """Largest step of a new bubble's centre from the robot, ``sigma_s (sigma_o - 1) Ri``."""
+        return self.parameters.xi_m
+
+    def find_free_bubble(self, position: ArrayLike, target: ArrayLike) -> np.ndarray | None:
+        """``FindFreeBubble``: the free bubble centre within ``xi_m`` of ``position`` closest to
+        ``target`` (``None`` if no sampled centre is free).
+
+        Parameters
+        ----------
+        position : array_like, shape (2,)
+            Robot centre [m].
+        target : array_like, shape (2,)
+            Target bubble centre [m].
+
+        Returns
+        -------
+        numpy.ndarray or None
+            Shape ``(2,)``.
+        """
+        r = np.asarray(position, dtype=float)
+        g = np.asarray(target, dtype=float)
+        Ro = self.parameters.Ro
+        gap = g - r
+        distance = float(np.hypot(*gap))
+        if distance <= self.xi_m:
+            straight = g.copy()  # the target itself is reachable: exact, so BNext.rG = rg/G
+        else:
+            straight = r + gap * (self.xi_m / distance)
+        if self.scene.bubble_is_free(straight, Ro):
+            return straight
+        s = self.settings
+        xi = np.linspace(0.0, self.xi_m, s.radial_steps + 1)
+        beta = np.linspace(-np.pi, np.pi, s.directions, endpoint=False)
+        heading = math.atan2(gap[1], gap[0])
+        offsets = np.stack(
+            [
+                np.outer(xi, np.cos(beta + heading)).ravel(),
+                np.outer(xi, np.sin(beta + heading)).ravel(),
+            ],
+            axis=1,
+        )
+        centres = r + offsets
+        free = self.scene.bubbles_are_free(centres, np.full(len(centres), Ro))
+        if not free.any():
+            return None
+        centres = centres[free]
+        return centres[np.argmin(np.linalg.norm(centres - g, axis=1))]
+
+    def check_dynamic_feasibility(
+        self, x: np.ndarray, bubble: BubbleFrame, kind: str
+    ) -> float | None:
+        """``CheckDynamicFeasibility``: a certified ``Kp`` for state ``x`` in ``bubble`` under
+        controller ``kind``, or ``None`` when (2.24), (2.34) or (2.46) fails.
+
+        Returns
+        -------
+        float or None
+            ``Kp`` [J] picked at ``settings.kp_fraction`` of the interval.
+        """
+        controller = self.controllers[kind]
+        key = (kind, bubble.R)
+        if key not in self._chi_m:
+            self._chi_m[key] = controller.chi_m(bubble.R)
+        _, U_sigma, U_KE = self._energies[kind](x, controller.params(0.0, bubble))
+        p = self.parameters
+        interval = gain_interval(
+            float(U_sigma[0, 0]),
+            float(U_KE[0, 0]),
+            U_KE_max=p.U_KE_max,
+            tau_max=p.tau_max,
+            B_norm=self._B_norm,
+            chi_m=self._chi_m[key],
+        )
+        if not interval.feasible:
+            return None
+        return interval.pick(self.settings.kp_fraction)
+
+    def _frame(
+        self, centre: np.ndarray, axis_towards: np.ndarray, fallback_angle: float, R: float
+    ) -> BubbleFrame:
+        d = np.asarray(axis_towards, dtype=float) - centre
+        angle = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else fallback_angle
+        return BubbleFrame(float(centre[0]), float(centre[1]), float(wrap_angle(angle)), float(R))
+
+    def _target(self, plan: BubbleChain, centre: np.ndarray) -> np.ndarray:
+        i = plan.enclosing(centre)
+        if i is None:
+            # the current bubble's centre left the plan's union (a detour around a sensed
+            # obstacle): head for the plan bubble nearest to it
+            i = int(np.argmin(np.linalg.norm(plan.centres() - centre, axis=1)))
+        nxt = plan.bubbles[i].parent
+        return plan.bubbles[nxt if nxt is not None else i].centre
+
+    # -- the run ------------------------------------------------------------------------------
+    def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:
+        """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's disc (radius ``Ri``)."""
+        for label, point in (("start", start), ("goal", goal)):
+            clearance = float(self.scene.clearance(np.asarray(point, dtype=float)[None, :2])[0])
+            if clearance < self.parameters.Ro:
+                raise NavigationError(
+                    f"the {label} {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
+                    f"< Ro = {self.parameters.Ro:.3f} m, the radius of the robot's bubble "
+                    f"(sigma_o Ri); move the {label} at least Ro away from every obstacle or lower "
+                    "sigma_o."
+                )
+        return plan_bubbles(
+            self.scene, np.asarray(start)[:2], np.asarray(goal)[:2], self.parameters.Ri
+        )
+
+    def run(
+        self,
+        start: Sequence[float],
+        goal: Sequence[float],
+        *,
+        plan: BubbleChain | None = None,
+        progress: bool = False,
+    ) -> NavigationResult:
+        """Navigate from ``start = [x, y, theta]`` (at rest, or ``[x, y, theta, v, thetadot]``)
+        to ``goal = [x, y, theta]``.
+
+        Parameters
+        ----------
+        start : sequence of float
+            Initial pose [m, m, rad], optionally with speeds [m/s, rad/s].
+        goal : sequence of float
+            Goal position and heading [m, m, rad].
+        plan : BubbleChain, optional
+            A plan from :meth:`plan`; computed when omitted.
+        progress : bool, optional
+            Show a tqdm progress bar over simulated time.
+
+        Returns
+        -------
+        NavigationResult
+
+        Raises
+        ------
+        NavigationError
+            Start or goal too close to an obstacle for the robot's bubble, or a start state that
+            is infeasible in every bubble (too fast).
+        """
+        p, s = self.parameters, self.settings
+        x = np.zeros(5)
+        x[: len(start)] = np.asarray(start, dtype=float)
+        goal = np.asarray(goal, dtype=float)
+        if goal.shape != (3,) or not np.isfinite(goal).all() or not np.isfinite(x).all():
+            raise NavigationError(
+                "start must be [x, y, theta(, v, thetadot)] and goal [x, y, theta], all finite."
+            )
+        plan = plan if plan is not None else self.plan(x[:2], goal[:2])
+        R_run, R_last = p.R, p.R_last
+
+        self.prepare()
+        started = time.perf_counter()
+        # the first bubble: centred on the robot, X axis at the first target
+        centre = x[:2].copy()
+        target = self._target(plan, centre)
+        bubble = self._frame(centre, target, x[2], R_run)
+        Kp = self.check_dynamic_feasibility(x, bubble, "B")
+        if Kp is None:
+            raise NavigationError(
+                f"the start state (v = {x[3]:.3f} m/s, thetadot = {x[4]:.3f} rad/s) is infeasible "
+                "for the first bubble ((2.34)/(2.46)); start slower (brake first)."
+            )
+        kind, mode = "B", "run"
+        segments: list[Segment] = [Segment(0.0, kind, bubble, Kp, mode, True)]
+        chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
+        t = 0.0
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(
+                total=round(s.t_max), unit="sim s", desc="navigating", leave=False, mininterval=0.25
+            )
+        while t < s.t_max:
+            loop = self.loop(kind)
+            X, TAU, MON, x_end = loop(x, self.controllers[kind].params(Kp, bubble))
+            chunks_x.append(X.T)
+            chunks_tau.append(TAU.T)
+            chunks_mon.append(MON.T)
+            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            x, t = x_end, t + loop.period
+            if bar is not None and int(t) > bar.n:
+                bar.update(min(int(t), bar.total) - bar.n)  # tqdm throttles the redraws
+            if not np.isfinite(x).all():
+                break
+            # -- decision ---------------------------------------------------------------------
+            switched = False
+            if mode == "run":
+                target = self._target(plan, np.array([bubble.x, bubble.y]))
+                candidate = self.find_free_bubble(x[:2], target)
+                if candidate is not None:
+                    at_goal = bool(np.allclose(candidate, goal[:2], atol=1e-12))
+                    new_kind = "A" if at_goal else "B"
+                    new_bubble = self._frame(candidate, target, x[2], R_run)
+                    if at_goal:  # A is heading-free; orient its frame along the approach
+                        new_bubble = self._frame(
+                            candidate, candidate + (candidate - x[:2]), x[2], R_run
+                        )
+                    new_Kp = self.check_dynamic_feasibility(x, new_bubble, new_kind)
+                    if new_Kp is not None:
+                        kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
+                        mode = "goal" if at_goal else "run"
+            elif mode == "goal":
+                if np.hypot(*(x[:2] - goal[:2])) < p.delta * p.Ri:
+                    final = BubbleFrame(
+                        float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), R_last
+                    )
+                    new_Kp = self.check_dynamic_feasibility(x, final, "B")
+                    if new_Kp is not None:
+                        kind, bubble, Kp, switched, mode = "B", final, new_Kp, True, "final"
+            elif mode == "final":
+                # The final bubble (R = delta Ri) already holds the centre within delta Ri of
+                # the goal; controller B's damping is lowest along the heading, so the robot may
+                # shuttle inside it for minutes. Done once the heading has converged.
+                heading_error = abs(float(wrap_angle(x[2] - goal[2])))
+                if abs(x[4]) < s.settle_speed and heading_error < s.settle_heading:
+                    break
+            segments.append(Segment(t, kind, bubble, Kp, mode, switched))
+        if bar is not None:
+            bar.close()
+        wall = time.perf_counter() - started
+
+        X = np.vstack(chunks_x + [x[None, :]])
+        TAU = np.vstack(chunks_tau + [chunks_tau[-1][-1:]])
+        MON = np.vstack(chunks_mon + [chunks_mon[-1][-1:]])
+        seg = np.concatenate(chunks_seg + [chunks_seg[-1][-1:]])
+        times = np.arange(len(X)) * s.dt
+        return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall)
+
+    def _result(self, times, X, TAU, MON, seg, segments, plan, goal, wall) -> NavigationResult:
+        p = self.parameters
+        centres = np.array([[segments[i].bubble.x, segments[i].bubble.y] for i in seg])
+        radii = np.array([segments[i].bubble.R for i in seg])
+        rho_ratio = np.linalg.norm(X[:, :2] - centres, axis=1) / radii
+        V = MON[:, 2]
+        # V must not increase while the bubble and gain stay the same: compare consecutive
+        # samples that belong to the same bubble (a "stay" decision keeps the bubble)
+        same = np.zeros(len(seg) - 1, dtype=bool)
+        bubble_id = np.cumsum([s.switched for s in segments])[seg]
+        same = bubble_id[1:] == bubble_id[:-1]
+        rise = (V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300)
+        max_rise = float(rise[same].max()) if same.any() else 0.0
+        clearance = self.scene.clearance(X[:, :2]) - p.Ri
+        position_error = float(np.hypot(*(X[-1, :2] - goal[:2])))
+        heading_error = abs(float(wrap_angle(X[-1, 2] - goal[2])))
+        certificate = Certificate(
+            max_torque_ratio=float(MON[:, 0].max() / p.tau_max),
+            max_kinetic_ratio=float(MON[:, 1].max() / p.U_KE_max),
+            min_clearance=float(clearance.min()),
+            left_bubble=bool((rho_ratio >= 1.0).any()),
+            max_lyapunov_increase=max(max_rise, 0.0),
+            lyapunov_tolerance=1e-6,
+            goal_reached=bool(
+                position_error <= p.delta * p.Ri and heading_error <= self.settings.settle_heading
+            ),
+            final_position_error=position_error,
+            final_heading_error=heading_error,
+            switches=int(sum(s.switched for s in segments)) - 1,
+            time=float(times[-1]),
+        )
+        return NavigationResult(
+            t=times,
+            x=X,
+            tau=TAU,
+            kinetic_energy=MON[:, 1],
+            lyapunov=V,
+            rho_ratio=rho_ratio,
+            segment_index=seg,
+            segments=segments,
+            plan=plan,
+            certificate=certificate,
+            wall_time=wall,
+            parameters=p,
+        )
