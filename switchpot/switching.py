@@ -533,10 +533,17 @@ class UnicycleNavigator:
             bar.close()
         wall = time.perf_counter() - started
 
+        # the final state, with the torque and energies of the segment that produced it
+        last = int(chunks_seg[-1][-1])
+        active = segments[last]
+        theta = self.controllers[active.kind].params(active.Kp, active.bubble)
+        tau_end = np.asarray(self.controllers[active.kind].law(x, theta)).ravel()
+        V_end, _, U_KE_end = self._energies[active.kind](x, theta)
         X = np.vstack(chunks_x + [x[None, :]])
-        TAU = np.vstack(chunks_tau + [chunks_tau[-1][-1:]])
-        MON = np.vstack(chunks_mon + [chunks_mon[-1][-1:]])
-        seg = np.concatenate(chunks_seg + [chunks_seg[-1][-1:]])
+        TAU = np.vstack(chunks_tau + [tau_end[None, :]])
+        end = np.array([[np.linalg.norm(tau_end), U_KE_end[0, 0], V_end[0, 0]]])
+        MON = np.vstack(chunks_mon + [end])
+        seg = np.concatenate(chunks_seg + [np.array([last])])
         times = np.arange(len(X)) * s.dt
         return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall)
 
