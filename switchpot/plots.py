@@ -162,3 +162,71 @@ def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 
     animation.save(path, writer=PillowWriter(fps=12))
     plt.close(fig)
     return path
+
+
+def plot_chi(
+    kind: str, parameters=None, *, R: float | None = None, resolution: int = 121
+) -> Figure:
+    """Fig. 3.2: ``chi(p) = chi1 + alpha_hat_m chi2bar / sqrt(mu)`` over the bubble, as a polar map
+    with radius ``eps = rho / R`` and angle ``(theta - phi)/2`` (controller A, which depends on
+    nothing else) or ``theta/4`` (controller B, maximised over ``phi``), with ``chi_m`` marked.
+
+    Parameters
+    ----------
+    kind : {"A", "B"}
+    parameters : UnicycleControlParameters, optional
+        Default Table 3.1.
+    R : float, optional
+        Free radius [m]; default ``Ro - Ri``.
+    resolution : int, optional
+        Grid points per axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import casadi as ca
+
+    from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, chi_function, mu, unicycle_chi_m
+    from switchpot.control import _default_unicycle
+    from switchpot.potentials import potential_a, potential_b
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    R = p.R if R is None else R
+    model = _default_unicycle()
+    q, Rs = ca.SX.sym("q", 3), ca.SX.sym("R")
+    build = potential_a if kind == "A" else potential_b
+    potential = ca.Function("U", [q, Rs], [build(q, Rs, p.gamma)])
+    chi = chi_function(
+        model, potential, lam=p.lam, alpha_hat_m=p.alpha_hat_m(kind), mu=mu(model, np.zeros((1, 3)))
+    )
+    eps = np.linspace(0.0, 0.99, resolution)
+    # the plotted angle covers theta - phi (A) or theta (B) in [-pi, pi] exactly once
+    half_width = np.pi / 2 if kind == "A" else np.pi / 4
+    angle = np.linspace(-half_width, half_width, resolution)
+    E, W = np.meshgrid(eps, angle, indexing="ij")
+    if kind == "A":  # phi = 0, theta = 2 w: chi depends on eps and theta - phi only
+        pts = np.stack([R * E.ravel(), 0 * E.ravel(), 2 * W.ravel()])
+        values = np.array(chi.map(pts.shape[1])(pts, R)[0]).reshape(E.shape)
+    else:  # theta = 4 w, maximise over phi
+        values = np.full(E.shape, -np.inf)
+        for phi in np.linspace(-np.pi, np.pi, 25):
+            pts = np.stack(
+                [R * E.ravel() * np.cos(phi), R * E.ravel() * np.sin(phi), 4 * W.ravel()]
+            )
+            values = np.maximum(values, np.array(chi.map(pts.shape[1])(pts, R)[0]).reshape(E.shape))
+    best = unicycle_chi_m(kind, p, R=R, model=model).value
+    fig = plt.figure(figsize=(5, 4.5))
+    ax = fig.add_subplot(projection="polar")
+    mesh = ax.pcolormesh(W, E, values, shading="auto", cmap="viridis")
+    ax.set_thetamin(-np.degrees(half_width))
+    ax.set_thetamax(np.degrees(half_width))
+    fig.colorbar(mesh, ax=ax, pad=0.1, label=r"$\chi(p)$ [1/m]")
+    label = r"$(\theta-\phi)/2$" if kind == "A" else r"$\theta/4$ (max over $\phi$)"
+    ax.set_title(
+        f"controller {kind}, R = {R:.4f} m: $\\chi_m$ = {best:.2f}\nangle: {label}, "
+        r"radius: $\epsilon$",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    return fig

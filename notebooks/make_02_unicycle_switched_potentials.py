@@ -1,0 +1,48 @@
+"""Writes 02_unicycle_switched_potentials.ipynb (kept as a script so its source is reviewable)."""
+
+import nbformat as nbf
+
+code, md = nbf.v4.new_code_cell, nbf.v4.new_markdown_cell
+cells = [
+    md("# 02 · Switched bounded potentials for the unicycle\n\n"
+       "Controllers A and B of Ch. 3 as bounded potentials in a bubble, the torque bound "
+       "`chi_m` of Fig. 3.2, and the switching navigation of Alg. 3.5.1 through the default maze "
+       "with a certificate of every bound."),
+    code("%matplotlib inline\nimport numpy as np\nimport matplotlib.pyplot as plt\n"
+         "import casadi as ca\n\nfrom switchpot import plots\n"
+         "from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1 as P\n"
+         "from switchpot.potentials import potential_a, potential_b, analytical_switch"),
+    md("## The potentials\n`U_Sigma = h_lam(U_inf)` with `h_lam(x) = x/(lam + x)` stays below 1 "
+       "inside the bubble and tends to 1 at its rim; shown at heading `theta = 0`."),
+    code("q, R = ca.SX.sym('q', 3), ca.SX.sym('R')\n"
+         "fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), subplot_kw={'projection': '3d'})\n"
+         "r = np.linspace(0, 0.98, 40)[:, None] * P.R\nphi = np.linspace(-np.pi, np.pi, 60)[None, :]\n"
+         "X, Y = r * np.cos(phi), r * np.sin(phi)\n"
+         "for ax, (name, build) in zip(axes, [('A', potential_a), ('B', potential_b)]):\n"
+         "    U = ca.Function('U', [q, R], [analytical_switch(build(q, R, P.gamma), P.lam)])\n"
+         "    pts = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)])\n"
+         "    Z = np.array(U.map(X.size)(pts, P.R)).reshape(X.shape)\n"
+         "    assert (Z < 1).all() and Z.min() >= 0\n"
+         "    ax.plot_surface(X, Y, Z, cmap='viridis')\n"
+         "    ax.set_title(f'controller {name}: U_Sigma at theta = 0')"),
+    md("## Fig. 3.2: the torque bound `chi_m`\nThe dissertation reports 30.74 (A) and 24.80 (B); "
+       "in the last bubble of radius `(1 + delta) Ri`, 82.04."),
+    code("fig_a = plots.plot_chi('A'); fig_b = plots.plot_chi('B')\n"
+         "from switchpot.bounds import unicycle_chi_m\n"
+         "values = {'A': unicycle_chi_m('A').value, 'B': unicycle_chi_m('B').value,\n"
+         "          'B last': unicycle_chi_m('B', R=P.R_last).value}\n"
+         "print({k: round(v, 4) for k, v in values.items()})\n"
+         "assert abs(values['B'] - 24.80) < 0.05 and abs(values['B last'] - 82.04) < 0.05"),
+    md("## Navigating the default maze (Alg. 3.5.1)\nThe robot lives in a bubble of radius "
+       "`Ro = 2 Ri`, switched every 0.15 s when the next one is dynamically feasible; the closed "
+       "loop between decisions is one compiled CasADi call."),
+    code("from switchpot.runner import navigate\nfrom switchpot.scenario import default_scenario\n\n"
+         "scenario = default_scenario()\nresult = navigate(scenario)\n"
+         "print(f'real-time factor: {result.real_time_factor:.0f}')\n"
+         "result.certificate.as_dict()"),
+    code("assert result.certificate.holds\n"
+         "plots.plot_navigation_map(scenario.scene, result);\nplots.plot_limits(result);"),
+]
+notebook = nbf.v4.new_notebook(cells=cells, metadata={"kernelspec": {
+    "name": "python3", "display_name": "Python 3", "language": "python"}})
+nbf.write(notebook, "02_unicycle_switched_potentials.ipynb")
