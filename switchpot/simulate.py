@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from models.errors import SwitchpotError
+from switchpot.potentials import wrap_angle  # noqa: F401  (re-exported: one wrap for all)
 
 
 class SimulationError(SwitchpotError):
@@ -217,10 +218,3 @@ def closed_loop(
     return ClosedLoop(
         function=function, dt=float(dt), steps=int(steps), monitor_names=monitor_names
     )
-
-
-def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
-    """Wrap angles to ``(-pi, pi]`` [rad]."""
-    wrapped = np.mod(np.asarray(angle) + np.pi, 2 * np.pi) - np.pi
-    wrapped = np.where(wrapped == -np.pi, np.pi, wrapped)
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped

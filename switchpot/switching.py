@@ -43,7 +43,8 @@ from switchpot.control import BubbleFrame, unicycle_controller
 from switchpot.errors import PlannerError
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain, plan_bubbles
-from switchpot.simulate import ClosedLoop, FastFunction, closed_loop, wrap_angle
+from switchpot.potentials import wrap_angle
+from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
 
 
 class NavigationError(PlannerError):
