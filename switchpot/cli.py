@@ -106,7 +106,42 @@ def _run_unicycle(spec: str | None, out: str | None, gif: bool, progress: bool) 
     return 0 if holds else 3
 
 
+#: Built-in scenarios of the other vehicles: name -> (module, function). Each function takes
+#: ``(name, out_dir, gif=..., [sampled=...])`` and returns a JSON-able summary whose
+#: ``certificate`` (when present) has a ``holds`` flag.
+OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
+    "heli-bubble": ("switchpot.vehicles.helicopter_control", "run_heli_scenario"),
+    "heli-path": ("switchpot.vehicles.helicopter_control", "run_heli_scenario"),
+}
+
+
+def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
+    import importlib
+
+    module, function = OTHER_SCENARIOS[name]
+    run = getattr(importlib.import_module(module), function)
+    out_dir = Path(out) if out else Path("out") / name
+    print(f"switchpot run {name} -> {out_dir}")
+    options = {"gif": gif}
+    if sampled:
+        options["sampled"] = True
+    info = run(name, out_dir, **options)
+    certificate = info.get("certificate", {})
+    for key, value in certificate.items():
+        if not isinstance(value, (dict, list)):
+            print(f"  {key}: {value:.6g}" if isinstance(value, float) else f"  {key}: {value}")
+    print("  wrote " + ", ".join(str(f) for f in info.get("files", [])))
+    holds = certificate.get("holds", True)
+    print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
+    return 0 if holds else 3
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
+    if args.scenario in OTHER_SCENARIOS:
+        return _run_other(args.scenario, args.out, args.gif, args.sampled)
+    if args.sampled:
+        print("switchpot run: --sampled applies to the helicopter scenarios only", file=sys.stderr)
+        return 2
     return _run_unicycle(args.scenario, args.out, args.gif, not args.no_progress)
 
 
@@ -171,13 +206,19 @@ def build_parser() -> argparse.ArgumentParser:
         "run",
         help="plan and simulate a scenario, write figures and a certificate",
         description="Plan a bubble chain, navigate it with switched potentials and certify every "
-        "bound. SCENARIO is a built-in name (maze) or a TOML file (see switchpot/scenario.py). "
-        "Examples: switchpot run; switchpot run maze --gif; switchpot run my_map.toml --out res",
+        "bound. SCENARIO is a built-in name (maze, " + ", ".join(OTHER_SCENARIOS) + ") or a "
+        "unicycle TOML file (see switchpot/scenario.py). Examples: switchpot run; switchpot run "
+        "maze --gif; switchpot run my_map.toml --out res; switchpot run heli-path --sampled",
     )
     p.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--sampled",
+        action="store_true",
+        help="helicopter: LLC every 0.03 s, HLC every 0.3 s, inputs held",
+    )
     p.set_defaults(run=_cmd_run)
 
     p = sub.add_parser(

@@ -41,3 +41,15 @@ def test_codegen_writes_a_working_library(tmp_path, capsys):
     )
     assert (tmp_path / "c" / "libswitchpot_unicycle.so").exists()
     assert "|C - CasADi| = 0.0e+00" in capsys.readouterr().out
+
+
+def test_run_helicopter_bubble_through_the_cli(tmp_path, capsys):
+    assert main(["run", "heli-bubble", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "every bound held" in out
+    assert (tmp_path / "summary.json").exists() and (tmp_path / "states.png").exists()
+
+
+def test_sampled_flag_is_refused_for_the_unicycle(capsys):
+    assert main(["run", "maze", "--sampled"]) == 2
+    assert "helicopter" in capsys.readouterr().err
