@@ -112,11 +112,30 @@ def _run_unicycle(spec: str | None, out: str | None, gif: bool, progress: bool) 
 OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
     "heli-bubble": ("switchpot.vehicles.helicopter_control", "run_heli_scenario"),
     "heli-path": ("switchpot.vehicles.helicopter_control", "run_heli_scenario"),
+    "iwp-velocity": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
+    "iwp-position": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
+    "iwp-maze": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
 }
+
+
+def _holds(info: dict) -> bool:
+    """A scenario's verdict: its certificate's ``holds``, or every run's bound flags."""
+    if "certificate" in info:
+        return bool(info["certificate"].get("holds", True))
+    flags = [
+        v
+        for run in info.get("runs", {}).values()
+        for k, v in run.items()
+        if isinstance(v, bool) and k.endswith(("within_limit", "free", "reached"))
+    ]
+    return all(flags)
 
 
 def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
     import importlib
+    import json
+
+    from switchpot.runner import write_atomically
 
     module, function = OTHER_SCENARIOS[name]
     run = getattr(importlib.import_module(module), function)
@@ -126,12 +145,21 @@ def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
     if sampled:
         options["sampled"] = True
     info = run(name, out_dir, **options)
-    certificate = info.get("certificate", {})
-    for key, value in certificate.items():
+    for key, value in info.get("certificate", {}).items():
         if not isinstance(value, (dict, list)):
             print(f"  {key}: {value:.6g}" if isinstance(value, float) else f"  {key}: {value}")
-    print("  wrote " + ", ".join(str(f) for f in info.get("files", [])))
-    holds = certificate.get("holds", True)
+    for label, values in info.get("runs", {}).items():
+        print(
+            f"  {label}: "
+            + ", ".join(f"{k}={v}" for k, v in values.items() if not isinstance(v, (dict, list)))
+        )
+    files = [str(f) for f in info.get("files", info.get("figures", []))]
+    summary = out_dir / "summary.json"
+    if str(summary) not in files:
+        write_atomically(summary, json.dumps(info, indent=2).encode())
+        files.append(str(summary))
+    print("  wrote " + ", ".join(files))
+    holds = _holds(info)
     print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
     return 0 if holds else 3
 

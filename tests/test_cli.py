@@ -53,3 +53,10 @@ def test_run_helicopter_bubble_through_the_cli(tmp_path, capsys):
 def test_sampled_flag_is_refused_for_the_unicycle(capsys):
     assert main(["run", "maze", "--sampled"]) == 2
     assert "helicopter" in capsys.readouterr().err
+
+
+def test_run_pendulum_maze_through_the_cli(tmp_path, capsys):
+    assert main(["run", "iwp-maze", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "reached_goal=True" in out and "every bound held" in out
+    assert (tmp_path / "summary.json").exists() and (tmp_path / "iwp_maze.png").exists()
