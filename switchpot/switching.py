@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Literal
 
 import casadi as ca
@@ -45,6 +45,9 @@ from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain, plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
+
+#: ``(x, bubble, kind) -> gain or None``: the feasibility test of a prospective bubble.
+Feasibility = Callable[[np.ndarray, BubbleFrame, str], float | None]
 
 
 class NavigationError(PlannerError):
@@ -313,7 +316,9 @@ class UnicycleNavigator:
         """Largest step of a new bubble's centre from the robot, ``sigma_s (sigma_o - 1) Ri``."""
         return self.parameters.xi_m
 
-    def find_free_bubble(self, position: ArrayLike, target: ArrayLike) -> np.ndarray | None:
+    def find_free_bubble(
+        self, position: ArrayLike, target: ArrayLike, *, scene: Scene | None = None
+    ) -> np.ndarray | None:
         """``FindFreeBubble``: the free bubble centre within ``xi_m`` of ``position`` closest to
         ``target`` (``None`` if no sampled centre is free).
 
@@ -323,12 +328,17 @@ class UnicycleNavigator:
             Robot centre [m].
         target : array_like, shape (2,)
             Target bubble centre [m].
+        scene : Scene, optional
+            Obstacles the bubble must not intersect; default the navigator's known scene. The
+            experiment loop (:mod:`switchpot.experiment`) passes the known scene extended with
+            the obstacles its range sensors see.
 
         Returns
         -------
         numpy.ndarray or None
             Shape ``(2,)``.
         """
+        scene = self.scene if scene is None else scene
         r = np.asarray(position, dtype=float)
         g = np.asarray(target, dtype=float)
         Ro = self.parameters.Ro
@@ -338,7 +348,7 @@ class UnicycleNavigator:
             straight = g.copy()  # the target itself is reachable: exact, so BNext.rG = rg/G
         else:
             straight = r + gap * (self.xi_m / distance)
-        if self.scene.bubble_is_free(straight, Ro):
+        if scene.bubble_is_free(straight, Ro):
             return straight
         s = self.settings
         xi = np.linspace(0.0, self.xi_m, s.radial_steps + 1)
@@ -352,7 +362,7 @@ class UnicycleNavigator:
             axis=1,
         )
         centres = r + offsets
-        free = self.scene.bubbles_are_free(centres, np.full(len(centres), Ro))
+        free = scene.bubbles_are_free(centres, np.full(len(centres), Ro))
         if not free.any():
             return None
         centres = centres[free]
@@ -403,6 +413,129 @@ class UnicycleNavigator:
         nxt = plan.bubbles[i].parent
         return plan.bubbles[nxt if nxt is not None else i].centre
 
+    def first_segment(
+        self, x: np.ndarray, plan: BubbleChain, *, feasibility: Feasibility | None = None
+    ) -> Segment:
+        """The first bubble of a run: centred on the robot, X axis at the first target, with
+        controller B.
+
+        Parameters
+        ----------
+        x : numpy.ndarray, shape (5,)
+            ``[xc, yc, theta, v, thetadot]`` [m, m, rad, m/s, rad/s].
+        plan : BubbleChain
+        feasibility : callable, optional
+            ``(x, bubble, kind) -> gain or None``; default :meth:`check_dynamic_feasibility`
+            (the kinematic navigator passes its geometric check).
+
+        Returns
+        -------
+        Segment
+            Starting at ``t0 = 0``, ``switched=True``.
+
+        Raises
+        ------
+        NavigationError
+            The start state is infeasible in that bubble (too fast).
+        """
+        feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
+        centre = np.asarray(x[:2], dtype=float).copy()
+        target = self._target(plan, centre)
+        bubble = self._frame(centre, target, x[2], self.parameters.R)
+        Kp = feasibility(x, bubble, "B")
+        if Kp is None:
+            raise NavigationError(
+                f"the start state (v = {x[3]:.3f} m/s, thetadot = {x[4]:.3f} rad/s) is infeasible "
+                "for the first bubble ((2.34)/(2.46)); start slower (brake first)."
+            )
+        return Segment(0.0, "B", bubble, Kp, "run", True)
+
+    def decide(
+        self,
+        current: Segment,
+        x: np.ndarray,
+        t: float,
+        plan: BubbleChain,
+        goal: np.ndarray,
+        *,
+        scene: Scene | None = None,
+        feasibility: Feasibility | None = None,
+        bubble_axis: Literal["target", "step"] = "target",
+    ) -> Segment | None:
+        """One decision of Alg. 3.5.1 (``FindFreeBubble``, ``CheckDynamicFeasibility``,
+        ``SwitchTo``, ``HandleLastBubble``) for state ``x`` at time ``t``.
+
+        The navigator keeps no per-run state (it all lives in ``current``), so one instance can
+        serve several robots stepped in lock-step.
+
+        Parameters
+        ----------
+        current : Segment
+            The segment that has just run.
+        x : numpy.ndarray, shape (5,)
+            State now, ``[xc, yc, theta, v, thetadot]``.
+        t : float
+            Time now [s] (the new segment's ``t0``).
+        plan : BubbleChain
+        goal : numpy.ndarray, shape (3,)
+            ``[x, y, theta]`` [m, m, rad].
+        scene : Scene, optional
+            Obstacles for ``FindFreeBubble`` (default the known scene).
+        feasibility : callable, optional
+            As in :meth:`first_segment`.
+        bubble_axis : {"target", "step"}, optional
+            Where a new travelling bubble's X axis points: at the target (Sec. 3.5.1, the
+            default), or along the step from the robot to the new centre (the direction ``v``
+            of Fig. 3.4). Controller B's equilibria fill its bubble's whole Y axis, so after a
+            sideways step (a detour the plan did not foresee) a slow robot already sits on it
+            and stalls under "target"; under "step" it drives to the new centre. The kinematic
+            navigator and the experiment loop use "step".
+
+        Returns
+        -------
+        Segment or None
+            The segment to run next (``switched=False`` when the bubble is kept), or ``None``
+            once the robot has settled in the final bubble (the run is over).
+        """
+        feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
+        p, s = self.parameters, self.settings
+        kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
+        switched = False
+        if mode == "run":
+            target = self._target(plan, np.array([bubble.x, bubble.y]))
+            candidate = self.find_free_bubble(x[:2], target, scene=scene)
+            if candidate is not None:
+                at_goal = bool(np.allclose(candidate, goal[:2], atol=1e-12))
+                new_kind = "A" if at_goal else "B"
+                towards = target
+                # "step": the X axis continues the step robot -> centre (undefined for a
+                # zero step, which keeps the target)
+                if bubble_axis == "step" and np.hypot(*(candidate - x[:2])) > 1e-9:
+                    towards = candidate + (candidate - x[:2])
+                new_bubble = self._frame(candidate, towards, x[2], p.R)
+                if at_goal:  # A is heading-free; orient its frame along the approach
+                    new_bubble = self._frame(candidate, candidate + (candidate - x[:2]), x[2], p.R)
+                new_Kp = feasibility(x, new_bubble, new_kind)
+                if new_Kp is not None:
+                    kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
+                    mode = "goal" if at_goal else "run"
+        elif mode == "goal":
+            if np.hypot(*(x[:2] - goal[:2])) < p.delta * p.Ri:
+                final = BubbleFrame(
+                    float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last
+                )
+                new_Kp = feasibility(x, final, "B")
+                if new_Kp is not None:
+                    kind, bubble, Kp, switched, mode = "B", final, new_Kp, True, "final"
+        elif mode == "final":
+            # The final bubble (R = delta Ri) already holds the centre within delta Ri of
+            # the goal; controller B's damping is lowest along the heading, so the robot may
+            # shuttle inside it for minutes. Done once the heading has converged.
+            heading_error = abs(float(wrap_angle(x[2] - goal[2])))
+            if abs(x[4]) < s.settle_speed and heading_error < s.settle_heading:
+                return None
+        return Segment(t, kind, bubble, Kp, mode, switched)
+
     # -- the run ------------------------------------------------------------------------------
     def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:
         """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's disc (radius ``Ri``)."""
@@ -451,7 +584,7 @@ class UnicycleNavigator:
             Start or goal too close to an obstacle for the robot's bubble, or a start state that
             is infeasible in every bubble (too fast).
         """
-        p, s = self.parameters, self.settings
+        s = self.settings
         x = np.zeros(5)
         x[: len(start)] = np.asarray(start, dtype=float)
         goal = np.asarray(goal, dtype=float)
@@ -460,22 +593,10 @@ class UnicycleNavigator:
                 "start must be [x, y, theta(, v, thetadot)] and goal [x, y, theta], all finite."
             )
         plan = plan if plan is not None else self.plan(x[:2], goal[:2])
-        R_run, R_last = p.R, p.R_last
 
         self.prepare()
         started = time.perf_counter()
-        # the first bubble: centred on the robot, X axis at the first target
-        centre = x[:2].copy()
-        target = self._target(plan, centre)
-        bubble = self._frame(centre, target, x[2], R_run)
-        Kp = self.check_dynamic_feasibility(x, bubble, "B")
-        if Kp is None:
-            raise NavigationError(
-                f"the start state (v = {x[3]:.3f} m/s, thetadot = {x[4]:.3f} rad/s) is infeasible "
-                "for the first bubble ((2.34)/(2.46)); start slower (brake first)."
-            )
-        kind, mode = "B", "run"
-        segments: list[Segment] = [Segment(0.0, kind, bubble, Kp, mode, True)]
+        segments: list[Segment] = [self.first_segment(x, plan)]
         chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
         t = 0.0
         bar = None
@@ -486,8 +607,10 @@ class UnicycleNavigator:
                 total=round(s.t_max), unit="sim s", desc="navigating", leave=False, mininterval=0.25
             )
         while t < s.t_max:
-            loop = self.loop(kind)
-            X, TAU, MON, x_end = loop(x, self.controllers[kind].params(Kp, bubble))
+            current = segments[-1]
+            loop = self.loop(current.kind)
+            params = self.controllers[current.kind].params(current.Kp, current.bubble)
+            X, TAU, MON, x_end = loop(x, params)
             chunks_x.append(X.T)
             chunks_tau.append(TAU.T)
             chunks_mon.append(MON.T)
@@ -497,39 +620,10 @@ class UnicycleNavigator:
                 bar.update(min(int(t), bar.total) - bar.n)  # tqdm throttles the redraws
             if not np.isfinite(x).all():
                 break
-            # -- decision ---------------------------------------------------------------------
-            switched = False
-            if mode == "run":
-                target = self._target(plan, np.array([bubble.x, bubble.y]))
-                candidate = self.find_free_bubble(x[:2], target)
-                if candidate is not None:
-                    at_goal = bool(np.allclose(candidate, goal[:2], atol=1e-12))
-                    new_kind = "A" if at_goal else "B"
-                    new_bubble = self._frame(candidate, target, x[2], R_run)
-                    if at_goal:  # A is heading-free; orient its frame along the approach
-                        new_bubble = self._frame(
-                            candidate, candidate + (candidate - x[:2]), x[2], R_run
-                        )
-                    new_Kp = self.check_dynamic_feasibility(x, new_bubble, new_kind)
-                    if new_Kp is not None:
-                        kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
-                        mode = "goal" if at_goal else "run"
-            elif mode == "goal":
-                if np.hypot(*(x[:2] - goal[:2])) < p.delta * p.Ri:
-                    final = BubbleFrame(
-                        float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), R_last
-                    )
-                    new_Kp = self.check_dynamic_feasibility(x, final, "B")
-                    if new_Kp is not None:
-                        kind, bubble, Kp, switched, mode = "B", final, new_Kp, True, "final"
-            elif mode == "final":
-                # The final bubble (R = delta Ri) already holds the centre within delta Ri of
-                # the goal; controller B's damping is lowest along the heading, so the robot may
-                # shuttle inside it for minutes. Done once the heading has converged.
-                heading_error = abs(float(wrap_angle(x[2] - goal[2])))
-                if abs(x[4]) < s.settle_speed and heading_error < s.settle_heading:
-                    break
-            segments.append(Segment(t, kind, bubble, Kp, mode, switched))
+            following = self.decide(current, x, t, plan, goal)
+            if following is None:
+                break
+            segments.append(following)
         if bar is not None:
             bar.close()
         wall = time.perf_counter() - started
