@@ -115,18 +115,24 @@ OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
     "iwp-velocity": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
     "iwp-position": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
     "iwp-maze": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
+    "experiment": ("switchpot.experiment", "run_experiment_scenario"),
+    "multi-robot": ("switchpot.experiment", "run_experiment_scenario"),
+    "kinematic": ("switchpot.experiment", "run_experiment_scenario"),
 }
 
 
 def _holds(info: dict) -> bool:
-    """A scenario's verdict: its certificate's ``holds``, or every run's bound flags."""
-    if "certificate" in info:
-        return bool(info["certificate"].get("holds", True))
+    """A scenario's verdict: every ``certificate`` in it (top level, per robot) holds, or, for
+    summaries without certificates, every run's bound flags are true."""
+    certificates = [info["certificate"]] if "certificate" in info else []
+    certificates += [r["certificate"] for r in info.get("robots", []) if "certificate" in r]
+    if certificates:
+        return all(bool(c.get("holds", True)) for c in certificates)
     flags = [
         v
         for run in info.get("runs", {}).values()
         for k, v in run.items()
-        if isinstance(v, bool) and k.endswith(("within_limit", "free", "reached"))
+        if isinstance(v, bool) and (k.startswith("reached") or k.endswith(("within_limit", "free")))
     ]
     return all(flags)
 
@@ -148,6 +154,13 @@ def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
     for key, value in info.get("certificate", {}).items():
         if not isinstance(value, (dict, list)):
             print(f"  {key}: {value:.6g}" if isinstance(value, float) else f"  {key}: {value}")
+    for robot in info.get("robots", []):
+        c = robot.get("certificate", {})
+        print(
+            f"  {robot.get('name')}: reached={robot.get('reached')} holds={c.get('holds')} "
+            f"max |tau|/|tau|max={c.get('max_torque_ratio', float('nan')):.3f} "
+            f"min robot distance={c.get('min_robot_distance')}"
+        )
     for label, values in info.get("runs", {}).items():
         print(
             f"  {label}: "

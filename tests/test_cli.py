@@ -60,3 +60,9 @@ def test_run_pendulum_maze_through_the_cli(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "reached_goal=True" in out and "every bound held" in out
     assert (tmp_path / "summary.json").exists() and (tmp_path / "iwp_maze.png").exists()
+
+
+def test_run_multi_robot_verdict_covers_every_robot(tmp_path, capsys):
+    assert main(["run", "multi-robot", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("holds=True") == 3 and "every bound held" in out
