@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: install demo test lint bench regen clean
+.PHONY: install demo test lint bench regen figures clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,9 @@ bench: $(STAMP)
 
 regen: $(STAMP)
 	$(BIN)/switchpot regen
+
+figures: $(STAMP)
+	$(BIN)/switchpot figures --out figures
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache out figures

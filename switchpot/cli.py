@@ -195,6 +195,18 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return _run_unicycle(None, args.out, args.gif, progress=True)
 
 
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from switchpot.figures import make_figures
+
+    print(f"switchpot figures -> {args.out}")
+    report = make_figures(args.out, args.only or None)
+    failed = [name for name, entry in report.items() if "error" in entry]
+    for name in failed:
+        print(f"  {name}: {report[name]['error']}", file=sys.stderr)
+    print(f"  wrote {args.out}/report.json ({len(report) - len(failed)}/{len(report)} figure sets)")
+    return 0 if not failed else 3
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and documentation)."""
     parser = argparse.ArgumentParser(
@@ -261,6 +273,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="helicopter: LLC every 0.03 s, HLC every 0.3 s, inputs held",
     )
     p.set_defaults(run=_cmd_run)
+
+    p = sub.add_parser(
+        "figures",
+        help="regenerate every reproduced figure of the dissertation",
+        description="Run every reproduction (Figs. 3.2-5.7, Tables 3.2 and 5.1, Ch. 6) into one "
+        "folder with report.json. Example: switchpot figures --out figures --only fig3_6",
+    )
+    p.add_argument("--out", default="figures", metavar="DIR")
+    p.add_argument("--only", nargs="*", metavar="NAME", help="a subset of the figure sets")
+    p.set_defaults(run=_cmd_figures)
 
     p = sub.add_parser(
         "demo",

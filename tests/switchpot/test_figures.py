@@ -1,0 +1,37 @@
+"""The reproduction report: the figure sets run through the product's own functions and the
+reported numbers are the dissertation's within the README's stated tolerances."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from models.errors import SwitchpotError
+from switchpot.cli import main
+from switchpot.figures import PRODUCERS, make_figures
+
+
+def test_reproduced_numbers_of_fig3_2_table3_2_and_table5_1(tmp_path):
+    report = make_figures(tmp_path, ["fig3_2_table3_2", "table5_1_trim"])
+    chi = report["fig3_2_table3_2"]["summary"]
+    assert chi["chi_m_A"] == pytest.approx(30.74, abs=0.05)
+    assert chi["chi_m_B"] == pytest.approx(24.80, abs=0.05)
+    assert chi["chi_m_B_last"] == pytest.approx(82.04, abs=0.05)
+    assert chi["table_3_2"]["A"] == pytest.approx([10.65178, 0.306647], rel=1e-3)
+    assert chi["table_3_2"]["B"] == pytest.approx([9.75369, 0.504752], rel=1e-3)
+    trim = report["table5_1_trim"]["summary"]
+    assert trim["Tm"] == pytest.approx(48.04, abs=0.01)
+    assert trim["Tt"] == pytest.approx(2.41, abs=0.01)
+    assert trim["a_deg"] == pytest.approx(-2.91, abs=0.01)
+    assert trim["b_deg"] == pytest.approx(-0.69, abs=0.01)
+    for name in ("fig3_2a_chi_A.png", "fig3_2b_chi_B.png", "fig3_2c_chi_B_last.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    assert json.loads((tmp_path / "report.json").read_text()).keys() == report.keys()
+
+
+def test_every_producer_is_registered_once_and_unknown_ones_are_refused(tmp_path, capsys):
+    assert len(PRODUCERS) >= 12
+    with pytest.raises(SwitchpotError, match="unknown figure set"):
+        make_figures(tmp_path, ["fig9_9"])
+    assert main(["figures", "--out", str(tmp_path), "--only", "fig9_9"]) == 2
