@@ -1,0 +1,32 @@
+"""Sinc-collocation NMPC (dissertation Ch. 6, SPEC section 7).
+
+- :mod:`nmpc.sinc`: band-limited interpolation, exact integration/derivative weights.
+- :mod:`nmpc.transcription`: generic NLP of (6.7) on the sinc grid, solved with IPOPT.
+- :mod:`nmpc.problems`: the wheeled-pendulum plan of Sec. 6.3 and a kinematic unicycle plan.
+- :mod:`nmpc.tracking`: the lower-level controller following a plan (Remark 6.1).
+- :mod:`nmpc.receding`: receding horizon with computation delay (Sec. 6.4).
+- :mod:`nmpc.plots`: Figs. 6.2-6.8.
+
+Imports ``models`` and ``codegen`` only (never ``switchpot``).
+"""
+
+from __future__ import annotations
+
+from nmpc.errors import (
+    GridError,
+    InfeasibleProblemError,
+    NmpcError,
+    ProblemDefinitionError,
+    ScenarioError,
+)
+from nmpc.jobs import nmpc_iwp, run_nmpc_scenario
+
+__all__ = [
+    "GridError",
+    "InfeasibleProblemError",
+    "NmpcError",
+    "ProblemDefinitionError",
+    "ScenarioError",
+    "nmpc_iwp",
+    "run_nmpc_scenario",
+]

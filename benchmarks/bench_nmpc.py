@@ -1,0 +1,259 @@
+"""Sinc-collocation NMPC (Ch. 6): cold and warm IPOPT solves of the Sec. 6.3 problem, the
+real-time ``Tc / Tp``, and do-mpc (orthogonal collocation, same model, horizon, bounds and
+cost) on the same problem.
+
+Run: ``python -m benchmarks.bench_nmpc``. do-mpc is imported lazily (``pip install do-mpc``);
+without it that section says so and the rest still runs. Every ratio is measured in the same
+run on the same machine.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import statistics
+import time
+
+import casadi as ca
+import numpy as np
+
+from benchmarks.common import best_time, header
+from nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
+from nmpc.receding import SCENARIOS, run_receding
+
+GOAL = IWP_PLAN_TABLE_6_1.goal
+
+
+def _plan_cost(t: np.ndarray, v: np.ndarray, thetaddot: np.ndarray, alphaddot: np.ndarray,
+               effort: float) -> float:
+    """The common yardstick: ``int |v| dt + effort int (thetaddot^2 + alphaddot^2) dt`` on a
+    fine grid (trapezoid), whatever the transcription."""
+    return float(
+        np.trapezoid(np.abs(v), t) + effort * np.trapezoid(thetaddot**2 + alphaddot**2, t)
+    )
+
+
+def sinc_solves(planner: WheeledPendulumPlanner) -> dict[str, float]:
+    print("\n-- sinc collocation (N = 30, T = 0.5 s), IPOPT via CasADi --")
+    t0 = time.perf_counter()
+    WheeledPendulumPlanner(planner.parameters, planner.compiled)
+    print(f"NLP build (once per planner):            {1e3 * (time.perf_counter() - t0):8.1f} ms")
+    plan = planner.plan()
+    cold = best_time(planner.plan, repeat=7)
+    print(
+        f"cold solve (heuristic guess, no duals):  {1e3 * cold:8.1f} ms median "
+        f"({plan.result.iterations} iterations, {plan.result.status}; target <= 100 ms)"
+    )
+    # warm: the receding-horizon re-plan, 0.5 s later with the goal slid along, from the
+    # previous plan (time-shifted primal, its IPOPT multipliers)
+    times, iters = [], []
+    p0 = plan
+    for k in range(1, 21):
+        t1 = 0.5 * k
+        x1 = p0.state_at(t1)
+        goal = (GOAL[0] + 0.03 * k, GOAL[1] + 0.015 * k)
+        guess = planner.continuation_guess(p0, x1, t1, goal)
+        p1 = planner.plan(x1, goal, t_start=t1, guess=guess, warm=p0,
+                          first_inputs=p0.inputs_at(t1))
+        assert p1.success, p1.result.status
+        times.append(p1.result.solve_time)
+        iters.append(p1.result.iterations)
+        p0 = p1
+    warm_med = statistics.median(times)
+    print(
+        f"warm re-plan (0.5 s shift, goal slides): {1e3 * warm_med:8.1f} ms median, "
+        f"{1e3 * max(times):.1f} ms max over 20 ({statistics.median(iters):.0f} iterations "
+        f"median, {max(iters)} max; target <= 30 ms)"
+    )
+    x1 = plan.state_at(0.5)
+    g = planner.continuation_guess(plan, x1, 0.5, (0.53, 1.315))
+    w = plan.inputs_at(0.5)
+
+    def one_warm():
+        planner.plan(x1, (0.53, 1.315), t_start=0.5, guess=g, warm=plan, first_inputs=w)
+
+    warm_one = best_time(one_warm, repeat=7)
+    print(f"one warm re-plan, repeated:              {1e3 * warm_one:8.1f} ms median")
+    lifted = WheeledPendulumPlanner(
+        dataclasses.replace(planner.parameters, formulation="lifted"), planner.compiled
+    )
+    lp = lifted.plan()
+    t_lifted = best_time(lifted.plan, repeat=3)
+    print(
+        f"same cold solve, lifted formulation:     {1e3 * t_lifted:8.1f} ms median "
+        f"({lp.result.iterations} iterations; {lifted.transcription.nz} variables vs "
+        f"{planner.transcription.nz} condensed)"
+    )
+    t = np.linspace(0.0, plan.grid.horizon, 3001)
+    d = plan.dense(t)
+    cost = _plan_cost(t, d["v"], d["thetaddot"], d["alphaddot"], planner.parameters.effort_weight)
+    end = (plan.nodes["xo"][-1], plan.nodes["yo"][-1])
+    tau = plan.summary()["max_torque_norm_Nm"]
+    print(
+        f"plan: cost {cost:.4f} (path {np.trapezoid(np.abs(d['v']), t):.4f} m), end point "
+        f"({end[0]:.4f}, {end[1]:.4f}), |tau| max at nodes {tau:.3f} N m"
+    )
+    return {"cold": cold, "warm": warm_med, "cost": cost}
+
+
+def realtime_ratio(planner: WheeledPendulumPlanner) -> None:
+    print("\n-- receding horizon, real-time mode (Tc = 1.5 x median of the last 5 solve times, "
+          "replanning every T = 0.5 s) --")
+    spec = SCENARIOS["realtime"]
+    start = time.perf_counter()
+    r = run_receding(spec["waypoints"], planner, spec["options"])
+    s = r.summary()
+    delays = np.array([e.delay for e in r.events])
+    late = sum(e.reason == "late" for e in r.events)
+    print(
+        f"{s['plans']} plans in {time.perf_counter() - start:.1f} s wall, {late} late, "
+        f"reached: {s['reached_last_waypoint']} ({s['final_distance_m'] * 100:.1f} cm), "
+        f"max |alpha| {s['max_abs_alpha_rad']:.4f} rad"
+    )
+    print(
+        f"Tc / Tp: max {100 * s['Tc_over_Tp_max']:.2f} %, median "
+        f"{100 * np.median(delays) / s['Tp_s']:.2f} % (target <= 1 %); solve time median "
+        f"{s['solve_time_median_ms']:.1f} ms, max {s['solve_time_max_ms']:.1f} ms"
+    )
+
+
+def _do_mpc_plan(planner: WheeledPendulumPlanner, do_mpc, abs_v: str) -> dict[str, object]:
+    """The Sec. 6.3 problem in do-mpc. ``abs_v``: ``"epigraph"`` (an extra input s >= |v| as
+    two inequalities, cost s: exact at the optimum, like our split) or ``"smooth"``
+    (sqrt(v^2 + eps^2) - eps, eps = 1 mm/s)."""
+    pp = planner.parameters
+    maps = planner.maps
+    model = do_mpc.model.Model("continuous", "SX")
+    names = ("theta", "thetadot", "alpha", "alphadot", "v", "xo", "yo")
+    for n in names:
+        model.set_variable("_x", n)
+    for n in ("thetaddot", "alphaddot"):
+        model.set_variable("_u", n)
+    if abs_v == "epigraph":
+        model.set_variable("_u", "s")
+
+    def symbols():
+        x = {n: model.x[n] for n in names}
+        u = {n: model.u[n] for n in ("thetaddot", "alphaddot")}
+        state = ca.vertcat(x["xo"], x["yo"], x["theta"], x["alpha"], x["alphadot"], x["v"],
+                           x["thetadot"])
+        return x, u, state, ca.vertcat(u["thetaddot"], u["alphaddot"])
+
+    x, u, state, w = symbols()
+    model.set_rhs("theta", x["thetadot"])
+    model.set_rhs("thetadot", u["thetaddot"])
+    model.set_rhs("alpha", x["alphadot"])
+    model.set_rhs("alphadot", u["alphaddot"])
+    model.set_rhs("v", maps.vdot(state, w))  # the same inverse-feedback model
+    model.set_rhs("xo", x["v"] * ca.cos(x["theta"]))
+    model.set_rhs("yo", x["v"] * ca.sin(x["theta"]))
+    model.setup()
+    x, u, state, w = symbols()  # after setup, expressions must use the model's own symbols
+    mpc = do_mpc.controller.MPC(model)
+    mpc.settings.n_horizon = pp.N
+    mpc.settings.t_step = pp.T
+    mpc.settings.state_discretization = "collocation"
+    mpc.settings.collocation_type = "radau"
+    mpc.settings.collocation_deg = 3
+    mpc.settings.collocation_ni = 1
+    mpc.settings.store_full_solution = True
+    mpc.settings.use_terminal_bounds = True
+    mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": 0,
+                                "ipopt.max_iter": 1000}
+    # same cost, as do-mpc's sum of stage costs (a rectangle rule: times t_step)
+    effort = pp.effort_weight * (u["thetaddot"] ** 2 + u["alphaddot"] ** 2)
+    if abs_v == "epigraph":
+        speed = model.u["s"]
+        mpc.bounds["lower", "_u", "s"] = 0.0
+        mpc.set_nl_cons("abs_v_upper", x["v"] - model.u["s"], ub=0.0)
+        mpc.set_nl_cons("abs_v_lower", -x["v"] - model.u["s"], ub=0.0)
+    else:
+        speed = ca.sqrt(x["v"] ** 2 + 1e-6) - 1e-3
+    mpc.set_objective(lterm=pp.T * (speed + effort), mterm=ca.DM(0))
+    # same bounds: pitch, yaw rate, torque norm; at rest at the goal at the end
+    mpc.bounds["lower", "_x", "alpha"] = -pp.alpha_max
+    mpc.bounds["upper", "_x", "alpha"] = pp.alpha_max
+    mpc.bounds["lower", "_x", "thetadot"] = -pp.thetadot_max
+    mpc.bounds["upper", "_x", "thetadot"] = pp.thetadot_max
+    mpc.set_nl_cons("torque", ca.sumsqr(maps.torque(state, w)), ub=pp.tau_max**2)
+    for name, value in (("xo", GOAL[0]), ("yo", GOAL[1]), ("v", 0.0), ("alpha", 0.0),
+                        ("alphadot", 0.0), ("thetadot", 0.0)):
+        mpc.terminal_bounds["lower", name] = value
+        mpc.terminal_bounds["upper", name] = value
+    start = time.perf_counter()
+    mpc.setup()
+    setup = time.perf_counter() - start
+    x0 = np.zeros((7, 1))
+    mpc.x0 = x0
+    mpc.set_initial_guess()
+    start = time.perf_counter()
+    mpc.make_step(x0)
+    cold = time.perf_counter() - start
+    stats = dict(mpc.solver_stats)
+    opt = mpc.opt_x_num_unscaled
+    # states at every collocation point of every element (Radau: tau = 0, roots..., 1)
+    taus = [0.0, *ca.collocation_points(3, "radau")]
+    tv = [(pp.T * (k + tau), float(opt["_x", k, 0, j, "v"]))
+          for k in range(pp.N) for j, tau in enumerate(taus)]
+    t_v, v_pts = np.array(tv).T
+    end = (float(opt["_x", pp.N, 0, -1, "xo"]), float(opt["_x", pp.N, 0, -1, "yo"]))
+    uk = np.array([[float(opt["_u", k, 0][i]) for i in range(2)] for k in range(pp.N)])
+    # warm: the same problem again, from do-mpc's own solution and multipliers
+    start = time.perf_counter()
+    mpc.make_step(x0)
+    warm = time.perf_counter() - start
+    t_fine = np.linspace(0.0, pp.N * pp.T, 3001)
+    idx = np.minimum((t_fine // pp.T).astype(int), pp.N - 1)
+    cost = _plan_cost(t_fine, np.interp(t_fine, t_v, v_pts), uk[idx, 0], uk[idx, 1],
+                      pp.effort_weight)
+    return {"setup": setup, "cold": cold, "warm": warm, "status": stats["return_status"],
+            "iterations": stats["iter_count"], "warm_status": mpc.solver_stats["return_status"],
+            "warm_iterations": mpc.solver_stats["iter_count"], "cost": cost, "end": end,
+            "size": mpc.opt_x.size}
+
+
+def do_mpc_comparison(planner: WheeledPendulumPlanner, sinc: dict[str, float]) -> None:
+    print("\n-- do-mpc (orthogonal collocation, Radau degree 3, 30 elements of 0.5 s) --")
+    try:
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # optional-feature notices at import
+            import do_mpc  # optional, benchmark only
+        try:  # do-mpc's numpy calls on casadi objects print a long notice otherwise
+            ca.GlobalOptions.setNumpyMode(-1)
+        except AttributeError:
+            pass
+    except ImportError as exc:
+        print(f"do-mpc not available ({exc}); `pip install do-mpc` to compare.")
+        return
+    print(f"do-mpc {do_mpc.__version__}; same model (vdot through the inverse feedback), "
+          "horizon, bounds (pitch, yaw rate, |tau| <= 0.7 N m, terminal rest at the goal), cost")
+    for abs_v in ("epigraph", "smooth"):
+        r = _do_mpc_plan(planner, do_mpc, abs_v)
+        print(
+            f"|v| {abs_v:8s}: setup {1e3 * r['setup']:.0f} ms; cold {1e3 * r['cold']:.0f} ms "
+            f"({r['iterations']} it, {r['status']}), ratio to sinc cold "
+            f"{r['cold'] / sinc['cold']:.0f}x; warm re-solve {1e3 * r['warm']:.0f} ms "
+            f"({r['warm_iterations']} it, {r['warm_status']}), ratio to sinc warm "
+            f"{r['warm'] / sinc['warm']:.0f}x"
+        )
+        print(
+            f"             plan cost {r['cost']:.4f} (sinc {sinc['cost']:.4f}), end point "
+            f"({r['end'][0]:.4f}, {r['end'][1]:.4f}), {r['size']} NLP variables (sinc "
+            f"{planner.transcription.nz})"
+        )
+
+
+def main() -> None:
+    header("nmpc: sinc-collocation NMPC of the IWP (Sec. 6.3, Table 6.1)")
+    # other jobs on the machine inflate wall times: say how busy it was
+    print("load average (1, 5, 15 min): {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+    planner = WheeledPendulumPlanner()
+    sinc = sinc_solves(planner)
+    realtime_ratio(planner)
+    do_mpc_comparison(planner, sinc)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,230 @@
+"""The two jobs the CLI exposes: one IWP plan (Figs. 6.2-6.6) and a receding-horizon run
+(Figs. 6.7-6.8). Both return JSON-able summaries and write PNG figures."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from nmpc import plots
+from nmpc.errors import ProblemDefinitionError, ScenarioError
+from nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlan, IWPPlanParameters, WheeledPendulumPlanner
+from nmpc.receding import SCENARIOS, RecedingOptions, scenario
+from nmpc.tracking import TrackingGains, TrackingSimulator, track_plan
+
+#: What this toolkit does with the degenerate cost (6.15) (SPEC section 7), for reports.
+COST_CHOICE = (
+    "terminal equality x(tf) = goal (exact end point); running cost |v| (split v = v+ - v-, "
+    "exact and smooth) + 0.1 (thetaddot^2 + alphaddot^2) (regularisation: the path length is "
+    "blind to re-timing); for an infeasible goal the weighted norm 10 |x(tf) - goal| (smoothed "
+    "by 1 mm) gives the closest feasible plan"
+)
+
+_PLAN_FIELDS = {f.name for f in dataclasses.fields(IWPPlanParameters)} - {"goal"}
+
+
+def path_deviation(plan: IWPPlan, samples: int = 1501) -> float:
+    """Largest distance [m] of the planned path from the straight segment start -> goal."""
+    t = np.linspace(plan.t_start, plan.t_end, samples)
+    d = plan.dense(t)
+    p = np.column_stack([d["xo"], d["yo"]])
+    a, b = plan.start[:2], np.asarray(plan.goal, dtype=float)
+    ab = b - a
+    length2 = float(ab @ ab)
+    if length2 == 0.0:
+        return float(np.hypot(*(p - a).T).max())
+    s = np.clip((p - a) @ ab / length2, 0.0, 1.0)
+    return float(np.hypot(*(p - (a + s[:, None] * ab)).T).max())
+
+
+def _save(fig, out_dir: pathlib.Path, name: str) -> str:
+    path = out_dir / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    return str(path)
+
+
+def nmpc_iwp(
+    goal: tuple[float, float], out_dir: pathlib.Path, **options: object
+) -> dict[str, object]:
+    """Plan the Sec. 6.3 problem to ``goal``, track it, and write Figs. 6.2-6.6.
+
+    Parameters
+    ----------
+    goal : tuple of float
+        ``(xg, yg)`` [m] from the start at rest at the origin, heading 0 (Table 6.1: (0.5,
+        1.3)).
+    out_dir : pathlib.Path
+        Folder for the PNG figures (created).
+    **options
+        Fields of :class:`~nmpc.problems.IWPPlanParameters` (``N``, ``T``, ``alpha_max``,
+        ``tau_max``, ``terminal``, ``formulation`` ...), and ``early_iterations`` (IPOPT budget
+        of Fig. 6.4, default 10), ``perturbation`` (relative error of the tracking plant's
+        ``Iyy, Izz, cz``, default 0), ``figures`` (default True).
+
+    Returns
+    -------
+    dict
+        JSON-able: the plan (status, iterations, timings, end point, path deviation, final
+        heading, pitch, torques), tracking errors with and without feed-forward, the early-stop
+        plan, figure paths and the cost choice. An infeasible goal is reported (``status``),
+        with the closest feasible plan under ``closest_plan``.
+
+    Raises
+    ------
+    ProblemDefinitionError
+        Unknown option or malformed goal.
+    GridError, InfeasibleProblemError
+        Bad ``N`` / ``T``, bounds that cannot hold (e.g. ``alpha_max <= 0``).
+    """
+    goal_arr = np.asarray(goal, dtype=float).reshape(-1)
+    if goal_arr.size != 2 or not np.all(np.isfinite(goal_arr)):
+        raise ProblemDefinitionError(f"goal must be two finite numbers (x y) [m], got {goal!r}.")
+    extra = {"early_iterations", "perturbation", "figures"}
+    unknown = sorted(set(options) - _PLAN_FIELDS - extra)
+    if unknown:
+        raise ProblemDefinitionError(
+            f"unknown option(s) {unknown}; known: {sorted(_PLAN_FIELDS | extra)}."
+        )
+    early = int(options.pop("early_iterations", 10))
+    perturbation = float(options.pop("perturbation", 0.0))
+    figures = bool(options.pop("figures", True))
+    parameters = dataclasses.replace(
+        IWP_PLAN_TABLE_6_1, goal=(float(goal_arr[0]), float(goal_arr[1])), **options
+    )
+    out_dir = pathlib.Path(out_dir)
+    start = time.perf_counter()
+    planner = WheeledPendulumPlanner(parameters)
+    build = time.perf_counter() - start
+    plan = planner.plan()
+    summary: dict[str, object] = {
+        "goal": [float(goal_arr[0]), float(goal_arr[1])],
+        "build_time_ms": 1e3 * build,
+        "cost_choice": COST_CHOICE,
+        "plan": _plan_summary(plan, parameters),
+    }
+    if not plan.success and parameters.terminal == "equality":
+        # the end point cannot be reached: the weighted norm gives the closest feasible plan
+        closest = WheeledPendulumPlanner(dataclasses.replace(parameters, terminal="weighted"))
+        summary["closest_plan"] = _plan_summary(closest.plan(), parameters)
+    compiled = planner.compiled
+    names = compiled.parameter_names
+    overrides = {
+        n: compiled.parameter_values[names.index(n)] * (1.0 + perturbation)
+        for n in ("Iyy", "Izz", "cz")
+    }
+    plant = compiled.parameter_vector(**overrides)
+    gains = TrackingGains(kp=parameters.kp, kv=parameters.kv)
+    tracked = track_plan(plan, TrackingSimulator(compiled, gains, plant_parameters=plant))
+    regulator = track_plan(
+        plan,
+        TrackingSimulator(
+            compiled, dataclasses.replace(gains, feedforward=False), plant_parameters=plant
+        ),
+    )
+    summary["tracking"] = tracked.summary()
+    summary["tracking_without_feedforward"] = regulator.summary()
+    summary["tracking_plant_perturbation"] = perturbation
+    early_planner = WheeledPendulumPlanner(dataclasses.replace(parameters, max_iter=early))
+    early_plan = early_planner.plan()
+    summary["early_stop"] = _plan_summary(early_plan, parameters)
+    if figures:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        summary["figures"] = {
+            "fig6_2": _save(plots.fig6_2(), out_dir, "fig6_2"),
+            "fig6_3": _save(plots.fig6_3(plan), out_dir, "fig6_3"),
+            "fig6_4": _save(plots.fig6_4(early_plan), out_dir, "fig6_4"),
+            "fig6_5": _save(plots.fig6_5(plan, parameters.tau_norm), out_dir, "fig6_5"),
+            "fig6_6": _save(
+                plots.fig6_6([tracked, regulator], ["feed-forward + PD", "PD only (4.49)"]),
+                out_dir,
+                "fig6_6",
+            ),
+        }
+    return summary
+
+
+def _plan_summary(plan: IWPPlan, parameters: IWPPlanParameters) -> dict[str, object]:
+    out = plan.summary()
+    goal = np.asarray(plan.goal)
+    end = np.asarray(out["end_point"])
+    out["end_point_error_m"] = float(np.hypot(*(end - goal)))
+    out["path_deviation_m"] = path_deviation(plan)
+    out["heading_to_goal_rad"] = math.atan2(goal[1] - plan.start[1], goal[0] - plan.start[0])
+    out["alpha_max_rad"] = parameters.alpha_max
+    out["normalised_torque_max_nodes"] = out["max_torque_norm_Nm"] / parameters.tau_norm
+    if plan.maps is not None:
+        t = np.linspace(plan.t_start, plan.t_end, 1201)
+        out["normalised_torque_max_dense"] = float(
+            np.hypot(*plan.dense_torque(t).T).max() / parameters.tau_norm
+        )
+    out["at_rest_at_end"] = bool(
+        abs(plan.nodes["v"][-1]) < 1e-6
+        and abs(plan.nodes["alphadot"][-1]) < 1e-6
+        and abs(plan.nodes["thetadot"][-1]) < 1e-6
+        and abs(plan.nodes["alpha"][-1]) < 1e-6
+    )
+    return out
+
+
+def run_nmpc_scenario(
+    name: str,
+    out_dir: pathlib.Path,
+    *,
+    waypoints: Sequence[Sequence[float]] | None = None,
+    figures: bool = True,
+    **options: object,
+) -> dict[str, object]:
+    """Run a receding-horizon scenario (Sec. 6.4) and write Figs. 6.7-6.8.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`nmpc.receding.SCENARIOS` (``"fig6_8"``: ``Tc = 7.5 s``, ``Tp = 15 s``,
+        1.5 % model error; ``"realtime"``: ``Tc`` = measured solve time; ``"safe_stop"``: two
+        plans forced to fail).
+    out_dir : pathlib.Path
+        Folder for the PNG figures (created).
+    waypoints : sequence of (x, y), optional
+        Replace the scenario's way-points [m] (``Tp`` apart).
+    figures : bool, optional
+        Write the figures.
+    **options
+        Fields of :class:`~nmpc.receding.RecedingOptions` (``mode``, ``Tc``, ``period``,
+        ``perturbation``, ``fail_plans`` ...).
+
+    Returns
+    -------
+    dict
+        JSON-able run summary (reached, pitch bound, ``Tc / Tp``, every plan's IPOPT status)
+        and figure paths.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown scenario or option.
+    """
+    if name not in SCENARIOS:
+        raise ScenarioError(f"unknown scenario {name!r}; known: {sorted(SCENARIOS)}.")
+    fields = {f.name for f in dataclasses.fields(RecedingOptions)}
+    unknown = sorted(set(options) - fields)
+    if unknown:
+        raise ScenarioError(f"unknown option(s) {unknown}; known: {sorted(fields)}.")
+    kwargs = dict(options)
+    if waypoints is not None:
+        kwargs["waypoints"] = waypoints
+    start = time.perf_counter()
+    result = scenario(name, **kwargs)
+    summary = {"scenario": name, "wall_time_s": time.perf_counter() - start, **result.summary()}
+    if figures:
+        out_dir = pathlib.Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        summary["figures"] = {
+            "fig6_7": _save(plots.fig6_7(result), out_dir, "fig6_7"),
+            "fig6_8": _save(plots.fig6_8(result), out_dir, "fig6_8"),
+        }
+    return summary

@@ -1,0 +1,387 @@
+"""Band-limited sinc interpolation, exact integration and differentiation weights (Sec. 6.2.1).
+
+A signal sampled on the uniform grid ``t_k = t0 + k T``, ``k = 0..N`` is represented by its
+Whittaker-Shannon interpolant (6.9)-(6.10)
+
+    z(t) = sum_k z_k S_T(t - t_k),    S_T(t) = sin(pi t / T) / (pi t / T),
+
+which contains no frequency above ``1 / (2 T)`` Hz. Everything the collocation NLP needs is a
+*linear* map of the samples whose matrix depends on the grid only (6.5): values at arbitrary
+times, ``r``-fold integrals from ``t0`` (exact, through the sine integral ``Si`` and elementary
+moments), and derivatives. The matrices are computed once with numpy/scipy and enter the CasADi
+graph as constants, so no special function is ever evaluated inside the solver.
+
+Conventions: ``times`` is any 1-D array of instants [s]; a returned matrix has shape
+``(len(times), N + 1)`` and maps the sample vector ``z_k`` (shape ``(N + 1,)``) to the values at
+``times``. The samples outside ``0..N`` are taken as zero (the interpolant is *not* periodic).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+from scipy.special import comb, factorial, sici
+
+from nmpc.errors import GridError
+
+#: Largest repeated-integration order supported (higher orders lose digits to cancellation).
+MAX_INTEGRATION_ORDER = 4
+
+
+def _check_grid(N: int, T: float) -> None:
+    if isinstance(N, bool) or not isinstance(N, (int, np.integer)):
+        raise GridError(f"N = {N!r} must be an integer number of intervals (N >= 2).")
+    if N < 2:
+        raise GridError(f"N = {N} intervals is too few for a sinc grid; use N >= 2.")
+    if not (isinstance(T, (int, float, np.floating)) and math.isfinite(T) and T > 0.0):
+        raise GridError(f"T = {T!r} must be a positive, finite sample spacing [s].")
+
+
+def _offsets(times: np.ndarray | float, N: int, T: float, t0: float) -> np.ndarray:
+    """``t - t_k`` for every time (rows) and node (columns), shape ``(len(times), N + 1)``."""
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    if t.ndim != 1:
+        raise GridError(f"times must be a 1-D array of instants, got shape {t.shape}.")
+    nodes = t0 + T * np.arange(N + 1)
+    return t[:, None] - nodes[None, :]
+
+
+def sinc(t: np.ndarray | float, T: float) -> np.ndarray:
+    """The cardinal function ``S_T(t) = sin(pi t / T) / (pi t / T)`` (6.9).
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s], any shape.
+    T : float
+        Sample spacing [s], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Same shape as ``t``; ``S_T(0) = 1`` and ``S_T(k T) = 0`` for integers ``k != 0``.
+    """
+    return np.sinc(np.asarray(t, dtype=float) / T)  # numpy's sinc is sin(pi x)/(pi x)
+
+
+def interpolation_matrix(
+    times: np.ndarray | float, N: int, T: float, t0: float = 0.0
+) -> np.ndarray:
+    """Matrix of the sinc interpolant (6.4), (6.10) at ``times``.
+
+    Parameters
+    ----------
+    times : array_like
+        Evaluation instants [s], shape ``(m,)``.
+    N : int
+        Number of intervals; the grid has ``N + 1`` nodes.
+    T : float
+        Sample spacing [s].
+    t0 : float, optional
+        First node [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m, N + 1)``: ``z(times) = matrix @ z_k``.
+    """
+    _check_grid(N, T)
+    return sinc(_offsets(times, N, T, t0), T)
+
+
+def _sine_moment_antiderivatives(u: np.ndarray, c: float, n_max: int) -> list[np.ndarray]:
+    """Antiderivatives ``Js_n(u) = int u^n sin(c u) du`` for ``n = 0..n_max`` (by parts)."""
+    cos_cu, sin_cu = np.cos(c * u), np.sin(c * u)
+    js = [-cos_cu / c]
+    jc = [sin_cu / c]
+    for n in range(1, n_max + 1):
+        un = u**n
+        js.append(-un * cos_cu / c + (n / c) * jc[n - 1])
+        jc.append(un * sin_cu / c - (n / c) * js[n - 1])
+    return js
+
+
+def _moments(a: np.ndarray, b: np.ndarray, T: float, m_max: int) -> list[np.ndarray]:
+    """``M_m = int_a^b u^m S_T(u) du`` for ``m = 0..m_max``.
+
+    ``M_0`` is the sine-integral formula of SPEC section 7; for ``m >= 1`` the ``1/u`` of the
+    sinc cancels against ``u^m``, leaving elementary integrals of ``u^(m-1) sin(pi u / T)``.
+    """
+    c = math.pi / T
+    si_b, _ = sici(c * b)
+    si_a, _ = sici(c * a)
+    out = [(si_b - si_a) / c]
+    if m_max >= 1:
+        jb = _sine_moment_antiderivatives(b, c, m_max - 1)
+        ja = _sine_moment_antiderivatives(a, c, m_max - 1)
+        out.extend((jb[m - 1] - ja[m - 1]) / c for m in range(1, m_max + 1))
+    return out
+
+
+def integration_matrix(
+    times: np.ndarray | float, N: int, T: float, order: int = 1, t0: float = 0.0
+) -> np.ndarray:
+    """Exact ``order``-fold integral of the sinc interpolant from ``t0`` to ``times`` (6.5).
+
+    For ``order = 1`` this is ``int_{t0}^{t} S_T(s - t_k) ds = (T / pi) [Si(pi (t - t_k) / T) -
+    Si(pi (t0 - t_k) / T)]``; for ``order = r`` it is the Cauchy repeated integral
+    ``int_{t0}^{t} (t - s)^(r-1) / (r-1)! S_T(s - t_k) ds``, so that
+    ``z^(-r)(t) = sum_{i<r} z^(-r+i)(t0) (t - t0)^i / i! + (matrix @ z_k)``.
+
+    Parameters
+    ----------
+    times : array_like
+        Upper limits [s], shape ``(m,)``.
+    N : int
+        Number of intervals (``N + 1`` nodes).
+    T : float
+        Sample spacing [s].
+    order : int, optional
+        Number of integrations, ``1..MAX_INTEGRATION_ORDER``.
+    t0 : float, optional
+        Lower limit, also the first node [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m, N + 1)`` weights [s^order].
+
+    Raises
+    ------
+    GridError
+        Bad ``N``, ``T`` or ``order``.
+    """
+    _check_grid(N, T)
+    if not isinstance(order, (int, np.integer)) or not 1 <= order <= MAX_INTEGRATION_ORDER:
+        raise GridError(
+            f"integration order {order!r} is not supported; use 1..{MAX_INTEGRATION_ORDER}."
+        )
+    b = _offsets(times, N, T, t0)  # t - t_k
+    a = np.broadcast_to(t0 - (t0 + T * np.arange(N + 1)), b.shape)  # t0 - t_k
+    moments = _moments(a, b, T, order - 1)
+    # (b - u)^(r-1) expanded binomially: sum_m C(r-1, m) b^(r-1-m) (-u)^m
+    r = order - 1
+    total = np.zeros_like(b)
+    for m in range(r + 1):
+        total += comb(r, m) * b ** (r - m) * (-1.0) ** m * moments[m]
+    return total / factorial(r)
+
+
+def derivative_matrix(
+    times: np.ndarray | float, N: int, T: float, order: int = 1, t0: float = 0.0
+) -> np.ndarray:
+    """Derivative of the sinc interpolant at ``times``.
+
+    Parameters
+    ----------
+    times : array_like
+        Evaluation instants [s], shape ``(m,)``.
+    N : int
+        Number of intervals.
+    T : float
+        Sample spacing [s].
+    order : int, optional
+        1 or 2.
+    t0 : float, optional
+        First node [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m, N + 1)`` weights [1/s^order]: ``z^(order)(times) = matrix @ z_k``. At the nodes
+        these are the classical sinc differentiation matrices, e.g. ``(-1)^(j-k) / ((j - k) T)``
+        off the diagonal and 0 on it for ``order = 1``.
+    """
+    _check_grid(N, T)
+    c = math.pi / T
+    x = c * _offsets(times, N, T, t0)
+    small = np.abs(x) < 1e-3
+    xs = np.where(small, 1.0, x)  # avoid 0/0; the series below takes over there
+    s, co = np.sin(xs), np.cos(xs)
+    if order == 1:
+        exact = co / xs - s / xs**2
+        series = -x / 3.0 + x**3 / 30.0
+        return c * np.where(small, series, exact)
+    if order == 2:
+        exact = -s / xs - 2.0 * co / xs**2 + 2.0 * s / xs**3
+        series = -1.0 / 3.0 + x**2 / 10.0
+        return c**2 * np.where(small, series, exact)
+    raise GridError(f"derivative order {order!r} is not supported; use 1 or 2.")
+
+
+def sinc_weights(N: int, T: float, order: int = 1) -> np.ndarray:
+    """Integration weights at the nodes: ``W[j, k] = (order-fold) int_{t_0}^{t_j} S_T(t - t_k)``.
+
+    Parameters
+    ----------
+    N : int
+        Number of intervals.
+    T : float
+        Sample spacing [s].
+    order : int, optional
+        Repeated-integration order (1 = plain integral).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(N + 1, N + 1)`` [s^order]; row 0 is zero. Depends on ``j - k`` and ``k`` only
+        through ``T``: ``W(N, T) = T^order W(N, 1)``.
+    """
+    return integration_matrix(T * np.arange(N + 1), N, T, order)
+
+
+def quadrature_weights(N: int, T: float) -> np.ndarray:
+    """``w_k = int_{t_0}^{t_N} S_T(t - t_k) dt`` (the last row of :func:`sinc_weights`).
+
+    Parameters
+    ----------
+    N : int
+        Number of intervals.
+    T : float
+        Sample spacing [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(N + 1,)`` [s], all positive (``Si(pi n) > 0``); interior weights are close to ``T``
+        and the two end weights close to ``T / 2``.
+    """
+    return sinc_weights(N, T, 1)[-1].copy()
+
+
+def differentiation_weights(N: int, T: float, order: int = 1) -> np.ndarray:
+    """Sinc differentiation matrix at the nodes, ``(N + 1, N + 1)`` [1/s^order].
+
+    Parameters
+    ----------
+    N : int
+        Number of intervals.
+    T : float
+        Sample spacing [s].
+    order : int, optional
+        1 or 2.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``D[j, k] = d^order/dt^order S_T(t - t_k)`` at ``t = t_j``.
+    """
+    return derivative_matrix(T * np.arange(N + 1), N, T, order)
+
+
+def interpolate(
+    samples: np.ndarray, times: np.ndarray | float, T: float, t0: float = 0.0
+) -> np.ndarray:
+    """Evaluate the sinc interpolant of ``samples`` at ``times``.
+
+    Parameters
+    ----------
+    samples : array_like
+        ``(N + 1,)`` or ``(N + 1, n)`` samples on ``t0 + k T``.
+    times : array_like
+        ``(m,)`` instants [s].
+    T : float
+        Sample spacing [s].
+    t0 : float, optional
+        First node [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m,)`` or ``(m, n)``.
+    """
+    z = np.asarray(samples, dtype=float)
+    return interpolation_matrix(times, z.shape[0] - 1, T, t0) @ z
+
+
+def lagrange_interpolation_matrix(times: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """Lagrange polynomial interpolation (6.8) through ``nodes``, in barycentric form.
+
+    Parameters
+    ----------
+    times : array_like
+        ``(m,)`` evaluation points.
+    nodes : array_like
+        ``(n,)`` distinct interpolation nodes.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m, n)``: ``p(times) = matrix @ f(nodes)``.
+    """
+    x = np.asarray(nodes, dtype=float)
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    diff = x[:, None] - x[None, :]
+    np.fill_diagonal(diff, 1.0)
+    w = 1.0 / diff.prod(axis=1)  # barycentric weights
+    d = t[:, None] - x[None, :]
+    exact = np.isclose(d, 0.0, atol=1e-14)
+    d = np.where(exact, 1.0, d)
+    terms = w[None, :] / d
+    out = terms / terms.sum(axis=1, keepdims=True)
+    hit = exact.any(axis=1)
+    out[hit] = exact[hit].astype(float)  # at a node the interpolant is the sample itself
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class SincGrid:
+    """The uniform collocation grid ``t_k = t0 + k T``, ``k = 0..N`` (6.3), and its weights.
+
+    Attributes
+    ----------
+    N : int
+        Number of intervals, ``>= 2``.
+    T : float
+        Sample spacing [s], ``> 0``.
+    t0 : float
+        First node [s].
+    """
+
+    N: int
+    T: float
+    t0: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_grid(self.N, self.T)
+
+    @property
+    def horizon(self) -> float:
+        """``Tp = N T`` [s]."""
+        return self.N * self.T
+
+    @property
+    def times(self) -> np.ndarray:
+        """Nodes ``t_k`` [s], shape ``(N + 1,)``."""
+        return self.t0 + self.T * np.arange(self.N + 1)
+
+    @functools.cached_property
+    def quadrature(self) -> np.ndarray:
+        """``w_k = int_{t0}^{t_N} S_T(t - t_k) dt`` [s], shape ``(N + 1,)``."""
+        return quadrature_weights(self.N, self.T)
+
+    def weights(self, order: int = 1) -> np.ndarray:
+        """Node integration weights of :func:`sinc_weights`, ``(N + 1, N + 1)`` [s^order]."""
+        return _cached_weights(self.N, float(self.T), order)
+
+    def interpolation(self, times: np.ndarray | float) -> np.ndarray:
+        """:func:`interpolation_matrix` on this grid, ``(m, N + 1)``."""
+        return interpolation_matrix(times, self.N, self.T, self.t0)
+
+    def integration(self, times: np.ndarray | float, order: int = 1) -> np.ndarray:
+        """:func:`integration_matrix` on this grid, ``(m, N + 1)`` [s^order]."""
+        return integration_matrix(times, self.N, self.T, order, self.t0)
+
+    def derivative(self, times: np.ndarray | float, order: int = 1) -> np.ndarray:
+        """:func:`derivative_matrix` on this grid, ``(m, N + 1)`` [1/s^order]."""
+        return derivative_matrix(times, self.N, self.T, order, self.t0)
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_weights(N: int, T: float, order: int) -> np.ndarray:
+    out = sinc_weights(N, T, order)
+    out.setflags(write=False)  # shared between callers: keep it immutable
+    return out

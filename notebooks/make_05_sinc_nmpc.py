@@ -1,0 +1,113 @@
+"""Writes 05_sinc_nmpc.ipynb (kept as a script so the notebook's source is reviewable)."""
+
+from pathlib import Path
+
+import nbformat as nbf
+
+cells = [
+    nbf.v4.new_markdown_cell(
+        "# 05 · Sinc-collocation NMPC (dissertation Ch. 6)\n\n"
+        "A planner turns the inverted wheeled pendulum's slow subsystem, with the fast "
+        "accelerations `thetaddot, alphaddot` as pseudo-inputs, into a band-limited, dynamically "
+        "consistent 15-s trajectory, solved by IPOPT in tens of milliseconds; a receding-horizon "
+        "loop with computation delay drives a perturbed plant along way-points. (The "
+        "dissertation needed about 40 s per plan.)"
+    ),
+    nbf.v4.new_code_cell(
+        "%matplotlib inline\nimport numpy as np\nfrom IPython.display import display\n\n"
+        "from nmpc import plots\nfrom nmpc.problems import WheeledPendulumPlanner\n"
+        "from nmpc.receding import scenario\nfrom nmpc.tracking import TrackingGains, "
+        "TrackingSimulator, track_plan"
+    ),
+    nbf.v4.new_markdown_cell(
+        "## Runge vs sinc (Fig. 6.2)\n\nOn 15 equispaced samples the interpolating polynomial "
+        "oscillates near the ends; the sinc interpolant (band-limited to `1/(2T)`) does not."
+    ),
+    nbf.v4.new_code_cell(
+        "from nmpc.sinc import interpolate, lagrange_interpolation_matrix\n\n"
+        "nodes = np.linspace(-1, 1, 15)\nx = np.linspace(-1, 1, 1001)\n"
+        "f = plots.runge\n"
+        "poly_err = np.abs(lagrange_interpolation_matrix(x, nodes) @ f(nodes) - f(x)).max()\n"
+        "sinc_err = np.abs(interpolate(f(nodes), x, nodes[1] - nodes[0], t0=-1.0) - f(x)).max()\n"
+        "print(f'max error: polynomial {poly_err:.2f}, sinc {sinc_err:.3f}')\n"
+        "assert sinc_err < 0.05 < 1.0 < poly_err\n"
+        "display(plots.fig6_2())"
+    ),
+    nbf.v4.new_markdown_cell(
+        "## One plan (Sec. 6.3.1, Table 6.1)\n\nFrom rest at the origin to (0.5, 1.3) m in "
+        "`Tp = N T = 30 x 0.5 s`, ending at rest with zero pitch, `|alpha| <= pi/9`, "
+        "`|tau| <= 0.7 N m` at the nodes. The printed cost (6.15) is degenerate (standing still "
+        "costs as much as driving to the goal), so the end point is a terminal *equality* and "
+        "the running cost is the path length `int |v|` (exact, through `v = v+ - v-`) plus a "
+        "small effort term."
+    ),
+    nbf.v4.new_code_cell(
+        "planner = WheeledPendulumPlanner()          # NLP built once\n"
+        "plan = planner.plan()                       # cold: turn-then-drive guess\n"
+        "again = planner.plan(goal=(0.6, 1.2), warm=plan)   # new goal = new parameter\n"
+        "for p in (plan, again):\n"
+        "    r = p.result\n"
+        "    print(f'{r.status}: {r.iterations} iterations, {1e3 * r.solve_time:.0f} ms, '\n"
+        "          f'end ({p.nodes[\"xo\"][-1]:.4f}, {p.nodes[\"yo\"][-1]:.4f}), '\n"
+        "          f'final theta {p.nodes[\"theta\"][-1]:.3f} rad')\n"
+        "assert plan.success and abs(plan.nodes['theta'][-1] - 1.204) < 0.02\n"
+        "display(plots.fig6_3(plan))\ndisplay(plots.fig6_5(plan))"
+    ),
+    nbf.v4.new_markdown_cell(
+        "Tracking (Remark 6.1): the full pendulum under the linear lower-level controller "
+        "(`kp = 828.42`, `kv = 46.052`), simulated in one compiled CasADi `mapaccum` of RK4 "
+        "steps. With feed-forward of the planned accelerations the errors vanish; the PD loop "
+        "alone gives the Fig. 6.6 magnitudes."
+    ),
+    nbf.v4.new_code_cell(
+        "sim = TrackingSimulator(planner.compiled)\n"
+        "pd_only = TrackingSimulator(planner.compiled, TrackingGains(feedforward=False))\n"
+        "runs = [track_plan(plan, sim), track_plan(plan, pd_only)]\n"
+        "for name, run in zip(['feed-forward + PD', 'PD only'], runs):\n"
+        "    s = run.summary()\n"
+        "    print(f\"{name:18s} alpha {s['max_abs_alpha_error']:.1e} rad, theta \"\n"
+        "          f\"{s['max_abs_theta_error']:.1e} rad, x/y \"\n"
+        "          f\"{max(s['max_abs_xo_error'], s['max_abs_yo_error']):.1e} m\")\n"
+        "display(plots.fig6_6(runs, ['feed-forward + PD', 'PD only']))"
+    ),
+    nbf.v4.new_markdown_cell(
+        "## Receding horizon with computation delay (Sec. 6.4, Figs. 6.7-6.8)\n\n"
+        "Plan `i` is computed during `[i Tc, (i+1) Tc]` for `[(i+1) Tc, (i+1) Tc + Tp]` from an "
+        "*estimated* start state, towards a goal sliding along the way-points; the plant's "
+        "`Iyy, Izz, cz` are 1.5 % off. First the dissertation's `Tc = 7.5 s`, then the "
+        "real-time mode, where `Tc` is the measured solve time."
+    ),
+    nbf.v4.new_code_cell(
+        "fixed = scenario('fig6_8')\ns = fixed.summary()\n"
+        "d = 100 * s['final_distance_m']\n"
+        "print(f\"reached: {s['reached_last_waypoint']} ({d:.1f} cm), \"\n"
+        "      f\"max |alpha| {s['max_abs_alpha_rad']:.3f} rad, plans {s['plans']}, \"\n"
+        "      f\"Tc/Tp = {s['Tc_over_Tp_max']:.2f}\")\n"
+        "assert s['reached_last_waypoint'] and s['pitch_bound_respected']\n"
+        "display(plots.fig6_8(fixed))\ndisplay(plots.fig6_7(fixed))"
+    ),
+    nbf.v4.new_code_cell(
+        "live = scenario('realtime')\ns = live.summary()\n"
+        "late = sum(e.reason == 'late' for e in live.events)\n"
+        "print(f\"{s['plans']} plans ({late} late, discarded), Tc/Tp max \"\n"
+        "      f\"{100 * s['Tc_over_Tp_max']:.2f} %, median solve \"\n"
+        "      f\"{s['solve_time_median_ms']:.0f} \"\n"
+        "      f\"ms, reached: {s['reached_last_waypoint']}\")\n"
+        "display(plots.fig6_8(live))"
+    ),
+    nbf.v4.new_markdown_cell(
+        "A plan that fails (IPOPT infeasible, iteration cap) is not used: the running plan ends "
+        "at rest, so the vehicle stops safely and moves on with the next good plan."
+    ),
+    nbf.v4.new_code_cell(
+        "stop = scenario('safe_stop')\n"
+        "for e in stop.events[:4]:\n"
+        "    print(f'plan {e.index} at {e.t_compute:4.1f} s: {e.status:28s} -> {e.reason}')\n"
+        "assert stop.reached"
+    ),
+]
+notebook = nbf.v4.new_notebook(
+    cells=cells,
+    metadata={"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
+)
+nbf.write(notebook, Path(__file__).resolve().parent / "05_sinc_nmpc.ipynb")

@@ -1,0 +1,152 @@
+"""Sinc interpolation, exact integration and derivative weights (Sec. 6.2.1)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.special import erf
+
+from nmpc.errors import GridError, NmpcError
+from nmpc.sinc import (
+    SincGrid,
+    derivative_matrix,
+    differentiation_weights,
+    integration_matrix,
+    interpolate,
+    interpolation_matrix,
+    lagrange_interpolation_matrix,
+    quadrature_weights,
+    sinc_weights,
+)
+
+N, T = 30, 0.5
+
+
+def test_interpolant_reproduces_samples_at_nodes(rng):
+    z = rng.normal(size=N + 1)
+    nodes = T * np.arange(N + 1)
+    assert np.allclose(interpolate(z, nodes, T), z, atol=1e-14)
+    assert np.allclose(interpolation_matrix(nodes, N, T), np.eye(N + 1), atol=1e-14)
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_integration_weights_match_quadrature_of_the_interpolant(rng, order):
+    """The weights integrate the interpolant exactly (up to quad's accuracy)."""
+    z = rng.normal(size=N + 1)
+    t_end = 11.3  # off the grid
+    w = integration_matrix(np.array([t_end]), N, T, order)[0]
+
+    def f(s: float) -> float:
+        return float(np.sinc((s - T * np.arange(N + 1)) / T) @ z) * (t_end - s) ** (
+            order - 1
+        ) / math.factorial(order - 1)
+
+    expected = quad(f, 0.0, t_end, limit=400, epsabs=1e-12, epsrel=1e-12)[0]
+    assert w @ z == pytest.approx(expected, abs=1e-9)
+
+
+def test_integral_of_a_constant_converges_to_its_analytic_value():
+    """A constant has infinitely many non-zero samples: on a grid padded by M nodes on both
+    sides the integral over [0, t] tends to c t (the alternating tails make the error fall
+    about like 1/M^2)."""
+    c, t = 2.5, 7.0
+    errors = []
+    for M in (20, 80, 320):
+        n = N + 2 * M
+        w = integration_matrix(np.array([t]), n, T, 1, t0=-M * T)[0]
+        w0 = integration_matrix(np.array([0.0]), n, T, 1, t0=-M * T)[0]
+        errors.append(abs((w - w0) @ np.full(n + 1, c) - c * t))
+    assert errors[-1] < 1e-4
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[0] / errors[2] > 50  # 16x more padding, >50x smaller error
+    # on the plain grid the weights are positive, symmetric, about T inside and T/2 at the ends
+    q = quadrature_weights(N, T)
+    assert np.all(q > 0)
+    assert np.allclose(q, q[::-1], atol=1e-14)
+    assert q[N // 2] == pytest.approx(T, rel=0.05)
+    assert q[0] == pytest.approx(T / 2, rel=0.05)
+
+
+def _gaussian(s: float):
+    """A Gaussian of width 2T: its spectrum at the Nyquist frequency is exp(-2 pi^2) ~ 3e-9,
+    so it is band-limited to working precision, with analytic integrals."""
+    c = N * T / 2
+
+    def f(t):
+        return np.exp(-((t - c) ** 2) / (2 * s**2))
+
+    def integral(t):
+        a = s * math.sqrt(2)
+        return s * math.sqrt(math.pi / 2) * (erf((t - c) / a) - erf(-c / a))
+
+    def double_integral(t):
+        # int_0^t integral(u) du, with int erf = x erf(x) + exp(-x^2)/sqrt(pi)
+        a = s * math.sqrt(2)
+
+        def anti(u):
+            x = (u - c) / a
+            return a * (x * erf(x) + np.exp(-(x**2)) / math.sqrt(math.pi))
+
+        base = s * math.sqrt(math.pi / 2)
+        return base * (anti(t) - anti(0.0) - t * erf(-c / a))
+
+    def derivative(t):
+        return -(t - c) / s**2 * f(t)
+
+    def second_derivative(t):
+        return ((t - c) ** 2 / s**4 - 1 / s**2) * f(t)
+
+    return f, integral, double_integral, derivative, second_derivative
+
+
+def test_band_limited_signal_integrals_and_derivatives_match_analytic_values():
+    f, i1, i2, d1, d2 = _gaussian(2 * T)
+    samples = f(T * np.arange(N + 1))
+    t = np.linspace(0.0, N * T, 97)
+    assert np.abs(integration_matrix(t, N, T, 1) @ samples - i1(t)).max() < 1e-8
+    assert np.abs(integration_matrix(t, N, T, 2) @ samples - i2(t)).max() < 1e-7
+    assert np.abs(derivative_matrix(t, N, T, 1) @ samples - d1(t)).max() < 1e-7
+    assert np.abs(derivative_matrix(t, N, T, 2) @ samples - d2(t)).max() < 1e-6
+    # node matrices agree with the general ones
+    nodes = T * np.arange(N + 1)
+    assert np.allclose(sinc_weights(N, T, 2), integration_matrix(nodes, N, T, 2))
+    D = differentiation_weights(N, T)
+    assert D[3, 5] == pytest.approx(-1.0 / (2 * T))  # (-1)^(j-k) / ((j - k) T)
+    assert np.allclose(np.diag(D), 0.0)
+
+
+def test_fig_6_2_sinc_beats_lagrange_on_15_points():
+    """Runge's function on 15 equispaced points: the polynomial oscillates at the ends, the sinc
+    interpolant stays close."""
+    nodes = np.linspace(-1, 1, 15)
+    x = np.linspace(-1, 1, 1001)
+
+    def f(u):
+        return 1 / (1 + 25 * u**2)
+
+    poly = lagrange_interpolation_matrix(x, nodes) @ f(nodes)
+    sinc_fit = interpolate(f(nodes), x, nodes[1] - nodes[0], t0=-1.0)
+    assert np.abs(poly - f(x)).max() > 1.0
+    assert np.abs(sinc_fit - f(x)).max() < 0.05
+    # the polynomial is exact at its nodes
+    assert np.allclose(lagrange_interpolation_matrix(nodes, nodes) @ f(nodes), f(nodes))
+
+
+@pytest.mark.parametrize(
+    ("n", "t"),
+    [(1, 0.5), (0, 0.5), (30, 0.0), (30, -1.0), (30, float("nan")), (30.5, 0.5), (True, 0.5)],
+)
+def test_bad_grid_is_a_clear_error(n, t):
+    with pytest.raises(GridError) as info:
+        SincGrid(n, t)
+    assert isinstance(info.value, NmpcError) and isinstance(info.value, ValueError)
+
+
+def test_unsupported_orders_are_errors():
+    with pytest.raises(GridError):
+        integration_matrix(np.array([1.0]), N, T, order=5)
+    with pytest.raises(GridError):
+        derivative_matrix(np.array([1.0]), N, T, order=3)
