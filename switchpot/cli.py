@@ -195,6 +195,49 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return _run_unicycle(None, args.out, args.gif, progress=True)
 
 
+def _cmd_nmpc(args: argparse.Namespace) -> int:
+    import json
+
+    import nmpc
+    from switchpot.runner import write_atomically
+
+    if args.action == "iwp":
+        out_dir = Path(args.out or "out/nmpc-iwp")
+        print(f"switchpot nmpc iwp --goal {args.goal[0]} {args.goal[1]} -> {out_dir}")
+        info = nmpc.nmpc_iwp(tuple(args.goal), out_dir)
+        plan = info["plan"]
+        print(
+            f"  IPOPT: {plan['status']} in {plan['iterations']} iterations, "
+            f"{plan['solve_time_ms']:.1f} ms (NLP built once in {info['build_time_ms']:.0f} ms)\n"
+            f"  end point error {plan['end_point_error_m']:.2e} m, path deviation "
+            f"{100 * plan['path_deviation_m']:.2f} cm, final theta {plan['final_theta']:.4f} rad, "
+            f"max |alpha| {plan['max_abs_alpha']:.4f} rad, at rest: {plan['at_rest_at_end']}\n"
+            f"  |tau|/tau_m: {plan['normalised_torque_max_nodes']:.3f} at the nodes, "
+            f"{plan['normalised_torque_max_dense']:.3f} between them"
+        )
+        ok = bool(plan["success"])
+    else:
+        out_dir = Path(args.out or f"out/nmpc-{args.scenario}")
+        print(f"switchpot nmpc receding {args.scenario} -> {out_dir}")
+        info = nmpc.run_nmpc_scenario(args.scenario, out_dir)
+        keys = (
+            "reached_last_waypoint",
+            "final_distance_m",
+            "pitch_bound_respected",
+            "max_abs_alpha_rad",
+            "plans",
+            "accepted_plans",
+            "Tc_over_Tp_max",
+            "solve_time_median_ms",
+        )
+        print("  " + ", ".join(f"{k}={info[k]}" for k in keys if k in info))
+        print(f"  failed plans (safe stops): {len(info.get('failed_plans', []))}")
+        ok = bool(info.get("reached_last_waypoint")) and bool(info.get("pitch_bound_respected"))
+    write_atomically(out_dir / "summary.json", json.dumps(info, indent=2, default=str).encode())
+    print(f"  wrote {out_dir}/summary.json and the figures")
+    return 0 if ok else 3
+
+
 def _cmd_figures(args: argparse.Namespace) -> int:
     from switchpot.figures import make_figures
 
@@ -273,6 +316,27 @@ def build_parser() -> argparse.ArgumentParser:
         help="helicopter: LLC every 0.03 s, HLC every 0.3 s, inputs held",
     )
     p.set_defaults(run=_cmd_run)
+
+    p = sub.add_parser(
+        "nmpc",
+        help="sinc-collocation NMPC of the wheeled pendulum (plan, tracking, receding horizon)",
+        description="Plan the Sec. 6.3 problem with IPOPT on the sinc grid and track it "
+        "(action iwp), or run a delay-aware receding-horizon scenario (action receding: fig6_8, "
+        "realtime, safe_stop). Examples: switchpot nmpc iwp --goal 0.5 1.3; switchpot nmpc "
+        "receding fig6_8 --out out/fig6_8",
+    )
+    p.add_argument("action", choices=["iwp", "receding"])
+    p.add_argument("scenario", nargs="?", default="fig6_8", help="receding: the scenario name")
+    p.add_argument(
+        "--goal",
+        nargs=2,
+        type=float,
+        default=[0.5, 1.3],
+        metavar=("X", "Y"),
+        help="iwp: goal [m] from rest at the origin (Table 6.1: 0.5 1.3)",
+    )
+    p.add_argument("--out", default=None, metavar="DIR")
+    p.set_defaults(run=_cmd_nmpc)
 
     p = sub.add_parser(
         "figures",

@@ -86,6 +86,18 @@ def _trim(out: Path) -> dict[str, Any]:
     }
 
 
+def _nmpc_plan(out: Path) -> dict[str, Any]:
+    import nmpc
+
+    return nmpc.nmpc_iwp((0.5, 1.3), out / "ch6_plan")
+
+
+def _nmpc_receding(out: Path) -> dict[str, Any]:
+    import nmpc
+
+    return nmpc.run_nmpc_scenario("fig6_8", out / "ch6_receding")
+
+
 #: name -> producer; each writes into the output folder and returns a JSON-able summary.
 PRODUCERS: dict[str, Callable[[Path], dict[str, Any]]] = {
     "fig3_2_table3_2": _chi,
@@ -100,6 +112,8 @@ PRODUCERS: dict[str, Callable[[Path], dict[str, Any]]] = {
     "fig5_4": _heli("heli-bubble", sampled=False),
     "fig5_5-5_6": _heli("heli-path", sampled=False),
     "fig5_5b-5_7": _heli("heli-path", sampled=True),
+    "fig6_2-6_6": _nmpc_plan,
+    "fig6_7-6_8": _nmpc_receding,
 }
 
 

@@ -66,3 +66,10 @@ def test_run_multi_robot_verdict_covers_every_robot(tmp_path, capsys):
     assert main(["run", "multi-robot", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert out.count("holds=True") == 3 and "every bound held" in out
+
+
+def test_nmpc_plan_through_the_cli(tmp_path, capsys):
+    assert main(["nmpc", "iwp", "--goal", "0.5", "1.3", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "Solve_Succeeded" in out
+    assert (tmp_path / "summary.json").exists() and (tmp_path / "fig6_3.png").exists()
