@@ -25,6 +25,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 
 bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[dev,bench]' || echo "benchmark peers unavailable: falling back to our own baselines"
 	$(BIN)/python -m benchmarks
 
 regen: $(STAMP)

@@ -356,6 +356,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/maze)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
     p.set_defaults(run=_cmd_demo)
+
+    from switchpot.sweep import add_sweep_subcommand
+
+    add_sweep_subcommand(sub)
     return parser
 
 
