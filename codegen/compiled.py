@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -106,7 +107,7 @@ class CompiledModel:
         Raises
         ------
         InvalidParameterError
-            Unknown parameter name.
+            Unknown parameter name, or a value that is not a finite number.
         """
         unknown = sorted(set(overrides) - set(self.parameter_names))
         if unknown:
@@ -116,7 +117,17 @@ class CompiledModel:
             )
         p = self.parameter_values.copy()
         for k, v in overrides.items():
-            p[self.parameter_names.index(k)] = float(v)
+            # float("x") / float(None) raise bare ValueError / TypeError, and a NaN parameter
+            # would silently turn every output of the parametric functions into NaN
+            try:
+                value = float(v)
+            except (TypeError, ValueError, OverflowError):
+                value = math.nan
+            if isinstance(v, bool) or not math.isfinite(value):
+                raise InvalidParameterError(
+                    f"parameter {k} = {v!r} of {self.name} must be a finite number (SI)."
+                )
+            p[self.parameter_names.index(k)] = value
         return p
 
     def index(self, state_name: str) -> int:

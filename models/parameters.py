@@ -28,8 +28,11 @@ class PhysicalParameters:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             try:
+                # float("18.2") and float(True) would pass: text and booleans are not numbers
+                if isinstance(value, str | bytes | bool):
+                    raise TypeError
                 number = float(value)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise InvalidParameterError(
                     f"{type(self).__name__}.{field.name} = {value!r} is not a number; "
                     "give a real value in SI units."

@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import numbers
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Literal
 
@@ -117,6 +118,21 @@ class UnicycleControlParameters:
     Ri: float = UNICYCLE_TABLE_3_1.Ri
 
     def __post_init__(self) -> None:
+        scalars = (
+            "gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "sigma_o", "delta",
+            "alpha_hat_m_A", "alpha_hat_m_B", "Ri",
+        )  # fmt: skip
+        for name in scalars:
+            value = getattr(self, name)
+            # math.isfinite would raise a bare TypeError on a string or None
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InvalidParameterError(
+                    f"UnicycleControlParameters.{name} = {value!r} is not a number."
+                )
+            if not math.isfinite(value):
+                raise InvalidParameterError(
+                    f"UnicycleControlParameters.{name} = {value!r} must be finite."
+                )
         positive = ("gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "Ri")
         for name in positive:
             value = getattr(self, name)
@@ -132,7 +148,19 @@ class UnicycleControlParameters:
         if not 0 < self.delta < 1:
             raise InvalidParameterError(f"delta = {self.delta!r} must lie in (0, 1).")
         for kind in ("A", "B"):
-            a0, a1, k = getattr(self, f"alpha_hat_{kind}")
+            schedule = getattr(self, f"alpha_hat_{kind}")
+            try:
+                values = tuple(float(v) for v in schedule)
+            except (TypeError, ValueError):
+                values = ()
+            if len(values) != 3 or not all(math.isfinite(v) for v in values):
+                raise InvalidParameterError(
+                    f"alpha_hat_{kind} = {schedule!r} must be three finite numbers (a0, a1, k)."
+                )
+            # a tuple of floats whatever was given (a list would make the frozen dataclass
+            # unhashable)
+            object.__setattr__(self, f"alpha_hat_{kind}", values)
+            a0, a1, k = values
             m = getattr(self, f"alpha_hat_m_{kind}")
             # alpha_hat > 0 keeps Vdot < 0; alpha_hat <= alpha_hat_m keeps the torque bound valid.
             if not (a0 > 0 and a1 >= 0 and k >= 0 and a0 + a1 <= m * (1 + 1e-12)):

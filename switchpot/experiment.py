@@ -48,6 +48,34 @@ only), their own bubble and scan; they are stepped in lock-step by sample period
 other only through their sensors (each robot's disc is an obstacle in the others' ray casting).
 Reactive avoidance does not guarantee that every robot reaches its goal; each robot's
 :class:`RobotCertificate` says whether it did and whether every bound held.
+
+Faults (:class:`Faults`, ``ExperimentSettings(faults=...)``; the default injects none, and the
+loop is then exactly the one described above):
+
+* localisation noise: the measured pose is the true one plus Gaussian noise (seeded; std in m
+  and rad), fresh at every sample. The onboard model restarts from it, the decisions use it, and
+  the sensor ring's hits are placed on the map from it (the rays themselves are cast from the
+  true pose: the sensors are on the physical robot);
+* a plant whose parameters differ from the controller's model: the physical robot becomes the
+  *dynamic* unicycle (``compiled.parametric["dynamics"]`` with its own ``m``, ``Iz``...) behind a
+  wheel-speed loop designed on the nominal model, ``tau = B (S^T M S) (nu_sp - nu) / T``; with
+  nominal parameters and no torque limit this is exactly the first-order speed loop above;
+* actuator saturation: that speed loop's torque is clipped at ``|tau|_2 <= torque_limit``, and/or
+  the set-points at ``|v_sp| <= v_lim``, ``|thetadot_sp| <= w_lim``; the certificate reports how
+  often and how far beyond the limit the command went, and what was applied;
+* sampled/delayed control: each set-point reaches the plant ``setpoint_delay`` samples late;
+* an obstacle (:class:`InjectedObstacle`) that appears in the true scene at a given time, inside
+  the robot's next bubble but outside its current one; only the sensors can see it.
+
+One safeguard serves every fault: a measured state outside the level set ``V < Kp`` of its
+bubble (where containment and the torque bound are proven; without faults the containment margin
+keeps every sample below ``1 - margin``) is not fed to the law, and the speeds of an onboard
+integration that is not itself certified (``V`` rose, or it ended outside that set: RK4 from a
+state near the boundary of the small final bubble) are not sent. The robot brakes for that
+sample (zero set-points) and the next decision looks for a bubble the state is feasible in. The
+certificate never hides a consequence: it counts these stops, includes their levels in
+``max_lyapunov_level``, and :attr:`RobotCertificate.violations` names every bound that failed
+and by how much.
 """
 
 from __future__ import annotations
@@ -56,8 +84,9 @@ import collections
 import dataclasses
 import json
 import math
+import numbers
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -84,6 +113,8 @@ __all__ = [
     "Experiment",
     "ExperimentResult",
     "ExperimentSettings",
+    "Faults",
+    "InjectedObstacle",
     "RobotCertificate",
     "RobotRun",
     "RobotTask",
@@ -91,6 +122,7 @@ __all__ = [
     "SensorRing",
     "cast_rays",
     "cast_rays_in_scene",
+    "dynamic_speed_loop_plant",
     "experiment_problem",
     "multi_robot_problem",
     "run_experiment_scenario",
@@ -99,6 +131,10 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+#: Relative rise of ``V`` within one onboard integration still counted as integration error
+#: (:attr:`RobotCertificate.lyapunov_tolerance`).
+_LYAPUNOV_TOLERANCE = 1e-6
 
 
 # -- ray casting ---------------------------------------------------------------------------------
@@ -265,8 +301,9 @@ class SensorRing:
     range: float = 0.6
 
     def __post_init__(self) -> None:
-        if int(self.rays) < 3:
-            raise InvalidParameterError(f"SensorRing.rays = {self.rays!r} must be >= 3.")
+        _whole(self.rays, "SensorRing.rays", 3, 10_000)
+        if isinstance(self.range, bool) or not isinstance(self.range, numbers.Real):
+            raise InvalidParameterError(f"SensorRing.range = {self.range!r} is not a number.")
         if not (math.isfinite(self.range) and self.range > 0):
             raise InvalidParameterError(f"SensorRing.range = {self.range!r} must be > 0 [m].")
 
@@ -286,13 +323,45 @@ class SensorRing:
         -------
         Scan
         """
-        x, y, theta = (float(v) for v in np.asarray(pose, dtype=float)[:3])
-        angles = wrap_angle(theta + 2 * np.pi * np.arange(self.rays) / self.rays)
-        u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-        origins = np.array([x, y]) + robot_radius * u
+        angles, origins, u = self._rays(pose, robot_radius)
         distances = cast_rays_in_scene(scene, origins, u, self.range)
         reach = np.where(np.isfinite(distances), distances, self.range)
-        return Scan(np.asarray(angles), origins, distances, origins + reach[:, None] * u)
+        return Scan(angles, origins, distances, origins + reach[:, None] * u)
+
+    def _rays(self, pose: ArrayLike, robot_radius: float) -> tuple[FloatArray, ...]:
+        x, y, theta = (float(v) for v in np.asarray(pose, dtype=float)[:3])
+        angles = np.asarray(wrap_angle(theta + 2 * np.pi * np.arange(self.rays) / self.rays))
+        u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        return angles, np.array([x, y]) + robot_radius * u, u
+
+    def reading(self, pose: ArrayLike, robot_radius: float, distances: ArrayLike) -> Scan:
+        """Place measured ranges on the map from a (possibly wrong) pose.
+
+        The ranges come from the physical ring (:meth:`scan` at the true pose); a robot that
+        believes it is at ``pose`` puts the hits where that pose says they are. With localisation
+        noise this is how the sensed obstacles inherit the pose error.
+
+        Parameters
+        ----------
+        pose : array_like
+            ``[x, y, theta]`` the robot believes [m, m, rad] (extra entries ignored).
+        robot_radius : float
+            ``Ri`` [m].
+        distances : array_like, shape (rays,)
+            Ranges from the rim [m], ``inf`` for misses.
+
+        Returns
+        -------
+        Scan
+        """
+        d = np.asarray(distances, dtype=float).reshape(-1)
+        if d.shape != (self.rays,):
+            raise InvalidParameterError(
+                f"a reading of this ring needs {self.rays} ranges, got shape {d.shape}."
+            )
+        angles, origins, u = self._rays(pose, robot_radius)
+        reach = np.where(np.isfinite(d), d, self.range)
+        return Scan(angles, origins, d, origins + reach[:, None] * u)
 
 
 def sensed_obstacles(
@@ -376,7 +445,258 @@ def speed_loop_plant(sample_period: float, steps: int, time_constant: float) -> 
     return closed_loop(dynamics, passthrough, sample_period / steps, steps)
 
 
+def dynamic_speed_loop_plant(
+    model: CompiledModel,
+    sample_period: float,
+    steps: int,
+    time_constant: float,
+    *,
+    parameters: Mapping[str, float] | None = None,
+    torque_limit: float | None = None,
+) -> ClosedLoop:
+    """The physical robot as the *dynamic* unicycle behind a wheel-speed loop (for faults).
+
+    The loop is designed on the controller's (nominal) model: ``tau = B(q) S^T M S(q) (nu_sp -
+    nu) / T``, so on the nominal model ``nu`` follows the set-point with the one time constant
+    ``T`` of :func:`speed_loop_plant` (the unicycle has no velocity-dependent bias terms). The
+    plant itself is ``model.parametric["dynamics"]`` with its own parameters, so a heavier
+    robot answers more slowly, and ``|tau|_2`` can be clipped at ``torque_limit`` (the direction
+    is kept, the norm is cut to exactly the limit).
+
+    Parameters
+    ----------
+    model : CompiledModel
+        The controller's compiled unicycle (nominal parameters).
+    sample_period : float
+        [s].
+    steps : int
+        RK4 steps per period.
+    time_constant : float
+        ``T`` of the speed loop [s], > 0.
+    parameters : mapping of str to float, optional
+        Plant parameters that differ from the model's, e.g. ``{"m": 19.11, "Iz": 0.413}`` (SI);
+        passed to :meth:`~codegen.compiled.CompiledModel.parameter_vector`.
+    torque_limit : float, optional
+        Actuator limit on ``|tau|_2`` [N m]; ``None`` for none.
+
+    Returns
+    -------
+    ClosedLoop
+        ``(x[5], setpoint[2]) -> (X[5, steps], TAU[2, steps], MON[1, steps], x_end[5])``: ``TAU``
+        the applied wheel torques [N m], ``MON`` the commanded ``|tau|_2`` before clipping [N m],
+        both at the start of each RK4 step.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``T <= 0``, a non-positive or non-finite limit, an unknown or non-finite parameter.
+    """
+    if not (math.isfinite(time_constant) and time_constant > 0):
+        raise InvalidParameterError(
+            f"the dynamic plant's speed loop needs a time constant > 0 s, got {time_constant!r}."
+        )
+    if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
+        raise InvalidParameterError(f"torque_limit = {torque_limit!r} must be finite and > 0 N m.")
+    values = model.parameter_vector(**dict(parameters or {}))
+    x, setpoint, u = ca.SX.sym("x", 5), ca.SX.sym("setpoint", 2), ca.SX.sym("u", 2)
+    q, nu = x[:3], x[3:5]
+    command = ca.mtimes(model.B(q), ca.mtimes(model.STMS(q), setpoint - nu)) / time_constant
+    size = ca.norm_2(command)
+    applied = command
+    if torque_limit is not None:
+        # size > limit > 0 in the clipped branch, so the division is safe
+        applied = command * ca.if_else(size > torque_limit, torque_limit / size, 1.0)
+    law = ca.Function("speed_loop", [x, setpoint], [applied])
+    dynamics = ca.Function("plant", [x, u], [model.parametric["dynamics"](x, u, ca.DM(values))])
+    monitor = ca.Function("monitor", [x, u, setpoint], [size])
+    return closed_loop(dynamics, law, sample_period / steps, steps, monitor, ("tau_command",))
+
+
 # -- settings, tasks, results ---------------------------------------------------------------------
+def _whole(value: Any, what: str, minimum: int, maximum: int | None = None) -> int:
+    """``value`` as an int >= ``minimum``, or an :class:`InvalidParameterError` saying so (a
+    float is accepted only when it is integral: ``int(2.5)`` would silently truncate, ``int(nan)``
+    and ``int(inf)`` would raise ``ValueError`` / ``OverflowError``)."""
+    ok = (
+        isinstance(value, numbers.Real)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and value == int(value)
+    )
+    if not ok or int(value) < minimum or (maximum is not None and int(value) > maximum):
+        upto = f" and <= {maximum}" if maximum is not None else ""
+        raise InvalidParameterError(
+            f"{what} = {value!r} must be a whole number >= {minimum}{upto}."
+        )
+    return int(value)
+
+
+@dataclasses.dataclass(frozen=True)
+class InjectedObstacle:
+    """A circle that appears in the true scene during a run, inside a robot's next bubble.
+
+    At the first decision at or after ``time`` at which the robot is travelling (mode ``run``),
+    the loop looks at the bubble ``FindFreeBubble`` proposes next, centre ``c`` at a step ``s =
+    |c - b|`` from the current bubble's centre ``b``, and puts the circle's centre at ``b + (Ro +
+    radius + s / 2) w`` with ``w = (c - b) / s``: it does not touch the current bubble (the robot,
+    contained in it, cannot already overlap it) and reaches ``s / 2`` deep into the next one.
+    With a zero step it goes ``1 cm`` beyond the current bubble along the measured heading.
+    Only the sensor ring can see it; collisions with it count from the moment it appears.
+
+    Attributes
+    ----------
+    time : float
+        Earliest appearance [s], >= 0.
+    radius : float
+        [m], > 0.
+    robot : int
+        Index (in the task list) of the robot whose next bubble it lands in.
+    """
+
+    time: float
+    radius: float = 0.1
+    robot: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("time", "radius"):
+            value = getattr(self, name)
+            if not isinstance(value, numbers.Real) or isinstance(value, bool):
+                raise InvalidParameterError(f"InjectedObstacle.{name} = {value!r} is not a number.")
+        if not (math.isfinite(self.time) and self.time >= 0):
+            raise InvalidParameterError(f"InjectedObstacle.time = {self.time!r} must be >= 0 s.")
+        if not (math.isfinite(self.radius) and self.radius > 0):
+            raise InvalidParameterError(f"InjectedObstacle.radius = {self.radius!r} must be > 0 m.")
+        _whole(self.robot, "InjectedObstacle.robot", 0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Faults:
+    """Faults injected into the Sec. 3.6 loop; the defaults inject none.
+
+    Attributes
+    ----------
+    position_noise : float
+        Standard deviation of the measured ``x`` and ``y`` (each) [m].
+    heading_noise : float
+        Standard deviation of the measured ``theta`` [rad].
+    seed : int
+        Seed of the noise generator (one generator per run: same seed, same noise).
+    plant_parameters : mapping of str to float
+        Parameters of the physical robot that differ from the controller's model (e.g.
+        ``{"m": 1.05 * 18.2, "Iz": 1.05 * 0.39375}``); makes the plant the dynamic unicycle of
+        :func:`dynamic_speed_loop_plant`. Stored as sorted ``(name, value)`` pairs.
+    torque_limit : float or None
+        The plant's actuators clip ``|tau|_2`` here [N m] (dynamic plant); ``None``: no limit.
+    setpoint_limits : tuple of float or None
+        ``(v_lim, w_lim)``: the plant clips ``|v_sp|`` [m/s] and ``|thetadot_sp|`` [rad/s] there.
+    setpoint_delay : int
+        Samples by which each set-point reaches the plant late (zero speeds before the first).
+    obstacle : InjectedObstacle or None
+    """
+
+    position_noise: float = 0.0
+    heading_noise: float = 0.0
+    seed: int = 0
+    plant_parameters: Mapping[str, float] | tuple[tuple[str, float], ...] = ()
+    torque_limit: float | None = None
+    setpoint_limits: tuple[float, float] | None = None
+    setpoint_delay: int = 0
+    obstacle: InjectedObstacle | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("position_noise", "heading_noise"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InvalidParameterError(f"Faults.{name} = {value!r} is not a number.")
+            if not (math.isfinite(value) and value >= 0):
+                raise InvalidParameterError(f"Faults.{name} = {value!r} must be finite and >= 0.")
+        _whole(self.seed, "Faults.seed", 0)
+        _whole(self.setpoint_delay, "Faults.setpoint_delay", 0)
+        raw = self.plant_parameters
+        try:
+            pairs = list(raw.items() if isinstance(raw, Mapping) else raw)
+            if any(isinstance(v, str | bytes | bool) for _, v in pairs):
+                raise TypeError  # float("19") would pass
+            items = tuple(sorted((str(k), float(v)) for k, v in pairs))
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidParameterError(
+                f"Faults.plant_parameters = {raw!r} must map parameter names to numbers."
+            ) from None
+        for k, v in items:
+            if not (math.isfinite(v) and v > 0):
+                raise InvalidParameterError(
+                    f"Faults.plant_parameters[{k!r}] = {v!r} must be finite and > 0."
+                )
+        object.__setattr__(self, "plant_parameters", items)
+        if self.torque_limit is not None:
+            t = self.torque_limit
+            if (
+                isinstance(t, bool)
+                or not isinstance(t, numbers.Real)
+                or not (math.isfinite(t) and t > 0)
+            ):
+                raise InvalidParameterError(f"Faults.torque_limit = {t!r} must be finite and > 0.")
+        if self.setpoint_limits is not None:
+            try:
+                if isinstance(self.setpoint_limits, str | bytes):
+                    raise TypeError  # "12" would read as (1.0, 2.0)
+                limits = tuple(float(v) for v in self.setpoint_limits)
+            except (TypeError, ValueError, OverflowError):
+                limits = ()
+            if len(limits) != 2 or not all(math.isfinite(v) and v > 0 for v in limits):
+                raise InvalidParameterError(
+                    f"Faults.setpoint_limits = {self.setpoint_limits!r} must be (v_lim, w_lim), "
+                    "both finite and > 0 [m/s, rad/s]."
+                )
+            object.__setattr__(self, "setpoint_limits", limits)
+        if self.obstacle is not None and not isinstance(self.obstacle, InjectedObstacle):
+            raise InvalidParameterError(
+                f"Faults.obstacle = {self.obstacle!r} must be an InjectedObstacle or None."
+            )
+
+    @property
+    def noisy(self) -> bool:
+        """Whether the measured pose is noisy."""
+        return self.position_noise > 0 or self.heading_noise > 0
+
+    @property
+    def dynamic_plant(self) -> bool:
+        """Whether the plant is the dynamic unicycle (other parameters or a torque limit)."""
+        return bool(self.plant_parameters) or self.torque_limit is not None
+
+    def describe(self) -> tuple[str, ...]:
+        """One line per active fault (empty without faults).
+
+        Returns
+        -------
+        tuple of str
+        """
+        out = []
+        if self.noisy:
+            out.append(
+                f"localisation noise {self.position_noise:g} m, {self.heading_noise:g} rad "
+                f"(seed {self.seed})"
+            )
+        if self.plant_parameters:
+            out.append(
+                "plant parameters " + ", ".join(f"{k}={v:g}" for k, v in self.plant_parameters)
+            )
+        if self.torque_limit is not None:
+            out.append(f"plant torque limit |tau|_2 <= {self.torque_limit:g} N m")
+        if self.setpoint_limits is not None:
+            v, w = self.setpoint_limits
+            out.append(f"set-point limits |v| <= {v:g} m/s, |thetadot| <= {w:g} rad/s")
+        if self.setpoint_delay:
+            out.append(f"set-points {self.setpoint_delay} sample(s) late")
+        if self.obstacle is not None:
+            o = self.obstacle
+            out.append(
+                f"obstacle of radius {o.radius:g} m in robot {o.robot}'s next bubble at "
+                f"t >= {o.time:g} s"
+            )
+        return tuple(out)
+
+
 @dataclasses.dataclass(frozen=True)
 class ExperimentSettings:
     """Timing, plant, sensing and search settings of the Sec. 3.6 loop.
@@ -412,6 +732,8 @@ class ExperimentSettings:
         X axis of new travelling bubbles, see :meth:`switchpot.switching.UnicycleNavigator.decide`.
     kp_fraction, directions, radial_steps, settle_speed, settle_heading
         As in :class:`switchpot.switching.NavigationSettings`.
+    faults : Faults
+        Injected faults (default none).
     """
 
     sample_period: float = 0.075
@@ -432,8 +754,19 @@ class ExperimentSettings:
     settle_heading: float = math.radians(1.0)
     bubble_axis: Literal["target", "step"] = "step"
     containment_margin: float = 0.1
+    faults: Faults = Faults()
 
     def __post_init__(self) -> None:
+        numeric = (
+            "sample_period", "decision_period", "t_max", "hit_radius", "containment_margin",
+            "explained_tolerance", "join_distance", "memory", "speed_time_constant",
+        )  # fmt: skip
+        for name in numeric:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InvalidParameterError(
+                    f"ExperimentSettings.{name} = {value!r} is not a number."
+                )
         for name in ("sample_period", "decision_period", "t_max", "hit_radius"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -443,12 +776,28 @@ class ExperimentSettings:
         for name in ("explained_tolerance", "join_distance", "memory"):
             if not getattr(self, name) >= 0:
                 raise InvalidParameterError(f"ExperimentSettings.{name} must be >= 0.")
-        if int(self.plant_steps) < 1:
-            raise InvalidParameterError("ExperimentSettings.plant_steps must be >= 1.")
+        if not math.isfinite(self.explained_tolerance):
+            # an infinite tolerance would explain every hit away: the sensors would be off
+            raise InvalidParameterError("ExperimentSettings.explained_tolerance must be finite.")
+        # one sample of the plant is compiled into one function with its whole trajectory
+        _whole(self.plant_steps, "ExperimentSettings.plant_steps", 1, 100_000)
+        if not isinstance(self.sensor, SensorRing):
+            raise InvalidParameterError(
+                f"ExperimentSettings.sensor = {self.sensor!r}: give a SensorRing."
+            )
+        if not isinstance(self.faults, Faults):
+            raise InvalidParameterError(
+                f"ExperimentSettings.faults = {self.faults!r}: give a Faults."
+            )
         if not (math.isfinite(self.speed_time_constant) and self.speed_time_constant >= 0):
             raise InvalidParameterError(
                 f"ExperimentSettings.speed_time_constant = {self.speed_time_constant!r} must be "
                 ">= 0 s (0: exact set-point following)."
+            )
+        if self.faults.dynamic_plant and not self.speed_time_constant > 0:
+            raise InvalidParameterError(
+                "the dynamic plant (Faults.plant_parameters / torque_limit) needs a speed loop "
+                "with ExperimentSettings.speed_time_constant > 0 s."
             )
         if self.bubble_axis not in ("target", "step"):
             raise InvalidParameterError(
@@ -504,6 +853,19 @@ class RobotTask:
     start: tuple[float, float, float]
     goal: tuple[float, float, float]
 
+    def __post_init__(self) -> None:
+        for label in ("start", "goal"):
+            value = getattr(self, label)
+            try:
+                v = np.asarray(value, dtype=float)
+            except (TypeError, ValueError):
+                v = np.empty(0)
+            if v.shape != (3,) or not np.isfinite(v).all():
+                raise InvalidParameterError(
+                    f"RobotTask {self.name!r}: {label} = {value!r} must be (x, y, theta), three "
+                    "finite numbers [m, m, rad]."
+                )
+
 
 @dataclasses.dataclass(frozen=True)
 class RobotCertificate:
@@ -518,7 +880,8 @@ class RobotCertificate:
     max_plant_kinetic_ratio : float
         The same for the physical robot's speeds (<= 1).
     max_lyapunov_level : float
-        ``max V / Kp`` of the onboard model over all samples (< 1 keeps it in its bubble).
+        ``max V / Kp`` of the onboard model over all samples (< 1 keeps it in its bubble),
+        including the measured states at which the guard braked (see ``guard_stops``).
     max_lyapunov_increase : float
         Largest relative increase of ``V`` between RK4 steps of one onboard integration
         (integration error only; resets at samples are excluded).
@@ -549,6 +912,34 @@ class RobotCertificate:
         Time the robot finished (or the run ended) [s].
     robot_radius : float
         ``Ri`` [m], for the collision test.
+    lyapunov_tolerance : float
+        Tolerance of ``max_lyapunov_increase``.
+    max_plant_torque_ratio : float
+        ``max |tau|_2 / |tau|max`` applied by the plant's speed loop, at its RK4 steps (dynamic
+        plant only, ``nan`` for the kinematic one, which has no torques). The speed loop is not
+        the certified controller, so this is reported, not a bound: with a torque limit it is at
+        most ``torque_limit / |tau|max``.
+    max_plant_command_ratio : float
+        The same for the command before the actuator clipped it (``nan`` without torques).
+    torque_saturated_fraction : float
+        Fraction of the plant's RK4 steps at which the commanded torque exceeded the limit and
+        was clipped (0 without a limit).
+    max_setpoint_ratio : float
+        ``max(|v_sp| / v_lim, |thetadot_sp| / w_lim)`` of the commanded set-points, before any
+        clipping (``nan`` without set-point limits); > 1 means the actuator clipped.
+    clipped_setpoints : int
+        Set-points the actuator clipped.
+    max_localisation_error : float
+        Largest distance between measured and true position [m] (0 without noise).
+    max_heading_measurement_error : float
+        Largest ``|measured - true|`` heading [rad].
+    faults : tuple of str
+        The active faults (:meth:`Faults.describe`).
+    guard_stops : int
+        Samples at which the robot braked (zero set-points) instead of following the law: the
+        measured state lay outside the level set ``V < Kp`` of its bubble (where containment
+        and the torque bound are proven), or the onboard integration from it was not itself
+        certified (``V`` rose, or it ended outside that set); 0 without faults.
     """
 
     max_torque_ratio: float
@@ -569,7 +960,16 @@ class RobotCertificate:
     switches: int
     time: float
     robot_radius: float
-    lyapunov_tolerance: float = 1e-6
+    lyapunov_tolerance: float = _LYAPUNOV_TOLERANCE
+    max_plant_torque_ratio: float = math.nan
+    max_plant_command_ratio: float = math.nan
+    torque_saturated_fraction: float = 0.0
+    max_setpoint_ratio: float = math.nan
+    clipped_setpoints: int = 0
+    max_localisation_error: float = 0.0
+    max_heading_measurement_error: float = 0.0
+    faults: tuple[str, ...] = ()
+    guard_stops: int = 0
 
     @property
     def collision_free(self) -> bool:
@@ -590,6 +990,51 @@ class RobotCertificate:
         )
 
     @property
+    def violations(self) -> dict[str, float]:
+        """Every bound of :attr:`bounds_hold` that failed, with the size of the failure.
+
+        Empty exactly when :attr:`bounds_hold` is true. A measurement that is ``nan`` (a run
+        that diverged) counts as failed, with size ``nan``.
+
+        Returns
+        -------
+        dict of str to float
+            ``torque``, ``kinetic_energy``, ``plant_kinetic_energy``: ratio - 1 (relative
+            excess); ``lyapunov_level``: ``max V / Kp - 1`` (containment no longer proven);
+            ``lyapunov_increase``: increase minus its tolerance (relative to ``V``);
+            ``containment``: ``max rho / R - 1``; ``clearance``: penetration into an obstacle
+            [m]; ``robot_distance``: ``2 Ri`` minus the smallest centre distance [m].
+        """
+        out: dict[str, float] = {}
+
+        def check(name: str, ok: bool, size: float) -> None:
+            if not ok:
+                out[name] = float(size)
+
+        check("torque", self.max_torque_ratio <= 1.0, self.max_torque_ratio - 1.0)
+        check("kinetic_energy", self.max_kinetic_ratio <= 1.0, self.max_kinetic_ratio - 1.0)
+        check(
+            "plant_kinetic_energy",
+            self.max_plant_kinetic_ratio <= 1.0,
+            self.max_plant_kinetic_ratio - 1.0,
+        )
+        check("lyapunov_level", self.max_lyapunov_level < 1.0, self.max_lyapunov_level - 1.0)
+        check(
+            "lyapunov_increase",
+            self.max_lyapunov_increase <= self.lyapunov_tolerance,
+            self.max_lyapunov_increase - self.lyapunov_tolerance,
+        )
+        # left_bubble is rho >= R on the plant, the same samples max_rho_ratio is taken over
+        check("containment", not self.left_bubble, self.max_rho_ratio - 1.0)
+        check("clearance", self.min_clearance > 0.0, -self.min_clearance)
+        check(
+            "robot_distance",
+            self.min_robot_distance > 2 * self.robot_radius,
+            2 * self.robot_radius - self.min_robot_distance,
+        )
+        return out
+
+    @property
     def holds(self) -> bool:
         """Every bound held and the goal was reached."""
         return self.bounds_hold and self.goal_reached
@@ -606,8 +1051,12 @@ class RobotCertificate:
         for k, v in out.items():
             if isinstance(v, float) and not math.isfinite(v):
                 out[k] = None
+        out["faults"] = list(self.faults)
         out.update(
-            collision_free=self.collision_free, bounds_hold=self.bounds_hold, holds=self.holds
+            collision_free=self.collision_free,
+            bounds_hold=self.bounds_hold,
+            holds=self.holds,
+            violations={k: (v if math.isfinite(v) else None) for k, v in self.violations.items()},
         )
         return out
 
@@ -646,6 +1095,12 @@ class RobotRun:
     sensed : list of (float, numpy.ndarray)
         Decision time [s] and the unexplained hits seen then, shape ``(k, 2)`` [m].
     certificate : RobotCertificate
+    applied_setpoints : numpy.ndarray or None, shape (K, 2)
+        What the plant actually received for each period (after delay and clipping); ``None``
+        when it is ``setpoints`` itself (no set-point fault).
+    measured : numpy.ndarray or None, shape (K, 3)
+        The measured pose at the start of each period [m, m, rad]; ``None`` without noise (it is
+        then the true pose, ``x[::plant_steps, :3]``).
     """
 
     task: RobotTask
@@ -664,6 +1119,8 @@ class RobotRun:
     segments: list[Segment]
     sensed: list[tuple[float, FloatArray]]
     certificate: RobotCertificate
+    applied_setpoints: FloatArray | None = None
+    measured: FloatArray | None = None
 
     @property
     def name(self) -> str:
@@ -695,6 +1152,9 @@ class ExperimentResult:
     speed_limits : tuple of float
         Largest ``|v|`` [m/s] and ``|thetadot|`` [rad/s] that ``U_KE <= U_KE_max`` allows
         (not both at once).
+    injected_obstacle : tuple or None
+        ``(time [s], centre [m] shape (2,), radius [m])`` of the :class:`InjectedObstacle` once
+        it appeared (it is then part of ``unknown``), ``None`` otherwise.
     """
 
     robots: list[RobotRun]
@@ -705,6 +1165,7 @@ class ExperimentResult:
     distances: FloatArray
     wall_time: float
     speed_limits: tuple[float, float]
+    injected_obstacle: tuple[float, FloatArray, float] | None = None
 
     @property
     def t(self) -> FloatArray:
@@ -740,6 +1201,17 @@ def _true_scene(known: Scene, unknown: Scene | None) -> Scene:
 
 
 @dataclasses.dataclass
+class _World:
+    """The true scene of one run (internal); it grows when an obstacle is injected."""
+
+    scene: Scene  # everything physical now (known, unknown, injected)
+    base: Scene  # the true scene at the start of the run
+    unknown: Scene | None  # what the planner does not know, the injected obstacle included
+    injected: tuple[float, FloatArray, float] | None = None
+    injected_row: int = 0  # first plant sample (row of every robot's trajectory) it exists at
+
+
+@dataclasses.dataclass
 class _Robot:
     """Mutable per-robot state of a run (internal)."""
 
@@ -767,6 +1239,18 @@ class _Robot:
     end_key: tuple[str, float, float, float, float] | None = None
     reset_rises: list[float] = dataclasses.field(default_factory=list)
     unsafe: int = 0
+    # faults
+    measured: list[FloatArray] = dataclasses.field(default_factory=list)
+    applied: list[FloatArray] = dataclasses.field(default_factory=list)
+    pending: collections.deque[FloatArray] = dataclasses.field(default_factory=collections.deque)
+    setpoint_ratios: list[float] = dataclasses.field(default_factory=list)
+    clipped: int = 0
+    plant_torque: list[FloatArray] = dataclasses.field(default_factory=list)
+    plant_command: list[FloatArray] = dataclasses.field(default_factory=list)
+    localisation_error: float = 0.0
+    heading_error: float = 0.0
+    stop_levels: list[float] = dataclasses.field(default_factory=list)
+    rejected: int = 0
 
 
 class Experiment:
@@ -783,6 +1267,9 @@ class Experiment:
     parameters : UnicycleControlParameters, optional
         Table 3.1 by default; the same for every robot.
     settings : ExperimentSettings, optional
+        Its ``faults`` choose the plant (:func:`speed_loop_plant`, or
+        :func:`dynamic_speed_loop_plant` for other plant parameters or a torque limit), the
+        measurement noise, the actuator limits, the delay and an injected obstacle.
 
     Notes
     -----
@@ -806,8 +1293,18 @@ class Experiment:
         self.unknown = unknown
         self.scene = _true_scene(known, unknown)
         self.navigator = UnicycleNavigator(model, known, parameters, self.settings.navigation())
-        s = self.settings
-        self.plant = speed_loop_plant(s.sample_period, s.plant_steps, s.speed_time_constant)
+        s, f = self.settings, self.settings.faults
+        if f.dynamic_plant:
+            self.plant = dynamic_speed_loop_plant(
+                model,
+                s.sample_period,
+                s.plant_steps,
+                s.speed_time_constant,
+                parameters=dict(f.plant_parameters),
+                torque_limit=f.torque_limit,
+            )
+        else:
+            self.plant = speed_loop_plant(s.sample_period, s.plant_steps, s.speed_time_constant)
         self._energy = {k: FastFunction(c.lyapunov) for k, c in self.navigator.controllers.items()}
         self._B_norm = self.navigator.controllers["B"].B_norm  # constant for the unicycle
         self._chi_m: dict[tuple[str, float], float] = {}
@@ -883,16 +1380,45 @@ class Experiment:
         V, _, _ = self._energy[kind](x, self.navigator.controllers[kind].params(seg.Kp, seg.bubble))
         return float(V[0, 0]) / seg.Kp
 
-    def _sense(self, robot: _Robot, others: list[_Robot], t: float) -> Scene:
-        """Scan against the true scene and the other robots; the scene ``FindFreeBubble`` uses."""
+    def _measure(self, robot: _Robot, rng: np.random.Generator | None) -> FloatArray:
+        """The state the robot measures: the plant's, with noise on the pose if any."""
+        measured = robot.x.copy()
+        if rng is not None:
+            f = self.settings.faults
+            noise = rng.normal(0.0, [f.position_noise, f.position_noise, f.heading_noise])
+            measured[:3] += noise
+            robot.localisation_error = max(robot.localisation_error, float(np.hypot(*noise[:2])))
+            robot.heading_error = max(robot.heading_error, abs(float(noise[2])))
+            robot.measured.append(measured[:3].copy())
+        return measured
+
+    def _memory_scene(self, robot: _Robot, segments: FloatArray | None = None) -> Scene:
+        """The known map plus the hits of the last ``memory`` seconds (and ``segments``)."""
+        recent = [c for _, c in robot.recent if len(c)]
+        if not recent:
+            return self.known
+        remembered = np.vstack(recent)
+        return self.known.extended(
+            ball_centres=remembered,
+            ball_radii=np.full(len(remembered), self.settings.hit_radius),
+            segments=segments,
+        )
+
+    def _sense(
+        self, robot: _Robot, measured: FloatArray, others: list[_Robot], t: float, world: _World
+    ) -> Scene:
+        """Scan against the true scene and the other robots; the scene ``FindFreeBubble`` uses.
+
+        The rays are cast from the true pose (the ring is on the physical robot); the hits are
+        placed on the map from the measured pose, as the robot would place them."""
         s, Ri = self.settings, self.parameters.Ri
-        visible = self.scene
+        visible = world.scene
         if others:
-            visible = self.scene.extended(
+            visible = world.scene.extended(
                 ball_centres=np.array([o.x[:2] for o in others]),
                 ball_radii=np.full(len(others), Ri),
             )
-        scan = s.sensor.scan(robot.x, Ri, visible)
+        scan = s.sensor.reading(measured, Ri, s.sensor.scan(robot.x, Ri, visible).distances)
         centres, _, segments = sensed_obstacles(
             scan,
             self.known,
@@ -906,27 +1432,47 @@ class Experiment:
         robot.recent.append((t, centres))
         while t - robot.recent[0][0] > s.memory + 1e-9:
             robot.recent.popleft()
-        recent = [c for _, c in robot.recent if len(c)]
-        if not recent:
-            return self.known
-        remembered = np.vstack(recent)
-        return self.known.extended(
-            ball_centres=remembered,
-            ball_radii=np.full(len(remembered), s.hit_radius),
-            segments=segments,
-        )
+        return self._memory_scene(robot, segments)
 
-    def _unsafe(self, seg: Segment, others: list[_Robot]) -> bool:
+    def _inject(self, robot: _Robot, measured: FloatArray, t: float, k: int, world: _World) -> None:
+        """Put the :class:`InjectedObstacle` into the true scene, inside the robot's next bubble
+        and outside its current one (see there for the placement)."""
+        spec = self.settings.faults.obstacle
+        assert spec is not None and robot.segment is not None
+        bubble = robot.segment.bubble
+        b = np.array([bubble.x, bubble.y])
+        # the bubble decide() would propose from what the robot knows now: the target of the
+        # current bubble, FindFreeBubble on the known map plus the remembered hits
+        target = self.navigator._target(robot.plan, b)
+        c = self.navigator.find_free_bubble(measured[:2], target, scene=self._memory_scene(robot))
+        step = float(np.hypot(*(c - b))) if c is not None else 0.0
+        if step > 1e-9:
+            w, beyond = (c - b) / step, 0.5 * step
+        else:
+            w, beyond = np.array([math.cos(measured[2]), math.sin(measured[2])]), 0.01
+        centre = b + (self.parameters.Ro + spec.radius + beyond) * w
+        radius = np.array([spec.radius])
+        world.scene = world.scene.extended(ball_centres=centre[None], ball_radii=radius)
+        if world.unknown is None:
+            world.unknown = Scene(2, ball_centres=centre[None], ball_radii=radius)
+        else:
+            world.unknown = world.unknown.extended(ball_centres=centre[None], ball_radii=radius)
+        world.injected = (t, centre, float(spec.radius))
+        world.injected_row = k * self.settings.plant_steps
+
+    def _unsafe(self, seg: Segment, others: list[_Robot], scene: Scene) -> bool:
         """Whether a freshly switched-to bubble meets a true obstacle or another robot."""
         Ro, Ri = self.parameters.Ro, self.parameters.Ri
         centre = np.array([seg.bubble.x, seg.bubble.y])
-        if self.scene.clearance(centre)[0] < Ro * (1 - 1e-12):
+        if scene.clearance(centre)[0] < Ro * (1 - 1e-12):
             return True
         return any(np.hypot(*(o.x[:2] - centre)) < Ro + Ri for o in others)
 
-    def _onboard(self, robot: _Robot, t: float) -> FloatArray:
+    def _onboard(self, robot: _Robot, measured: FloatArray, t: float) -> tuple[FloatArray, bool]:
         """Integrate the dynamic closed loop over one sample from the measured state; the
-        speeds it ends with are the set-points."""
+        speeds it ends with are the set-points. Also says whether that integration is itself
+        certified: ``V`` non-increasing (within the tolerance) and the end inside the level set
+        ``V < Kp``; RK4 can fail that from a state near the boundary of a small bubble."""
         seg = robot.segment
         assert seg is not None
         nav = self.navigator
@@ -935,15 +1481,35 @@ class Experiment:
         key = (seg.kind, seg.Kp, seg.bubble.x, seg.bubble.y, seg.bubble.angle)
         if key == robot.end_key:
             # V at the measured state vs V where the model ended, same bubble: the plant's lag
-            robot.reset_rises.append(self._level(seg.kind, robot.x, seg) - robot.end_level)
-        X, TAU, MON, x_end = loop(robot.x, params)
+            robot.reset_rises.append(self._level(seg.kind, measured, seg) - robot.end_level)
+        X, TAU, MON, x_end = loop(measured, params)
         robot.onboard_x.append(X.T)
         robot.tau.append(TAU.T)
         robot.mon.append(MON.T)
         robot.onboard_t.append(t + loop.dt * np.arange(loop.steps))
         robot.seg_index.append(np.full(loop.steps, len(robot.segments) - 1))
         robot.end_level, robot.end_key = self._level(seg.kind, x_end, seg), key
-        return x_end[3:5].copy()
+        V = MON[2]
+        rise = float(np.max((V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300), initial=0.0))
+        certified = bool(robot.end_level < 1.0 and rise <= _LYAPUNOV_TOLERANCE)
+        return x_end[3:5].copy(), certified
+
+    def _actuate(self, robot: _Robot, setpoint: FloatArray) -> FloatArray:
+        """What reaches the plant: the set-point clipped at the actuator's limits, and late."""
+        f = self.settings.faults
+        command = setpoint
+        if f.setpoint_limits is not None:
+            limits = np.asarray(f.setpoint_limits)
+            ratio = float(np.max(np.abs(setpoint) / limits))
+            robot.setpoint_ratios.append(ratio)
+            if ratio > 1.0:
+                robot.clipped += 1
+                command = np.clip(setpoint, -limits, limits)
+        if f.setpoint_delay:
+            robot.pending.append(command)
+            late = len(robot.pending) > f.setpoint_delay
+            command = robot.pending.popleft() if late else np.zeros(2)
+        return command
 
     # -- the run ---------------------------------------------------------------------------------
     def run(
@@ -965,12 +1531,24 @@ class Experiment:
         ------
         NavigationError
             A start or goal too close to a known obstacle (from the planner's check), a start
-            whose first bubble meets an unknown obstacle or another robot.
+            whose first bubble meets an unknown obstacle or another robot, plans that do not
+            match the tasks.
+        InvalidParameterError
+            An injected obstacle for a robot that is not in ``tasks``.
         """
-        s, p = self.settings, self.parameters
+        s, p, f = self.settings, self.parameters, self.settings.faults
+        tasks = list(tasks)
         if not tasks:
             raise NavigationError("give at least one RobotTask.")
+        if not all(isinstance(task, RobotTask) for task in tasks):
+            raise NavigationError("tasks must be RobotTask instances.")
+        if f.obstacle is not None and f.obstacle.robot >= len(tasks):
+            raise InvalidParameterError(
+                f"Faults.obstacle.robot = {f.obstacle.robot} but there are {len(tasks)} robots."
+            )
         plans = list(plans) if plans is not None else [self.plan(task) for task in tasks]
+        if len(plans) != len(tasks):
+            raise NavigationError(f"{len(plans)} plans for {len(tasks)} tasks: give one per task.")
         robots = []
         for task, plan in zip(tasks, plans, strict=True):
             x = np.zeros(5)
@@ -987,6 +1565,8 @@ class Experiment:
                     f"needs clearance >= Ro and >= Ro + Ri from the others."
                 )
         self.prepare()
+        world = _World(self.scene, self.scene, self.unknown)
+        rng = np.random.default_rng(f.seed) if f.noisy else None
         started = time.perf_counter()
         nav, per_decision = self.navigator, s.samples_per_decision
         feasibility = self.check_feasibility
@@ -1001,14 +1581,24 @@ class Experiment:
                 if r.done:
                     setpoints.append(np.zeros(2))  # parked at its goal
                     continue
+                measured = self._measure(r, rng)
                 if k == 0:
-                    r.segment = nav.first_segment(r.x, r.plan, feasibility=feasibility)
+                    r.segment = nav.first_segment(measured, r.plan, feasibility=feasibility)
                     r.segments.append(r.segment)
                 elif k % per_decision == 0:
-                    sensed = self._sense(r, others, t)
+                    if (
+                        f.obstacle is not None
+                        and world.injected is None
+                        and i == f.obstacle.robot
+                        and t >= f.obstacle.time - 1e-9
+                        and r.segment is not None
+                        and r.segment.mode == "run"
+                    ):
+                        self._inject(r, measured, t, k, world)
+                    sensed = self._sense(r, measured, others, t, world)
                     following = nav.decide(
                         r.segment,
-                        r.x,
+                        measured,
                         t,
                         r.plan,
                         r.goal,
@@ -1022,17 +1612,41 @@ class Experiment:
                         continue
                     r.segment = following
                     r.segments.append(following)
-                    if following.switched and self._unsafe(following, others):
+                    if following.switched and self._unsafe(following, others, world.scene):
                         r.unsafe += 1
-                setpoints.append(self._onboard(r, t))
+                level = self._level(r.segment.kind, measured, r.segment)
+                if not level < 1.0:
+                    # Outside the level set V < Kp of its bubble (possible only under faults:
+                    # noise, delay, a slow plant) neither containment nor the torque bound is
+                    # proven, and outside the bubble the law is not even defined: brake, and let
+                    # the next decision find a bubble the measured state is feasible in.
+                    r.stop_levels.append(level)
+                    r.end_key = None
+                    setpoints.append(np.zeros(2))
+                    continue
+                setpoint, certified = self._onboard(r, measured, t)
+                if not certified:
+                    # the model's own trajectory broke its bounds (recorded, so the certificate
+                    # reports it): its speeds are not sent
+                    r.rejected += 1
+                    r.end_key = None
+                    setpoint = np.zeros(2)
+                setpoints.append(setpoint)
             for r, sp in zip(robots, setpoints, strict=True):
                 r.setpoints.append(sp)
+                applied = self._actuate(r, sp)
+                r.applied.append(applied)
                 x0 = r.x.copy()
                 if exact:
-                    x0[3:5] = sp
-                X, _, _, x_end = self.plant(x0, sp)
+                    x0[3:5] = applied
+                X, U, MON, x_end = self.plant(x0, applied)
+                if f.dynamic_plant:
+                    r.plant_torque.append(np.linalg.norm(U, axis=0))
+                    r.plant_command.append(MON[0].copy())
                 r.plant_x.append(X.T)
-                r.plant_seg.append(len(r.segments) - 1 if not r.done else -1)
+                # a parked robot that still receives a (late) non-zero set-point keeps its bubble
+                parked = r.done and not np.any(applied)
+                r.plant_seg.append(-1 if parked else len(r.segments) - 1)
                 r.x = x_end
             centres = np.stack([r.plant_x[-1][:, :2] for r in robots], axis=1)  # (steps, R, 2)
             distances.append(
@@ -1046,10 +1660,18 @@ class Experiment:
         wall = time.perf_counter() - started
         t_end = k * s.sample_period
         D = np.concatenate(distances + [self._final_distances(robots)])
-        runs = [self._result(i, r, robots, D, t_end) for i, r in enumerate(robots)]
+        runs = [self._result(i, r, robots, D, t_end, world) for i, r in enumerate(robots)]
         limits = kinetic_energy_speed_limits(p.U_KE_max, self._STMS)
         return ExperimentResult(
-            runs, self.known, self.unknown, p, s, D, wall, (float(limits[0]), float(limits[1]))
+            runs,
+            self.known,
+            world.unknown,
+            p,
+            s,
+            D,
+            wall,
+            (float(limits[0]), float(limits[1])),
+            world.injected,
         )
 
     @staticmethod
@@ -1058,9 +1680,9 @@ class Experiment:
         return np.linalg.norm(c[:, None, :] - c[None, :, :], axis=2)[None]
 
     def _result(
-        self, i: int, r: _Robot, robots: list[_Robot], D: FloatArray, t_end: float
+        self, i: int, r: _Robot, robots: list[_Robot], D: FloatArray, t_end: float, world: _World
     ) -> RobotRun:
-        s, p = self.settings, self.parameters
+        s, p, f = self.settings, self.parameters, self.settings.faults
         steps = s.plant_steps
         X = np.vstack(r.plant_x + [r.x[None, :]])
         t = np.arange(len(X)) * (s.sample_period / steps)
@@ -1084,25 +1706,43 @@ class Experiment:
         same = chunk[1:] == chunk[:-1]
         rise = (V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300)
         max_rise = float(rise[same].max()) if same.any() else 0.0
-        clearance = self.scene.clearance(X[:, :2]) - p.Ri
+        clearance = float((world.base.clearance(X[:, :2]) - p.Ri).min())
         if self.unknown is not None and self.unknown.n_obstacles:
             unknown_clearance = float((self.unknown.clearance(X[:, :2]) - p.Ri).min())
         else:
             unknown_clearance = math.inf
+        if world.injected is not None:
+            # the injected obstacle exists only from the sample it appeared at
+            _, c_inj, r_inj = world.injected
+            after = X[world.injected_row :, :2]
+            if len(after):
+                gap = float((np.linalg.norm(after - c_inj, axis=1) - r_inj - p.Ri).min())
+                clearance = min(clearance, gap)
+                unknown_clearance = min(unknown_clearance, gap)
         others = [j for j in range(len(robots)) if j != i]
         robot_distance = float(D[:, i, others].min()) if others else math.inf
         position_error = float(np.hypot(*(X[-1, :2] - r.goal[:2])))
         heading_error = abs(float(wrap_angle(X[-1, 2] - r.goal[2])))
+        torque_stats: dict[str, Any] = {}
+        if r.plant_torque:
+            applied = np.concatenate(r.plant_torque)
+            command = np.concatenate(r.plant_command)
+            limit = f.torque_limit
+            torque_stats = dict(
+                max_plant_torque_ratio=float(applied.max() / p.tau_max),
+                max_plant_command_ratio=float(command.max() / p.tau_max),
+                torque_saturated_fraction=float((command > limit).mean()) if limit else 0.0,
+            )
         certificate = RobotCertificate(
             max_torque_ratio=float(MON[:, 0].max() / p.tau_max),
             max_kinetic_ratio=float(MON[:, 1].max() / p.U_KE_max),
             max_plant_kinetic_ratio=float(self._kinetic(X[:, 3:5]).max() / p.U_KE_max),
-            max_lyapunov_level=float((V / Kp).max()),
+            max_lyapunov_level=float(np.concatenate([V / Kp, r.stop_levels]).max()),
             max_lyapunov_increase=max(max_rise, 0.0),
             max_reset_increase=max([0.0, *r.reset_rises]),
             max_rho_ratio=float(rho_ratio.max()),
             left_bubble=bool((rho_ratio >= 1.0).any()),
-            min_clearance=float(clearance.min()),
+            min_clearance=clearance,
             min_unknown_clearance=unknown_clearance,
             min_robot_distance=robot_distance,
             unsafe_bubbles=r.unsafe,
@@ -1114,7 +1754,15 @@ class Experiment:
             switches=int(sum(sg.switched for sg in r.segments)) - 1,
             time=float(r.finished_at if r.done else t_end),
             robot_radius=p.Ri,
+            max_setpoint_ratio=max(r.setpoint_ratios) if r.setpoint_ratios else math.nan,
+            clipped_setpoints=r.clipped,
+            max_localisation_error=r.localisation_error,
+            max_heading_measurement_error=r.heading_error,
+            faults=f.describe(),
+            guard_stops=len(r.stop_levels) + r.rejected,
+            **torque_stats,
         )
+        late_or_clipped = f.setpoint_limits is not None or f.setpoint_delay > 0
         return RobotRun(
             task=r.task,
             plan=r.plan,
@@ -1132,6 +1780,8 @@ class Experiment:
             segments=r.segments,
             sensed=r.sensed,
             certificate=certificate,
+            applied_setpoints=np.array(r.applied) if late_or_clipped else None,
+            measured=np.array(r.measured) if r.measured else None,
         )
 
 

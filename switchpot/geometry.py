@@ -20,6 +20,7 @@ Units are whatever the caller uses for coordinates (metres throughout the toolki
 from __future__ import annotations
 
 import dataclasses
+import numbers
 from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
@@ -50,9 +51,20 @@ KDTREE_THRESHOLD = 64
 _BLOCK_ENTRIES = 1 << 18
 
 
+def _floats(a: ArrayLike, what: str) -> FloatArray:
+    """``np.array(a, dtype=float64)``, with a :class:`GeometryError` instead of numpy's bare
+    ``ValueError`` / ``TypeError`` for text, ``None`` or ragged rows."""
+    try:
+        return np.array(a, dtype=np.float64, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise GeometryError(
+            f"{what} must be numbers (one row of equal length per obstacle), got {a!r} ({exc})."
+        ) from None
+
+
 def _readonly(a: ArrayLike, shape_tail: tuple[int, ...], what: str) -> FloatArray:
     """``a`` as a C-contiguous read-only float64 array whose trailing shape is ``shape_tail``."""
-    arr = np.array(a, dtype=np.float64, copy=True)
+    arr = _floats(a, what)
     if arr.ndim == len(shape_tail) and arr.size == 0:
         arr = arr.reshape((0, *shape_tail))
     if arr.ndim != len(shape_tail) + 1 or arr.shape[1:] != shape_tail:
@@ -67,7 +79,7 @@ def _readonly(a: ArrayLike, shape_tail: tuple[int, ...], what: str) -> FloatArra
 
 
 def _vector(a: ArrayLike, dim: int, what: str) -> FloatArray:
-    v = np.array(a, dtype=np.float64, copy=True).reshape(-1)
+    v = _floats(a, what).reshape(-1)
     if v.shape != (dim,) or not np.all(np.isfinite(v)):
         raise GeometryError(f"{what} must be a finite vector of length {dim}, got {a!r}.")
     v.setflags(write=False)
@@ -96,9 +108,10 @@ class Circle:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "centre", _vector(self.centre, 2, "Circle centre"))
-        r = float(self.radius)
-        if not (np.isfinite(r) and r > 0.0):
+        r = _floats(self.radius, "Circle radius").reshape(-1)
+        if r.size != 1 or not (np.isfinite(r[0]) and r[0] > 0.0):
             raise GeometryError(f"Circle radius must be finite and > 0, got {self.radius!r}.")
+        r = float(r[0])
         object.__setattr__(self, "radius", r)
 
 
@@ -119,9 +132,10 @@ class Sphere:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "centre", _vector(self.centre, 3, "Sphere centre"))
-        r = float(self.radius)
-        if not (np.isfinite(r) and r > 0.0):
+        r = _floats(self.radius, "Sphere radius").reshape(-1)
+        if r.size != 1 or not (np.isfinite(r[0]) and r[0] > 0.0):
             raise GeometryError(f"Sphere radius must be finite and > 0, got {self.radius!r}.")
+        r = float(r[0])
         object.__setattr__(self, "radius", r)
 
 
@@ -139,7 +153,7 @@ class Segment:
     b: FloatArray
 
     def __post_init__(self) -> None:
-        a = np.asarray(self.a, dtype=float).reshape(-1)
+        a = _floats(self.a, "Segment end point a").reshape(-1)
         if a.shape not in ((2,), (3,)):
             raise GeometryError(f"Segment end points must have length 2 or 3, got {self.a!r}.")
         object.__setattr__(self, "a", _vector(self.a, a.size, "Segment end point a"))
@@ -349,8 +363,8 @@ class Scene:
             np.empty((0, d)) if self.ball_centres is None else self.ball_centres, (d,),
             "ball_centres",
         )
-        radii = np.array(
-            np.empty(0) if self.ball_radii is None else self.ball_radii, dtype=np.float64
+        radii = _floats(
+            np.empty(0) if self.ball_radii is None else self.ball_radii, "ball_radii"
         ).reshape(-1)
         if radii.shape != (centres.shape[0],):
             raise GeometryError(
@@ -364,7 +378,7 @@ class Scene:
             np.empty((0, 2, d)) if self.segments is None else self.segments, (2, d), "segments"
         )
         if self.triangles is not None and d != 3:
-            if np.asarray(self.triangles).size:
+            if _floats(self.triangles, "triangles").size:
                 raise GeometryError(
                     "triangles are 3-D obstacles; in 2-D use segments for the edges instead."
                 )
@@ -375,8 +389,16 @@ class Scene:
         _check_triangles(tris)
         bounds = None
         if self.bounds is not None:
-            lo = _vector(self.bounds[0], d, "bounds lo")
-            hi = _vector(self.bounds[1], d, "bounds hi")
+            try:
+                pair = tuple(self.bounds)  # a dict would give KeyError on bounds[0]
+            except TypeError:
+                pair = ()
+            if len(pair) != 2:
+                raise GeometryError(
+                    f"bounds must be a pair (lo, hi) of {d}-vectors, got {self.bounds!r}."
+                )
+            lo = _vector(pair[0], d, "bounds lo")
+            hi = _vector(pair[1], d, "bounds hi")
             if not np.all(hi > lo):
                 raise GeometryError(
                     f"bounds need lo < hi on every axis, got lo={lo.tolist()}, hi={hi.tolist()}; "
@@ -389,7 +411,12 @@ class Scene:
         set_(self, "segments", segs)
         set_(self, "triangles", tris)
         set_(self, "bounds", bounds)
-        thr = int(self.kdtree_threshold)
+        thr = self.kdtree_threshold
+        # int(nan) / int(inf) would raise bare ValueError / OverflowError
+        whole = isinstance(thr, numbers.Real) and not isinstance(thr, bool)
+        if not (whole and np.isfinite(thr) and thr == int(thr) and thr >= 0):
+            raise GeometryError(f"kdtree_threshold must be a whole number >= 0, got {thr!r}.")
+        thr = int(thr)
         set_(self, "kdtree_threshold", thr)
         # Pruners are derived data; building them here keeps queries free of lazy-init races.
         many_balls = centres.shape[0] > thr
@@ -504,7 +531,12 @@ class Scene:
         def cat(old: FloatArray, new: ArrayLike | None, tail: tuple[int, ...]) -> FloatArray:
             if new is None:
                 return old
-            return np.concatenate([old, np.asarray(new, dtype=float).reshape((-1, *tail))])
+            extra = _floats(new, "extra obstacles")
+            if extra.size % int(np.prod(tail, dtype=int)):
+                raise GeometryError(
+                    f"extra obstacles of shape {extra.shape} do not fit rows of shape {tail}."
+                )
+            return np.concatenate([old, extra.reshape((-1, *tail))])
 
         return Scene(
             d,

@@ -24,6 +24,7 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import math
+import numbers
 import time
 from collections.abc import Iterator
 
@@ -267,6 +268,32 @@ def _point(a: ArrayLike, dim: int, what: str) -> FloatArray:
     return v
 
 
+def _real(value: object, what: str) -> float:
+    """``value`` as a float, or an :class:`InvalidParameterError` (``float("a")`` would raise a
+    bare ``ValueError``, ``float(None)`` a ``TypeError``)."""
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value.item()
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InvalidParameterError(f"{what} must be a number, got {value!r}.")
+    return float(value)
+
+
+def _count(value: object, what: str, minimum: int) -> int:
+    """``value`` as a whole number >= ``minimum`` (``int(nan)``, ``int(inf)`` raise bare
+    ``ValueError`` / ``OverflowError``; ``int(2.5)`` truncates silently)."""
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value.item()
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Real)
+        or not math.isfinite(value)
+        or value != int(value)
+        or int(value) < minimum
+    ):
+        raise InvalidParameterError(f"{what} must be a whole number >= {minimum}, got {value!r}.")
+    return int(value)
+
+
 def _fmt(p: FloatArray) -> str:
     return "(" + ", ".join(f"{x:.4g}" for x in p) + ")"
 
@@ -351,26 +378,27 @@ def plan_bubbles(
     dim = scene.dim
     rs = _point(start, dim, "start")
     rg = _point(goal, dim, "goal")
-    R_robot = float(robot_radius)
+    R_robot = _real(robot_radius, "robot_radius")
     if not (math.isfinite(R_robot) and R_robot > 0.0):
         raise InvalidParameterError(
             f"robot_radius must be finite and > 0 (m), got {robot_radius!r}."
         )
-    delta = float(delta_offset)
+    delta = _real(delta_offset, "delta_offset")
     if not (math.isfinite(delta) and delta >= 0.0):
         raise InvalidParameterError(f"delta_offset must be finite and >= 0, got {delta_offset!r}.")
-    n = DEFAULT_SAMPLES[dim] if samples is None else int(samples)
+    n = DEFAULT_SAMPLES[dim] if samples is None else _count(samples, "samples", 0)
     if n < dim + 1:
         raise InvalidParameterError(
             f"samples must be at least {dim + 1} in {dim}-D, got {samples!r}; use 16 or more."
         )
-    if int(max_bubbles) < 1:
-        raise InvalidParameterError(f"max_bubbles must be >= 1, got {max_bubbles!r}.")
-    max_bubbles = int(max_bubbles)
+    max_bubbles = _count(max_bubbles, "max_bubbles", 1)
+    if seed is not None:
+        # numpy would raise a bare ValueError / TypeError for a negative or non-integer seed
+        seed = _count(seed, "seed", 0)
     keep_above = (1.0 + delta) * R_robot
     cap = math.inf
     if radius_cap is not None:
-        cap = float(radius_cap)
+        cap = _real(radius_cap, "radius_cap")
         if not cap > keep_above:
             raise InvalidParameterError(
                 f"radius_cap={radius_cap!r} m must exceed the minimum bubble clearance "

@@ -1,7 +1,9 @@
 """Run a unicycle scenario end to end: plan, navigate, certify, write figures and a summary.
 
 Outputs are written atomically (to a temporary name, then renamed), so an interrupted run never
-leaves a half-written file behind.
+leaves a half-written file behind; and :func:`run_unicycle_scenario` renders every output before
+it writes any, so a run that fails (bad input, a diverged simulation, a plotting error) writes
+nothing at all.
 """
 
 from __future__ import annotations
@@ -36,16 +38,32 @@ def write_atomically(path: Path, data: bytes) -> None:
         raise
 
 
-def save_figure(fig, path: Path) -> Path:
-    """Save a matplotlib figure as PNG atomically and close it."""
+def figure_png(fig) -> bytes:
+    """Render a matplotlib figure as PNG bytes and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+
+    Returns
+    -------
+    bytes
+    """
     import io
 
     import matplotlib.pyplot as plt
 
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    write_atomically(path, buffer.getvalue())
+    try:
+        fig.savefig(buffer, format="png", dpi=110)
+    finally:
+        plt.close(fig)
+    return buffer.getvalue()
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Save a matplotlib figure as PNG atomically and close it."""
+    write_atomically(path, figure_png(fig))
     return path
 
 
@@ -99,15 +117,22 @@ def run_unicycle_scenario(
     result = navigate(scenario, progress=progress)
     total = time.perf_counter() - start
     info = summary(scenario, result, setup_time=max(total - result.wall_time, 0.0))
-    files = [
-        save_figure(plots.plot_navigation_map(scenario.scene, result), out / "map.png"),
-        save_figure(plots.plot_limits(result), out / "limits.png"),
-    ]
-    if gif:
-        with tempfile.TemporaryDirectory(dir=out) as tmp:
-            made = plots.animate_navigation(scenario.scene, result, Path(tmp) / "navigation.gif")
-            os.replace(made, out / "navigation.gif")
-        files.append(out / "navigation.gif")
-    info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
-    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
+    # Everything is rendered before anything is written: a failure on the way leaves `out`
+    # untouched instead of holding map.png without its summary.
+    outputs = {
+        "map.png": figure_png(plots.plot_navigation_map(scenario.scene, result)),
+        "limits.png": figure_png(plots.plot_limits(result)),
+    }
+    names = [*outputs, *(["navigation.gif"] if gif else []), "summary.json"]
+    info["files"] = [str(out / name) for name in names]
+    outputs["summary.json"] = json.dumps(info, indent=2).encode()
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=".switchpot-", dir=out) as tmp:
+        staged = Path(tmp)
+        if gif:  # the animation writes a file itself: stage it next to the others
+            plots.animate_navigation(scenario.scene, result, staged / "navigation.gif")
+        for name, data in outputs.items():
+            (staged / name).write_bytes(data)  # plain open(): the usual permissions
+        for name in names:
+            os.replace(staged / name, out / name)
     return info

@@ -16,7 +16,7 @@ parameters, the control limits and the simulation settings::
     m = 18.2
 
     [control]          # switchpot.bounds.UnicycleControlParameters: gamma, lam, tau_max,
-    tau_max = 0.7      # U_KE_max, sigma_s, sigma_o, delta
+    tau_max = 0.7      # U_KE_max, sigma_s, sigma_o, delta, alpha_hat_A = [a0, a1, k], ...
 
     [simulation]       # switchpot.switching.NavigationSettings: dt, decision_period, t_max,
     t_max = 600.0      # kp_fraction, directions, radial_steps, settle_speed, settle_heading
@@ -99,7 +99,10 @@ def _vector(source: str, key: str, value: Any, length: int) -> np.ndarray:
         or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
     ):
         raise _fail(source, key, f"must be a list of {length} numbers, got {value!r}.")
-    out = np.array(value, dtype=float)
+    try:
+        out = np.array(value, dtype=float)
+    except OverflowError:  # a TOML integer beyond float range (10**400)
+        raise _fail(source, key, f"must be finite, got {value!r}.") from None
     if not np.isfinite(out).all():
         raise _fail(source, key, f"must be finite, got {value!r}.")
     return out
@@ -117,14 +120,31 @@ def _overrides(source: str, table: str, value: Any, cls: type) -> dict[str, Any]
     if not isinstance(value, dict):
         raise _fail(source, table, f"must be a table of {cls.__name__} fields.")
     names = {f.name: f for f in dataclasses.fields(cls)}
-    out = {}
+    out: dict[str, Any] = {}
+    defaults = cls()
     for key, v in value.items():
         if key not in names:
             raise _fail(source, f"{table}.{key}", f"is unknown; known keys: {sorted(names)}.")
-        expected = type(getattr(cls(), key)) if key != "Ri" else float
-        if expected is tuple or isinstance(v, bool) or not isinstance(v, (int, float)):
+        default = getattr(defaults, key)
+        expected = type(default) if key != "Ri" else float
+        if expected is tuple:
+            # e.g. the damping schedules alpha_hat_A = [a0, a1, k]
+            out[key] = tuple(_vector(source, f"{table}.{key}", v, len(default)))
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise _fail(source, f"{table}.{key}", f"must be a number, got {v!r}.")
-        out[key] = int(v) if expected is int else float(v)
+        try:
+            float(v)
+        except OverflowError:  # a TOML integer beyond float range (10**400)
+            raise _fail(source, f"{table}.{key}", f"is too large, got {v!r}.") from None
+        if expected is int:
+            # int(2.5) would truncate silently, int(nan) / int(inf) raise bare ValueError /
+            # OverflowError
+            if not (isinstance(v, int) or (math.isfinite(v) and v == int(v))):
+                raise _fail(source, f"{table}.{key}", f"must be a whole number, got {v!r}.")
+            out[key] = int(v)
+        else:
+            out[key] = float(v)
     return out
 
 
@@ -148,9 +168,11 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     source = str(path)
     try:
-        data = tomllib.loads(Path(path).read_text())
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as exc:
         raise ScenarioError(f"{source}: cannot read the scenario file ({exc}).") from exc
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{source}: not a UTF-8 text file, so not TOML ({exc}).") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML ({exc}).") from exc
     known = {"name", "start", "goal", "map", "vehicle", "control", "simulation"}
@@ -180,6 +202,12 @@ def load_scenario(path: str | Path) -> Scenario:
         bounds = (b[0], b[1])
     if (circles[:, 2] <= 0).any() if len(circles) else False:
         raise _fail(source, "map.circles", "radii must be > 0.")
+    for i, (x1, y1, x2, y2) in enumerate(segments):
+        if x1 == x2 and y1 == y2:
+            # a wall of zero length is almost surely a typo (a post is a small circle)
+            raise _fail(
+                source, f"map.segments[{i}]", "has zero length; give two distinct end points."
+            )
     if not len(circles) and not len(segments) and bounds is None:
         raise _fail(source, "map", "has no obstacles and no bounds; give at least one.")
     try:

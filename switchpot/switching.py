@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import time
 from collections.abc import Callable, Sequence
 from typing import Literal
@@ -44,10 +45,16 @@ from switchpot.errors import PlannerError
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain, plan_bubbles
 from switchpot.potentials import wrap_angle
-from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
+from switchpot.simulate import ClosedLoop, FastFunction, SimulationError, closed_loop
 
 #: ``(x, bubble, kind) -> gain or None``: the feasibility test of a prospective bubble.
 Feasibility = Callable[[np.ndarray, BubbleFrame, str], float | None]
+
+#: Largest ``decision_period / dt`` (RK4 steps compiled into one decision's function).
+MAX_STEPS = 100_000
+
+#: Largest ``directions`` / ``radial_steps`` of ``FindFreeBubble``.
+MAX_SAMPLES = 10_000
 
 
 class NavigationError(PlannerError):
@@ -92,20 +99,52 @@ class NavigationSettings:
     settle_heading: float = math.radians(1.0)
 
     def __post_init__(self) -> None:
+        numeric = (
+            "dt",
+            "decision_period",
+            "t_max",
+            "settle_speed",
+            "settle_heading",
+            "kp_fraction",
+        )
+        for name in numeric:
+            value = getattr(self, name)
+            # math.isfinite would raise a bare TypeError on a string or None
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise InvalidParameterError(
+                    f"NavigationSettings.{name} = {value!r} is not a number."
+                )
         for name in ("dt", "decision_period", "t_max", "settle_speed", "settle_heading"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise InvalidParameterError(f"NavigationSettings.{name} = {value!r} must be > 0.")
+        for name in ("directions", "radial_steps"):
+            value = getattr(self, name)
+            # linspace(.., n) needs a whole n >= 0 (a negative one raises a bare ValueError,
+            # 2.5 would be truncated); FindFreeBubble needs at least one sample
+            whole = isinstance(value, numbers.Integral) and not isinstance(value, bool)
+            if not whole or not 1 <= value <= MAX_SAMPLES:
+                raise InvalidParameterError(
+                    f"NavigationSettings.{name} = {value!r} must be a whole number in "
+                    f"[1, {MAX_SAMPLES}]."
+                )
         if not 0.0 < self.kp_fraction < 1.0:
             raise InvalidParameterError(
                 f"NavigationSettings.kp_fraction = {self.kp_fraction!r} must be in (0, 1): the "
                 "ends of the Kp interval are excluded by (2.24) and (2.46)."
             )
         ratio = self.decision_period / self.dt
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise InvalidParameterError(
                 f"decision_period {self.decision_period} s must be a whole number of steps "
                 f"dt = {self.dt} s."
+            )
+        if round(ratio) > MAX_STEPS:
+            # one decision period is compiled into one CasADi function with its whole trajectory
+            # as output: 1e300 steps would exhaust memory instead of failing clearly
+            raise InvalidParameterError(
+                f"decision_period / dt = {self.decision_period} / {self.dt} = {ratio:.4g} steps "
+                f"per decision; at most {MAX_STEPS} are allowed: raise dt or shorten the period."
             )
 
     @property
@@ -582,16 +621,29 @@ class UnicycleNavigator:
         ------
         NavigationError
             Start or goal too close to an obstacle for the robot's bubble, or a start state that
-            is infeasible in every bubble (too fast).
+            is infeasible in every bubble (too fast), or malformed ``start`` / ``goal``.
+        SimulationError
+            The closed loop diverged (a non-finite state).
         """
         s = self.settings
-        x = np.zeros(5)
-        x[: len(start)] = np.asarray(start, dtype=float)
-        goal = np.asarray(goal, dtype=float)
-        if goal.shape != (3,) or not np.isfinite(goal).all() or not np.isfinite(x).all():
+        try:
+            start_v = np.asarray(start, dtype=float)
+            goal_v = np.asarray(goal, dtype=float)
+        except (TypeError, ValueError):
+            start_v, goal_v = np.empty(0), np.empty(0)  # not numbers: reported just below
+        if (
+            start_v.shape not in ((3,), (5,))
+            or goal_v.shape != (3,)
+            or not np.isfinite(goal_v).all()
+            or not np.isfinite(start_v).all()
+        ):
             raise NavigationError(
-                "start must be [x, y, theta(, v, thetadot)] and goal [x, y, theta], all finite."
+                "start must be [x, y, theta(, v, thetadot)] and goal [x, y, theta], all finite; "
+                f"got start={start!r}, goal={goal!r}."
             )
+        goal = goal_v
+        x = np.zeros(5)
+        x[: len(start_v)] = start_v
         plan = plan if plan is not None else self.plan(x[:2], goal[:2])
 
         self.prepare()
@@ -619,7 +671,14 @@ class UnicycleNavigator:
             if bar is not None and int(t) > bar.n:
                 bar.update(min(int(t), bar.total) - bar.n)  # tqdm throttles the redraws
             if not np.isfinite(x).all():
-                break
+                if bar is not None:
+                    bar.close()
+                raise SimulationError(
+                    f"the closed loop diverged at t = {t:.4g} s (non-finite state) in bubble "
+                    f"{current.bubble}: the RK4 step dt = {s.dt} s is too large for this vehicle "
+                    "(a very small mass or inertia makes the dynamics stiff); lower dt or check "
+                    "the vehicle parameters."
+                )
             following = self.decide(current, x, t, plan, goal)
             if following is None:
                 break
