@@ -116,6 +116,7 @@ CERTIFICATE_COLUMNS = (
     "final_heading_error",
     "switches",
     "time",
+    "stalled",
     "lyapunov_monotone",
     "holds",
 )

@@ -87,6 +87,11 @@ class NavigationSettings:
         ``delta Ri`` of the goal).
     settle_heading : float
         [rad].
+    stall_time : float
+        While running, end the run as *stalled* when the robot's centre has moved less than
+        ``Ri`` over the last ``stall_time`` seconds [s] (a local minimum of ``FindFreeBubble``:
+        the robot sits safely in its bubble but makes no progress; see docs/DEVELOPMENT.md).
+        Finite; set it to ``t_max`` or more to never stop early.
     """
 
     dt: float = 0.01
@@ -97,6 +102,7 @@ class NavigationSettings:
     radial_steps: int = 6
     settle_speed: float = 1e-3
     settle_heading: float = math.radians(1.0)
+    stall_time: float = 60.0
 
     def __post_init__(self) -> None:
         numeric = (
@@ -106,6 +112,7 @@ class NavigationSettings:
             "settle_speed",
             "settle_heading",
             "kp_fraction",
+            "stall_time",
         )
         for name in numeric:
             value = getattr(self, name)
@@ -114,7 +121,15 @@ class NavigationSettings:
                 raise InvalidParameterError(
                     f"NavigationSettings.{name} = {value!r} is not a number."
                 )
-        for name in ("dt", "decision_period", "t_max", "settle_speed", "settle_heading"):
+        positive = (
+            "dt",
+            "decision_period",
+            "t_max",
+            "settle_speed",
+            "settle_heading",
+            "stall_time",
+        )
+        for name in positive:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise InvalidParameterError(f"NavigationSettings.{name} = {value!r} must be > 0.")
@@ -196,6 +211,9 @@ class Certificate:
         Bubble switches.
     time : float
         Simulated time [s].
+    stalled : bool
+        The run ended early because the robot made no progress (it stayed safely inside its
+        bubble; ``goal_reached`` is then False).
     """
 
     max_torque_ratio: float
@@ -209,6 +227,7 @@ class Certificate:
     final_heading_error: float
     switches: int
     time: float
+    stalled: bool = False
 
     @property
     def lyapunov_monotone(self) -> bool:
@@ -649,6 +668,9 @@ class UnicycleNavigator:
         self.prepare()
         started = time.perf_counter()
         segments: list[Segment] = [self.first_segment(x, plan)]
+        # (time, centre) at every decision, to notice a robot that no longer makes progress
+        track: list[tuple[float, np.ndarray]] = [(0.0, x[:2].copy())]
+        stalled = False
         chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
         t = 0.0
         bar = None
@@ -683,6 +705,10 @@ class UnicycleNavigator:
             if following is None:
                 break
             segments.append(following)
+            track.append((t, x[:2].copy()))
+            if following.mode == "run" and self._stalled(track, t):
+                stalled = True
+                break
         if bar is not None:
             bar.close()
         wall = time.perf_counter() - started
@@ -699,9 +725,20 @@ class UnicycleNavigator:
         MON = np.vstack(chunks_mon + [end])
         seg = np.concatenate(chunks_seg + [np.array([last])])
         times = np.arange(len(X)) * s.dt
-        return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall)
+        return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall, stalled)
 
-    def _result(self, times, X, TAU, MON, seg, segments, plan, goal, wall) -> NavigationResult:
+    def _stalled(self, track: list[tuple[float, np.ndarray]], t: float) -> bool:
+        """Whether the centre moved less than ``Ri`` during the last ``stall_time`` seconds."""
+        window = self.settings.stall_time
+        if t < window:
+            return False
+        recent = [xy for t0, xy in track if t0 >= t - window - 1e-9]
+        spread = np.linalg.norm(np.asarray(recent) - recent[-1], axis=1).max()
+        return bool(spread < self.parameters.Ri)
+
+    def _result(
+        self, times, X, TAU, MON, seg, segments, plan, goal, wall, stalled=False
+    ) -> NavigationResult:
         p = self.parameters
         centres = np.array([[segments[i].bubble.x, segments[i].bubble.y] for i in seg])
         radii = np.array([segments[i].bubble.R for i in seg])
@@ -731,6 +768,7 @@ class UnicycleNavigator:
             final_heading_error=heading_error,
             switches=int(sum(s.switched for s in segments)) - 1,
             time=float(times[-1]),
+            stalled=stalled,
         )
         return NavigationResult(
             t=times,

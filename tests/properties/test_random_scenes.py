@@ -9,11 +9,12 @@ Outcomes are counted and printed in pytest's terminal summary (see ``conftest.py
 * navigation (48 seeded scenes with Table 3.1's robot): ``reached`` (the certificate holds),
   ``stalled, gap < 2 Ro`` / ``stalled, other`` (see :func:`classify`), ``no_path``.
 
-A *stall* is a run that reaches ``t_max`` without reaching the goal while every bound held and
-the robot was inside its active bubble all along (hence at the end). It is the safe outcome
-Alg. 3.5.1 promises when no feasible bubble leads on; it is split by cause: the plan (made for the
-robot's disc, radius ``Ri``) uses a bubble narrower than the robot's fixed bubble ``Ro = 2 Ri``,
-which the fixed bubble cannot pass, or not.
+A *stall* is a run that ends without reaching the goal (the navigator stops it once the robot
+has made no progress for ``stall_time``, reporting ``certificate.stalled``, or it reaches
+``t_max``) while every bound held and the robot was inside its active bubble all along. It is
+the safe outcome Alg. 3.5.1 promises when no feasible bubble leads on; it is split by cause:
+the plan (made for the robot's disc, radius ``Ri``) uses a bubble narrower than the robot's
+fixed bubble ``Ro = 2 Ri``, which the fixed bubble cannot pass, or not.
 """
 
 from __future__ import annotations
@@ -199,7 +200,12 @@ def classify(result: NavigationResult, settings_: NavigationSettings) -> str:
             ("collision", c.min_clearance > 0.0),
             ("left its bubble", not c.left_bubble),
             ("Lyapunov rose", c.lyapunov_monotone),
-            ("ran to t_max", c.time >= settings_.t_max - settings_.decision_period),
+            # a run that neither reached the goal nor was stopped as stalled (nor ran to t_max)
+            # ended for no stated reason
+            (
+                "ended early without a reason",
+                c.stalled or c.time >= settings_.t_max - settings_.decision_period,
+            ),
         )
         if not ok
     ]
