@@ -42,6 +42,38 @@ def draw_plan(ax, plan: BubbleChain) -> None:
     ax.plot(c[:, 0], c[:, 1], ":", color="tab:blue", lw=1, label="plan")
 
 
+def draw_run(ax, q: np.ndarray, segments, Ri: float, *, count: int = 60) -> None:
+    """A robot's run on ``ax``: its bubble at (up to ``count``) switches, the path of its centre,
+    start and end markers and its disc at the end.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    q : numpy.ndarray
+        Poses (or states) with ``x, y`` in the first two columns, shape ``(N, >= 2)`` [m].
+    segments : sequence of switchpot.switching.Segment
+    Ri : float
+        Robot radius [m].
+    count : int, optional
+    """
+    switched = [s for s in segments if s.switched]
+    for s in switched[:: max(1, len(switched) // count)]:
+        ax.add_patch(
+            Circle(
+                (s.bubble.x, s.bubble.y),
+                s.bubble.R + Ri,
+                fill=False,
+                lw=0.5,
+                color="tab:orange",
+                alpha=0.5,
+            )
+        )
+    ax.plot(q[:, 0], q[:, 1], color="tab:red", lw=1.5, label="robot centre")
+    ax.plot(*q[0, :2], "go", label="start")
+    ax.plot(*q[-1, :2], "k*", ms=10, label="end")
+    ax.add_patch(Circle(q[-1, :2], Ri, fill=False, color="k"))
+
+
 def plot_navigation_map(scene: Scene, result) -> Figure:
     """Fig. 3.6(a): map, planned bubbles, the robot's bubbles at each switch and its path.
 
@@ -57,22 +89,7 @@ def plot_navigation_map(scene: Scene, result) -> Figure:
     fig, ax = plt.subplots(figsize=(7, 5))
     draw_scene(ax, scene)
     draw_plan(ax, result.plan)
-    Ri = result.parameters.Ri
-    for s in result.segments[:: max(1, len(result.segments) // 60)]:
-        ax.add_patch(
-            Circle(
-                (s.bubble.x, s.bubble.y),
-                s.bubble.R + Ri,
-                fill=False,
-                lw=0.5,
-                color="tab:orange",
-                alpha=0.5,
-            )
-        )
-    ax.plot(result.x[:, 0], result.x[:, 1], color="tab:red", lw=1.5, label="robot centre")
-    ax.plot(*result.x[0, :2], "go", label="start")
-    ax.plot(*result.x[-1, :2], "k*", ms=10, label="end")
-    ax.add_patch(Circle(result.x[-1, :2], Ri, fill=False, color="k"))
+    draw_run(ax, result.x, result.segments, result.parameters.Ri)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -15,7 +15,7 @@ from matplotlib.patches import Circle
 from switchpot.experiment import ExperimentResult, RobotRun
 from switchpot.geometry import Scene
 from switchpot.kinematic import KinematicResult
-from switchpot.plots import draw_plan, draw_scene
+from switchpot.plots import draw_plan, draw_run, draw_scene
 
 __all__ = [
     "animate_experiment",
@@ -203,23 +203,7 @@ def plot_kinematic_map(scene: Scene, result: KinematicResult) -> Figure:
     fig, ax = plt.subplots(figsize=(7, 5))
     draw_scene(ax, scene)
     draw_plan(ax, result.plan)
-    Ri = result.parameters.Ri
-    switched = [s for s in result.segments if s.switched]
-    for s in switched[:: max(1, len(switched) // 60)]:
-        ax.add_patch(
-            Circle(
-                (s.bubble.x, s.bubble.y),
-                s.bubble.R + Ri,
-                fill=False,
-                lw=0.5,
-                color="tab:orange",
-                alpha=0.5,
-            )
-        )
-    ax.plot(result.q[:, 0], result.q[:, 1], color="tab:red", lw=1.5, label="robot centre")
-    ax.plot(*result.q[0, :2], "go", label="start")
-    ax.plot(*result.q[-1, :2], "k*", ms=10, label="end")
-    ax.add_patch(Circle(result.q[-1, :2], Ri, fill=False, color="k"))
+    draw_run(ax, result.q, result.segments, result.parameters.Ri)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
