@@ -833,6 +833,10 @@ class ExperimentSettings:
             radial_steps=self.radial_steps,
             settle_speed=self.settle_speed,
             settle_heading=self.settle_heading,
+            # the Sec. 3.6 scenes and fault studies were designed with the dissertation's plan
+            # for the robot's disc (the unknown obstacles sit on that plan); the sensed
+            # obstacles make this loop re-route anyway
+            plan_for="robot",
         )
 
 

@@ -92,6 +92,15 @@ class NavigationSettings:
         ``Ri`` over the last ``stall_time`` seconds [s] (a local minimum of ``FindFreeBubble``:
         the robot sits safely in its bubble but makes no progress; see docs/DEVELOPMENT.md).
         Finite; set it to ``t_max`` or more to never stop early.
+    plan_for : {"bubble", "robot"}
+        Plan (Alg. 1.2.1) for the robot's fixed bubble, radius ``Ro`` (default: a plan through
+        gaps the bubble cannot pass would end in a stall), or for the robot's disc ``Ri`` as the
+        dissertation does.
+    bubble_axis : {"step", "target"}
+        Where a new bubble's X axis points: along the step from the robot to the new centre
+        (default), or at the target as in Sec. 3.5.1 (see :meth:`UnicycleNavigator.decide`).
+        On 60 seeded random rooms, ("bubble", "step") reached 40 goals, 20 had no path for the
+        bubble, none stalled; ("robot", "target") stalled in about a third of them.
     """
 
     dt: float = 0.01
@@ -103,6 +112,8 @@ class NavigationSettings:
     settle_speed: float = 1e-3
     settle_heading: float = math.radians(1.0)
     stall_time: float = 60.0
+    plan_for: Literal["bubble", "robot"] = "bubble"
+    bubble_axis: Literal["step", "target"] = "step"
 
     def __post_init__(self) -> None:
         numeric = (
@@ -142,6 +153,14 @@ class NavigationSettings:
                 raise InvalidParameterError(
                     f"NavigationSettings.{name} = {value!r} must be a whole number in "
                     f"[1, {MAX_SAMPLES}]."
+                )
+        for name, allowed in (
+            ("plan_for", ("bubble", "robot")),
+            ("bubble_axis", ("step", "target")),
+        ):
+            if getattr(self, name) not in allowed:
+                raise InvalidParameterError(
+                    f"NavigationSettings.{name} = {getattr(self, name)!r}: choose one of {allowed}."
                 )
         if not 0.0 < self.kp_fraction < 1.0:
             raise InvalidParameterError(
@@ -518,7 +537,7 @@ class UnicycleNavigator:
         *,
         scene: Scene | None = None,
         feasibility: Feasibility | None = None,
-        bubble_axis: Literal["target", "step"] = "target",
+        bubble_axis: Literal["target", "step"] | None = None,
     ) -> Segment | None:
         """One decision of Alg. 3.5.1 (``FindFreeBubble``, ``CheckDynamicFeasibility``,
         ``SwitchTo``, ``HandleLastBubble``) for state ``x`` at time ``t``.
@@ -542,12 +561,12 @@ class UnicycleNavigator:
         feasibility : callable, optional
             As in :meth:`first_segment`.
         bubble_axis : {"target", "step"}, optional
-            Where a new travelling bubble's X axis points: at the target (Sec. 3.5.1, the
-            default), or along the step from the robot to the new centre (the direction ``v``
-            of Fig. 3.4). Controller B's equilibria fill its bubble's whole Y axis, so after a
-            sideways step (a detour the plan did not foresee) a slow robot already sits on it
-            and stalls under "target"; under "step" it drives to the new centre. The kinematic
-            navigator and the experiment loop use "step".
+            Where a new travelling bubble's X axis points (default ``settings.bubble_axis``):
+            at the target (Sec. 3.5.1), or along the step from the robot to the new centre
+            (the direction ``v`` of Fig. 3.4). Controller B's equilibria fill its bubble's
+            whole Y axis, so after a sideways step (a detour the plan did not foresee) a slow
+            robot already sits on it and stalls under "target"; under "step" it drives to the
+            new centre. The kinematic navigator and the experiment loop use "step".
 
         Returns
         -------
@@ -557,6 +576,7 @@ class UnicycleNavigator:
         """
         feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
         p, s = self.parameters, self.settings
+        bubble_axis = s.bubble_axis if bubble_axis is None else bubble_axis
         kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
         switched = False
         if mode == "run":
@@ -596,7 +616,8 @@ class UnicycleNavigator:
 
     # -- the run ------------------------------------------------------------------------------
     def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:
-        """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's disc (radius ``Ri``)."""
+        """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's bubble (radius ``Ro``) or its
+        disc (``Ri``), as ``settings.plan_for`` says."""
         for label, point in (("start", start), ("goal", goal)):
             clearance = float(self.scene.clearance(np.asarray(point, dtype=float)[None, :2])[0])
             if clearance < self.parameters.Ro:
@@ -606,8 +627,13 @@ class UnicycleNavigator:
                     f"(sigma_o Ri); move the {label} at least Ro away from every obstacle or lower "
                     "sigma_o."
                 )
+        if self.settings.plan_for == "bubble":
+            # bubble centres need clearance >= Ro, exactly what the robot's bubble needs
+            radius, offset = self.parameters.Ro, 0.0
+        else:
+            radius, offset = self.parameters.Ri, 0.1
         return plan_bubbles(
-            self.scene, np.asarray(start)[:2], np.asarray(goal)[:2], self.parameters.Ri
+            self.scene, np.asarray(start)[:2], np.asarray(goal)[:2], radius, delta_offset=offset
         )
 
     def run(

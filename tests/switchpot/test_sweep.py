@@ -42,7 +42,8 @@ from switchpot.switching import NavigationError
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "scenarios" / "two_rooms.toml"
-#: 12 random scenes (seed 0: ok, certificate_failed and no_path among them) and the maze.
+#: 12 random scenes (seed 0: ok and no_path among them; since the navigator plans for its bubble
+#: and steps its X axis, none of them stalls into certificate_failed any more) and the maze.
 SPEC = ["random:12", "maze"]
 CALLS_ENV = "SWITCHPOT_TEST_SWEEP_CALLS"
 
@@ -148,7 +149,7 @@ def test_pool_sweep_writes_tables_and_prints_the_tally(pool_sweep):
     ]
     assert table["columns"] == list(COLUMNS) and table["jobs"] == 13
     statuses = {r["status"] for r in rows}
-    assert {"ok", "certificate_failed", "no_path"} <= statuses, statuses
+    assert {"ok", "no_path"} <= statuses <= {"ok", "certificate_failed", "no_path"}, statuses
     assert table["tally"] == {s: sum(r["status"] == s for r in rows) for s in table["tally"]}
     assert "tally: ok " in text and "certificate holds: " in text
     for name, count in table["tally"].items():

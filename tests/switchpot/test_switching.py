@@ -149,14 +149,20 @@ def test_certificate_fails_when_any_bound_fails():
 
 
 def test_a_robot_that_makes_no_progress_is_stopped_and_reported_as_stalled():
-    """A random room where FindFreeBubble's closest-to-target rule has a local minimum: the
-    run ends early (not at t_max), safely inside the bubble, and says it stalled."""
+    """With the dissertation's choices (plan for the robot's disc, X axis at the target) this
+    random room has a gap the robot's bubble cannot pass: the run ends early (not at t_max),
+    safely inside the bubble, and says it stalled. With the defaults (plan for the bubble) the
+    same room is refused up front."""
+    from switchpot.planner import NoPathError
     from switchpot.runner import navigate
     from switchpot.sweep import random_scenario, scene_seed
 
     scenario = random_scenario(scene_seed(2005, 0))
-    c = navigate(scenario).certificate
+    dissertation = dataclasses.replace(scenario.settings, plan_for="robot", bubble_axis="target")
+    c = navigate(dataclasses.replace(scenario, settings=dissertation)).certificate
     assert c.stalled and not c.goal_reached and not c.holds
     assert c.time < scenario.settings.t_max / 2
     assert not c.left_bubble and c.max_torque_ratio <= 1 and c.max_kinetic_ratio <= 1
     assert c.min_clearance > 0
+    with pytest.raises(NoPathError):
+        navigate(scenario)
