@@ -22,6 +22,7 @@ Between decisions the closed loop runs inside one compiled CasADi function
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import numbers
@@ -583,7 +584,9 @@ class UnicycleNavigator:
             target = self._target(plan, np.array([bubble.x, bubble.y]))
             candidate = self.find_free_bubble(x[:2], target, scene=scene)
             if candidate is not None:
-                at_goal = bool(np.allclose(candidate, goal[:2], atol=1e-12))
+                # exact: FindFreeBubble returns the target itself when it is in reach (and
+                # np.allclose costs ~40 us, a tenth of a decision)
+                at_goal = math.hypot(candidate[0] - goal[0], candidate[1] - goal[1]) <= 1e-12
                 new_kind = "A" if at_goal else "B"
                 towards = target
                 # "step": the X axis continues the step robot -> centre (undefined for a
@@ -695,8 +698,10 @@ class UnicycleNavigator:
         started = time.perf_counter()
         segments: list[Segment] = [self.first_segment(x, plan)]
         # (time, centre) at every decision, to notice a robot that no longer makes progress
-        track: list[tuple[float, np.ndarray]] = [(0.0, x[:2].copy())]
-        stalled = False
+        track: collections.deque[tuple[float, np.ndarray]] = collections.deque(
+            [(0.0, x[:2].copy())]
+        )
+        stalled, next_stall_check = False, 0.0
         chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
         t = 0.0
         bar = None
@@ -732,9 +737,12 @@ class UnicycleNavigator:
                 break
             segments.append(following)
             track.append((t, x[:2].copy()))
-            if following.mode == "run" and self._stalled(track, t):
-                stalled = True
-                break
+            # checked once per simulated second: progress is slow by nature, checks cost time
+            if following.mode == "run" and t >= next_stall_check:
+                next_stall_check = t + 1.0
+                if self._stalled(track, t):
+                    stalled = True
+                    break
         if bar is not None:
             bar.close()
         wall = time.perf_counter() - started
@@ -753,13 +761,16 @@ class UnicycleNavigator:
         times = np.arange(len(X)) * s.dt
         return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall, stalled)
 
-    def _stalled(self, track: list[tuple[float, np.ndarray]], t: float) -> bool:
-        """Whether the centre moved less than ``Ri`` during the last ``stall_time`` seconds."""
+    def _stalled(self, track: collections.deque[tuple[float, np.ndarray]], t: float) -> bool:
+        """Whether the centre moved less than ``Ri`` during the last ``stall_time`` seconds;
+        drops the samples older than that window from ``track`` (so each check is cheap)."""
         window = self.settings.stall_time
+        while track and track[0][0] < t - window - 1e-9:
+            track.popleft()
         if t < window:
             return False
-        recent = [xy for t0, xy in track if t0 >= t - window - 1e-9]
-        spread = np.linalg.norm(np.asarray(recent) - recent[-1], axis=1).max()
+        recent = np.array([xy for _, xy in track])
+        spread = np.linalg.norm(recent - recent[-1], axis=1).max()
         return bool(spread < self.parameters.Ri)
 
     def _result(
