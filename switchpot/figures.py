@@ -26,6 +26,8 @@ def _chi(out: Path) -> dict[str, Any]:
     save_figure(plots.plot_chi("A"), out / "fig3_2a_chi_A.png")
     save_figure(plots.plot_chi("B"), out / "fig3_2b_chi_B.png")
     save_figure(plots.plot_chi("B", R=P.R_last), out / "fig3_2c_chi_B_last.png")
+    save_figure(plots.plot_kinematic_speeds("A"), out / "fig3_3a_kinematic_speeds_A.png")
+    save_figure(plots.plot_kinematic_speeds("B"), out / "fig3_3b_kinematic_speeds_B.png")
     a, b = unicycle_speed_suprema("A"), unicycle_speed_suprema("B")
     return {
         "chi_m_A": unicycle_chi_m("A").value,

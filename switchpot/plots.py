@@ -247,3 +247,74 @@ def plot_chi(
     )
     fig.tight_layout()
     return fig
+
+
+def kinematic_speed_grid(kind: str, parameters=None, *, resolution: int = 81):
+    """``|v|`` and ``|thetadot|`` of the kinematic controller (3.26) at ``kv = kw = 1`` on the
+    polar grid of Fig. 3.3 (see :func:`plot_kinematic_speeds`).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(eps, angle, speeds)``, shapes ``(n, n)``, ``(n, n)``, ``(2, n, n)`` [-, rad, (m/s,
+        rad/s)].
+    """
+    from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
+    from switchpot.control import _default_unicycle, unicycle_kinematic_law
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    law = unicycle_kinematic_law(kind, p, _default_unicycle())
+    half_width = np.pi / 2 if kind == "A" else np.pi / 4
+    E, W = np.meshgrid(
+        np.linspace(0.0, 0.99, resolution),
+        np.linspace(-half_width, half_width, resolution),
+        indexing="ij",
+    )
+    params = np.array([1.0, 1.0, 0.0, 0.0, 0.0, p.R])  # kv, kw, bubble at the origin, axis +x
+    phis = [0.0] if kind == "A" else np.linspace(-np.pi, np.pi, 25)
+    speeds = np.zeros((2, *E.shape))
+    for phi in phis:
+        theta = 2 * W + phi if kind == "A" else 4 * W  # A: theta - phi = 2 w
+        q = np.stack([p.R * E.ravel() * np.cos(phi), p.R * E.ravel() * np.sin(phi), theta.ravel()])
+        nu = np.abs(np.array(law.map(q.shape[1])(q, params)))
+        speeds = np.maximum(speeds, nu.reshape(2, *E.shape))
+    return E, W, speeds
+
+
+def plot_kinematic_speeds(kind: str, parameters=None, *, resolution: int = 81) -> Figure:
+    """Fig. 3.3: ``|v|`` and ``|thetadot|`` of the kinematic controller (3.26) at
+    ``kv = kw = 1`` over the bubble, polar maps with radius ``eps`` and angle ``(theta - phi)/2``
+    (controller A) or ``theta/4`` (controller B, maximised over ``phi``), with the suprema of
+    Table 3.2 in the titles.
+
+    Parameters
+    ----------
+    kind : {"A", "B"}
+    parameters : UnicycleControlParameters, optional
+        Default Table 3.1.
+    resolution : int, optional
+        Grid points per axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, unicycle_speed_suprema
+    from switchpot.control import _default_unicycle
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    E, W, speeds = kinematic_speed_grid(kind, p, resolution=resolution)
+    half_width = np.pi / 2 if kind == "A" else np.pi / 4
+    suprema = unicycle_speed_suprema(kind, p, model=_default_unicycle())
+    fig = plt.figure(figsize=(9, 4))
+    for i, (label, sup) in enumerate(
+        ((r"$|v|$ [m/s]", suprema.v_s), (r"$|\dot\theta|$ [rad/s]", suprema.w_s))
+    ):
+        ax = fig.add_subplot(1, 2, i + 1, projection="polar")
+        mesh = ax.pcolormesh(W, E, speeds[i], shading="auto", cmap="magma")
+        ax.set_thetamin(-np.degrees(half_width))
+        ax.set_thetamax(np.degrees(half_width))
+        fig.colorbar(mesh, ax=ax, pad=0.12, label=label)
+        ax.set_title(f"controller {kind}: sup = {sup:.6g}", fontsize=9)
+    fig.tight_layout()
+    return fig

@@ -25,9 +25,27 @@ def test_reproduced_numbers_of_fig3_2_table3_2_and_table5_1(tmp_path):
     assert trim["Tt"] == pytest.approx(2.41, abs=0.01)
     assert trim["a_deg"] == pytest.approx(-2.91, abs=0.01)
     assert trim["b_deg"] == pytest.approx(-0.69, abs=0.01)
-    for name in ("fig3_2a_chi_A.png", "fig3_2b_chi_B.png", "fig3_2c_chi_B_last.png"):
+    for name in (
+        "fig3_2a_chi_A.png",
+        "fig3_2b_chi_B.png",
+        "fig3_2c_chi_B_last.png",
+        "fig3_3a_kinematic_speeds_A.png",
+        "fig3_3b_kinematic_speeds_B.png",
+    ):
         assert (tmp_path / name).stat().st_size > 10_000
     assert json.loads((tmp_path / "report.json").read_text()).keys() == report.keys()
+
+
+@pytest.mark.parametrize("kind", ["A", "B"])
+def test_fig3_3_grid_peaks_at_the_table_3_2_suprema(kind):
+    """The plotted speeds never exceed the suprema and come within 3 % of them."""
+    from switchpot.bounds import unicycle_speed_suprema
+    from switchpot.plots import kinematic_speed_grid
+
+    _, _, speeds = kinematic_speed_grid(kind)
+    sup = unicycle_speed_suprema(kind)
+    for peak, bound in zip(speeds.reshape(2, -1).max(axis=1), (sup.v_s, sup.w_s), strict=True):
+        assert 0.97 * bound <= peak <= bound * (1 + 1e-9)
 
 
 def test_every_producer_is_registered_once_and_unknown_ones_are_refused(tmp_path, capsys):
