@@ -91,6 +91,15 @@ def _vector(a: ArrayLike, dim: int, what: str) -> FloatArray:
 # --------------------------------------------------------------------------------------------
 
 
+def _validate_ball(ball: Circle | Sphere, dim: int, kind: str) -> None:
+    """Check and normalise a circle's or sphere's centre and radius in place (frozen fields)."""
+    object.__setattr__(ball, "centre", _vector(ball.centre, dim, f"{kind} centre"))
+    r = _floats(ball.radius, f"{kind} radius").reshape(-1)
+    if r.size != 1 or not (np.isfinite(r[0]) and r[0] > 0.0):
+        raise GeometryError(f"{kind} radius must be finite and > 0, got {ball.radius!r}.")
+    object.__setattr__(ball, "radius", float(r[0]))
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Circle:
     """A solid disc in 2-D.
@@ -107,12 +116,7 @@ class Circle:
     radius: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "centre", _vector(self.centre, 2, "Circle centre"))
-        r = _floats(self.radius, "Circle radius").reshape(-1)
-        if r.size != 1 or not (np.isfinite(r[0]) and r[0] > 0.0):
-            raise GeometryError(f"Circle radius must be finite and > 0, got {self.radius!r}.")
-        r = float(r[0])
-        object.__setattr__(self, "radius", r)
+        _validate_ball(self, 2, "Circle")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -131,12 +135,7 @@ class Sphere:
     radius: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "centre", _vector(self.centre, 3, "Sphere centre"))
-        r = _floats(self.radius, "Sphere radius").reshape(-1)
-        if r.size != 1 or not (np.isfinite(r[0]) and r[0] > 0.0):
-            raise GeometryError(f"Sphere radius must be finite and > 0, got {self.radius!r}.")
-        r = float(r[0])
-        object.__setattr__(self, "radius", r)
+        _validate_ball(self, 3, "Sphere")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
