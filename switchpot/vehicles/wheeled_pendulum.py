@@ -962,6 +962,15 @@ def _drive(loop, xa: np.ndarray, duration: float, decide) -> tuple:
     return X, np.vstack([U, U[-1]]), np.vstack([M, M[-1]]), np.vstack([T, T[-1]]), wall
 
 
+def _checked_setup(alpha_m: float, parameters) -> tuple[float, CompiledModel]:
+    """The checked pitch limit and the compiled controller model every simulation starts from
+    (raises :class:`PitchLimitError` / :class:`PitchIneffectiveError` on bad input)."""
+    alpha_m = check_pitch_limit(alpha_m)
+    compiled = compiled_pendulum(parameters)
+    check_centre_of_mass(compiled)
+    return alpha_m, compiled
+
+
 def _initial_state(x0: ArrayLike, alpha_m: float) -> np.ndarray:
     x0 = np.asarray(x0, dtype=float).reshape(7)
     if not np.isfinite(x0).all():
@@ -1022,9 +1031,7 @@ def simulate_velocity(
     PitchIneffectiveError
         ``cz <= 0`` in the controller model.
     """
-    alpha_m = check_pitch_limit(alpha_m)
-    compiled = compiled_pendulum(parameters)
-    check_centre_of_mass(compiled)
+    alpha_m, compiled = _checked_setup(alpha_m, parameters)
     xa0 = _initial_state(x0, alpha_m)
     steps = max(1, round(period / dt))
     t_build = time.perf_counter()
@@ -1193,9 +1200,7 @@ def simulate_position(
     PitchIneffectiveError
         ``cz <= 0`` in the controller model.
     """
-    alpha_m = check_pitch_limit(alpha_m)
-    compiled = compiled_pendulum(parameters)
-    check_centre_of_mass(compiled)
+    alpha_m, compiled = _checked_setup(alpha_m, parameters)
     xa0 = _initial_state(x0, alpha_m)
     target = np.asarray(target, dtype=float).reshape(2)
     steps = max(1, round(decision_period / dt))
@@ -1382,9 +1387,7 @@ def simulate_bubble_chain(
     PitchLimitError, PitchIneffectiveError
         As :func:`simulate_position`.
     """
-    alpha_m = check_pitch_limit(alpha_m)
-    compiled = compiled_pendulum(parameters)
-    check_centre_of_mass(compiled)
+    alpha_m, compiled = _checked_setup(alpha_m, parameters)
     steps = max(1, round(decision_period / dt))
     t_build = time.perf_counter()
     loop = _position_loop(compiled, _plant_key(plant), alpha_m, gains, dt, steps)
