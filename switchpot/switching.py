@@ -783,7 +783,6 @@ class UnicycleNavigator:
         V = MON[:, 2]
         # V must not increase while the bubble and gain stay the same: compare consecutive
         # samples that belong to the same bubble (a "stay" decision keeps the bubble)
-        same = np.zeros(len(seg) - 1, dtype=bool)
         bubble_id = np.cumsum([s.switched for s in segments])[seg]
         same = bubble_id[1:] == bubble_id[:-1]
         rise = (V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300)
