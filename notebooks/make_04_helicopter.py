@@ -16,7 +16,7 @@ cells = [
         "import math\n\nimport matplotlib.pyplot as plt\nimport numpy as np\n"
         "from scipy.spatial.transform import Rotation\n\n"
         "import codegen\nimport models\n"
-        "from switchpot import plots_heli\n"
+        "from switchpot.vehicles import helicopter_plots as plots_heli\n"
         "from switchpot.vehicles import helicopter_control as hc\n\n"
         "ctrl = hc.controller_for(codegen.compile(models.get('helicopter')))\n"
         "P = ctrl.params\nP"

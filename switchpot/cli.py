@@ -112,9 +112,9 @@ def _run_unicycle(spec: str | None, out: str | None, gif: bool, progress: bool) 
 OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
     "heli-bubble": ("switchpot.vehicles.helicopter_control", "run_heli_scenario"),
     "heli-path": ("switchpot.vehicles.helicopter_control", "run_heli_scenario"),
-    "iwp-velocity": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
-    "iwp-position": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
-    "iwp-maze": ("switchpot.iwp_scenarios", "run_iwp_scenario"),
+    "iwp-velocity": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
+    "iwp-position": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
+    "iwp-maze": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
     "experiment": ("switchpot.experiment", "run_experiment_scenario"),
     "multi-robot": ("switchpot.experiment", "run_experiment_scenario"),
     "kinematic": ("switchpot.experiment", "run_experiment_scenario"),

@@ -1564,8 +1564,8 @@ def run_heli_scenario(
     """
     import codegen
     import models
-    from switchpot import plots_heli
     from switchpot.runner import save_figure, write_atomically
+    from switchpot.vehicles import helicopter_plots as plots_heli
 
     def _save(fig, target: Path) -> str:
         return str(save_figure(fig, target))

@@ -18,12 +18,12 @@ import pytest
 
 from models.errors import SwitchpotError
 from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABLE
-from switchpot import iwp_scenarios
 from switchpot.errors import PitchIneffectiveError, PitchLimitError
 from switchpot.maps import default_maze
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles import wheeled_pendulum as iwp
+from switchpot.vehicles import wheeled_pendulum_scenarios as iwp_scenarios
 
 DEG = math.pi / 180
 ALPHA, ALPHADOT, V, THETA, THETADOT = iwp.ALPHA, iwp.ALPHADOT, iwp.V, iwp.THETA, iwp.THETADOT

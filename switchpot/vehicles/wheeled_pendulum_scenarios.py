@@ -29,11 +29,11 @@ import numpy as np
 
 from models.errors import SwitchpotError
 from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1
-from switchpot import plots_iwp
 from switchpot.maps import default_maze
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles import wheeled_pendulum as iwp
+from switchpot.vehicles import wheeled_pendulum_plots as plots_iwp
 
 __all__ = ["MAZE_ROBOT_RADIUS", "SCENARIOS", "UnknownScenarioError", "run_iwp_scenario"]
 
