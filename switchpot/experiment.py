@@ -732,6 +732,19 @@ class ExperimentSettings:
         X axis of new travelling bubbles, see :meth:`switchpot.switching.UnicycleNavigator.decide`.
     kp_fraction, directions, radial_steps, settle_speed, settle_heading
         As in :class:`switchpot.switching.NavigationSettings`.
+    reserve_bubbles : bool
+        Robots share their active bubbles (say by radio) and a robot switches only to a bubble
+        whose disc (radius ``R + Ri`` [m], the room its body may use) stays at least
+        ``reservation_margin`` away from the disc of every other robot's active bubble. Each
+        robot stays inside its own bubble (containment), so two robots can never touch: the
+        avoidance of Sec. 3.6, by sensing alone, is reactive and not certified (under noise two
+        robots may touch; the certificate reports it). The price is waiting: a robot whose way
+        is reserved keeps its bubble, and a deadlock lasts until ``t_max`` (goal not reached, and
+        reported so). Default off (the dissertation's loop).
+    reservation_margin : float
+        Gap kept between reserved discs [m] (>= 0): room for a measured pose that is off (the
+        noise) or a plant that lags, which can take a robot's body a little out of its bubble.
+        Two robots each out by less than half of it still do not touch.
     faults : Faults
         Injected faults (default none).
     """
@@ -754,12 +767,15 @@ class ExperimentSettings:
     settle_heading: float = math.radians(1.0)
     bubble_axis: Literal["target", "step"] = "step"
     containment_margin: float = 0.1
+    reserve_bubbles: bool = False
+    reservation_margin: float = 0.05
     faults: Faults = Faults()
 
     def __post_init__(self) -> None:
         numeric = (
             "sample_period", "decision_period", "t_max", "hit_radius", "containment_margin",
             "explained_tolerance", "join_distance", "memory", "speed_time_constant",
+            "reservation_margin",
         )  # fmt: skip
         for name in numeric:
             value = getattr(self, name)
@@ -773,6 +789,16 @@ class ExperimentSettings:
                 raise InvalidParameterError(f"ExperimentSettings.{name} = {value!r} must be > 0.")
         if not 0 <= self.containment_margin < 1:
             raise InvalidParameterError("ExperimentSettings.containment_margin must be in [0, 1).")
+        if not isinstance(self.reserve_bubbles, bool):
+            raise InvalidParameterError(
+                f"ExperimentSettings.reserve_bubbles = {self.reserve_bubbles!r}: give True or "
+                "False."
+            )
+        if not (math.isfinite(self.reservation_margin) and self.reservation_margin >= 0):
+            raise InvalidParameterError(
+                f"ExperimentSettings.reservation_margin = {self.reservation_margin!r} must be a "
+                "finite distance >= 0 m."
+            )
         for name in ("explained_tolerance", "join_distance", "memory"):
             if not getattr(self, name) >= 0:
                 raise InvalidParameterError(f"ExperimentSettings.{name} must be >= 0.")
@@ -1464,6 +1490,50 @@ class Experiment:
         world.injected = (t, centre, float(spec.radius))
         world.injected_row = k * self.settings.plant_steps
 
+    def _reserved_discs(self, robots: Sequence[_Robot]) -> tuple[FloatArray, FloatArray]:
+        """Centres [m], shape ``(n, 2)``, and radii ``R + Ri`` [m], shape ``(n,)``, of the
+        robots' active bubbles (the room each body may use)."""
+        segments = [r.segment for r in robots if r.segment is not None]
+        centres = np.array([[g.bubble.x, g.bubble.y] for g in segments]).reshape(-1, 2)
+        radii = np.array([g.bubble.R + self.parameters.Ri for g in segments])
+        return centres, radii
+
+    def _with_reservations(self, scene: Scene, others: list[_Robot]) -> Scene:
+        """``scene`` plus the other robots' reserved discs, grown by the margin: a bubble of
+        radius ``Ro`` is free of them exactly when it keeps ``reservation_margin`` off each."""
+        centres, radii = self._reserved_discs(others)
+        if not len(centres):
+            return scene
+        return scene.extended(
+            ball_centres=centres, ball_radii=radii + self.settings.reservation_margin
+        )
+
+    def _check_reservations(self, robots: list[_Robot]) -> None:
+        """With ``reserve_bubbles``: the first bubbles must already be apart, and so must the
+        goal bubbles (else the later robot could never enter its own)."""
+        s, p = self.settings, self.parameters
+        centres, radii = self._reserved_discs(robots)
+        goals = [r.goal[:2] for r in robots]
+        for i in range(len(robots)):
+            for j in range(i + 1, len(robots)):
+                a, b = robots[i].task.name, robots[j].task.name
+                gap = float(np.hypot(*(centres[i] - centres[j])) - radii[i] - radii[j])
+                if gap < s.reservation_margin:
+                    raise NavigationError(
+                        f"robots {a!r} and {b!r} start with bubbles {gap:.3f} m apart, less than "
+                        f"ExperimentSettings.reservation_margin = {s.reservation_margin} m: start "
+                        f"them at least 2 Ro + margin = {2 * p.Ro + s.reservation_margin:.3f} m "
+                        "apart, or lower the margin."
+                    )
+                gap = float(np.hypot(*(goals[i] - goals[j])) - 2 * p.Ro)
+                if gap < s.reservation_margin:
+                    raise NavigationError(
+                        f"the goals of robots {a!r} and {b!r} are closer than 2 Ro + margin = "
+                        f"{2 * p.Ro + s.reservation_margin:.3f} m: with reserve_bubbles the one "
+                        "that arrives second could never enter its goal bubble. Move the goals "
+                        "apart or switch the reservation off."
+                    )
+
     def _unsafe(self, seg: Segment, others: list[_Robot], scene: Scene) -> bool:
         """Whether a freshly switched-to bubble meets a true obstacle or another robot."""
         Ro, Ri = self.parameters.Ro, self.parameters.Ri
@@ -1589,6 +1659,8 @@ class Experiment:
                 if k == 0:
                     r.segment = nav.first_segment(measured, r.plan, feasibility=feasibility)
                     r.segments.append(r.segment)
+                    if s.reserve_bubbles and i == len(robots) - 1:
+                        self._check_reservations(robots)
                 elif k % per_decision == 0:
                     if (
                         f.obstacle is not None
@@ -1600,6 +1672,8 @@ class Experiment:
                     ):
                         self._inject(r, measured, t, k, world)
                     sensed = self._sense(r, measured, others, t, world)
+                    if s.reserve_bubbles:
+                        sensed = self._with_reservations(sensed, others)
                     following = nav.decide(
                         r.segment,
                         measured,

@@ -323,8 +323,9 @@ def test_all_faults_at_once_never_collide_and_never_crash(seed):
 
 
 def test_several_robots_under_noise_report_every_contact():
-    """Reactive avoidance between robots is not certified: under noise two robots may touch.
-    Static obstacles are still never hit, and a contact is reported, with its depth."""
+    """Reactive avoidance between robots (the dissertation's, by sensing alone) is not
+    certified: under noise two robots may touch. Static obstacles are still never hit, and a
+    contact is reported, with its depth. (``reserve_bubbles`` prevents it: see below.)"""
     known, tasks = multi_robot_problem()
     settings_ = ExperimentSettings(t_max=120.0, faults=dataclasses.replace(NOISE, seed=3))
     result = Experiment(compiled_model("unicycle"), known, settings=settings_).run(tasks)
@@ -338,6 +339,53 @@ def test_several_robots_under_noise_report_every_contact():
         assert ("robot_distance" in c.violations) == (own <= 2 * P.Ri)
     FAULT_TALLY["3 robots, noise (120 s)"] = (
         f"min robot distance {100 * distance:.1f} cm (contact below {200 * P.Ri:.1f} cm)"
+    )
+    record("fault runs", FAULT_TALLY)
+
+
+def reserved_gaps(result: ExperimentResult) -> np.ndarray:
+    """Smallest gap between the discs (radius ``R + Ri``) of two robots' active bubbles at
+    every plant sample [m]; a parked robot keeps the bubble it stopped in."""
+    discs = []
+    for run in result.robots:
+        index = np.where(
+            run.plant_segment_index >= 0, run.plant_segment_index, len(run.segments) - 1
+        )
+        bubbles = [run.segments[j].bubble for j in index]
+        discs.append(np.array([[b.x, b.y, b.R + P.Ri] for b in bubbles]))
+    gaps = [
+        np.linalg.norm(a[:, :2] - b[:, :2], axis=1) - a[:, 2] - b[:, 2]
+        for i, a in enumerate(discs)
+        for b in discs[i + 1 :]
+    ]
+    return np.min(gaps, axis=0)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_reserved_bubbles_keep_robots_apart_under_noise(seed):
+    """With ``reserve_bubbles`` the robots' bubbles stay ``reservation_margin`` apart at every
+    sample, so under the same noise that lets them touch without it, they never do."""
+    known, tasks = multi_robot_problem()
+    settings_ = ExperimentSettings(
+        t_max=120.0, faults=dataclasses.replace(NOISE, seed=seed), reserve_bubbles=True
+    )
+    result = Experiment(compiled_model("unicycle"), known, settings=settings_).run(tasks)
+    assert reserved_gaps(result).min() >= settings_.reservation_margin - 1e-12
+    assert result.min_robot_distance() > 2 * P.Ri
+    for i in range(len(result.robots)):
+        c = audit(result, i)
+        assert c.min_clearance > 0 and "robot_distance" not in c.violations
+        # how far the noise took the body out of its bubble [m]: less than half the margin
+        run = result.robots[i]
+        moving = run.plant_segment_index >= 0
+        bubbles = [run.segments[j].bubble for j in run.plant_segment_index[moving]]
+        out = np.linalg.norm(run.x[moving, :2] - [[b.x, b.y] for b in bubbles], axis=1) - [
+            b.R for b in bubbles
+        ]
+        assert out.max() < settings_.reservation_margin / 2
+    FAULT_TALLY[f"3 robots, noise, reserved bubbles (seed {seed})"] = (
+        f"min robot distance {100 * result.min_robot_distance():.1f} cm, bubbles at least "
+        f"{100 * reserved_gaps(result).min():.1f} cm apart"
     )
     record("fault runs", FAULT_TALLY)
 

@@ -347,6 +347,67 @@ def test_multi_robot_no_collision_and_who_reached():
     assert all(reached.values())  # this scenario's outcome (not guaranteed in general)
 
 
+def test_reserved_bubbles_all_robots_reach_their_goals_with_bubbles_apart():
+    """Bubble reservation (``reserve_bubbles``): the three crossing robots still reach their
+    goals with every bound held, and their bubbles never come within the margin of each other
+    (checked at every plant sample from the segments each robot used)."""
+    known, tasks = multi_robot_problem()
+    settings_ = ExperimentSettings(reserve_bubbles=True)
+    result = Experiment(compiled_model("unicycle"), known, settings=settings_).run(tasks)
+    discs = []
+    for r in result.robots:
+        c = r.certificate
+        assert c.goal_reached and c.bounds_hold, (r.name, c.violations)
+        last = len(r.segments) - 1
+        index = np.where(r.plant_segment_index >= 0, r.plant_segment_index, last)
+        discs.append(
+            np.array(
+                [
+                    [g.bubble.x, g.bubble.y, g.bubble.R + P.Ri]
+                    for g in (r.segments[j] for j in index)
+                ]
+            )
+        )
+    for i in range(3):
+        for j in range(i + 1, 3):
+            a, b = discs[i], discs[j]
+            gap = np.linalg.norm(a[:, :2] - b[:, :2], axis=1) - a[:, 2] - b[:, 2]
+            assert gap.min() >= settings_.reservation_margin - 1e-12
+    assert result.min_robot_distance() > 2 * P.Ri + settings_.reservation_margin
+
+
+@pytest.mark.parametrize(
+    ("starts", "goals", "match"),
+    [
+        ([(1.0, 1.0), (1.7, 1.0)], [(1.0, 3.0), (3.0, 3.0)], "start with bubbles"),
+        ([(1.0, 1.0), (3.0, 1.0)], [(1.8, 3.0), (2.4, 3.0)], "goals of robots"),
+    ],
+)
+def test_reserved_bubbles_refuse_starts_or_goals_too_close(starts, goals, match):
+    scene = Scene(2, bounds=([0.0, 0.0], [4.0, 4.0]))
+    tasks = [
+        RobotTask(f"r{i}", (*s, 0.0), (*g, 0.0))
+        for i, (s, g) in enumerate(zip(starts, goals, strict=True))
+    ]
+    experiment = Experiment(
+        compiled_model("unicycle"), scene, settings=ExperimentSettings(reserve_bubbles=True)
+    )
+    with pytest.raises(NavigationError, match=match):
+        experiment.run(tasks)
+    # without the reservation the same tasks are accepted (the avoidance is then reactive)
+    free = Experiment(compiled_model("unicycle"), scene, settings=ExperimentSettings(t_max=0.3))
+    assert len(free.run(tasks).robots) == 2
+
+
+def test_reservation_settings_are_checked():
+    with pytest.raises(ValueError, match="reserve_bubbles"):
+        ExperimentSettings(reserve_bubbles=1)
+    with pytest.raises(ValueError, match="reservation_margin"):
+        ExperimentSettings(reservation_margin=-0.01)
+    with pytest.raises(ValueError, match="reservation_margin"):
+        ExperimentSettings(reservation_margin=math.inf)
+
+
 # -- kinematic switching -------------------------------------------------------------------------
 def test_kinematic_switching_reaches_the_goal_within_the_speed_limits():
     navigator, result = kinematic_run()
