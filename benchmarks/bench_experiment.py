@@ -1,5 +1,6 @@
 """Sec. 3.6 experiment loop: real-time factor of the one-robot maze experiment (unknown circles,
-range sensors, speed set-points) and of the three-robot run, plus the kinematic switching.
+range sensors, speed set-points) and of the three-robot run (reactive avoidance, and with
+reserved bubbles, against each other), plus the kinematic switching.
 
 Per robot and sample period (0.075 s) the loop makes one compiled call for the onboard dynamic
 closed loop and one for the plant; every 0.15 s a 16-ray scan and one Alg. 3.5.1 decision run in
@@ -26,11 +27,11 @@ def _experiment(model, repeat: int = 3):
     return [experiment.run([task], plans=plans) for _ in range(repeat)]
 
 
-def _multi(model, repeat: int = 3):
-    from switchpot.experiment import Experiment, multi_robot_problem
+def _multi(model, repeat: int = 3, **settings):
+    from switchpot.experiment import Experiment, ExperimentSettings, multi_robot_problem
 
     known, tasks = multi_robot_problem()
-    experiment = Experiment(model, known)
+    experiment = Experiment(model, known, settings=ExperimentSettings(**settings))
     plans = [experiment.plan(task) for task in tasks]
     return [experiment.run(tasks, plans=plans) for _ in range(repeat)]
 
@@ -72,8 +73,21 @@ def main() -> None:
     start = time.perf_counter()
     experiment = _experiment(model)
     multi = _multi(model)
+    reserved = _multi(model, reserve_bubbles=True)
     _line("experiment (maze)", experiment)
     _line("multi-robot (room)", multi)
+    _line("  + reserved bubbles", reserved)
+    finish = [[r.certificate.time for r in result.robots] for result in (multi[-1], reserved[-1])]
+    cost = [
+        statistics.median(r.wall_time for r in results) / float(results[-1].t[-1])
+        for results in (multi, reserved)
+    ]
+    print(
+        f"    reservation: last arrival {max(finish[1]):.1f} s vs {max(finish[0]):.1f} s reactive "
+        f"(x{max(finish[1]) / max(finish[0]):.2f}), wall per simulated second "
+        f"x{cost[1] / cost[0]:.2f}, min robot distance {reserved[-1].min_robot_distance():.3f} m "
+        f"vs {multi[-1].min_robot_distance():.3f} m"
+    )
     scene, begin, goal = kinematic_problem()
     navigator = KinematicNavigator(model, scene)
     plan = navigator.plan(begin, goal)
