@@ -42,6 +42,25 @@ cells = [
          "result.certificate.as_dict()"),
     code("assert result.certificate.holds\n"
          "plots.plot_navigation_map(scenario.scene, result);\nplots.plot_limits(result);"),
+    md("## Several robots under localisation noise (Sec. 3.6)\nThree robots whose routes cross "
+       "see each other only through their range sensors; with 1 cm / 1 deg of noise on the "
+       "measured pose that reactive avoidance can let two of them touch (the certificate says "
+       "so). With `reserve_bubbles=True` they share their active bubbles and switch only to "
+       "bubbles that stay `reservation_margin` off the others': each stays in its own, so no "
+       "contact is possible."),
+    code("import math\nfrom switchpot import plots_experiment\n"
+         "from switchpot.experiment import Experiment, ExperimentSettings, Faults, "
+         "multi_robot_problem\nimport codegen, models\n\n"
+         "unicycle = codegen.compile(models.get('unicycle'))\n"
+         "known, tasks = multi_robot_problem()\n"
+         "noise = Faults(position_noise=0.01, heading_noise=math.radians(1.0), seed=3)\n"
+         "runs = {}\nfor reserve in (False, True):\n"
+         "    settings = ExperimentSettings(t_max=120.0, faults=noise, reserve_bubbles=reserve)\n"
+         "    runs[reserve] = Experiment(unicycle, known, settings=settings).run(tasks)\n"
+         "    print(f'reserve_bubbles={reserve}: closest approach '\n"
+         "          f'{100 * runs[reserve].min_robot_distance():.1f} cm (contact below {200 * P.Ri:.1f} cm)')\n"
+         "assert runs[True].min_robot_distance() > 2 * P.Ri\n"
+         "plots_experiment.plot_robot_separation(runs[True]);"),
 ]
 notebook = nbf.v4.new_notebook(cells=cells, metadata={"kernelspec": {
     "name": "python3", "display_name": "Python 3", "language": "python"}})
