@@ -138,11 +138,11 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
     from models.errors import SwitchpotError
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     names = list(PRODUCERS) if not only else only
     unknown = [n for n in names if n not in PRODUCERS]
     if unknown:
         raise SwitchpotError(f"unknown figure set(s) {unknown}; known: {list(PRODUCERS)}.")
+    out.mkdir(parents=True, exist_ok=True)  # only once the request is known to be valid
     report: dict[str, Any] = {}
     for name in names:
         start = time.perf_counter()

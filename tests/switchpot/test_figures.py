@@ -51,5 +51,6 @@ def test_fig3_3_grid_peaks_at_the_table_3_2_suprema(kind):
 def test_every_producer_is_registered_once_and_unknown_ones_are_refused(tmp_path, capsys):
     assert len(PRODUCERS) >= 12
     with pytest.raises(SwitchpotError, match="unknown figure set"):
-        make_figures(tmp_path, ["fig9_9"])
-    assert main(["figures", "--out", str(tmp_path), "--only", "fig9_9"]) == 2
+        make_figures(tmp_path / "a", ["fig9_9"])
+    assert main(["figures", "--out", str(tmp_path / "b"), "--only", "fig9_9"]) == 2
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # nothing made
