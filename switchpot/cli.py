@@ -11,7 +11,8 @@ Examples
 ``switchpot regen unicycle tricycle``     only these
 ``switchpot codegen unicycle --out build/c``  C library of the compiled unicycle
 ``switchpot run``                         navigate the default maze, write out/maze/*
-``switchpot run my_map.toml --gif``       a scenario file, with an animation
+``switchpot run my_map.toml --gif``       a scenario file (any kind), with an animation
+``switchpot run multi-robot``             a built-in scenario of another vehicle
 ``switchpot demo``                        the default job (see README)
 """
 
@@ -19,15 +20,20 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 import codegen
 import models
 from models.errors import SwitchpotError
+
+if TYPE_CHECKING:
+    from switchpot.scenario import AnyScenario, Scenario
 
 
 def _cmd_models(args: argparse.Namespace) -> int:
@@ -93,11 +99,9 @@ def _print_certificate(info: dict) -> bool:
     return bool(c["holds"])
 
 
-def _run_unicycle(spec: str | None, out: str | None, gif: bool, progress: bool) -> int:
+def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool) -> int:
     from switchpot.runner import run_unicycle_scenario
-    from switchpot.scenario import resolve_scenario
 
-    scenario = resolve_scenario(spec)
     out_dir = Path(out) if out else Path("out") / scenario.name
     print(f"switchpot run {scenario.name} ({scenario.source}) -> {out_dir}")
     info = run_unicycle_scenario(scenario, out_dir, gif=gif, progress=progress)
@@ -139,9 +143,6 @@ def _holds(info: dict) -> bool:
 
 def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
     import importlib
-    import json
-
-    from switchpot.runner import write_atomically
 
     module, function = OTHER_SCENARIOS[name]
     run = getattr(importlib.import_module(module), function)
@@ -150,7 +151,26 @@ def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
     options = {"gif": gif}
     if sampled:
         options["sampled"] = True
-    info = run(name, out_dir, **options)
+    return _report(run(name, out_dir, **options), out_dir)
+
+
+def _run_file(scenario: AnyScenario, out: str | None, gif: bool, sampled: bool) -> int:
+    """A scenario file of a kind other than navigation (see switchpot/scenario.py)."""
+    from switchpot.runner import run_scenario
+
+    out_dir = Path(out) if out else Path("out") / scenario.name
+    print(f"switchpot run {scenario.name} ({scenario.kind}, {scenario.source}) -> {out_dir}")
+    info = run_scenario(scenario, out_dir, gif=gif, sampled=True if sampled else None)
+    return _report(info, out_dir)
+
+
+def _report(info: dict, out_dir: Path) -> int:
+    """Print a finished scenario's certificate, write its summary if the runner did not; the
+    exit code (0, or 3 when the certificate does not hold)."""
+    import json
+
+    from switchpot.runner import write_atomically
+
     for key, value in info.get("certificate", {}).items():
         if not isinstance(value, (dict, list)):
             print(f"  {key}: {value:.6g}" if isinstance(value, float) else f"  {key}: {value}")
@@ -159,7 +179,9 @@ def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
         print(
             f"  {robot.get('name')}: reached={robot.get('reached')} holds={c.get('holds')} "
             f"max |tau|/|tau|max={c.get('max_torque_ratio', float('nan')):.3f} "
+            f"min clearance={c.get('min_clearance')} "
             f"min robot distance={c.get('min_robot_distance')}"
+            + (f" violations={c['violations']}" if c.get("violations") else "")
         )
     for label, values in info.get("runs", {}).items():
         print(
@@ -178,12 +200,21 @@ def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from switchpot.scenario import resolve_any_scenario
+
     if args.scenario in OTHER_SCENARIOS:
+        if args.sampled and not args.scenario.startswith("heli-"):
+            print("switchpot run: --sampled applies to the helicopter scenarios only",
+                  file=sys.stderr)  # fmt: skip
+            return 2
         return _run_other(args.scenario, args.out, args.gif, args.sampled)
-    if args.sampled:
+    scenario = resolve_any_scenario(args.scenario)  # a bad file raises before anything is run
+    if args.sampled and scenario.kind != "helicopter":
         print("switchpot run: --sampled applies to the helicopter scenarios only", file=sys.stderr)
         return 2
-    return _run_unicycle(args.scenario, args.out, args.gif, not args.no_progress)
+    if scenario.kind == "navigation":
+        return _run_unicycle(scenario, args.out, args.gif, not args.no_progress)
+    return _run_file(scenario, args.out, args.gif, args.sampled)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -191,8 +222,10 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         "switchpot demo: compile the models (cached after the first run), then navigate the "
         "default maze with switched potentials"
     )
+    from switchpot.scenario import default_scenario
+
     _regen([], args.cache_dir, rebuild=False)
-    return _run_unicycle(None, args.out, args.gif, progress=True)
+    return _run_unicycle(default_scenario(), args.out, args.gif, progress=True)
 
 
 def _cmd_nmpc(args: argparse.Namespace) -> int:
@@ -250,6 +283,43 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0 if not failed else 3
 
 
+_RUN_DESCRIPTION = """\
+Plan, simulate and certify a scenario; write its figures and summary.json (the certificate).
+
+SCENARIO is a built-in name or a TOML scenario file. Built-ins:
+{builtins}.
+A file's top-level `kind` chooses what it runs (every key is checked; the formats are in
+switchpot/scenario.py, one example per kind in scenarios/):
+
+  navigation        (default) the unicycle of Ch. 3 driven by switched potentials: start,
+                    goal, [map], [vehicle], [control], [simulation]
+  experiment        the Sec. 3.6 loop (speed set-points, range sensors) for one or several
+                    robots, with faults: [map], [unknown], [[robots]], [experiment],
+                    [sensor], [faults] (+ [faults.plant_parameters], [faults.obstacle]),
+                    [vehicle], [control]
+  wheeled_pendulum  the inverted wheeled pendulum (Ch. 4) crossing a map along bubbles:
+                    start, goal, [map], [pendulum], [gains], [vehicle], [plant]
+  helicopter        the hover-mode helicopter (Ch. 5) flying a 3-D path: start, goal,
+                    sampled, [map] (spheres, segments, triangles, bounds, [map.terrain]),
+                    [helicopter], [control], [vehicle]
+
+Exit codes: 0 every bound held, 2 bad input (a bad file writes nothing), 3 the run finished
+but its certificate does not hold (see summary.json).
+"""
+
+_RUN_EXAMPLES = """\
+examples:
+  switchpot run                                     the default maze, out/maze/
+  switchpot run maze --gif
+  switchpot run scenarios/two_rooms.toml --out res  a navigation file
+  switchpot run scenarios/three_robots_noise.toml   three robots under 1 cm / 1 deg noise
+  switchpot run scenarios/unknown_obstacle.toml     an obstacle appears in the next bubble
+  switchpot run scenarios/pendulum_corridor.toml    the wheeled pendulum
+  switchpot run scenarios/helicopter_room.toml --sampled
+  switchpot run multi-robot                         a built-in scenario of another kind
+"""
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for tests and documentation)."""
     parser = argparse.ArgumentParser(
@@ -301,10 +371,16 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "run",
         help="plan and simulate a scenario, write figures and a certificate",
-        description="Plan a bubble chain, navigate it with switched potentials and certify every "
-        "bound. SCENARIO is a built-in name (maze, " + ", ".join(OTHER_SCENARIOS) + ") or a "
-        "unicycle TOML file (see switchpot/scenario.py). Examples: switchpot run; switchpot run "
-        "maze --gif; switchpot run my_map.toml --out res; switchpot run heli-path --sampled",
+        description=_RUN_DESCRIPTION.format(
+            builtins=textwrap.fill(
+                ", ".join(["maze (the default)", *OTHER_SCENARIOS]),
+                92,
+                initial_indent="  ",
+                subsequent_indent="  ",
+            )
+        ),
+        epilog=_RUN_EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")

@@ -1940,11 +1940,97 @@ def _summary(result: ExperimentResult) -> dict[str, Any]:
         "decision_period_s": result.settings.decision_period,
         "speed_time_constant_s": result.settings.speed_time_constant,
         "sensor": dataclasses.asdict(result.settings.sensor),
+        "faults": list(result.settings.faults.describe()),
+        "injected_obstacle": _injected(result.injected_obstacle),
+        "settings": dataclasses.asdict(result.settings),
     }
+
+
+def _injected(obstacle: tuple[float, FloatArray, float] | None) -> dict[str, Any] | None:
+    if obstacle is None:
+        return None
+    time_s, centre, radius = obstacle
+    return {
+        "time_s": float(time_s),
+        "centre_m": [float(c) for c in centre],
+        "radius_m": float(radius),
+    }
+
+
+def run_experiment_problem(
+    name: str,
+    known: Scene,
+    unknown: Scene | None,
+    tasks: Sequence[RobotTask],
+    out_dir: Path,
+    *,
+    parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
+    settings: ExperimentSettings | None = None,
+    model: CompiledModel | None = None,
+    gif: bool = False,
+    source: str = "built-in",
+) -> dict[str, Any]:
+    """Run the Sec. 3.6 loop on one problem, write its figures and ``summary.json``.
+
+    The built-in ``experiment`` and ``multi-robot`` scenarios and the ``kind = "experiment"``
+    scenario files (:mod:`switchpot.scenario`) all run through here.
+
+    Parameters
+    ----------
+    name : str
+        Scenario name (in the summary).
+    known, unknown : Scene, Scene or None
+        As :class:`Experiment`.
+    tasks : sequence of RobotTask
+    out_dir : pathlib.Path
+        ``map.png``, ``speeds.png`` (``separation.png`` for several robots, ``experiment.gif``
+        with ``gif=True``) and ``summary.json`` go there; nothing is written before the run
+        has finished.
+    parameters : UnicycleControlParameters, optional
+    settings : ExperimentSettings, optional
+    model : CompiledModel, optional
+        The compiled unicycle; the default-parameter one when omitted.
+    gif : bool, optional
+        Also write an animation.
+    source : str, optional
+        A file path or ``"built-in"``, for the summary.
+
+    Returns
+    -------
+    dict
+        JSON-able summary (also in ``summary.json``): ``robots`` (each with its
+        :meth:`RobotCertificate.as_dict`), timings, ``faults``, ``settings``, ``files``.
+    """
+    import codegen
+    import models
+    from switchpot import plots_experiment as plots
+    from switchpot.runner import save_figure, write_atomically
+
+    out = Path(out_dir)
+    model = model or codegen.compile(models.get("unicycle"))
+    started = time.perf_counter()
+    experiment = Experiment(model, known, unknown, parameters=parameters, settings=settings)
+    result = experiment.run(tasks)
+    info: dict[str, Any] = {"scenario": name, "source": source, **_summary(result)}
+    files = [
+        save_figure(plots.plot_experiment_map(result), out / "map.png"),
+        save_figure(plots.plot_experiment_speeds(result), out / "speeds.png"),
+    ]
+    if len(result.robots) > 1:
+        files.append(save_figure(plots.plot_robot_separation(result), out / "separation.png"))
+    if gif:
+        files.append(plots.animate_experiment(result, out / "experiment.gif"))
+    info["total_time_s"] = time.perf_counter() - started
+    info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
+    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
+    return info
 
 
 def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict[str, Any]:
     """Run a built-in Sec. 3.5-3.6 scenario, write its figures and ``summary.json``.
+
+    ``experiment`` and ``multi-robot`` are :func:`run_experiment_problem` on
+    :func:`experiment_problem` and :func:`multi_robot_problem`.
 
     Parameters
     ----------
@@ -1981,37 +2067,22 @@ def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> d
             f"unknown experiment scenario {name!r}; choose one of {', '.join(known_names)}."
         )
     model = codegen.compile(models.get("unicycle"))
-    started = time.perf_counter()
-    files: list[Path] = []
-    if name == "kinematic":
-        from switchpot.kinematic import KinematicNavigator, kinematic_problem
+    if name == "experiment":
+        known, unknown, task = experiment_problem()
+        return run_experiment_problem(name, known, unknown, [task], out, model=model, gif=gif)
+    if name == "multi-robot":
+        known, tasks = multi_robot_problem()
+        return run_experiment_problem(name, known, None, tasks, out, model=model, gif=gif)
+    from switchpot.kinematic import KinematicNavigator, kinematic_problem
 
-        scene, start, goal = kinematic_problem()
-        navigator = KinematicNavigator(model, scene)
-        result = navigator.run(start, goal)
-        info: dict[str, Any] = {"scenario": name, **result.summary()}
-        files += [
-            save_figure(plots.plot_kinematic_map(scene, result), out / "map.png"),
-            save_figure(plots.plot_kinematic_speeds(result), out / "speeds.png"),
-        ]
-    else:
-        if name == "experiment":
-            known, unknown, task = experiment_problem()
-            tasks = [task]
-        else:
-            known, tasks = multi_robot_problem()
-            unknown = None
-        experiment = Experiment(model, known, unknown)
-        result = experiment.run(tasks)
-        info = {"scenario": name, **_summary(result)}
-        files += [
-            save_figure(plots.plot_experiment_map(result), out / "map.png"),
-            save_figure(plots.plot_experiment_speeds(result), out / "speeds.png"),
-        ]
-        if len(tasks) > 1:
-            files.append(save_figure(plots.plot_robot_separation(result), out / "separation.png"))
-        if gif:
-            files.append(plots.animate_experiment(result, out / "experiment.gif"))
+    started = time.perf_counter()
+    scene, start, goal = kinematic_problem()
+    result = KinematicNavigator(model, scene).run(start, goal)
+    info: dict[str, Any] = {"scenario": name, **result.summary()}
+    files = [
+        save_figure(plots.plot_kinematic_map(scene, result), out / "map.png"),
+        save_figure(plots.plot_kinematic_speeds(result), out / "speeds.png"),
+    ]
     info["total_time_s"] = time.perf_counter() - started
     info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
     write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())

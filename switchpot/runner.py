@@ -1,9 +1,17 @@
-"""Run a unicycle scenario end to end: plan, navigate, certify, write figures and a summary.
+"""Run a scenario end to end: plan, navigate, certify, write figures and a summary.
+
+:func:`run_scenario` runs a scenario of any kind (:mod:`switchpot.scenario`): the unicycle
+navigation here (:func:`run_unicycle_scenario`), the other kinds through the runners of their
+built-in scenarios (:func:`switchpot.experiment.run_experiment_problem`,
+:func:`switchpot.vehicles.wheeled_pendulum_scenarios.run_crossing`,
+:func:`switchpot.vehicles.helicopter_control.run_heli_path`), so a file and a built-in scenario
+take the same code path.
 
 Outputs are written atomically (to a temporary name, then renamed), so an interrupted run never
 leaves a half-written file behind; and :func:`run_unicycle_scenario` renders every output before
 it writes any, so a run that fails (bad input, a diverged simulation, a plotting error) writes
-nothing at all.
+nothing at all. The other runners write only once their run has finished, so a scenario refused
+by the planner or a controller writes nothing either.
 """
 
 from __future__ import annotations
@@ -17,7 +25,13 @@ from typing import Any
 
 import codegen
 import models
-from switchpot.scenario import Scenario
+from switchpot.scenario import (
+    AnyScenario,
+    ExperimentScenario,
+    HelicopterScenario,
+    PendulumScenario,
+    Scenario,
+)
 from switchpot.switching import NavigationResult, UnicycleNavigator
 
 
@@ -136,3 +150,92 @@ def run_unicycle_scenario(
         for name in names:
             os.replace(staged / name, out / name)
     return info
+
+
+def run_scenario(
+    scenario: AnyScenario,
+    out_dir: str | Path,
+    *,
+    gif: bool = False,
+    progress: bool = False,
+    sampled: bool | None = None,
+) -> dict[str, Any]:
+    """Run a scenario of any kind and write its outputs into ``out_dir``.
+
+    Parameters
+    ----------
+    scenario : Scenario, ExperimentScenario, PendulumScenario or HelicopterScenario
+        From :func:`switchpot.scenario.load_scenario_file` (or built by hand).
+    out_dir : path
+    gif : bool, optional
+        Also write an animation.
+    progress : bool, optional
+        Progress bar (navigation only).
+    sampled : bool, optional
+        Helicopter: force the sampled (``True``) or continuous (``False``) loop; default the
+        scenario's ``sampled``.
+
+    Returns
+    -------
+    dict
+        The JSON-able summary written to ``summary.json``, with ``files``; its ``certificate``
+        (or, for several robots, each of ``robots[i]["certificate"]``) has a ``holds`` flag.
+
+    Raises
+    ------
+    SwitchpotError
+        Whatever the planner or the controllers refuse (no path, a start in an obstacle, an
+        infeasible gain...); nothing is written then.
+    """
+    out = Path(out_dir)
+    if isinstance(scenario, Scenario):
+        return run_unicycle_scenario(scenario, out, gif=gif, progress=progress)
+    if isinstance(scenario, ExperimentScenario):
+        from switchpot.experiment import run_experiment_problem
+
+        model = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
+        return run_experiment_problem(
+            scenario.name,
+            scenario.known,
+            scenario.unknown,
+            scenario.tasks,
+            out,
+            parameters=scenario.control,
+            settings=scenario.settings,
+            model=model,
+            gif=gif,
+            source=scenario.source,
+        )
+    if isinstance(scenario, PendulumScenario):
+        from switchpot.vehicles.wheeled_pendulum_scenarios import run_crossing
+
+        return run_crossing(
+            scenario.name,
+            scenario.scene,
+            scenario.start,
+            scenario.goal,
+            out,
+            settings=scenario.settings,
+            parameters=scenario.vehicle,
+            plant=dict(scenario.plant),
+            gains=scenario.gains,
+            gif=gif,
+            source=scenario.source,
+        )
+    if isinstance(scenario, HelicopterScenario):
+        from switchpot.vehicles.helicopter_control import run_heli_path
+
+        return run_heli_path(
+            scenario.name,
+            scenario.scene,
+            scenario.start,
+            scenario.goal,
+            out,
+            sampled=scenario.sampled if sampled is None else sampled,
+            settings=scenario.settings,
+            params=scenario.control,
+            compiled=codegen.compile(models.get("helicopter", **scenario.vehicle.as_dict())),
+            gif=gif,
+            source=scenario.source,
+        )
+    raise TypeError(f"not a scenario: {scenario!r}")

@@ -31,6 +31,7 @@ import dataclasses
 import functools
 import json
 import math
+import numbers
 import os
 import tempfile
 import time
@@ -62,6 +63,7 @@ __all__ = [
     "AttitudeRun",
     "HelicopterController",
     "MONITOR_NAMES",
+    "HeliPathSettings",
     "SCENARIOS",
     "certificate",
     "controller_for",
@@ -72,6 +74,7 @@ __all__ = [
     "kt_upper_bound",
     "plan_heli_path",
     "rotation_angle",
+    "run_heli_path",
     "run_heli_scenario",
     "s_delta",
     "simulate_attitude",
@@ -1534,10 +1537,222 @@ def default_path_problem() -> tuple[Scene, FloatArray, FloatArray]:
     return problem.scene, problem.start, problem.goal
 
 
+@dataclasses.dataclass(frozen=True)
+class HeliPathSettings:
+    """How :func:`run_heli_path` plans and flies a path (``heli-path``: ``goal_yaw = 10 deg``).
+
+    The ``plan`` fields are the keyword arguments of :func:`plan_heli_path`, the ``flight`` fields
+    those of :func:`fly_path` (see there for the details).
+
+    Attributes
+    ----------
+    half_length : float
+        Half the vehicle length [m], > 0 (plan).
+    delta_offset : float
+        Planner's minimum bubble factor, >= 0 (plan).
+    radius_cap : float or None
+        Cap on planned radii [m], > ``half_length``; ``None``: ``half_length + Rb`` (plan).
+    enclose : float
+        Depth of each centre in the next bubble, in ``(0, 1)`` (plan).
+    goal_yaw : float
+        Extra heading of the goal bubble [rad] (plan).
+    initial_heading : float
+        Heading used until the path gives one [rad] (plan).
+    samples : int or None
+        Planner samples per bubble, >= 4; ``None``: its 3-D default (plan).
+    seed : int
+        Planner seed, >= 0 (plan).
+    t_max : float
+        Give up after this simulated time [s] (flight).
+    goal_tolerance, speed_tolerance : float
+        Arrival test in the goal bubble [m], [m/s] (flight).
+    """
+
+    half_length: float = 1.0
+    delta_offset: float = 0.3
+    radius_cap: float | None = None
+    enclose: float = 0.5
+    goal_yaw: float = 0.0
+    initial_heading: float = 0.0
+    samples: int | None = None
+    seed: int = 0
+    t_max: float = 900.0
+    goal_tolerance: float = 0.05
+    speed_tolerance: float = 0.01
+
+    _PLAN = (
+        "half_length", "delta_offset", "radius_cap", "enclose", "goal_yaw", "initial_heading",
+        "samples", "seed",
+    )  # fmt: skip
+
+    def __post_init__(self) -> None:
+        checks = {
+            "half_length": (lambda v: v > 0, "> 0 [m]"),
+            "delta_offset": (lambda v: v >= 0, ">= 0"),
+            "enclose": (lambda v: 0 < v < 1, "in (0, 1)"),
+            "goal_yaw": (lambda v: True, "finite [rad]"),
+            "initial_heading": (lambda v: True, "finite [rad]"),
+            "t_max": (lambda v: v > 0, "> 0 [s]"),
+            "goal_tolerance": (lambda v: v > 0, "> 0 [m]"),
+            "speed_tolerance": (lambda v: v > 0, "> 0 [m/s]"),
+        }
+        if self.radius_cap is not None:
+            checks["radius_cap"] = (lambda v: v > self.half_length, "> half_length [m]")
+        for name, (ok, what) in checks.items():
+            value = getattr(self, name)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, numbers.Real)
+                or not math.isfinite(value)
+                or not ok(value)
+            ):
+                raise InvalidParameterError(f"HeliPathSettings.{name} = {value!r} must be {what}.")
+        for name, low in (("samples", 4), ("seed", 0)):
+            value = getattr(self, name)
+            if value is None and name == "samples":
+                continue
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+                raise InvalidParameterError(
+                    f"HeliPathSettings.{name} = {value!r} must be a whole number >= {low}."
+                )
+
+    def plan(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`plan_heli_path`."""
+        return {name: getattr(self, name) for name in self._PLAN}
+
+    def flight(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`fly_path`."""
+        return {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in self._PLAN
+        }
+
+
+def run_heli_path(
+    name: str,
+    scene: Scene,
+    start: ArrayLike,
+    goal: ArrayLike,
+    out_dir: Path,
+    *,
+    sampled: bool = False,
+    settings: HeliPathSettings = HeliPathSettings(),  # noqa: B008 (frozen, immutable)
+    params: HeliControlParameters | None = None,
+    compiled: CompiledModel | None = None,
+    gif: bool = False,
+    source: str = "built-in",
+) -> dict[str, Any]:
+    """Plan a 3-D path through ``scene``, fly it, certify it, write figures and ``summary.json``.
+
+    Parameters
+    ----------
+    name : str
+        Scenario name (in the summary).
+    scene : Scene
+        3-D obstacles, z-up map coordinates [m].
+    start, goal : array_like, shape (3,)
+        Map points [m]; the vehicle starts in hover at rest.
+    out_dir : pathlib.Path
+        As :func:`run_heli_scenario` (``path3d.png`` included).
+    sampled : bool, optional
+        LLC every ``dTl``, HLC every ``dTh``, inputs held, instead of continuous.
+    settings : HeliPathSettings, optional
+    params : HeliControlParameters, optional
+        Table 5.1 by default; ``params.Rb`` also caps the planned radii.
+    compiled : CompiledModel, optional
+        The compiled helicopter (default parameters when omitted).
+    gif : bool, optional
+        Also write an animation.
+    source : str, optional
+        A file path or ``"built-in"``, for the summary.
+
+    Returns
+    -------
+    dict
+        As :func:`run_heli_scenario`, with ``source``, ``plan`` and ``path_settings``.
+
+    Raises
+    ------
+    SwitchpotError
+        No path (:class:`UnreachableGoalError`), ``kt`` above (5.42) for the smallest bubble
+        (:class:`HeliGainError`), a non-3-D scene.
+    """
+    import codegen
+    import models
+
+    tic = time.perf_counter()
+    params = params or HeliControlParameters()
+    ctrl = controller_for(compiled or codegen.compile(models.get("helicopter")), params)
+    path = plan_heli_path(scene, start, goal, Rb=params.Rb, **settings.plan())
+    run = fly_path(ctrl, path, sampled=sampled, **settings.flight())
+    extra = {"source": source, "path_settings": dataclasses.asdict(settings)}
+    return _write_flight(name, ctrl, run, path, Path(out_dir), sampled, gif, tic, extra)
+
+
+def _write_flight(
+    name: str,
+    ctrl: HelicopterController,
+    run: HeliRun,
+    path: HeliPath | None,
+    out: Path,
+    sampled: bool,
+    gif: bool,
+    tic: float,
+    extra: dict[str, Any],
+) -> dict[str, Any]:
+    """The figures and summary of a finished flight (the runs are done before anything is
+    written, so a refused scenario leaves ``out`` untouched)."""
+    from switchpot.runner import save_figure, write_atomically
+    from switchpot.vehicles import helicopter_plots as plots_heli
+
+    def _save(fig, target: Path) -> str:
+        return str(save_figure(fig, target))
+
+    total = time.perf_counter() - tic
+    info: dict[str, Any] = {
+        "scenario": name,
+        "mode": "sampled" if sampled else "continuous",
+        "certificate": certificate(run, path),
+        "setup_time_s": max(total - run.wall_time, 0.0),
+        "simulated_time_s": float(run.t[-1]),
+        "wall_time_s": float(run.wall_time),
+        "real_time_factor": float(run.real_time_factor),
+        "parameters": dataclasses.asdict(ctrl.params),
+        **extra,
+    }
+    files = [
+        _save(plots_heli.plot_states(run), out / "states.png"),
+        _save(plots_heli.plot_inputs(run), out / "inputs.png"),
+        _save(plots_heli.plot_lyapunov(run), out / "lyapunov.png"),
+    ]
+    if path is not None:
+        info["plan"] = {
+            "planner_bubbles": len(path.raw),
+            "bubbles": len(path),
+            "auxiliary": int(sum(b.auxiliary for b in path.chain)),
+            "min_radius_m": float(path.radii.min()),
+            "max_radius_m": float(path.radii.max()),
+            "length_m": path.chain.length(),
+        }
+        files.append(_save(plots_heli.plot_path_3d(path, run), out / "path3d.png"))
+    if gif:
+        with tempfile.TemporaryDirectory(dir=out) as tmp:
+            made = plots_heli.animate_flight(run, Path(tmp) / "flight.gif", path=path)
+            os.replace(made, out / "flight.gif")
+        files.append(str(out / "flight.gif"))
+    info["files"] = files + [str(out / "summary.json")]
+    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
+    return info
+
+
 def run_heli_scenario(
     name: str, out_dir: Path, *, sampled: bool = False, gif: bool = False
 ) -> dict[str, Any]:
     """Run ``heli-bubble`` (Fig. 5.4) or ``heli-path`` (Figs. 5.5-5.7); write figures and JSON.
+
+    ``heli-path`` is :func:`run_heli_path` on :func:`default_path_problem` with a goal yaw of
+    10 deg (the code path of the ``kind = "helicopter"`` scenario files).
 
     Parameters
     ----------
@@ -1564,57 +1779,18 @@ def run_heli_scenario(
     """
     import codegen
     import models
-    from switchpot.runner import save_figure, write_atomically
-    from switchpot.vehicles import helicopter_plots as plots_heli
-
-    def _save(fig, target: Path) -> str:
-        return str(save_figure(fig, target))
 
     if name not in SCENARIOS:
         raise HelicopterControlError(
             f"unknown helicopter scenario {name!r}; choose one of {list(SCENARIOS)}."
         )
-    out = Path(out_dir)
+    if name == "heli-path":
+        scene, start, goal = default_path_problem()
+        return run_heli_path(
+            name, scene, start, goal, out_dir, sampled=sampled, gif=gif,
+            settings=HeliPathSettings(goal_yaw=math.radians(10.0)),
+        )  # fmt: skip
     tic = time.perf_counter()
     ctrl = controller_for(codegen.compile(models.get("helicopter")))
-    path = None
-    if name == "heli-bubble":
-        run = fly_bubble(ctrl, sampled=sampled)
-    else:
-        scene, start, goal = default_path_problem()
-        path = plan_heli_path(scene, start, goal, goal_yaw=math.radians(10.0))
-        run = fly_path(ctrl, path, sampled=sampled)
-    total = time.perf_counter() - tic
-    info: dict[str, Any] = {
-        "scenario": name,
-        "mode": "sampled" if sampled else "continuous",
-        "certificate": certificate(run, path),
-        "setup_time_s": max(total - run.wall_time, 0.0),
-        "simulated_time_s": float(run.t[-1]),
-        "wall_time_s": float(run.wall_time),
-        "real_time_factor": float(run.real_time_factor),
-        "parameters": dataclasses.asdict(ctrl.params),
-    }
-    files = [
-        _save(plots_heli.plot_states(run), out / "states.png"),
-        _save(plots_heli.plot_inputs(run), out / "inputs.png"),
-        _save(plots_heli.plot_lyapunov(run), out / "lyapunov.png"),
-    ]
-    if path is not None:
-        info["plan"] = {
-            "planner_bubbles": len(path.raw),
-            "bubbles": len(path),
-            "auxiliary": int(sum(b.auxiliary for b in path.chain)),
-            "min_radius_m": float(path.radii.min()),
-            "max_radius_m": float(path.radii.max()),
-            "length_m": path.chain.length(),
-        }
-        files.append(_save(plots_heli.plot_path_3d(path, run), out / "path3d.png"))
-    if gif:
-        with tempfile.TemporaryDirectory(dir=out) as tmp:
-            made = plots_heli.animate_flight(run, Path(tmp) / "flight.gif", path=path)
-            os.replace(made, out / "flight.gif")
-        files.append(str(out / "flight.gif"))
-    info["files"] = files + [str(out / "summary.json")]
-    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
-    return info
+    run = fly_bubble(ctrl, sampled=sampled)
+    return _write_flight(name, ctrl, run, None, Path(out_dir), sampled, gif, tic, {})

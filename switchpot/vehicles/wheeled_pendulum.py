@@ -415,6 +415,44 @@ class LowerLevelGains:
     ka: float = 1000.0
     kav: float = 70.0
 
+    def __post_init__(self) -> None:
+        _check_gains(self, positive=("kq", "kqv", "ka", "kav"))
+        # both loops critically or over-damped, as documented: the pitch bound of the module
+        # docstring needs the pitch loop's impulse response to be non-negative
+        for damping, stiffness in (("kqv", "kq"), ("kav", "ka")):
+            d, k = getattr(self, damping), getattr(self, stiffness)
+            if d < 2.0 * math.sqrt(k) * (1.0 - 1e-12):
+                raise PendulumControlError(
+                    f"LowerLevelGains.{damping} = {d!r} must be >= 2 sqrt({stiffness}) = "
+                    f"{2.0 * math.sqrt(k):.6g} 1/s (critically or over-damped)."
+                )
+
+
+def _check_gains(
+    gains: object,
+    *,
+    positive: tuple[str, ...] = (),
+    nonnegative: tuple[str, ...] = (),
+    unit: tuple[str, ...] = (),
+) -> None:
+    """Raise :class:`PendulumControlError` unless each named field of ``gains`` is a finite
+    number, ``> 0`` (``positive``), ``>= 0`` (``nonnegative``) or in ``(0, 1]`` (``unit``)."""
+    name = type(gains).__name__
+    for group, ok, what in (
+        (positive, lambda v: v > 0, "> 0"),
+        (nonnegative, lambda v: v >= 0, ">= 0"),
+        (unit, lambda v: 0 < v <= 1, "in (0, 1]"),
+    ):
+        for field in group:
+            value = getattr(gains, field)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+                or not ok(value)
+            ):
+                raise PendulumControlError(f"{name}.{field} = {value!r} must be finite and {what}.")
+
 
 @dataclasses.dataclass(frozen=True)
 class VelocityGains:
@@ -528,6 +566,26 @@ class PositionGains:
     turn_error_max: float = 0.15
     heading_tolerance: float = math.radians(0.5)
     lower: LowerLevelGains = LowerLevelGains()
+
+    def __post_init__(self) -> None:
+        _check_gains(
+            self,
+            positive=(
+                "sigma", "yaw_weight", "k_sigma_max", "tracking_rate", "eps", "terminal_radius",
+                "k_hold", "c_hold", "rotate_radius", "rotate_speed", "turn_error_max",
+                "heading_tolerance",
+            ),
+            nonnegative=("zeta_v", "zeta_w", "kw_floor", "heading_stiffness"),
+            unit=("alpha_margin", "k_sigma_safety"),
+        )  # fmt: skip
+        if not self.sigma > 1.0:  # also refuses nan
+            raise PendulumControlError(
+                f"PositionGains.sigma = {self.sigma!r} must be > 1 (the potential (4.73))."
+            )
+        if not isinstance(self.lower, LowerLevelGains):
+            raise PendulumControlError(
+                f"PositionGains.lower = {self.lower!r}: give a LowerLevelGains."
+            )
 
     @property
     def gamma(self) -> float:

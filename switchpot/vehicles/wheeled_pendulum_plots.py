@@ -247,20 +247,27 @@ def plot_position_signals(runs: Mapping[str, PendulumRun]) -> Figure:
 
 
 def plot_maze(
-    scene: Scene, chain: BubbleChain, run: PendulumRun, *, robot_radius: float
+    scene: Scene,
+    chain: BubbleChain,
+    run: PendulumRun,
+    *,
+    robot_radius: float,
+    where: str = "the maze",
 ) -> Figure:
-    """The bubble-chain crossing over the maze: plan, path, a few robot discs and bubbles.
+    """The bubble-chain crossing over a map: plan, path, a few robot discs and bubbles.
 
     Parameters
     ----------
     scene : Scene
-        The maze.
+        The map (the maze for ``iwp-maze``).
     chain : BubbleChain
         The plan.
     run : PendulumRun
         From :func:`switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain`.
     robot_radius : float
         Radius of the robot's disc [m].
+    where : str, optional
+        What the title says the robot went through.
 
     Returns
     -------
@@ -278,7 +285,7 @@ def plot_maze(
     ax.plot(*chain.goal, "k*", ms=10, label="goal")
     ax.set_aspect("equal")
     ax.set_title(
-        rf"IWP through the maze: max $|\alpha|$ = {math.degrees(run.max_abs_alpha):.1f} deg "
+        rf"IWP through {where}: max $|\alpha|$ = {math.degrees(run.max_abs_alpha):.1f} deg "
         rf"($\alpha_m$ = {math.degrees(run.alpha_m):.0f} deg), {run.duration:.0f} s"
     )
     ax.legend(fontsize=7, loc="lower right")

@@ -15,27 +15,45 @@ per second of the compiled loop, construction excluded).
   diameter ``2 R = 0.5 m`` give a footprint of half-diagonal ``sqrt(0.2^2 + 0.25^2) = 0.32 m``,
   rounded down because the pitch-bounded body leans at most ``cz sin(alpha_m) = 8.6`` cm), crossed
   by the bubble-chain controller with ``alpha_m = 20`` deg.
+
+``iwp-maze`` is one instance of :func:`run_crossing` (plan a map, cross it along bubbles, certify,
+write figures and ``summary.json``), which also runs the ``kind = "wheeled_pendulum"`` scenario
+files (:mod:`switchpot.scenario`) with their own map and :class:`CrossingSettings`.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import io
 import json
 import math
+import numbers
 import time
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
+from numpy.typing import ArrayLike
 
-from models.errors import SwitchpotError
-from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1
+from models.errors import InvalidParameterError, SwitchpotError
+from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
+from switchpot.geometry import Scene
 from switchpot.maps import default_maze
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles import wheeled_pendulum as iwp
 from switchpot.vehicles import wheeled_pendulum_plots as plots_iwp
 
-__all__ = ["MAZE_ROBOT_RADIUS", "SCENARIOS", "UnknownScenarioError", "run_iwp_scenario"]
+__all__ = [
+    "MAZE_ROBOT_RADIUS",
+    "SCENARIOS",
+    "CrossingSettings",
+    "UnknownScenarioError",
+    "run_crossing",
+    "run_iwp_scenario",
+]
 
 #: Robot radius used to plan the maze for the pendulum [m] (see the module docstring).
 MAZE_ROBOT_RADIUS = 0.3
@@ -56,9 +74,15 @@ class UnknownScenarioError(SwitchpotError):
 
 
 def _save(fig, out_dir: Path, name: str, written: list[str]) -> None:
+    from switchpot.runner import write_atomically
+
     path = out_dir / name
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format="png", dpi=120)
+    finally:
+        plt.close(fig)
+    write_atomically(path, buffer.getvalue())  # an interrupted run leaves no half-written PNG
     written.append(str(path))
 
 
@@ -158,42 +182,238 @@ def _position(out_dir: Path, written: list[str]) -> dict:
     return summary
 
 
-def _maze(out_dir: Path, written: list[str], gif: bool) -> dict:
-    scene, start, goal = default_maze()
+@dataclasses.dataclass(frozen=True)
+class CrossingSettings:
+    """How :func:`run_crossing` plans a map and crosses it; the defaults are ``iwp-maze``'s.
+
+    Every field but the ``plan_*`` ones is the keyword argument of the same name of
+    :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain` (see there).
+
+    Attributes
+    ----------
+    alpha_m : float
+        Pitch limit [rad], in ``(0, pi/2)`` (20 deg).
+    robot_radius : float
+        Radius of the disc bounding the robot [m]: the plan is made for it and the clearance of
+        the robot's centre must stay above it (:data:`MAZE_ROBOT_RADIUS`).
+    heading0 : float or None
+        Initial heading [rad]; ``None``: the plan's initial direction.
+    duration : float
+        Maximum simulated time [s].
+    dt, decision_period : float
+        RK4 step and higher-level sample time [s].
+    containment : float
+        Fraction of each bubble's free radius used, in ``(0, 1]``.
+    lookahead, spacing, tangent_window : float
+        How far ahead along the plan a switch may go, the spacing of the candidate centres and
+        the window of the plan's direction [m].
+    radius_cap : float or None
+        Upper bound on bubble radii [m], above ``robot_radius``.
+    goal_tolerance : float
+        Distance to the goal at which the run ends, at rest [m].
+    centre_path : bool
+        Propose bubble centres along the plan pulled to the middle of the free space.
+    plan_samples : int or None
+        Boundary samples per bubble of the planner (Alg. 1.2.1); ``None``: its default.
+    plan_seed : int
+        Seed of the planner's sampling.
+    """
+
+    alpha_m: float = math.radians(20.0)
+    robot_radius: float = MAZE_ROBOT_RADIUS
+    heading0: float | None = None
+    duration: float = 300.0
+    dt: float = iwp.DEFAULT_DT
+    decision_period: float = 0.1
+    containment: float = 0.9
+    lookahead: float = 1.0
+    radius_cap: float | None = 1.0
+    spacing: float = 0.02
+    tangent_window: float = 0.3
+    goal_tolerance: float = 0.01
+    centre_path: bool = True
+    plan_samples: int | None = None
+    plan_seed: int = 0
+
+    def __post_init__(self) -> None:
+        iwp.check_pitch_limit(self.alpha_m)
+        positive = (
+            "robot_radius", "duration", "dt", "decision_period", "lookahead", "spacing",
+            "tangent_window", "goal_tolerance",
+        )  # fmt: skip
+        for name in positive:
+            _check_number(self, name, lambda v: v > 0, "> 0")
+        _check_number(self, "containment", lambda v: 0 < v <= 1, "in (0, 1]")
+        if self.heading0 is not None:
+            _check_number(self, "heading0", lambda v: True, "finite")
+        if self.radius_cap is not None:
+            _check_number(self, "radius_cap", lambda v: v > self.robot_radius, "> robot_radius [m]")
+        if self.decision_period < self.dt:
+            raise InvalidParameterError(
+                f"CrossingSettings.decision_period = {self.decision_period!r} s is shorter than "
+                f"the RK4 step dt = {self.dt!r} s."
+            )
+        if not isinstance(self.centre_path, bool):
+            raise InvalidParameterError(
+                f"CrossingSettings.centre_path = {self.centre_path!r}: give True or False."
+            )
+        for name, low in (("plan_samples", 3), ("plan_seed", 0)):
+            value = getattr(self, name)
+            if value is None and name == "plan_samples":
+                continue
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+                raise InvalidParameterError(
+                    f"CrossingSettings.{name} = {value!r} must be a whole number >= {low}."
+                )
+
+    def simulation(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain`.
+
+        Returns
+        -------
+        dict
+        """
+        out = dataclasses.asdict(self)
+        del out["plan_samples"], out["plan_seed"]
+        return out
+
+
+def _check_number(settings: CrossingSettings, name: str, ok, what: str) -> None:
+    value = getattr(settings, name)
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Real)
+        or not math.isfinite(value)
+        or not ok(value)
+    ):
+        raise InvalidParameterError(f"CrossingSettings.{name} = {value!r} must be {what}.")
+
+
+def run_crossing(
+    name: str,
+    scene: Scene,
+    start: ArrayLike,
+    goal: ArrayLike,
+    out_dir: Path,
+    *,
+    settings: CrossingSettings = CrossingSettings(),  # noqa: B008 (frozen, immutable)
+    parameters: WheeledPendulumParameters = WHEELED_PENDULUM_TABLE_4_1,
+    plant: Mapping[str, float] | None = None,
+    gains: iwp.PositionGains = iwp.BUBBLE_GAINS,
+    gif: bool = False,
+    source: str = "built-in",
+    label: str = "crossing",
+    stem: str = "crossing",
+    where: str | None = None,
+) -> dict[str, Any]:
+    """Plan a 2-D map for the pendulum, cross it along bubbles, certify, write the outputs.
+
+    Parameters
+    ----------
+    name : str
+        Scenario name (in the summary and the map's title).
+    scene : Scene
+        2-D obstacles.
+    start, goal : array_like, shape (2,)
+        Positions [m]; the robot starts at rest.
+    out_dir : pathlib.Path
+        ``{stem}.png`` (plan, path, bubbles), ``{stem}_signals.png``, optionally ``{stem}.gif``,
+        and ``summary.json`` go there (each written atomically).
+    settings : CrossingSettings, optional
+    parameters : WheeledPendulumParameters, optional
+        The controller's model (Table 4.1 by default; another set is compiled once, cached).
+    plant : mapping of str to float, optional
+        Parameters of the physical pendulum that differ from the model (model mismatch).
+    gains : PositionGains, optional
+        Default :data:`~switchpot.vehicles.wheeled_pendulum.BUBBLE_GAINS`.
+    gif : bool, optional
+        Also write an animation.
+    source : str, optional
+        Where the scenario came from (a file path or ``"built-in"``), for the summary.
+    label, stem, where : str, optional
+        The run's key in ``runs``, the stem of the figure files, and what the map's title says
+        the robot went through (default: the scenario's name).
+
+    Returns
+    -------
+    dict
+        JSON-able: ``scenario``, ``source``, ``runs`` (``{label: ...}``: ``max_abs_alpha_deg``,
+        ``reached_goal``, ``min_clearance_m``, ``min_containment_margin_m`` ...),
+        ``certificate`` (``goal_reached``, ``alpha_within_limit``, ``collision_free``,
+        ``contained`` and ``holds``, all of them), ``figures``, ``files`` (figures and
+        ``summary.json``), ``total_s``.
+
+    Raises
+    ------
+    SwitchpotError
+        No plan (:class:`~switchpot.errors.NoPathError`...), a start not certified in any
+        bubble (:class:`~switchpot.errors.InfeasibleGainError`), a bad model.
+    """
+    from switchpot.runner import write_atomically
+
+    s = settings
+    out_dir = Path(out_dir)
     t0 = time.perf_counter()
-    chain = plan_bubbles(scene, start, goal, MAZE_ROBOT_RADIUS)
+    # plan and run before anything is written: a refused scenario leaves the folder untouched
+    chain = plan_bubbles(scene, start, goal, s.robot_radius, samples=s.plan_samples,
+                         seed=s.plan_seed)  # fmt: skip
     plan_s = time.perf_counter() - t0
     run = iwp.simulate_bubble_chain(
-        chain, scene, alpha_m=math.radians(20), robot_radius=MAZE_ROBOT_RADIUS, duration=300.0
-    )
-    s = _run_summary(run)
+        chain, scene, gains=gains, parameters=parameters, plant=dict(plant) if plant else None,
+        **s.simulation(),
+    )  # fmt: skip
+    summary = _run_summary(run)
     e = run.x[-1]
-    s.update(
-        robot_radius_m=MAZE_ROBOT_RADIUS,
+    clearance = float(run.monitor["clearance"].min())
+    containment = float(run.monitor["containment"].min())
+    summary.update(
+        robot_radius_m=s.robot_radius,
         plan_bubbles=len(chain),
         plan_length_m=round(chain.length(), 3),
         plan_s=round(plan_s, 4),
-        final_goal_error_m=round(float(np.hypot(*(e[:2] - goal))), 6),
+        final_goal_error_m=round(float(np.hypot(*(e[:2] - np.asarray(goal, float)))), 6),
         reached_goal=_done(run),
-        min_clearance_m=round(float(run.monitor["clearance"].min()), 4),
-        collision_free=bool(run.monitor["clearance"].min() > MAZE_ROBOT_RADIUS),
-        min_containment_margin_m=round(float(run.monitor["containment"].min()), 4),
+        min_clearance_m=round(clearance, 4),
+        collision_free=bool(clearance > s.robot_radius),
+        min_containment_margin_m=round(containment, 4),
         max_speed_m_s=round(float(np.abs(run.x[:, iwp.V]).max()), 4),
     )
+    certificate = {
+        "goal_reached": summary["reached_goal"],
+        "alpha_within_limit": summary["alpha_within_limit"],
+        "collision_free": summary["collision_free"],
+        # the robot's centre stayed in its active bubble at every sample
+        "contained": bool(containment >= 0.0),
+    }
+    certificate["holds"] = all(certificate.values())
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written: list[str] = []
     _save(
-        plots_iwp.plot_maze(scene, chain, run, robot_radius=MAZE_ROBOT_RADIUS),
-        out_dir, "iwp_maze.png", written,
-    )
+        plots_iwp.plot_maze(scene, chain, run, robot_radius=s.robot_radius,
+                            where=where or f"'{name}'"),
+        out_dir, f"{stem}.png", written,
+    )  # fmt: skip
     _save(
-        plots_iwp.plot_maze_signals(run, robot_radius=MAZE_ROBOT_RADIUS),
-        out_dir, "iwp_maze_signals.png", written,
-    )
+        plots_iwp.plot_maze_signals(run, robot_radius=s.robot_radius),
+        out_dir, f"{stem}_signals.png", written,
+    )  # fmt: skip
     if gif:
         path = plots_iwp.animate_maze(
-            scene, chain, run, out_dir / "iwp_maze.gif", robot_radius=MAZE_ROBOT_RADIUS
+            scene, chain, run, out_dir / f"{stem}.gif", robot_radius=s.robot_radius
         )
         written.append(str(path))
-    return {"maze crossing": s}
+    info = {
+        "scenario": name,
+        "source": source,
+        "runs": {label: summary},
+        "certificate": certificate,
+        "plant": dict(plant or {}),
+        "figures": written,
+        "files": [*written, str(out_dir / "summary.json")],
+        "total_s": round(time.perf_counter() - t0, 3),
+    }
+    write_atomically(out_dir / "summary.json", json.dumps(info, indent=2).encode())
+    return info
 
 
 #: Scenario names accepted by :func:`run_iwp_scenario`.
@@ -218,6 +438,8 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
         JSON-able: ``scenario``, ``runs`` (per run: ``max_abs_alpha_deg``, ``alpha_m_deg``,
         ``alpha_within_limit``, final errors, settling times, ``real_time_factor`` ...),
         ``figures`` (paths written), ``total_s`` (wall time including compilation).
+        ``iwp-maze`` is :func:`run_crossing` on the default maze: its summary also has
+        ``certificate`` and ``files`` (it writes ``summary.json`` itself).
 
     Raises
     ------
@@ -229,15 +451,16 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
             f"unknown scenario {name!r}; the pendulum scenarios are {', '.join(SCENARIOS)}."
         )
     out_dir = Path(out_dir)
+    if name == "iwp-maze":
+        scene, start, goal = default_maze()
+        return run_crossing(
+            name, scene, start, goal, out_dir, gif=gif, label="maze crossing", stem="iwp_maze",
+            where="the maze",
+        )  # fmt: skip
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     t0 = time.perf_counter()
-    if name == "iwp-velocity":
-        runs = _velocity(out_dir, written)
-    elif name == "iwp-position":
-        runs = _position(out_dir, written)
-    else:
-        runs = _maze(out_dir, written, gif)
+    runs = _velocity(out_dir, written) if name == "iwp-velocity" else _position(out_dir, written)
     summary = {
         "scenario": name,
         "runs": runs,

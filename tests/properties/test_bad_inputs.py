@@ -363,8 +363,9 @@ def test_degenerate_segments_are_points_for_the_planner_and_typos_in_a_file(tmp_
 # -- scenario files ------------------------------------------------------------------------------
 def toml_string(text: str) -> str:
     """A TOML basic string: JSON's escapes are TOML's, except that non-BMP characters must stay
-    literal (JSON would write them as surrogate pairs)."""
-    return json.dumps(text, ensure_ascii=False)
+    literal (JSON would write them as surrogate pairs), and DEL, which JSON leaves literal, is a
+    control character TOML refuses."""
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
 def toml_value(v) -> str:
