@@ -283,6 +283,17 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0 if not failed else 3
 
 
+def _fill(text: str) -> str:
+    """A help paragraph wrapped for the terminal (the raw formatter keeps the examples' layout
+    but would not wrap prose)."""
+    return textwrap.fill(text, 92)
+
+
+_EXIT_CODES = _fill(
+    "exit codes: 0 ok, 2 bad input (the message names the problem and the fix), 3 a run "
+    "finished but its certificate does not hold (see summary.json), 1 internal error (a bug)."
+)
+
 _RUN_DESCRIPTION = """\
 Plan, simulate and certify a scenario; write its figures and summary.json (the certificate).
 
@@ -337,20 +348,39 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
+    raw = argparse.RawDescriptionHelpFormatter
+    model_names = ", ".join(models.available())
     p = sub.add_parser(
         "models",
         help="list the vehicle models and their default parameters",
-        description="List the models. Example: switchpot models",
+        description=_fill(
+            "List the vehicle models (" + model_names + ") with their parameter "
+            "dataclass and default values (the dissertation's tables)."
+        ),
+        epilog="examples:\n  switchpot models\n\n" + _EXIT_CODES,
+        formatter_class=raw,
     )
     p.set_defaults(run=_cmd_models)
 
     p = sub.add_parser(
         "regen",
         help="re-derive and recompile models into the cache",
-        description="Re-derive models from their symbols and recompile them. "
-        "Example: switchpot regen unicycle wheeled_pendulum",
+        description=_fill(
+            "Re-derive models from their symbols (the nonholonomic reduction) and "
+            "recompile them into the on-disk cache; prints each model's states, inputs and time. "
+            "The cache is keyed by a hash of the model's definition, so an edited model file is "
+            "picked up by --if-changed."
+        ),
+        epilog="examples:\n"
+        "  switchpot regen                             every model, from scratch\n"
+        "  switchpot regen unicycle wheeled_pendulum   only these\n"
+        "  switchpot regen --if-changed                only what changed since the last build\n"
+        "  switchpot --cache-dir /tmp/c regen          into another cache\n\n" + _EXIT_CODES,
+        formatter_class=raw,
     )
-    p.add_argument("names", nargs="*", metavar="NAME", help="models (default: all)")
+    p.add_argument(
+        "names", nargs="*", metavar="NAME", help=f"models (default: all of {model_names})"
+    )
     p.add_argument(
         "--if-changed",
         action="store_true",
@@ -361,28 +391,41 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "codegen",
         help="write and build a C library of a compiled model",
-        description="Generate C with CasADi, compile it into a shared library and "
-        "check it. Example: switchpot codegen unicycle --out build/c",
+        description=_fill(
+            "Generate C code of a compiled model's functions with CasADi, compile it "
+            "into a shared library (needs a C compiler), load it back and check it against CasADi."
+        ),
+        epilog="examples:\n  switchpot codegen unicycle --out build/c\n"
+        "  switchpot codegen helicopter --out build/heli\n\n" + _EXIT_CODES,
+        formatter_class=raw,
     )
-    p.add_argument("name", metavar="NAME")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("name", metavar="NAME", help=f"the model: {model_names}")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for the .c and .so")
     p.set_defaults(run=_cmd_codegen)
 
     p = sub.add_parser(
         "run",
         help="plan and simulate a scenario, write figures and a certificate",
-        description=_RUN_DESCRIPTION.format(
-            builtins=textwrap.fill(
-                ", ".join(["maze (the default)", *OTHER_SCENARIOS]),
-                92,
-                initial_indent="  ",
-                subsequent_indent="  ",
+        description=_fill(
+            _RUN_DESCRIPTION.format(
+                builtins=textwrap.fill(
+                    ", ".join(["maze (the default)", *OTHER_SCENARIOS]),
+                    92,
+                    initial_indent="  ",
+                    subsequent_indent="  ",
+                )
             )
         ),
         epilog=_RUN_EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO")
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default=None,
+        metavar="SCENARIO",
+        help="a built-in name (default maze) or a .toml scenario file",
+    )
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -396,13 +439,28 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "nmpc",
         help="sinc-collocation NMPC of the wheeled pendulum (plan, tracking, receding horizon)",
-        description="Plan the Sec. 6.3 problem with IPOPT on the sinc grid and track it "
-        "(action iwp), or run a delay-aware receding-horizon scenario (action receding: fig6_8, "
-        "realtime, safe_stop). Examples: switchpot nmpc iwp --goal 0.5 1.3; switchpot nmpc "
-        "receding fig6_8 --out out/fig6_8",
+        description=_fill(
+            "Action iwp: plan the Sec. 6.3 problem (rest to rest, Table 6.1) with IPOPT "
+            "on the sinc grid and track the plan (Figs. 6.3-6.6). Action receding: a delay-aware "
+            "receding-horizon run; SCENARIO is fig6_8 (Figs. 6.7-6.8: Tc 7.5 s, Tp 15 s, plant "
+            "1.5 % off), realtime (plans on the wall clock) or safe_stop (forced IPOPT failures "
+            "fall back to the safe stopping plan). Writes figures and summary.json."
+        ),
+        epilog="examples:\n"
+        "  switchpot nmpc iwp                           the Table 6.1 goal (0.5, 1.3) m\n"
+        "  switchpot nmpc iwp --goal 1.0 -0.5 --out out/plan\n"
+        "  switchpot nmpc receding fig6_8 --out out/fig6_8\n"
+        "  switchpot nmpc receding safe_stop\n\n" + _EXIT_CODES,
+        formatter_class=raw,
     )
-    p.add_argument("action", choices=["iwp", "receding"])
-    p.add_argument("scenario", nargs="?", default="fig6_8", help="receding: the scenario name")
+    p.add_argument("action", choices=["iwp", "receding"], help="iwp or receding")
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default="fig6_8",
+        metavar="SCENARIO",
+        help="receding: fig6_8 (default), realtime or safe_stop",
+    )
     p.add_argument(
         "--goal",
         nargs=2,
@@ -411,23 +469,46 @@ def build_parser() -> argparse.ArgumentParser:
         metavar=("X", "Y"),
         help="iwp: goal [m] from rest at the origin (Table 6.1: 0.5 1.3)",
     )
-    p.add_argument("--out", default=None, metavar="DIR")
+    p.add_argument(
+        "--out", default=None, metavar="DIR", help="output folder (default out/nmpc-...)"
+    )
     p.set_defaults(run=_cmd_nmpc)
+
+    from switchpot.figures import PRODUCERS
 
     p = sub.add_parser(
         "figures",
         help="regenerate every reproduced figure of the dissertation",
-        description="Run every reproduction (Figs. 3.2-5.7, Tables 3.2 and 5.1, Ch. 6) into one "
-        "folder with report.json. Example: switchpot figures --out figures --only fig3_6",
+        description=_fill(
+            "Run every reproduction of Chs. 3-6 into one folder, with report.json "
+            "(each set's summary and time; a set that fails is reported and the others still run). "
+            "The README's reproduction table says what each one shows against the dissertation. "
+            "Figure sets: " + ", ".join(PRODUCERS) + "."
+        ),
+        epilog="examples:\n"
+        "  switchpot figures                            everything into figures/ (make figures)\n"
+        "  switchpot figures --out figs --only fig3_6 table5_1_trim\n\n"
+        + _fill(
+            "exit codes: 0 every set made, 2 bad input (an unknown set: nothing is made), 3 a "
+            "set failed (see report.json), 1 internal error."
+        ),
+        formatter_class=raw,
     )
-    p.add_argument("--out", default="figures", metavar="DIR")
+    p.add_argument("--out", default="figures", metavar="DIR", help="output folder (figures)")
     p.add_argument("--only", nargs="*", metavar="NAME", help="a subset of the figure sets")
     p.set_defaults(run=_cmd_figures)
 
     p = sub.add_parser(
         "demo",
         help="the default job (what `make demo` runs)",
-        description="Compile the models and run the default maze scenario.",
+        description=_fill(
+            "Compile the four models (from the cache after the first time), then run "
+            "the default maze scenario: the same as `switchpot regen --if-changed` followed by "
+            "`switchpot run maze`."
+        ),
+        epilog="examples:\n  switchpot demo\n  switchpot demo --gif --out out/demo\n\n"
+        + _EXIT_CODES,
+        formatter_class=raw,
     )
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/maze)")
     p.add_argument("--gif", action="store_true", help="also write an animation")

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from switchpot.cli import main
+import argparse
+
+from switchpot.cli import build_parser, main
 
 
 def test_models_lists_every_model(capsys):
@@ -73,3 +75,21 @@ def test_nmpc_plan_through_the_cli(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "Solve_Succeeded" in out
     assert (tmp_path / "summary.json").exists() and (tmp_path / "fig6_3.png").exists()
+
+
+def test_every_subcommand_help_has_examples_and_exit_codes():
+    """`switchpot COMMAND --help` is complete: a description, examples that name the command
+    itself, and the exit codes."""
+    parser = build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+    assert set(commands) >= {"models", "regen", "codegen", "run", "nmpc", "figures", "demo"}
+    for name, sub in commands.items():
+        text = sub.format_help()
+        assert sub.description, name
+        assert "examples:" in text, name
+        assert f"switchpot {name}" in text.split("examples:")[1], name
+        assert "exit codes" in text.lower(), name
+        # every argument is explained
+        for action in sub._actions:
+            if action.dest != "help":
+                assert action.help, (name, action.dest)
