@@ -93,3 +93,11 @@ def test_every_subcommand_help_has_examples_and_exit_codes():
         for action in sub._actions:
             if action.dest != "help":
                 assert action.help, (name, action.dest)
+
+
+def test_unknown_built_in_lists_every_built_in_and_suggests_one(capsys):
+    assert main(["run", "multirobot"]) == 2
+    err = capsys.readouterr().err
+    assert "did you mean 'multi-robot'" in err
+    for name in ("maze", "experiment", "heli-path", "iwp-maze", "kinematic"):
+        assert name in err
