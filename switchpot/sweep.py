@@ -146,6 +146,9 @@ COLUMNS = (
 #: Statuses in the order a tally lists them (then the ``error: ...`` ones, sorted).
 STATUSES = ("ok", "certificate_failed", "no_path", "infeasible")
 
+#: Values of ``--bubble-size`` (``NavigationSettings.bubble_size``).
+BUBBLE_SIZES = ("fixed", "adaptive")
+
 
 class SweepError(SwitchpotError):
     """A sweep that cannot start: an unknown spec item, a bad option, an unreachable Dask
@@ -323,6 +326,9 @@ class Job:
         The loaded scenario (file and built-in jobs); random jobs build theirs in the worker.
     scenes : RandomSceneSettings or None
         Generator settings (random jobs).
+    bubble_size : {"fixed", "adaptive"} or None
+        Overrides the scenario's ``NavigationSettings.bubble_size`` (``switchpot sweep
+        --bubble-size``); ``None`` keeps the scenario's own.
     """
 
     job_id: str
@@ -334,13 +340,19 @@ class Job:
     index: int | None = None
     scenario: Scenario | None = None
     scenes: RandomSceneSettings | None = None
+    bubble_size: Literal["fixed", "adaptive"] | None = None
 
     def build(self) -> Scenario:
         """The scenario this job navigates."""
         if self.scenario is not None:
-            return self.scenario
-        assert self.seed is not None and self.scenes is not None
-        return random_scenario(self.seed, settings=self.scenes, name=self.name)
+            scenario = self.scenario
+        else:
+            assert self.seed is not None and self.scenes is not None
+            scenario = random_scenario(self.seed, settings=self.scenes, name=self.name)
+        if self.bubble_size is None or self.bubble_size == scenario.settings.bubble_size:
+            return scenario
+        settings = dataclasses.replace(scenario.settings, bubble_size=self.bubble_size)
+        return dataclasses.replace(scenario, settings=settings)
 
 
 def _digest(*parts: object) -> str:
@@ -384,11 +396,31 @@ def _file_job(path: str) -> Job:
     )
 
 
+def _with_bubble_size(job: Job, bubble_size: Literal["fixed", "adaptive"] | None) -> Job:
+    """``job`` run with ``bubble_size``.
+
+    The fingerprint changes only when ``bubble_size`` differs from the scenario's own (random
+    scenes and the built-in maze have fixed bubbles): ``--bubble-size fixed`` resumes a log
+    written without the option, and a log of fixed runs is never taken for adaptive ones. Job
+    ids and table columns stay the same.
+    """
+    if bubble_size is None:
+        return job
+    from switchpot.switching import NavigationSettings
+
+    own = (job.scenario.settings if job.scenario is not None else NavigationSettings()).bubble_size
+    fingerprint = job.fingerprint
+    if bubble_size != own:
+        fingerprint = _digest(fingerprint, "bubble_size", bubble_size)
+    return dataclasses.replace(job, bubble_size=bubble_size, fingerprint=fingerprint)
+
+
 def parse_spec(
     items: Sequence[str],
     *,
     seed: int = 0,
     scenes: RandomSceneSettings = RandomSceneSettings(),  # noqa: B008 (frozen, immutable)
+    bubble_size: Literal["fixed", "adaptive"] | None = None,
 ) -> list[Job]:
     """The jobs of a sweep spec, in spec order (duplicates dropped).
 
@@ -399,6 +431,9 @@ def parse_spec(
     seed : int, optional
         Master seed of the ``random:N`` items (``>= 0``).
     scenes : RandomSceneSettings, optional
+    bubble_size : {"fixed", "adaptive"}, optional
+        Run every job with this ``NavigationSettings.bubble_size`` (default: each scenario's
+        own; "fixed" for the built-in maze and the random scenes).
 
     Returns
     -------
@@ -407,8 +442,9 @@ def parse_spec(
     Raises
     ------
     SweepError
-        An empty spec, an unknown name, a glob that matches nothing, a malformed ``random:N``, a
-        scenario file that does not load (the message says which item and why).
+        An empty spec, an unknown name, an unknown ``bubble_size``, a glob that matches
+        nothing, a malformed ``random:N``, a scenario file that does not load (the message says
+        which item and why).
     """
     from switchpot.scenario import BUILTIN
 
@@ -418,6 +454,10 @@ def parse_spec(
         )
     if not (isinstance(seed, int) and seed >= 0):
         raise SweepError(f"--seed must be an integer >= 0, got {seed!r}.")
+    if bubble_size not in (None, *BUBBLE_SIZES):
+        raise SweepError(
+            f"--bubble-size must be one of {', '.join(BUBBLE_SIZES)}, got {bubble_size!r}."
+        )
     jobs: list[Job] = []
     for item in items:
         if item.startswith("random:"):
@@ -460,7 +500,7 @@ def parse_spec(
     unique: dict[str, Job] = {}
     for job in jobs:
         unique.setdefault(job.job_id, job)
-    return list(unique.values())
+    return [_with_bubble_size(job, bubble_size) for job in unique.values()]
 
 
 # -- running one job -----------------------------------------------------------------------------
@@ -525,16 +565,28 @@ def navigate_prepared(scenario: Scenario) -> NavigationResult:
     return _prepared_navigator(scenario).run(scenario.start, scenario.goal)
 
 
-def warm_up() -> None:
+def warm_up(*bubble_sizes: Literal["fixed", "adaptive"] | None) -> None:
     """Compile the unicycle and prepare the Table 3.1 navigator in this process (and thread).
 
     The local pool runs it as each worker process's initializer and the Dask path on every worker,
     so the first job of each worker is not slower than the others (the model comes from the disk
-    cache, so this takes about a second).
+    cache, so this takes about a second; an adaptive navigator's extra ``chi_m`` about 2 s more).
+
+    Parameters
+    ----------
+    *bubble_sizes : {"fixed", "adaptive"} or None
+        Prepare the navigator of each (``None``: the scenario's own); default the fixed one.
     """
     from switchpot.scenario import default_scenario
 
-    _prepared_navigator(default_scenario())
+    job = Job("warm-up", "builtin", "maze", "built-in", "", scenario=default_scenario())
+    for bubble_size in bubble_sizes or (None,):
+        _prepared_navigator(dataclasses.replace(job, bubble_size=bubble_size).build())
+
+
+def _bubble_sizes(jobs: Sequence[Job]) -> tuple[Literal["fixed", "adaptive"] | None, ...]:
+    """The bubble sizes ``jobs`` ask for, for :func:`warm_up`."""
+    return tuple(dict.fromkeys(job.bubble_size for job in jobs))
 
 
 def _status_of(exc: BaseException) -> str:
@@ -803,8 +855,12 @@ def _run_pool(jobs: list[Job], workers: int, fn: Callable[[Job], dict], sink: Ro
     # spawn, not fork: no inherited locks or CasADi state, and the same on Linux and macOS
     context = multiprocessing.get_context("spawn")
 
+    sizes = _bubble_sizes(jobs)
+
     def new_pool(size: int) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=warm_up)
+        return ProcessPoolExecutor(
+            max_workers=size, mp_context=context, initializer=warm_up, initargs=sizes
+        )
 
     queue: list[Job] = list(jobs)
     suspects: list[Job] = []
@@ -892,7 +948,9 @@ def _run_dask(client: Any, jobs: list[Job], fn: Callable[[Job], dict], sink: Row
     # warm up every worker in a task, i.e. in the executor thread that runs the jobs (the
     # navigator cache is per thread); workers that join later warm up on their first job
     warm = [
-        client.submit(warm_up, workers=[address], allow_other_workers=False, pure=False)
+        client.submit(
+            warm_up, *_bubble_sizes(jobs), workers=[address], allow_other_workers=False, pure=False
+        )
         for address in client.scheduler_info()["workers"]
     ]
     client.gather(warm)
@@ -1128,7 +1186,7 @@ unreachable scheduler...), 130 interrupted (Ctrl-C; run the same command again t
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    jobs = parse_spec(args.spec, seed=args.seed)
+    jobs = parse_spec(args.spec, seed=args.seed, bubble_size=args.bubble_size)
     if getattr(args, "cache_dir", None):
         # switchpot --cache-dir DIR sweep ...: the pool's worker processes inherit it
         os.environ["SWITCHPOT_CACHE_DIR"] = str(args.cache_dir)
@@ -1233,6 +1291,14 @@ def add_sweep_subcommand(subparsers: argparse._SubParsersAction) -> argparse.Arg
     )
     group.add_argument(
         "--fresh", action="store_true", help="start over: delete OUT's results first"
+    )
+    p.add_argument(
+        "--bubble-size",
+        choices=BUBBLE_SIZES,
+        default=None,
+        help="travelling bubbles of the fixed radius Ro (what the scenarios say: the default) or "
+        "adaptive ones that shrink to pass narrower gaps (NavigationSettings.bubble_size); "
+        "adaptive runs have their own resume fingerprints",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=_cmd_sweep)

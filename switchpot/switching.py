@@ -1,13 +1,16 @@
 """Switching navigation of the dynamic unicycle (Alg. 3.5.1, SPEC section 3).
 
-The robot is always inside a bubble of fixed radius ``Ro = sigma_o Ri`` and runs controller B
-(or A in the goal bubble) of :mod:`switchpot.control` with a gain ``Kp`` from the certified
-interval of :mod:`switchpot.bounds`. Every decision period ``Delta Ts`` it
+The robot is always inside a bubble of fixed radius ``Ro = sigma_o Ri`` (or, with
+``NavigationSettings(bubble_size="adaptive")``, of one of a few radii up to ``Ro``, each with
+its own ``chi_m``) and runs controller B (or A in the goal bubble) of :mod:`switchpot.control`
+with a gain ``Kp`` from the certified interval of :mod:`switchpot.bounds`. Every decision
+period ``Delta Ts`` it
 
 1. ``FindFreeBubble``: proposes the obstacle-free bubble of radius ``Ro`` centred within
    ``xi_m = sigma_s (sigma_o - 1) Ri`` of the robot that is closest to the *target* (the parent,
    in the plan, of the plan bubble enclosing the current bubble's centre; Fig. 3.5), with its X
-   axis pointing at the target;
+   axis pointing at the target (adaptive: the largest size free at the centre, within that
+   size's step ``sigma_s R_k``, see :meth:`UnicycleNavigator.find_sized_bubble`);
 2. ``CheckDynamicFeasibility``: (2.24), (2.34) and (2.46) for the robot's state in that bubble;
 3. ``SwitchTo`` it with a feasible ``Kp`` if so, otherwise keeps the current bubble, whose
    Lyapunov function keeps decreasing (damping slows the robot until a switch is feasible);
@@ -42,7 +45,12 @@ from switchpot.bounds import (
     gain_interval,
 )
 from switchpot.control import BubbleFrame, unicycle_controller
-from switchpot.errors import PlannerError
+from switchpot.errors import (
+    GoalInsideObstacleError,
+    NoPathError,
+    PlannerError,
+    StartInsideObstacleError,
+)
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain, plan_bubbles
 from switchpot.potentials import wrap_angle
@@ -56,6 +64,9 @@ MAX_STEPS = 100_000
 
 #: Largest ``directions`` / ``radial_steps`` of ``FindFreeBubble``.
 MAX_SAMPLES = 10_000
+
+#: Largest ``NavigationSettings.bubble_levels`` (each level costs ~0.4 s of ``chi_m``).
+MAX_BUBBLE_LEVELS = 16
 
 
 class NavigationError(PlannerError):
@@ -102,6 +113,30 @@ class NavigationSettings:
         (default), or at the target as in Sec. 3.5.1 (see :meth:`UnicycleNavigator.decide`).
         On 60 seeded random rooms, ("bubble", "step") reached 40 goals, 20 had no path for the
         bubble, none stalled; ("robot", "target") stalled in about a third of them.
+    bubble_size : {"fixed", "adaptive"}
+        "fixed" (default): every travelling bubble has the workspace radius ``Ro = sigma_o Ri``
+        (Sec. 3.5.1). "adaptive": a new bubble takes the largest of ``bubble_levels`` free radii
+        in ``[bubble_min_fraction R, R]`` that is free at its centre, so passages narrower than
+        ``2 Ro`` (but wider than ``2 (Ri + bubble_min_fraction R)``) can be passed; with
+        ``plan_for="bubble"`` the plan is then made for the smallest bubble. Each radius has its
+        own ``chi_m`` (computed once, in :meth:`UnicycleNavigator.prepare`) and its own step
+        limit ``sigma_s R_k`` (see :meth:`UnicycleNavigator.step_limit`).
+    bubble_min_fraction : float
+        Smallest free radius of an adaptive bubble as a fraction of ``R = Ro - Ri``, in
+        ``(0, 1]``. The default 0.1 (with Table 3.1, a smallest bubble of radius ``1.1 Ri``)
+        passes the narrowest gaps the dissertation's plan for the robot's disc
+        (``plan_for="robot"``, clearance ``> 1.1 Ri``) uses; smaller bubbles have a larger
+        ``chi_m`` (82 for B at ``R = 0.125 Ri``, 24.8 at ``R = Ri``), hence a smaller gain.
+    bubble_levels : int
+        Number of free radii of an adaptive bubble, equally spaced from
+        ``bubble_min_fraction R`` to ``R`` (so ``chi_m`` is computed for a few radii only:
+        about 0.4 s per extra radius, once per navigator).
+    bubble_preference : float
+        Adaptive ``FindFreeBubble`` takes the largest bubble whose step makes at least this
+        fraction, in ``[0, 1]``, of the best progress towards the target that any size makes
+        (larger bubbles allow larger gains and steps; 1 always takes the best progress).
+        On the 1000-room sweep (``benchmarks/bench_adaptive_bubbles.py``) 0.5 and 0.8 reach
+        the same goals within a few rooms.
     """
 
     dt: float = 0.01
@@ -115,6 +150,10 @@ class NavigationSettings:
     stall_time: float = 60.0
     plan_for: Literal["bubble", "robot"] = "bubble"
     bubble_axis: Literal["step", "target"] = "step"
+    bubble_size: Literal["fixed", "adaptive"] = "fixed"
+    bubble_min_fraction: float = 0.1
+    bubble_levels: int = 6
+    bubble_preference: float = 0.5
 
     def __post_init__(self) -> None:
         numeric = (
@@ -125,6 +164,8 @@ class NavigationSettings:
             "settle_heading",
             "kp_fraction",
             "stall_time",
+            "bubble_min_fraction",
+            "bubble_preference",
         )
         for name in numeric:
             value = getattr(self, name)
@@ -155,9 +196,31 @@ class NavigationSettings:
                     f"NavigationSettings.{name} = {value!r} must be a whole number in "
                     f"[1, {MAX_SAMPLES}]."
                 )
+        levels = self.bubble_levels
+        if (
+            isinstance(levels, bool)
+            or not isinstance(levels, numbers.Integral)
+            or not 1 <= levels <= MAX_BUBBLE_LEVELS
+        ):
+            raise InvalidParameterError(
+                f"NavigationSettings.bubble_levels = {levels!r} must be a whole number in "
+                f"[1, {MAX_BUBBLE_LEVELS}] (each level costs one chi_m maximisation per "
+                "controller)."
+            )
+        if not 0.0 < self.bubble_min_fraction <= 1.0:
+            raise InvalidParameterError(
+                f"NavigationSettings.bubble_min_fraction = {self.bubble_min_fraction!r} must be "
+                "in (0, 1]: the smallest adaptive bubble's free radius as a fraction of Ro - Ri."
+            )
+        if not 0.0 <= self.bubble_preference <= 1.0:
+            raise InvalidParameterError(
+                f"NavigationSettings.bubble_preference = {self.bubble_preference!r} must be in "
+                "[0, 1]."
+            )
         for name, allowed in (
             ("plan_for", ("bubble", "robot")),
             ("bubble_axis", ("step", "target")),
+            ("bubble_size", ("fixed", "adaptive")),
         ):
             if getattr(self, name) not in allowed:
                 raise InvalidParameterError(
@@ -214,7 +277,8 @@ class Certificate:
         Smallest distance between the robot's disc (radius ``Ri``) and any obstacle [m] (> 0: no
         collision).
     left_bubble : bool
-        Whether ``rho >= R`` ever held in the active bubble.
+        Whether ``rho >= R`` ever held in the active bubble (``R`` that bubble's own free
+        radius: adaptive bubbles differ in size).
     max_lyapunov_increase : float
         Largest increase of ``V = Kp U_Sigma + U_KE`` between consecutive steps inside one bubble,
         relative to ``V`` (<= ``lyapunov_tolerance``: integration error only).
@@ -355,17 +419,55 @@ class UnicycleNavigator:
         self._chi_m: dict[tuple[str, float], float] = {}
         self._energies = {k: FastFunction(c.lyapunov) for k, c in self.controllers.items()}
         self._loops: dict[str, ClosedLoop] = {}
+        self._radii = self._bubble_radii()
+        self._steps = tuple(self.step_limit(R) for R in self._radii)
+
+    def _bubble_radii(self) -> tuple[float, ...]:
+        p, s = self.parameters, self.settings
+        if s.bubble_size == "fixed" or s.bubble_levels == 1:
+            return (p.R,)
+        n, f = s.bubble_levels, s.bubble_min_fraction
+        # the top level is R itself, not R (f + (1 - f)): chi_m is cached by the exact radius
+        # and the full bubble must share it (and its step xi_m) with the fixed navigator
+        lower = [p.R * (f + (1.0 - f) * k / (n - 1)) for k in range(n - 2, -1, -1)]
+        return tuple(dict.fromkeys([p.R, *lower]))  # f = 1 collapses the levels into one
+
+    @property
+    def bubble_radii(self) -> tuple[float, ...]:
+        """Free radii ``R_k`` (robot-centre radii, workspace radius ``Ri + R_k``) a travelling
+        bubble may have, largest first: ``(R,)`` with ``bubble_size="fixed"``."""
+        return self._radii
+
+    @property
+    def min_bubble_radius(self) -> float:
+        """Workspace radius of the smallest travelling bubble, ``Ri + min R_k`` [m] (``Ro``
+        with ``bubble_size="fixed"``): the clearance the start, the goal and every bubble of a
+        ``plan_for="bubble"`` plan need."""
+        if len(self._radii) == 1:  # "fixed", or a single adaptive size: exactly Ro
+            return self.parameters.Ro
+        return self.parameters.Ri + self._radii[-1]
+
+    def step_limit(self, R: float) -> float:
+        """Largest step of a new bubble's centre from the robot for a bubble of free radius
+        ``R``: ``xi_m R / (Ro - Ri) = sigma_s R`` [m].
+
+        ``xi_m = sigma_s (sigma_o - 1) Ri`` is ``sigma_s`` times the full bubble's free radius;
+        keeping the same *fraction* in a smaller bubble starts the robot at ``eps <= sigma_s``
+        in every bubble, whatever its size, so the containment margin ``1 - U_Sigma(q0)`` of
+        (2.24) and (2.46) is the same as in the full bubble. A step fixed in metres would put
+        the robot outside a bubble smaller than ``xi_m``.
+        """
+        return self.parameters.xi_m * (float(R) / self.parameters.R)
 
     def prepare(self) -> None:
         """Compile both closed loops and compute ``chi_m`` for the run and last bubbles (about
-        0.5 s; done once, before a run is timed)."""
+        0.5 s; done once, before a run is timed; an adaptive navigator adds about 0.4 s per
+        extra bubble radius)."""
         for kind in ("A", "B"):
             self.loop(kind)
-        for kind, R in (
-            ("B", self.parameters.R),
-            ("A", self.parameters.R),
-            ("B", self.parameters.R_last),
-        ):
+        needed = [("B", self.parameters.R), ("A", self.parameters.R), ("B", self.parameters.R_last)]
+        needed += [(kind, R) for R in self._radii[1:] for kind in ("B", "A")]
+        for kind, R in needed:
             if (kind, R) not in self._chi_m:
                 self._chi_m[(kind, R)] = self.controllers[kind].chi_m(R)
 
@@ -391,7 +493,8 @@ class UnicycleNavigator:
     # -- Alg. 3.5.1 procedures ----------------------------------------------------------------
     @property
     def xi_m(self) -> float:
-        """Largest step of a new bubble's centre from the robot, ``sigma_s (sigma_o - 1) Ri``."""
+        """Largest step of a new full-size bubble's centre from the robot, ``sigma_s (sigma_o -
+        1) Ri`` (a smaller adaptive bubble's is :meth:`step_limit`)."""
         return self.parameters.xi_m
 
     def find_free_bubble(
@@ -445,6 +548,151 @@ class UnicycleNavigator:
             return None
         centres = centres[free]
         return centres[np.argmin(np.linalg.norm(centres - g, axis=1))]
+
+    def find_sized_bubble(
+        self, position: ArrayLike, target: ArrayLike, *, scene: Scene | None = None
+    ) -> tuple[np.ndarray, float] | None:
+        """``FindFreeBubble`` with the bubble's size: a free centre and its free radius ``R``.
+
+        With ``bubble_size="fixed"`` this is :meth:`find_free_bubble` with ``R = Ro - Ri``.
+        With "adaptive", for each size ``R_k`` of :attr:`bubble_radii` the candidates are the
+        straight step and the ``directions x radial_steps`` grid within that size's step limit
+        :meth:`step_limit`, free for that size. The target itself, when a size is free there
+        and in reach, is taken at the largest such size (that is how the goal bubble is
+        recognised). Otherwise the largest size whose best centre brings the robot at least
+        ``bubble_preference`` of the way that the best centre of any size does is taken, at its
+        centre closest to the target, with the largest radius free there (larger bubbles allow
+        larger gains and steps, but one that cannot enter a narrow passage must not hold the
+        robot at its entrance). Sizes are searched largest first and the search stops as soon
+        as the smaller ones (whose steps are shorter) cannot change the choice.
+
+        Parameters
+        ----------
+        position : array_like, shape (2,)
+            Robot centre [m].
+        target : array_like, shape (2,)
+            Target bubble centre [m].
+        scene : Scene, optional
+            As in :meth:`find_free_bubble`.
+
+        Returns
+        -------
+        tuple of (numpy.ndarray, float) or None
+            The centre, shape ``(2,)``, and the free radius ``R`` [m] (workspace radius
+            ``Ri + R``: the bubble with that radius is obstacle-free), or ``None`` when no
+            sampled centre is free for any size.
+        """
+        p, s = self.parameters, self.settings
+        if s.bubble_size == "fixed":
+            centre = self.find_free_bubble(position, target, scene=scene)
+            return None if centre is None else (centre, p.R)
+        scene = self.scene if scene is None else scene
+        r = np.asarray(position, dtype=float)
+        g = np.asarray(target, dtype=float)
+        radii, steps = self._radii, self._steps
+        gap = g - r
+        distance = float(np.hypot(*gap))
+
+        def straight(xi: float) -> np.ndarray:
+            # the target itself when in reach: exact, so decide() recognises the goal bubble
+            return g.copy() if distance <= xi else r + gap * (xi / distance)
+
+        # the largest bubble's straight step makes the most progress any size can (the smaller
+        # ones have shorter steps): take it when free, as the fixed navigator does
+        first = straight(steps[0])
+        if scene.bubble_is_free(first, p.Ri + radii[0]):
+            return first, radii[0]
+        if distance <= steps[0]:
+            # the target itself at the largest size free there and in reach: reaching it is
+            # what recognises the goal bubble (controller A then pulls the robot to a point,
+            # where B only pulls it to its bubble's Y axis)
+            room = float(scene.clearance(g[None, :])[0])
+            for R, xi in zip(radii, steps, strict=True):
+                if distance <= xi and room >= p.Ri + R:
+                    return g.copy(), R
+        fractions = np.linspace(0.0, 1.0, s.radial_steps + 1)
+        beta = np.linspace(-np.pi, np.pi, s.directions, endpoint=False)
+        beta = beta + math.atan2(gap[1], gap[0])
+        unit = np.stack(
+            [np.outer(fractions, np.cos(beta)).ravel(), np.outer(fractions, np.sin(beta)).ravel()],
+            axis=1,
+        )
+        # per size: (progress towards the target, centre, its clearance) of its best centre
+        best: list[tuple[float, np.ndarray | None, float]] = []
+        for k, (R, xi) in enumerate(zip(radii, steps, strict=True)):
+            centres = np.vstack([straight(xi)[None, :], r + xi * unit])
+            room = scene.clearance(centres)
+            free = room >= p.Ri + R
+            if free.any():
+                d = np.linalg.norm(centres[free] - g, axis=1)
+                i = int(np.argmin(d))
+                best.append((distance - float(d[i]), centres[free][i], float(room[free][i])))
+            else:
+                best.append((-np.inf, None, 0.0))
+            # the sizes left can make at most their (shorter) step of progress; after the
+            # smallest size nothing is left and the choice is made
+            rest = min(steps[k + 1], distance) if k + 1 < len(radii) else -np.inf
+            chosen = self._preferred([b[0] for b in best], rest)
+            if chosen is not None:
+                break
+        assert chosen is not None
+        _, centre, room = best[chosen]
+        if centre is None:
+            return None
+        # the largest size free at that centre (each larger size's step limit is longer)
+        size = next(R for R in radii[: chosen + 1] if room >= p.Ri + R)
+        return centre.copy(), size
+
+    def _preferred(self, progress: list[float], rest: float) -> int | None:
+        """Which of the sizes searched so far (``progress`` of each one's best centre, largest
+        size first) to take, or ``None`` while the sizes not yet searched (progress at most
+        ``rest``) could still change the choice.
+
+        The choice is the first size whose progress is at least ``threshold(best)``, with
+        ``threshold(b) = b - (1 - bubble_preference) max(b, 0)`` ("at least that fraction of
+        the best progress"; when nothing gets closer only the best will do) and ``best`` the
+        largest progress of all sizes. ``threshold`` grows with ``best``, and ``best`` lies
+        between ``max(progress)`` and ``max(max(progress), rest)``: a size that passes the
+        upper threshold, preceded only by sizes that fail the lower one, is the choice whatever
+        the rest holds.
+        """
+        f = self.settings.bubble_preference
+        known = max(progress)
+
+        def threshold(b: float) -> float:
+            return b - (1.0 - f) * max(b, 0.0)
+
+        if known == -np.inf and rest == -np.inf:
+            return 0  # no size has a free centre: the caller reports None
+        high, low = threshold(max(known, rest)), threshold(known)
+        for i, value in enumerate(progress):
+            if value >= high:
+                return i
+            if value >= low:
+                return None  # passes or fails depending on the sizes not yet searched
+        return None
+
+    def largest_free_radius(self, centre: ArrayLike, scene: Scene | None = None) -> float | None:
+        """The largest of :attr:`bubble_radii` whose bubble centred at ``centre`` is free
+        (``None`` if none is).
+
+        Parameters
+        ----------
+        centre : array_like, shape (2,)
+            [m].
+        scene : Scene, optional
+            Default the navigator's known scene.
+
+        Returns
+        -------
+        float or None
+            Free radius ``R`` [m].
+        """
+        scene = self.scene if scene is None else scene
+        for R in self._radii:
+            if scene.bubble_is_free(np.asarray(centre, dtype=float), self.parameters.Ri + R):
+                return R
+        return None
 
     def check_dynamic_feasibility(
         self, x: np.ndarray, bubble: BubbleFrame, kind: str
@@ -519,7 +767,15 @@ class UnicycleNavigator:
         feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
         centre = np.asarray(x[:2], dtype=float).copy()
         target = self._target(plan, centre)
-        bubble = self._frame(centre, target, x[2], self.parameters.R)
+        R = self.parameters.R
+        if self.settings.bubble_size == "adaptive":
+            R = self.largest_free_radius(centre)
+            if R is None:
+                raise NavigationError(
+                    f"the start {centre.tolist()} has no free bubble: its clearance is below "
+                    f"the smallest bubble's radius {self.min_bubble_radius:.3f} m."
+                )
+        bubble = self._frame(centre, target, x[2], R)
         Kp = feasibility(x, bubble, "B")
         if Kp is None:
             raise NavigationError(
@@ -582,8 +838,9 @@ class UnicycleNavigator:
         switched = False
         if mode == "run":
             target = self._target(plan, np.array([bubble.x, bubble.y]))
-            candidate = self.find_free_bubble(x[:2], target, scene=scene)
-            if candidate is not None:
+            found = self.find_sized_bubble(x[:2], target, scene=scene)
+            if found is not None:
+                candidate, R_new = found
                 # exact: FindFreeBubble returns the target itself when it is in reach (and
                 # np.allclose costs ~40 us, a tenth of a decision)
                 at_goal = math.hypot(candidate[0] - goal[0], candidate[1] - goal[1]) <= 1e-12
@@ -593,9 +850,10 @@ class UnicycleNavigator:
                 # zero step, which keeps the target)
                 if bubble_axis == "step" and np.hypot(*(candidate - x[:2])) > 1e-9:
                     towards = candidate + (candidate - x[:2])
-                new_bubble = self._frame(candidate, towards, x[2], p.R)
+                new_bubble = self._frame(candidate, towards, x[2], R_new)
                 if at_goal:  # A is heading-free; orient its frame along the approach
-                    new_bubble = self._frame(candidate, candidate + (candidate - x[:2]), x[2], p.R)
+                    approach = candidate + (candidate - x[:2])
+                    new_bubble = self._frame(candidate, approach, x[2], R_new)
                 new_Kp = feasibility(x, new_bubble, new_kind)
                 if new_Kp is not None:
                     kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
@@ -619,25 +877,41 @@ class UnicycleNavigator:
 
     # -- the run ------------------------------------------------------------------------------
     def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:
-        """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's bubble (radius ``Ro``) or its
-        disc (``Ri``), as ``settings.plan_for`` says."""
+        """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's bubble (radius ``Ro``; with
+        ``bubble_size="adaptive"`` the largest of its sizes that has a path, down to
+        :attr:`min_bubble_radius`) or its disc (``Ri``), as ``settings.plan_for`` says."""
+        adaptive = self.settings.bubble_size == "adaptive"
         for label, point in (("start", start), ("goal", goal)):
             clearance = float(self.scene.clearance(np.asarray(point, dtype=float)[None, :2])[0])
-            if clearance < self.parameters.Ro:
+            if adaptive and clearance < self.min_bubble_radius:
+                raise NavigationError(
+                    f"the {label} {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
+                    f"< {self.min_bubble_radius:.3f} m, the radius of the robot's smallest "
+                    f"adaptive bubble (Ri + bubble_min_fraction (Ro - Ri)); move the {label} "
+                    "further from every obstacle or lower bubble_min_fraction."
+                )
+            if not adaptive and clearance < self.parameters.Ro:
                 raise NavigationError(
                     f"the {label} {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
                     f"< Ro = {self.parameters.Ro:.3f} m, the radius of the robot's bubble "
                     f"(sigma_o Ri); move the {label} at least Ro away from every obstacle or lower "
                     "sigma_o."
                 )
-        if self.settings.plan_for == "bubble":
-            # bubble centres need clearance >= Ro, exactly what the robot's bubble needs
-            radius, offset = self.parameters.Ro, 0.0
-        else:
-            radius, offset = self.parameters.Ri, 0.1
-        return plan_bubbles(
-            self.scene, np.asarray(start)[:2], np.asarray(goal)[:2], radius, delta_offset=offset
-        )
+        ends = np.asarray(start)[:2], np.asarray(goal)[:2]
+        if self.settings.plan_for == "robot":
+            return plan_bubbles(self.scene, *ends, self.parameters.Ri, delta_offset=0.1)
+        # bubble centres need clearance >= the bubble radius, exactly what the robot's bubble
+        # needs. Adaptive: the largest size with a path, Ro first (the fixed navigator's own
+        # plan), so the route keeps to wide passages where there are some and uses narrow ones
+        # only where it must (a plan for the smallest size alone took the default maze through
+        # narrower passages: 291 s instead of 237 s). Planning costs ~1 ms a size.
+        sizes = [self.parameters.Ro] + [self.parameters.Ri + R for R in self._radii[1:]]
+        for radius in sizes[:-1]:
+            try:
+                return plan_bubbles(self.scene, *ends, radius, delta_offset=0.0)
+            except (NoPathError, StartInsideObstacleError, GoalInsideObstacleError):
+                continue  # a smaller bubble may pass (or fit at the start / goal)
+        return plan_bubbles(self.scene, *ends, sizes[-1], delta_offset=0.0)
 
     def run(
         self,

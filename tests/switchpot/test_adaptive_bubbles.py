@@ -1,0 +1,302 @@
+"""Adaptive bubble sizes (``NavigationSettings(bubble_size="adaptive")``): a passage narrower
+than the fixed bubble is passed with every bound held, each bubble obstacle-free at its own
+radius, and the certificate measured with each segment's own radius; random rooms reach their
+goal or stop safely; the sweep passes the option through with its own resume fingerprints."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from models.errors import InvalidParameterError
+from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
+from switchpot.errors import NoPathError
+from switchpot.geometry import Scene
+from switchpot.switching import NavigationResult, NavigationSettings, UnicycleNavigator
+from tests.conftest import compiled_model
+
+P = UNICYCLE_CONTROL_TABLE_3_1
+ADAPTIVE = NavigationSettings(bubble_size="adaptive")
+
+#: A 4 m x 3 m room split by a wall at x = 2 with a 0.7 m gap: wider than the robot's disc
+#: (0.406 m) and the smallest adaptive bubble (2 (Ri + R/4) = 0.51 m), narrower than the
+#: fixed bubble (2 Ro = 0.812 m).
+GAP = 0.7
+NARROW = Scene(
+    2,
+    segments=np.array(
+        [[[2.0, 0.0], [2.0, 1.5 - GAP / 2]], [[2.0, 1.5 + GAP / 2], [2.0, 3.0]]], dtype=float
+    ),
+    bounds=([0.0, 0.0], [4.0, 3.0]),
+)
+START, GOAL = np.array([0.8, 0.7, 0.5]), np.array([3.2, 2.3, -1.0])
+
+
+def navigator(scene: Scene, nav_settings: NavigationSettings = ADAPTIVE) -> UnicycleNavigator:
+    return UnicycleNavigator(compiled_model("unicycle"), scene, settings=nav_settings)
+
+
+@functools.cache
+def narrow_run() -> tuple[UnicycleNavigator, NavigationResult]:
+    nav = navigator(NARROW)
+    return nav, nav.run(START, GOAL)
+
+
+def assert_safe(nav: UnicycleNavigator, result: NavigationResult, scene: Scene) -> None:
+    """Every bound recomputed from the trajectory alone, each bubble at its own radius."""
+    torque = np.linalg.norm(result.tau, axis=1)
+    assert torque.max() <= P.tau_max
+    m, Iz = 18.2, 0.39375
+    kinetic = 0.5 * m * result.x[:, 3] ** 2 + 0.5 * Iz * result.x[:, 4] ** 2
+    assert kinetic.max() <= P.U_KE_max
+    # the robot's disc never touches an obstacle
+    assert (scene.clearance(result.x[:, :2]) > P.Ri).all()
+    # every bubble is obstacle-free at its own radius, and one of the sizes on offer (or the
+    # last bubble's)
+    allowed = {*nav.bubble_radii, P.R_last}
+    for s in result.segments:
+        assert s.bubble.R in allowed
+        if s.mode != "final":  # the last bubble sits at the goal, whose clearance is checked
+            assert scene.clearance(np.array([[s.bubble.x, s.bubble.y]]))[0] >= P.Ri + s.bubble.R
+    # inside the active bubble, measured with that bubble's radius
+    seg = [result.segments[i] for i in result.segment_index]
+    centres = np.array([[s.bubble.x, s.bubble.y] for s in seg])
+    radii = np.array([s.bubble.R for s in seg])
+    rho = np.linalg.norm(result.x[:, :2] - centres, axis=1)
+    assert (rho < radii).all()
+    np.testing.assert_allclose(result.rho_ratio, rho / radii, rtol=1e-12)
+    # V never rises inside one bubble
+    bubble_id = np.cumsum([s.switched for s in result.segments])[result.segment_index]
+    same = bubble_id[1:] == bubble_id[:-1]
+    dV = np.diff(result.lyapunov)[same]
+    assert (dV <= 1e-9 * np.abs(result.lyapunov[:-1][same])).all()
+    # each gain is certified by the chi_m of its own bubble's radius
+    for s in result.segments:
+        chi = nav.controllers[s.kind].chi_m(s.bubble.R)
+        assert 0 < s.Kp <= P.tau_max / (nav._B_norm * chi)
+    c = result.certificate
+    assert c.max_torque_ratio <= 1 and c.max_kinetic_ratio <= 1 and c.min_clearance > 0
+    assert not c.left_bubble and c.lyapunov_monotone
+
+
+# -- a narrow passage ----------------------------------------------------------------------------
+def test_fixed_bubbles_have_no_path_through_the_narrow_passage():
+    with pytest.raises(NoPathError, match="no path"):
+        navigator(NARROW, NavigationSettings()).run(START, GOAL)
+
+
+def test_adaptive_bubbles_pass_the_narrow_passage_with_every_bound():
+    nav, result = narrow_run()
+    c = result.certificate
+    assert c.holds, c.as_dict()
+    assert c.final_position_error <= P.delta * P.Ri
+    assert [s.mode for s in result.segments][-1] == "final"
+    assert_safe(nav, result, NARROW)
+    # it really crossed the wall through the gap, in bubbles smaller than the fixed one
+    crossing = np.flatnonzero(np.diff(np.sign(result.x[:, 0] - 2.0)))
+    assert len(crossing) >= 1
+    assert (np.abs(result.x[crossing, 1] - 1.5) < GAP / 2 - P.Ri).all()
+    inside = {result.segments[result.segment_index[i]].bubble.R for i in crossing}
+    assert max(inside) < P.R
+    # and it used the full bubble where the room is open
+    assert any(s.bubble.R == P.R for s in result.segments if s.switched)
+
+
+def test_every_new_bubble_is_within_its_own_step_limit():
+    """A switch to a bubble of free radius R moved the centre at most sigma_s R from the
+    robot, so the robot started at eps <= sigma_s in every bubble, whatever its size."""
+    nav, result = narrow_run()
+    index = np.searchsorted(result.t, [s.t0 for s in result.segments])
+    for s, i in zip(result.segments[1:], index[1:], strict=True):
+        if not s.switched or s.mode == "final":
+            continue
+        step = math.hypot(s.bubble.x - result.x[i, 0], s.bubble.y - result.x[i, 1])
+        assert step <= P.sigma_s * s.bubble.R * (1 + 1e-9), (s, step)
+        assert nav.step_limit(s.bubble.R) == pytest.approx(P.sigma_s * s.bubble.R, rel=1e-12)
+
+
+def test_the_certificate_measures_containment_with_each_segments_radius():
+    """Move one sample of a small bubble outside that bubble but inside the full radius: the
+    certificate must see it (a certificate using the global R would not)."""
+    nav, result = narrow_run()
+    k = next(i for i, j in enumerate(result.segment_index) if result.segments[j].bubble.R < P.R)
+    bubble = result.segments[result.segment_index[k]].bubble
+    X = result.x.copy()
+    X[k, :2] = [bubble.x + 1.01 * bubble.R, bubble.y]
+    assert 1.01 * bubble.R < P.R  # inside a full-size bubble with the same centre
+    MON = np.column_stack(
+        [np.linalg.norm(result.tau, axis=1), result.kinetic_energy, result.lyapunov]
+    )
+    args = (result.t, X, result.tau, MON, result.segment_index, result.segments, result.plan)
+    moved = nav._result(*args, GOAL, 0.0)
+    assert moved.certificate.left_bubble
+    assert moved.rho_ratio[k] == pytest.approx(1.01)
+    assert not nav._result(result.t, result.x, *args[2:], GOAL, 0.0).certificate.left_bubble
+
+
+# -- FindFreeBubble with sizes -------------------------------------------------------------------
+def test_find_sized_bubble_takes_the_largest_free_size():
+    open_room = Scene(2, bounds=([0.0, 0.0], [6.0, 6.0]))
+    nav = navigator(open_room)
+    assert nav.bubble_radii[0] == P.R and len(nav.bubble_radii) == ADAPTIVE.bubble_levels
+    assert nav.bubble_radii[-1] == pytest.approx(ADAPTIVE.bubble_min_fraction * P.R)
+    assert list(nav.bubble_radii) == sorted(nav.bubble_radii, reverse=True)
+    # open space: the full bubble, straight at the target, as the fixed navigator
+    robot, target = np.array([3.0, 3.0]), np.array([5.0, 3.0])
+    centre, R = nav.find_sized_bubble(robot, target)
+    assert R == P.R
+    fixed = navigator(open_room, NavigationSettings())
+    np.testing.assert_array_equal(centre, fixed.find_free_bubble(robot, target))
+    # the target itself when within reach of a free size
+    near = np.array([5.0 - 0.5 * nav.xi_m, 3.0])
+    centre, R = nav.find_sized_bubble(near, target)
+    np.testing.assert_array_equal(centre, target)
+    # in the gap only a small bubble fits: the largest one that does, within its step limit
+    robot, target = np.array([1.97, 1.5]), np.array([3.0, 1.5])
+    centre, R = navigator(NARROW).find_sized_bubble(robot, target)
+    assert R < P.R
+    assert NARROW.bubble_is_free(centre, P.Ri + R)
+    assert np.linalg.norm(centre - robot) <= nav.step_limit(R) * (1 + 1e-9)
+    larger = [r for r in nav.bubble_radii if r > R]
+    assert not NARROW.bubbles_are_free(
+        np.tile(centre, (len(larger), 1)), P.Ri + np.array(larger)
+    ).any()
+    # boxed in below the smallest size: nothing
+    side = 2 * nav.min_bubble_radius - 0.01
+    boxed = Scene(2, bounds=([0.0, 0.0], [side, side]))
+    centre = np.array([side / 2, side / 2])
+    assert navigator(boxed).find_sized_bubble(centre, np.array([3.0, 3.0])) is None
+
+
+@settings(max_examples=60, derandomize=True, database=None, deadline=None)
+@given(
+    x=st.floats(0.3, 3.7),
+    y=st.floats(0.3, 2.7),
+    tx=st.floats(0.0, 4.0),
+    ty=st.floats(0.0, 3.0),
+)
+def test_one_adaptive_level_proposes_what_the_fixed_navigator_does(x, y, tx, ty):
+    """With a single size the adaptive search is the fixed one (same grid, same choice) up to
+    rounding: a check of the sized search's bookkeeping."""
+    one = navigator(NARROW, NavigationSettings(bubble_size="adaptive", bubble_levels=1))
+    fixed = navigator(NARROW, NavigationSettings())
+    assert one.bubble_radii == (P.R,) and one.min_bubble_radius == P.Ro
+    robot, target = np.array([x, y]), np.array([tx, ty])
+    expected = fixed.find_free_bubble(robot, target)
+    found = one.find_sized_bubble(robot, target)
+    if expected is None:
+        assert found is None
+        return
+    centre, R = found
+    assert R == P.R
+    d_expected = np.linalg.norm(expected - target)
+    assert np.linalg.norm(centre - target) == pytest.approx(d_expected, abs=1e-9)
+
+
+def test_adaptive_settings_are_validated():
+    for bad in (
+        {"bubble_size": "shrinking"},
+        {"bubble_levels": 0},
+        {"bubble_levels": 2.5},
+        {"bubble_levels": 17},
+        {"bubble_min_fraction": 0.0},
+        {"bubble_min_fraction": 1.5},
+        {"bubble_min_fraction": math.nan},
+        {"bubble_preference": -0.1},
+        {"bubble_preference": 1.1},
+    ):
+        with pytest.raises(InvalidParameterError, match=next(iter(bad))):
+            NavigationSettings(**bad)
+    assert NavigationSettings().bubble_size == "fixed"
+    assert navigator(NARROW, NavigationSettings()).bubble_radii == (P.R,)
+
+
+def test_start_too_close_for_the_smallest_bubble_is_refused():
+    from switchpot.switching import NavigationError
+
+    with pytest.raises(NavigationError, match="smallest adaptive bubble"):
+        navigator(NARROW).run([2.0 - 0.2, 0.5, 0.0], GOAL)  # 0.2 m from the wall
+
+
+# -- random rooms --------------------------------------------------------------------------------
+@settings(
+    max_examples=12,
+    derandomize=True,
+    database=None,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(index=st.integers(0, 10**6))
+def test_adaptive_random_rooms_reach_the_goal_or_stop_safely(index):
+    """The sweep's own rooms: a run reaches its goal, or ends stalled / at t_max inside its
+    bubble, never with a bound violated; or the room has no path even for the smallest
+    bubble."""
+    from switchpot.sweep import random_scenario, scene_seed
+
+    scenario = random_scenario(scene_seed(2005, index))
+    nav_settings = dataclasses.replace(ADAPTIVE, t_max=300.0)
+    nav = navigator(scenario.scene, nav_settings)
+    try:
+        result = nav.run(scenario.start, scenario.goal)
+    except NoPathError:
+        return
+    assert_safe(nav, result, scenario.scene)
+    c = result.certificate
+    if not c.holds:
+        assert c.stalled or c.time >= nav_settings.t_max - nav_settings.decision_period
+
+
+# -- the sweep option ----------------------------------------------------------------------------
+def test_sweep_passes_bubble_size_through_with_its_own_fingerprints():
+    from switchpot.sweep import SweepError, add_sweep_subcommand, parse_spec
+
+    plain = parse_spec(["random:2", "maze"], seed=3)
+    fixed = parse_spec(["random:2", "maze"], seed=3, bubble_size="fixed")
+    adaptive = parse_spec(["random:2", "maze"], seed=3, bubble_size="adaptive")
+    # same ids; "fixed" resumes logs written without the option, "adaptive" never does
+    assert [j.job_id for j in plain] == [j.job_id for j in fixed] == [j.job_id for j in adaptive]
+    assert [j.fingerprint for j in plain] == [j.fingerprint for j in fixed]
+    assert not {j.fingerprint for j in plain} & {j.fingerprint for j in adaptive}
+    assert all(j.build().settings.bubble_size == "adaptive" for j in adaptive)
+    assert all(j.build().settings.bubble_size == "fixed" for j in fixed + plain)
+    # the scene itself is untouched
+    np.testing.assert_array_equal(adaptive[0].build().start, plain[0].build().start)
+    with pytest.raises(SweepError, match="bubble-size"):
+        parse_spec(["maze"], bubble_size="huge")
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    add_sweep_subcommand(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["sweep", "random:1", "--bubble-size", "adaptive"])
+    assert args.bubble_size == "adaptive"
+    assert parser.parse_args(["sweep", "random:1"]).bubble_size is None
+
+
+def test_an_adaptive_sweep_runs_in_the_pool_as_it_runs_here(tmp_path):
+    """The option reaches the worker processes (their warm-up prepares the adaptive navigator)
+    and the rows hold the certificates of in-process adaptive runs, bit for bit; a rerun with
+    the option resumes, one without it does not take the adaptive rows for fixed ones."""
+    from switchpot.runner import navigate
+    from switchpot.sweep import CERTIFICATE_COLUMNS, parse_spec, run_sweep
+
+    jobs = parse_spec(["random:2"], seed=2005, bubble_size="adaptive")
+    report = run_sweep(jobs, tmp_path, workers=1, progress=False)
+    assert report.ran == 2
+    for job, row in zip(jobs, report.rows, strict=True):
+        assert row["job_id"] == job.job_id
+        try:
+            certificate = navigate(job.build()).certificate.as_dict()
+        except NoPathError:
+            assert row["status"] == "no_path"
+            continue
+        assert {c: row[c] for c in CERTIFICATE_COLUMNS} == certificate
+    assert run_sweep(jobs, tmp_path, workers=1, progress=False).skipped == 2
+    fixed = parse_spec(["random:2"], seed=2005)
+    logged = {r["fingerprint"] for r in report.rows}
+    assert not logged & {j.fingerprint for j in fixed}
