@@ -1,5 +1,6 @@
 """Sinc-collocation NMPC (Ch. 6): cold and warm IPOPT solves of the Sec. 6.3 problem, the
-real-time ``Tc / Tp``, and do-mpc (orthogonal collocation, same model, horizon, bounds and
+real-time ``Tc / Tp``, the bounds between the nodes (check points and back-off against the
+node-only transcription), and do-mpc (orthogonal collocation, same model, horizon, bounds and
 cost) on the same problem.
 
 Run: ``python -m benchmarks.bench_nmpc``. do-mpc is imported lazily (``pip install do-mpc``);
@@ -94,6 +95,128 @@ def sinc_solves(planner: WheeledPendulumPlanner) -> dict[str, float]:
         f"({end[0]:.4f}, {end[1]:.4f}), |tau| max at nodes {tau:.3f} N m"
     )
     return {"cold": cold, "warm": warm_med, "cost": cost}
+
+
+#: Goals of the check-point comparison [m] (the first is Table 6.1's); OVERSHOOT_BETWEEN_NODES
+#: in nmpc.problems is the worst node-only overshoot over these.
+GOALS = (
+    (0.5, 1.3),
+    (1.0, -0.5),
+    (0.3, 0.8),
+    (-0.6, 1.0),
+    (1.5, 1.5),
+    (2.0, 0.0),
+    (0.0, -1.0),
+    (-1.0, -1.0),
+    (0.8, 0.2),
+    (2.0, 2.0),
+    (-1.5, 0.5),
+    (0.2, 2.5),
+)
+#: (label, check_points, bound_margin or None for the automatic one)
+CHECK_CONFIGS = (
+    ("nodes only (today)", 0, 0.0),
+    ("back-off 3 %", 0, 0.03),
+    ("back-off 7 %", 0, 0.07),
+    ("1 check point", 1, 0.0),
+    ("2 check points", 2, 0.0),
+    ("4 check points", 4, 0.0),
+    ("1 check + auto back-off", 1, None),
+    ("2 checks + auto back-off", 2, None),
+)
+
+
+def _warm_sequence(planner: WheeledPendulumPlanner, plan, n: int = 20) -> tuple[list, list, list]:
+    """The receding-horizon re-plans of :func:`sinc_solves`: (solve times [s], iterations,
+    whole-plan peaks |tau|/tau_m)."""
+    times, iters, peaks = [], [], []
+    p0 = plan
+    for k in range(1, n + 1):
+        t1 = 0.5 * k
+        x1 = p0.state_at(t1)
+        goal = (GOAL[0] + 0.03 * k, GOAL[1] + 0.015 * k)
+        guess = planner.continuation_guess(p0, x1, t1, goal)
+        p1 = planner.plan(x1, goal, t_start=t1, guess=guess, warm=p0, first_inputs=p0.inputs_at(t1))
+        assert p1.success, p1.result.status
+        times.append(p1.result.solve_time)
+        iters.append(p1.result.iterations)
+        peaks.append(p1.peak()[0] / planner.parameters.tau_norm)
+        p0 = p1
+    return times, iters, peaks
+
+
+def check_point_comparison(planner: WheeledPendulumPlanner, rounds: int = 5) -> None:
+    """|tau| <= tau_m on the whole plan: check points, back-off, both, against the node-only
+    transcription. Peaks are whole-plan maxima (40 points per interval, then refined), so
+    they do not depend on the grid hitting the nodes or check points. Cold and warm times are
+    measured in interleaved rounds (every configuration once per round) and the ratios are
+    medians of per-round ratios to the node-only planner, so a busy machine biases them less
+    than the absolute times."""
+    print("\n-- bounds between the nodes: check points and back-off (same run, interleaved) --")
+    tau_m = planner.parameters.tau_norm
+    planners = [
+        WheeledPendulumPlanner(
+            dataclasses.replace(planner.parameters, check_points=c, bound_margin=m),
+            planner.compiled,
+        )
+        for _, c, m in CHECK_CONFIGS
+    ]
+    cold = [[] for _ in planners]
+    warm = [[] for _ in planners]
+    first, warm_its, warm_peaks = {}, {}, {}
+    for _ in range(rounds):
+        for i, pl in enumerate(planners):
+            plan = pl.plan()
+            cold[i].append(plan.result.solve_time)
+            first[i] = plan
+            times, its, peaks = _warm_sequence(pl, plan, n=10)
+            warm[i].append(statistics.median(times))
+            warm_its[i], warm_peaks[i] = its, peaks
+    print(
+        f"{'configuration':26s} {'margin':>6s} {'Fig6.3 peak':>11s} {'worst/12':>8s} "
+        f"{'>1':>3s} {'cold ms':>8s} {'x':>5s} {'it':>3s} {'warm ms':>8s} {'x':>5s} "
+        f"{'it':>4s} {'warm peak':>9s} {'cost':>8s} {'dev cm':>6s} {'theta':>7s}"
+    )
+    from nmpc.jobs import path_deviation
+
+    for i, ((label, _, _), pl) in enumerate(zip(CHECK_CONFIGS, planners, strict=True)):
+        plan = first[i]
+        goal_peaks = np.array([pl.plan(goal=g).peak()[0] / tau_m for g in GOALS])
+        rc = statistics.median(a / b for a, b in zip(cold[i], cold[0], strict=True))
+        rw = statistics.median(a / b for a, b in zip(warm[i], warm[0], strict=True))
+        print(
+            f"{label:26s} {100 * pl.parameters.margin:5.2f}% {plan.peak()[0] / tau_m:11.5f} "
+            f"{goal_peaks.max():8.5f} {int((goal_peaks > 1 + 1e-6).sum()):3d} "
+            f"{1e3 * statistics.median(cold[i]):8.1f} {rc:5.2f} {plan.result.iterations:3d} "
+            f"{1e3 * statistics.median(warm[i]):8.1f} {rw:5.2f} "
+            f"{statistics.median(warm_its[i]):4.1f} {max(warm_peaks[i]):9.5f} "
+            f"{plan.result.cost:8.5f} {100 * path_deviation(plan):6.3f} "
+            f"{plan.nodes['theta'][-1]:7.4f}"
+        )
+    print(
+        "peak: max |tau|/tau_m on the whole plan; worst/12 and >1: over the 12 goals of GOALS "
+        "(how many exceed 1 + 1e-6); warm: 10 re-plans 0.5 s apart, goal sliding (median "
+        "time, median iterations, worst peak)"
+    )
+    print(
+        "receding horizon, worst whole-plan peak of the accepted plans and the plant's "
+        "largest |tau|/tau_m (1.5 % model error):"
+    )
+    for label, c in (("nodes only", 0), ("1 check + auto back-off", 1)):
+        pp = dataclasses.replace(planner.parameters, check_points=c)
+        pl = WheeledPendulumPlanner(pp, planner.compiled)
+        parts = []
+        for name in ("fig6_8", "realtime"):
+            spec = SCENARIOS[name]
+            r = run_receding(spec["waypoints"], pl, spec["options"])
+            s = r.summary()
+            worst = max(p.peak()[0] for p in r.plans) / tau_m
+            parts.append(
+                f"{name} plans {worst:.4f}, plant {s['max_torque_norm_Nm'] / tau_m:.4f}, "
+                f"reached {s['reached_last_waypoint']}, solve median "
+                f"{s['solve_time_median_ms']:.1f} ms"
+            )
+        print(f"  {label:24s} " + "; ".join(parts))
 
 
 def realtime_ratio(planner: WheeledPendulumPlanner) -> None:
@@ -252,6 +375,7 @@ def main() -> None:
     planner = WheeledPendulumPlanner()
     sinc = sinc_solves(planner)
     realtime_ratio(planner)
+    check_point_comparison(planner)
     do_mpc_comparison(planner, sinc)
 
 

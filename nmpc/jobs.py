@@ -62,15 +62,17 @@ def nmpc_iwp(
         Folder for the PNG figures (created).
     **options
         Fields of :class:`~nmpc.problems.IWPPlanParameters` (``N``, ``T``, ``alpha_max``,
-        ``tau_max``, ``terminal``, ``formulation`` ...), and ``early_iterations`` (IPOPT budget
-        of Fig. 6.4, default 10), ``perturbation`` (relative error of the tracking plant's
-        ``Iyy, Izz, cz``, default 0), ``figures`` (default True).
+        ``tau_max``, ``terminal``, ``formulation``, ``check_points`` ...), and
+        ``early_iterations`` (IPOPT budget of Fig. 6.4, default 10), ``perturbation``
+        (relative error of the tracking plant's ``Iyy, Izz, cz``, default 0), ``figures``
+        (default True).
 
     Returns
     -------
     dict
         JSON-able: the plan (status, iterations, timings, end point, path deviation, final
-        heading, pitch, torques), tracking errors with and without feed-forward, the early-stop
+        heading, pitch, torques at the nodes and on the whole plan, ``check_points`` and
+        ``bound_margin``), tracking errors with and without feed-forward, the early-stop
         plan, figure paths and the cost choice. An infeasible goal is reported (``status``),
         with the closest feasible plan under ``closest_plan``.
 
@@ -138,7 +140,11 @@ def nmpc_iwp(
             "fig6_2": _save(plots.fig6_2(), out_dir, "fig6_2"),
             "fig6_3": _save(plots.fig6_3(plan), out_dir, "fig6_3"),
             "fig6_4": _save(plots.fig6_4(early_plan), out_dir, "fig6_4"),
-            "fig6_5": _save(plots.fig6_5(plan, parameters.tau_norm), out_dir, "fig6_5"),
+            "fig6_5": _save(
+                plots.fig6_5(plan, parameters.tau_norm, parameters.check_points),
+                out_dir,
+                "fig6_5",
+            ),
             "fig6_6": _save(
                 plots.fig6_6([tracked, regulator], ["feed-forward + PD", "PD only (4.49)"]),
                 out_dir,
@@ -156,12 +162,13 @@ def _plan_summary(plan: IWPPlan, parameters: IWPPlanParameters) -> dict[str, obj
     out["path_deviation_m"] = path_deviation(plan)
     out["heading_to_goal_rad"] = math.atan2(goal[1] - plan.start[1], goal[0] - plan.start[0])
     out["alpha_max_rad"] = parameters.alpha_max
+    out["max_abs_alpha_dense"] = plan.peak("alpha")[0]
+    out["check_points"] = parameters.check_points
+    out["bound_margin"] = parameters.margin
     out["normalised_torque_max_nodes"] = out["max_torque_norm_Nm"] / parameters.tau_norm
     if plan.maps is not None:
-        t = np.linspace(plan.t_start, plan.t_end, 1201)
-        out["normalised_torque_max_dense"] = float(
-            np.hypot(*plan.dense_torque(t).T).max() / parameters.tau_norm
-        )
+        # the whole plan (grid + refined maxima), not only where the bound is enforced
+        out["normalised_torque_max_dense"] = plan.peak("torque_norm")[0] / parameters.tau_norm
     out["at_rest_at_end"] = bool(
         abs(plan.nodes["v"][-1]) < 1e-6
         and abs(plan.nodes["alphadot"][-1]) < 1e-6

@@ -15,6 +15,7 @@ from nmpc.problems import IWPPlan
 from nmpc.receding import RecedingResult
 from nmpc.sinc import interpolate, lagrange_interpolation_matrix
 from nmpc.tracking import TrackingResult
+from nmpc.transcription import check_times
 
 
 def runge(x: np.ndarray) -> np.ndarray:
@@ -131,7 +132,7 @@ def fig6_4(plan: IWPPlan) -> Figure:
     )
 
 
-def fig6_5(plan: IWPPlan, tau_m: float = 0.7) -> Figure:
+def fig6_5(plan: IWPPlan, tau_m: float = 0.7, check_points: int = 0) -> Figure:
     """Fig. 6.5: planned normalised torque ``|tau| / tau_m``.
 
     Parameters
@@ -140,6 +141,8 @@ def fig6_5(plan: IWPPlan, tau_m: float = 0.7) -> Figure:
         A plan carrying its model maps.
     tau_m : float, optional
         Normalisation [N m].
+    check_points : int, optional
+        The plan's check points per interval (marked, as the bound is enforced there too).
 
     Returns
     -------
@@ -153,6 +156,10 @@ def fig6_5(plan: IWPPlan, tau_m: float = 0.7) -> Figure:
     ax.plot(t, np.hypot(*tau.T) / tau_m, "C0", label="between nodes")
     ax.plot(tk, np.hypot(plan.nodes["tau_r"], plan.nodes["tau_l"]) / tau_m, "o", mfc="none",
             color="C0", label="nodes (bound enforced)")
+    if check_points:
+        tc = plan.t_start + check_times(plan.grid, check_points)
+        tau_c = np.hypot(*plan.dense_torque(tc).T) / tau_m
+        ax.plot(tc, tau_c, "x", color="C1", ms=4, label="check points (bound enforced)")
     ax.axhline(1.0, color="k", lw=0.8, ls=":")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("normalised torque |τ|/τm")

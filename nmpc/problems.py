@@ -32,6 +32,18 @@ directions; ``effort_weight * (thetaddot^2 + alphaddot^2)`` (0.1, changing the F
 optima that spin on the spot: a yaw-rate bound (0.5 rad/s, inactive in Fig. 6.3) and a
 turn-then-drive initial guess keep IPOPT away from them. With the torque bound ``|tau| <= 0.7 N
 m`` (``tau_m`` of Fig. 6.5) the pitch stays near 0.02 rad, as in Fig. 6.3.
+
+Bounds between the nodes. The bounds hold at the nodes; between them the band-limited plan
+overshoots them (Fig. 6.5: ``|tau|`` peaks 2.9 % above ``tau_m``; up to 6.7 % for other goals,
+13 % in receding-horizon plans; an active pitch bound 4.8 %). ``check_points = c`` imposes them
+at ``c`` more points per interval, and the automatic ``bound_margin`` backs them off by
+``0.07 / (c + 1)^2`` there. Measured on a fine grid with refined maxima, the whole plan then
+stays within the bounds for 16 goals and the benchmark's warm re-plans; receding-horizon plans
+(moving start, first inputs fixed) have sharper peaks and can still exceed ``tau_m`` by about
+1.5 % (against 13 %). The default is ``c = 0`` (the dissertation's transcription): with
+``c = 1`` a cold solve costs about 1.3x and a warm re-plan 1.8x (33 ms against 19 ms,
+``benchmarks/results/bench_nmpc.txt``), which misses the 30 ms warm re-plan target. A back-off
+without check points is no substitute: the optimum just moves its peaks between the nodes.
 """
 
 from __future__ import annotations
@@ -54,6 +66,7 @@ from nmpc.transcription import (
     OptimalControlProblem,
     SolveResult,
     Transcription,
+    check_check_points,
 )
 
 #: IWP state order (the compiled model's), ``x = [xo, yo, theta, alpha, alphadot, v, thetadot]``.
@@ -76,7 +89,8 @@ class IWPPlanParameters:
         Pitch bound ``alpha_m`` [rad] (Table 6.1: ``pi/9`` or ``pi/4``).
     tau_max : float or None
         Torque bound ``|tau| = sqrt(tau_r^2 + tau_l^2) <= tau_max`` [N m] enforced at the
-        nodes (default ``tau_m = 0.7 N m``, the normalisation of Fig. 6.5); None disables it.
+        nodes and check points (default ``tau_m = 0.7 N m``, the normalisation of Fig. 6.5);
+        None disables it.
     tau_norm : float
         ``tau_m`` used to normalise ``|tau|`` in Fig. 6.5 [N m] (0.7 N m).
     thetadot_max : float or None
@@ -105,6 +119,17 @@ class IWPPlanParameters:
         NLP formulation of :class:`~nmpc.transcription.Transcription`.
     max_iter : int
         IPOPT iteration cap.
+    check_points : int
+        Extra points per node interval where the torque, pitch and yaw-rate bounds are also
+        imposed, on the band-limited plan (sinc interpolation / exact sinc integrals of the
+        decisions, see :mod:`nmpc.transcription`); 0 = at the nodes only, as in Sec. 6.3.
+        ``check_points = 1`` keeps ``|tau| <= tau_max`` on the whole of single plans (module
+        docstring) at about 1.3x the cold and 1.8x the warm solve time.
+    bound_margin : float or None
+        Relative back-off of the torque, pitch and yaw-rate bounds where they are enforced:
+        ``|tau| <= (1 - m) tau_max`` (likewise ``alpha_max``, ``thetadot_max``) at the nodes
+        and check points, so that between them the plan stays within the full bounds. None
+        (default) = :func:`auto_bound_margin` of ``check_points``: 0 without check points.
     """
 
     N: int = 30
@@ -124,9 +149,17 @@ class IWPPlanParameters:
     terminal: str = "equality"
     formulation: str = "condensed"
     max_iter: int = 200
+    check_points: int = 0
+    bound_margin: float | None = None
 
     def __post_init__(self) -> None:
         SincGrid(self.N, self.T)  # raises GridError with a clear message
+        check_check_points(self.check_points)
+        if self.bound_margin is not None and not 0.0 <= self.bound_margin < 0.5:
+            raise ProblemDefinitionError(
+                f"bound_margin = {self.bound_margin} must lie in [0, 0.5) (a relative back-off "
+                "of the enforced bounds), or None for the automatic one."
+            )
         if not (0.0 < self.alpha_max < math.pi / 2):
             raise InfeasibleProblemError(
                 f"alpha_max = {self.alpha_max} rad must lie in (0, pi/2): the pendulum cannot "
@@ -156,6 +189,46 @@ class IWPPlanParameters:
     def horizon(self) -> float:
         """``Tp = N T`` [s]."""
         return self.N * self.T
+
+    @property
+    def margin(self) -> float:
+        """The relative back-off in use: ``bound_margin``, or the automatic one [-]."""
+        if self.bound_margin is not None:
+            return self.bound_margin
+        return auto_bound_margin(self.check_points)
+
+
+#: Worst ``|tau|`` overshoot between the nodes without check points, over the 12 goals of
+#: ``benchmarks/bench_nmpc.py`` (6.7 %), rounded up: the constant of :func:`auto_bound_margin`.
+OVERSHOOT_BETWEEN_NODES = 0.07
+
+
+def auto_bound_margin(check_points: int) -> float:
+    """Back-off that keeps the bounds between check points: ``0.07 / (c + 1)^2``, 0 for
+    ``c = 0``.
+
+    Near a peak the plan overshoots a bound between two enforcement points ``h`` apart by
+    about ``curvature * h^2 / 8``, so the overshoot measured between the nodes (``h = T``),
+    :data:`OVERSHOOT_BETWEEN_NODES`, shrinks by ``(c + 1)^2`` between check points. This is an
+    empirical rule, not a proof (the curvature depends on the plan): it holds on the
+    benchmark's goals and warm re-plans, not always on receding-horizon plans (module
+    docstring); every plan summary reports the measured peak (``normalised_torque_max_dense``).
+    Without check points no back-off is applied: there it does not work (the optimum moves its
+    peaks between the nodes: with a 7 % back-off 2 of 12 goals still exceed ``tau_m`` by up to
+    4 %).
+
+    Parameters
+    ----------
+    check_points : int
+        Check points per node interval.
+
+    Returns
+    -------
+    float
+        Relative margin [-].
+    """
+    c = check_check_points(check_points)
+    return 0.0 if c == 0 else OVERSHOOT_BETWEEN_NODES / (c + 1) ** 2
 
 
 #: Table 6.1 (IWP of Table 4.1 with ``cz = R``, ``T = 0.5 s``, ``N = 30``, goal (0.5, 1.3) m,
@@ -304,13 +377,78 @@ class IWPPlan:
     def dense_torque(self, times: np.ndarray) -> np.ndarray:
         """Planned motor torques ``(m, 2)`` [N m] at absolute ``times``, through the inverse
         feedback of the planner's model (between the nodes they may exceed the bound, which is
-        enforced at the nodes only: the "short wiggle" of Fig. 6.5)."""
+        enforced at the nodes and check points only: the "short wiggle" of Fig. 6.5)."""
         if self.maps is None:
             raise ProblemDefinitionError("this plan carries no model maps to compute torques.")
         d = self.dense(times)
         X = np.vstack([d[name] for name in IWP_STATE])
         W = np.vstack([d["thetaddot"], d["alphaddot"]])
         return np.array(self.maps.torque.map(X.shape[1])(X, W)).T
+
+    def peak(
+        self, signal: str = "torque_norm", points_per_interval: int = 40, refine: int = 8
+    ) -> tuple[float, float]:
+        """Largest ``|signal|`` on the whole plan and when it occurs.
+
+        Evaluated on a uniform grid of ``points_per_interval`` points per node interval, then
+        refined by a bounded scalar search around the ``refine`` largest grid maxima, so the
+        result does not depend on the grid hitting the peak (or on it containing the nodes
+        and check points, where the bounds are enforced).
+
+        Parameters
+        ----------
+        signal : str, optional
+            ``"torque_norm"`` (``sqrt(tau_r^2 + tau_l^2)`` [N m]) or a key of :meth:`dense`
+            (e.g. ``"alpha"`` [rad]).
+        points_per_interval : int, optional
+            Grid density, ``>= 2``.
+        refine : int, optional
+            Number of grid maxima refined (0: grid only).
+
+        Returns
+        -------
+        tuple of float
+            ``(max |signal|, absolute time [s])``.
+
+        Raises
+        ------
+        ProblemDefinitionError
+            Unknown signal or bad grid density.
+        """
+        from scipy.optimize import minimize_scalar  # only here: scipy is slow to import
+
+        if not (isinstance(points_per_interval, int) and points_per_interval >= 2):
+            raise ProblemDefinitionError(
+                f"points_per_interval = {points_per_interval!r} must be an integer >= 2."
+            )
+
+        def value(times: np.ndarray) -> np.ndarray:
+            if signal == "torque_norm":
+                return np.hypot(*self.dense_torque(times).T)
+            d = self.dense(times)
+            if signal not in d:
+                raise ProblemDefinitionError(
+                    f"unknown signal {signal!r}; use 'torque_norm' or one of {sorted(d)}."
+                )
+            return np.abs(d[signal])
+
+        n = self.grid.N * points_per_interval + 1
+        t = self.t_start + np.linspace(0.0, self.grid.horizon, n)
+        y = value(t)
+        best = int(np.argmax(y))
+        peak_value, peak_time = float(y[best]), float(t[best])
+        inner = np.flatnonzero((y[1:-1] >= y[:-2]) & (y[1:-1] >= y[2:])) + 1
+        h = t[1] - t[0]
+        for i in inner[np.argsort(y[inner])[::-1][:refine]]:
+            r = minimize_scalar(
+                lambda s: -value(np.array([s]))[0],
+                bounds=(t[i] - h, t[i] + h),
+                method="bounded",
+                options={"xatol": 1e-9 * max(1.0, self.grid.horizon)},
+            )
+            if -r.fun > peak_value:
+                peak_value, peak_time = float(-r.fun), float(r.x)
+        return peak_value, peak_time
 
     def state_at(self, t: float) -> np.ndarray:
         """Planned state (7,) at absolute time ``t`` in :data:`IWP_STATE` order."""
@@ -388,13 +526,14 @@ class WheeledPendulumPlanner:
         maps = self.maps
         N = grid.N
         path: list[Constraint] = []
+        keep = 1.0 - pp.margin  # the enforced share of each bound
         if pp.tau_max is not None:
             # |tau|^2 = tau_r^2 + tau_l^2 <= tau_max^2: smooth, and the quantity of Fig. 6.5
             def torque_norm2(v: NodeVariables) -> ca.SX:
                 tau = maps.torque(self._state(v), self._w(v))
                 return ca.sumsqr(tau)
 
-            path.append(Constraint("torque", torque_norm2, -np.inf, pp.tau_max**2))
+            path.append(Constraint("torque", torque_norm2, -np.inf, (keep * pp.tau_max) ** 2))
         terminal = [
             # at rest with zero pitch, else the vehicle cannot stay at rest (Sec. 6.3.1)
             Constraint(
@@ -433,10 +572,11 @@ class WheeledPendulumPlanner:
         end_only = np.r_[np.full(N, np.inf), 0.0]
         bounds: dict[str, tuple[object, object]] = {
             "v": (-end_only, end_only),  # v_N = 0
-            "alpha": (-pp.alpha_max, pp.alpha_max),  # |alpha| <= alpha_m at every node
+            # |alpha| <= alpha_m at every node (and check point)
+            "alpha": (-keep * pp.alpha_max, keep * pp.alpha_max),
         }
         if pp.thetadot_max is not None:
-            bounds["thetadot"] = (-pp.thetadot_max, pp.thetadot_max)
+            bounds["thetadot"] = (-keep * pp.thetadot_max, keep * pp.thetadot_max)
         if pp.rest_inputs_at_end:
             bounds["thetaddot"] = (-end_only, end_only)
             bounds["alphaddot"] = (-end_only, end_only)
@@ -458,6 +598,7 @@ class WheeledPendulumPlanner:
             path_constraints=tuple(path),
             terminal_constraints=tuple(terminal),
             bounds=bounds,
+            check_points=pp.check_points,
         )
 
     # -- solving ----------------------------------------------------------------------------

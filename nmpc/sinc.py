@@ -327,6 +327,55 @@ def lagrange_interpolation_matrix(times: np.ndarray, nodes: np.ndarray) -> np.nd
     return out
 
 
+def local_lagrange_matrix(
+    times: np.ndarray | float, N: int, T: float, points: int = 4, t0: float = 0.0
+) -> np.ndarray:
+    """Piecewise Lagrange interpolation on the grid: each time uses the ``points`` nodes
+    nearest to it (the window is shifted inwards at the ends).
+
+    Unlike the sinc interpolant, each row has only ``points`` nonzeros, so a constraint written
+    through it couples few samples.
+
+    Parameters
+    ----------
+    times : array_like
+        Evaluation instants [s], shape ``(m,)``, inside ``[t0, t0 + N T]``.
+    N : int
+        Number of intervals (``N + 1`` nodes).
+    T : float
+        Sample spacing [s].
+    points : int, optional
+        Nodes per window, ``2..N + 1`` (2 = linear, 4 = cubic).
+    t0 : float, optional
+        First node [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m, N + 1)``: ``z(times) ~ matrix @ z_k``.
+
+    Raises
+    ------
+    GridError
+        Bad grid, ``points`` out of range, or a time outside the grid.
+    """
+    _check_grid(N, T)
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
+        raise GridError(f"points = {points!r} must be an integer in 2..{N + 1}.")
+    if not 2 <= points <= N + 1:
+        raise GridError(f"points = {points} must lie in 2..{N + 1} (nodes of the grid).")
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    s = (t - t0) / T  # position in node units
+    if t.ndim != 1 or np.any(s < -1e-12) or np.any(s > N + 1e-12):
+        raise GridError(f"times must be a 1-D array inside [{t0}, {t0 + N * T}] s.")
+    first = np.clip(np.floor(s).astype(int) - (points // 2 - 1), 0, N + 1 - points)
+    out = np.zeros((t.size, N + 1))
+    for i, (ti, lo) in enumerate(zip(t, first, strict=True)):
+        window = np.arange(lo, lo + points)
+        out[i, window] = lagrange_interpolation_matrix(np.array([ti]), t0 + T * window)[0]
+    return out
+
+
 @dataclasses.dataclass(frozen=True)
 class SincGrid:
     """The uniform collocation grid ``t_k = t0 + k T``, ``k = 0..N`` (6.3), and its weights.

@@ -27,6 +27,18 @@ Start values ``(x_0, y_0, q_0)`` and user parameters ``p`` are NLP *parameters*,
 (new start, new goal) reuses the NLP built once; simple bounds on the decision samples can be
 changed per solve (e.g. to fix ``u_0``).
 
+Check points (``check_points = c > 0``). The band-limited trajectory overshoots a bound between
+the nodes where it is enforced (Fig. 6.5: ``|tau|`` 2.9 % above ``tau_m``). With ``c`` check
+points per node interval, at ``t_k + j T / (c + 1)``, ``j = 1..c``, the path constraints and the
+simple bounds are imposed there too, on the signals the plan follows between the nodes: inputs
+and auxiliary samples by sinc interpolation, chain states by their exact sinc integrals, slow
+states by local cubic interpolation of their node samples (:data:`CHECK_STATE_POINTS`). All
+are *constant* linear maps of the decisions and start values, so the NLP keeps its decisions and
+gains ``c N`` rows per constraint; the check values a nonlinear function uses are lifted like
+the chain states, so its derivatives stay node-local. Between check points the overshoot is
+smaller (about ``1 / (c + 1)^2`` of the one between nodes) but not zero: a problem that needs
+the bound everywhere must also back it off (see ``bound_margin`` in :mod:`nmpc.problems`).
+
 Two formulations of the same NLP (``formulation=``):
 
 ``"condensed"`` (default)
@@ -57,11 +69,62 @@ import casadi as ca
 import numpy as np
 
 from nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
-from nmpc.sinc import SincGrid
+from nmpc.sinc import SincGrid, local_lagrange_matrix
 
 #: IPOPT return statuses that count as a usable plan.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 FORMULATIONS = ("condensed", "lifted")
+
+
+#: Most check points per node interval: beyond this the NLP grows for no measurable gain (the
+#: between-point overshoot falls roughly as ``1 / (c + 1)^2``).
+MAX_CHECK_POINTS = 16
+#: Nodes of the local Lagrange interpolation of the slow states at check points (4 = cubic).
+#: The global sinc interpolant would couple every check row to every slow-state sample: on the
+#: IWP that made the Hessian and KKT system dense and doubled the cost of an iteration
+#: (measured, ``check_points = 1``: 113 ms instead of 68 ms per cold solve). Slow states are
+#: integrals and enter the constraints weakly: on the Fig. 6.3 plan the cubic differs from the
+#: plan's ``v`` (the integral of the interpolated ``vdot``) by 1.3 mm/s, which moves ``|tau|``
+#: by 4e-6 N m (``d|tau|/dv`` <= 3.2e-3 N m s/m); the sinc interpolant differs by 0.1 mm/s.
+CHECK_STATE_POINTS = 4
+
+
+def check_check_points(check_points: object) -> int:
+    """Validate a number of check points per node interval.
+
+    Parameters
+    ----------
+    check_points : object
+        Candidate value.
+
+    Returns
+    -------
+    int
+        The value, ``0..MAX_CHECK_POINTS``.
+
+    Raises
+    ------
+    ProblemDefinitionError
+        Not an integer in ``0..MAX_CHECK_POINTS``.
+    """
+    if (
+        isinstance(check_points, bool)
+        or not isinstance(check_points, (int, np.integer))
+        or not 0 <= check_points <= MAX_CHECK_POINTS
+    ):
+        raise ProblemDefinitionError(
+            f"check_points = {check_points!r} must be an integer in 0..{MAX_CHECK_POINTS} "
+            "(extra points per node interval where the path constraints are imposed)."
+        )
+    return int(check_points)
+
+
+def check_times(grid: SincGrid, check_points: int) -> np.ndarray:
+    """Check-point times ``t_k + j T / (c + 1)``, ``k = 0..N-1``, ``j = 1..c``, relative to the
+    grid start [s], shape ``(N c,)``, interval by interval (empty for ``c = 0``)."""
+    c = check_check_points(check_points)
+    frac = np.arange(1, c + 1) / (c + 1)
+    return (grid.T * (np.arange(grid.N)[:, None] + frac[None, :])).ravel()
 
 
 class NodeVariables:
@@ -73,14 +136,17 @@ class NodeVariables:
         Column vectors of the slow states, chain states, pseudo-inputs, auxiliary samples,
         quadratures (terminal node only, else empty) and user parameters.
     t : float
-        Time of the node relative to the grid start [s].
+        Time of the node (or check point) relative to the grid start [s].
 
     Every signal can also be read by name, ``v["theta"]``, including ``v["<s>_plus"]`` and
     ``v["<s>_minus"]`` of a split slow state ``s``.
     """
 
-    def __init__(self, values: Mapping[str, ca.SX], **vectors: ca.SX | float) -> None:
+    def __init__(
+        self, values: Mapping[str, ca.SX], *, hint: str = "", **vectors: ca.SX | float
+    ) -> None:
         self._values = values
+        self._hint = hint
         self.x = vectors["x"]
         self.y = vectors["y"]
         self.u = vectors["u"]
@@ -95,7 +161,7 @@ class NodeVariables:
         except KeyError:
             raise ProblemDefinitionError(
                 f"unknown signal {name!r} here; known: {sorted(self._values)} (quadratures "
-                "are only available to terminal costs and constraints)."
+                f"are only available to terminal costs and constraints{self._hint})."
             ) from None
 
 
@@ -156,11 +222,17 @@ class OptimalControlProblem:
     terminal_cost : callable or None
         Terminal ``NodeVariables -> Phi`` (scalar); the quadratures are available here.
     path_constraints, terminal_constraints : tuple of Constraint
-        Constraints at every node / at the last node.
+        Constraints at every node (and check point) / at the last node.
     bounds : mapping of str to (lb, ub)
         Default simple bounds on inputs, slow states, chain states and aux samples; each side a
         scalar or an array of shape ``(N + 1,)``. Node 0 of a slow or chain state is its start
         value (a parameter), so its bound is not applied there.
+    check_points : int
+        Extra points per node interval where the path constraints and the bounds are also
+        imposed (module docstring); 0 = at the nodes only. At a check point between nodes ``k``
+        and ``k + 1`` a bound takes the looser of the two nodes' values, so a bound that pins
+        one node (an end condition such as ``v_N = 0``) does not spread over the interval.
+        The split parts ``x_plus, x_minus`` of a split state are not defined at check points.
     """
 
     grid: SincGrid
@@ -179,10 +251,12 @@ class OptimalControlProblem:
     path_constraints: tuple[Constraint, ...] = ()
     terminal_constraints: tuple[Constraint, ...] = ()
     bounds: Mapping[str, tuple[object, object]] = dataclasses.field(default_factory=dict)
+    check_points: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.grid, SincGrid):
             raise ProblemDefinitionError("grid must be a nmpc.sinc.SincGrid.")
+        check_check_points(self.check_points)
         if len(self.input_orders) != len(self.inputs):
             raise ProblemDefinitionError(
                 f"{len(self.inputs)} inputs but {len(self.input_orders)} input orders; give "
@@ -410,18 +484,24 @@ class Transcription:
         Xfull = ca.horzcat(x0, X)
         Yfull = ca.horzcat(y0, Y)
 
+        def chain_at(at: np.ndarray, weights: Callable[[int], np.ndarray]) -> ca.SX:
+            """Chain states ``(ny, len(at))`` at times ``at`` (from the grid start) [s], with
+            ``weights(m)`` the ``m``-fold integration matrix there: exact sinc integrals."""
+            out = ca.SX(ny, at.size)
+            row = 0
+            for i, r in enumerate(pb.input_orders):
+                for level in range(r):  # level 0 is s (r-fold integral), level r-1 is s^(r-1)
+                    m = r - level  # integrations from u to this chain state
+                    polynomial = ca.SX.zeros(1, at.size)
+                    for ell in range(m):  # Taylor terms of the chain's start values
+                        coeff = ca.DM((at**ell / math.factorial(ell)).reshape(1, -1))
+                        polynomial += y0[row + ell] * coeff
+                    out[row, :] = polynomial + (ca.DM(weights(m)) @ U[i, :].T).T
+                    row += 1
+            return out
+
         # chain map y = Cy vec(U) + Cp y0 (nodes 1..N): exact repeated sinc integrals
-        chain = ca.SX(ny, K)
-        row = 0
-        for i, r in enumerate(pb.input_orders):
-            for level in range(r):  # level 0 is s (r-fold integral), level r-1 is s^(r-1)
-                m = r - level  # integrations from u to this chain state
-                polynomial = ca.SX.zeros(1, K)
-                for ell in range(m):  # Taylor terms of the chain's start values
-                    coeff = ca.DM((times**ell / math.factorial(ell)).reshape(1, -1))
-                    polynomial += y0[row + ell] * coeff
-                chain[row, :] = polynomial + (ca.DM(grid.weights(m)) @ U[i, :].T).T
-                row += 1
+        chain = chain_at(times, grid.weights)
         chain_tail = ca.vec(chain[:, 1:])
         self._Cy = ca.evalf(ca.jacobian(chain_tail, ca.vec(U)))
         self._Cp = ca.evalf(ca.jacobian(chain_tail, y0))
@@ -464,6 +544,57 @@ class Transcription:
 
         nodes = [values_at(k, None) for k in range(K)]
         terminal = values_at(N, QN)
+
+        # -- check points between the nodes. Their signal values are constant linear maps of
+        # (w, P), ``c = Lw w + Lp P``; lifting them as symbols ``C`` keeps every function of
+        # them node-local (a 6x6 Hessian block per point for the IWP torque, instead of a dense
+        # one through the sinc coupling), exactly as the chain states are lifted in `w`.
+        tc = check_times(grid, pb.check_points)
+        n_check = tc.size
+        nv = nu + nx + ny + na  # values per check point: [u; x; y; a]
+        C_sym = ca.SX.sym("c", nv * n_check)
+        C_mat = ca.reshape(C_sym, nv, n_check)
+        check_nodes: list[NodeVariables] = []
+        check_lin = ca.SX(0, 1)
+        if n_check:
+            S = ca.DM(grid.interpolation(grid.t0 + tc))  # (n_check, K)
+            # slow states: local Lagrange through the nearest nodes, not the global sinc
+            # interpolant (see CHECK_STATE_POINTS)
+            L = ca.DM(
+                local_lagrange_matrix(grid.t0 + tc, N, grid.T, min(CHECK_STATE_POINTS, K), grid.t0)
+            )
+            check_lin = ca.vec(
+                ca.vertcat(
+                    (S @ U.T).T,
+                    (L @ Xfull.T).T,
+                    chain_at(tc, lambda m: grid.integration(grid.t0 + tc, m)),
+                    (S @ A.T).T,
+                )
+            )
+            hint = "; the split parts are not defined at check points"
+            for j in range(n_check):
+                col = C_mat[:, j]
+                u_c, x_c = col[:nu], col[nu : nu + nx]
+                y_c, a_c = col[nu + nx : nu + nx + ny], col[nu + nx + ny :]
+                vals = {
+                    **{n: x_c[i] for i, n in enumerate(pb.states)},
+                    **{n: y_c[i] for i, n in enumerate(pb.chain_names)},
+                    **{n: u_c[i] for i, n in enumerate(pb.inputs)},
+                    **{n: a_c[i] for i, n in enumerate(pb.aux)},
+                    **{n: p[i] for i, n in enumerate(pb.parameters)},
+                }
+                no_q = ca.SX(0, 1)
+                node = NodeVariables(
+                    vals, hint=hint, x=x_c, y=y_c, u=u_c, a=a_c, q=no_q, p=p, t=float(tc[j])
+                )
+                check_nodes.append(node)
+        # row of every boundable signal in C_mat
+        check_row = {
+            **{n: i for i, n in enumerate(pb.inputs)},
+            **{n: nu + i for i, n in enumerate(pb.states)},
+            **{n: nu + nx + i for i, n in enumerate(pb.chain_names)},
+            **{n: nu + nx + ny + i for i, n in enumerate(pb.aux)},
+        }
 
         # Every nonlinear function is evaluated at one node only; the NLP couples the nodes
         # through *constant* linear maps (sinc weights). Keep that split explicit: `phi` stacks
@@ -520,6 +651,30 @@ class Transcription:
                 np.tile(_vector(c.lb, m, c.name), K),
                 np.tile(_vector(c.ub, m, c.name), K),
             )
+        for c in pb.path_constraints:
+            if not check_nodes:
+                break
+            cols = [local(c.expr(v), c.name) for v in check_nodes]
+            m = cols[0].numel()
+            add(
+                f"{c.name}@check",
+                ca.horzcat(*cols),
+                np.tile(_vector(c.lb, m, c.name), n_check),
+                np.tile(_vector(c.ub, m, c.name), n_check),
+            )
+        # simple bounds at the check points: linear rows in C (their values are set, with the
+        # looser-neighbour rule, by _apply_bound like the bounds at the nodes). A bound that is
+        # infinite on every interval (an end condition only) gets no rows: each would be a
+        # dense, never active row of the KKT system.
+        self._check_bound_rows: dict[str, np.ndarray] = {}
+        for name, (lb, ub) in pb.bounds.items() if check_nodes else ():
+            lo = _vector(lb, K, f"lower bound of {name}")
+            hi = _vector(ub, K, f"upper bound of {name}")
+            lo_c, hi_c = np.minimum(lo[:-1], lo[1:]), np.maximum(hi[:-1], hi[1:])
+            if np.all(np.isinf(lo_c) & np.isinf(hi_c)):
+                continue
+            add(f"check_bound:{name}", C_mat[check_row[name], :], -np.inf, np.inf)
+            self._check_bound_rows[name] = self._g_rows[f"check_bound:{name}"]
         for c in pb.terminal_constraints:
             add(c.name, local(c.expr(terminal), c.name), c.lb, c.ub)
         self._chain_bound_rows: dict[str, np.ndarray] = {}
@@ -555,33 +710,47 @@ class Transcription:
                     )
             return ca.sparsify(ca.evalf(jac))
 
+        # the lifted variables seen by the node-local functions: w, then the check values that
+        # a nonlinear function uses; the others (bounds only) are replaced by their linear
+        # expressions, so they cost a sparse row of D and E and no Hessian work
+        w_base = w
+        kept: list[int] = []
+        if n_check:
+            used = np.array(ca.which_depends(phi, C_sym, 1, False), dtype=bool)
+            kept, dropped = np.flatnonzero(used).tolist(), np.flatnonzero(~used).tolist()
+            g_lin = ca.substitute(g_lin, C_sym[dropped], check_lin[dropped])
+            w = ca.vertcat(w_base, C_sym[kept])
         self._maps = {
             "C": constant(g_lin, phi_sym),
             "D": constant(g_lin, w),
             "E": constant(g_lin, P),
             "c_f": constant(cost, phi_sym).T,
         }
+        if n_check and kept:
+            self._maps["Lw"] = constant(check_lin[kept], w_base)
+            self._maps["Lp"] = constant(check_lin[kept], P)
         g_w = ca.substitute(g_lin, phi_sym, phi)
         cost_w = ca.substitute(cost, phi_sym, phi)
         Q_w = ca.substitute(Q, phi_sym, phi)
         node_w = ca.Function(
             "node_values_w", [w, P], [U, Xfull, A, Yfull, Q_w, cost_w, g_w, chain_tail]
         )
-        self._derivatives(w, P, phi, node_w, lifted)
+        self._derivatives(w, P, phi, node_w, lifted, int(w_base.numel()))
         self.nz = int(z.numel())
         self._layout(xd_rows)
 
     def _derivatives(
-        self, w: ca.SX, P: ca.SX, phi: ca.SX, node_w: ca.Function, lifted: bool
+        self, w: ca.SX, P: ca.SX, phi: ca.SX, node_w: ca.Function, lifted: bool, nw: int
     ) -> None:
         """The NLP and its exact derivatives from the node-local functions ``phi``.
 
-        With ``w = M z + Np P`` (``M = I`` when lifted): ``g = C phi + D w + E P``,
-        ``J = (C dphi/dw + D) M``, ``grad f = M^T dphi/dw^T c_f``,
-        ``H = M^T (sum_r mu_r d2phi_r/dw2) M`` with ``mu = sigma c_f + C^T lambda``.
+        With ``w = M z + Np P`` (``M = I`` when lifted, then the check-point rows
+        ``Lw M``, ``Lw Np + Lp``): ``g = C phi + D w + E P``, ``J = (C dphi/dw + D) M``,
+        ``grad f = M^T dphi/dw^T c_f``, ``H = M^T (sum_r mu_r d2phi_r/dw2) M`` with
+        ``mu = sigma c_f + C^T lambda``. ``nw`` is the size of ``w`` without the check values.
         """
         C, D, E, c_f = (self._maps[k] for k in ("C", "D", "E", "c_f"))
-        nw, nP = int(w.numel()), int(P.numel())
+        nP = int(P.numel())
         if lifted:
             M = ca.sparsify(ca.DM.eye(nw))
             Np = ca.DM(nw, nP)
@@ -595,6 +764,10 @@ class Transcription:
                 nx, ny = self.sizes["x"], self.sizes["y"]
                 Np[nzc:, nx : nx + ny] = self._Cp
             M, Np = ca.sparsify(M), ca.sparsify(Np)
+        if "Lw" in self._maps:
+            Lw, Lp = self._maps["Lw"], self._maps["Lp"]
+            M = ca.sparsify(ca.vertcat(M, ca.mtimes(Lw, M)))
+            Np = ca.sparsify(ca.vertcat(Np, ca.mtimes(Lw, Np) + Lp))
         mu = ca.SX.sym("mu", phi.numel())
         phi_fn = ca.Function("phi", [w, P], [phi])
         dphi_fn = ca.Function("dphi", [w, P], [ca.jacobian(phi, w)])
@@ -682,6 +855,13 @@ class Transcription:
                 f"bounds of {name} are empty at node(s) {np.flatnonzero(lo > hi).tolist()} "
                 "(lower > upper)."
             )
+        if name in self._check_bound_rows:
+            # between nodes k and k+1 the looser of their bounds: a bound pinning one node
+            # (an end condition) must not spread over the interval
+            rows = self._check_bound_rows[name]
+            c = rows.size // self.grid.N
+            lbg[rows] = np.repeat(np.minimum(lo[:-1], lo[1:]), c)
+            ubg[rows] = np.repeat(np.maximum(hi[:-1], hi[1:]), c)
         if name in self.problem.split_states:
             # x = x+ - x-: lb <= x <= ub  <=>  x+ in [max(lb,0), max(ub,0)], x- likewise
             self._apply_bound(lbx, ubx, lbg, ubg, f"{name}_plus",
@@ -812,10 +992,12 @@ class Transcription:
             ``guess``, when also given, replaces its primal point (e.g. a time-shifted plan).
         bounds : mapping, optional
             Per-solve overrides of the simple bounds, ``name -> (lb, ub)`` with scalars or
-            ``(N + 1,)`` arrays.
+            ``(N + 1,)`` arrays. At check points they apply to the signals that have check
+            rows (a default bound finite on some interval), with the looser-neighbour rule.
         free_start : bool, optional
             Do not enforce the path constraints at node 0 (use when the first inputs are fixed
-            to continue a running plan: node 0 is then fully determined).
+            to continue a running plan: node 0 is then fully determined). Check points stay
+            enforced: the plan is followed from node 0 on, and they are not fixed by it.
 
         Returns
         -------

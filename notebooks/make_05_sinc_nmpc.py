@@ -54,6 +54,30 @@ cells = [
         "display(plots.fig6_3(plan))\ndisplay(plots.fig6_5(plan))"
     ),
     nbf.v4.new_markdown_cell(
+        "### Bounds between the nodes\n\nThe bounds are enforced at the nodes; between them "
+        "the band-limited plan overshoots (the wiggle of Fig. 6.5: `|tau|` 2.9 % above "
+        "`tau_m`). `check_points=1` also imposes them at the middle of every interval "
+        "(evaluated through the same sinc maps, so the NLP keeps its 124 variables) and backs "
+        "them off by `0.07 / (c + 1)^2` = 1.75 %, so that the whole plan stays below `tau_m`. "
+        "A cold solve costs about 1.3x and a warm re-plan about 1.8x as much, which is why it is "
+        "not the default. (A back-off alone does not work: the optimum moves its peaks between "
+        "the nodes.)"
+    ),
+    nbf.v4.new_code_cell(
+        "import dataclasses\n\nfrom nmpc.problems import IWP_PLAN_TABLE_6_1\n\n"
+        "tau_m = IWP_PLAN_TABLE_6_1.tau_max\n"
+        "checked = WheeledPendulumPlanner(\n"
+        "    dataclasses.replace(IWP_PLAN_TABLE_6_1, check_points=1), planner.compiled\n)\n"
+        "safe = checked.plan()\n"
+        "for name, p in [('nodes only', plan), ('check points + back-off', safe)]:\n"
+        "    peak, when = p.peak()  # the whole plan: fine grid, then refined maxima\n"
+        "    print(f'{name:24s} max |tau|/tau_m {peak / tau_m:.4f} (t = {when:.2f} s), '\n"
+        "          f'{p.result.iterations} iterations, {1e3 * p.result.solve_time:.0f} ms, '\n"
+        "          f'cost {p.result.cost:.5f}')\n"
+        "assert plan.peak()[0] > tau_m and safe.peak()[0] <= tau_m\n"
+        "display(plots.fig6_5(safe, check_points=1))"
+    ),
+    nbf.v4.new_markdown_cell(
         "Tracking (Remark 6.1): the full pendulum under the linear lower-level controller "
         "(`kp = 828.42`, `kv = 46.052`), simulated in one compiled CasADi `mapaccum` of RK4 "
         "steps. With feed-forward of the planned accelerations the errors vanish; the PD loop "

@@ -18,6 +18,7 @@ from nmpc.sinc import (
     interpolate,
     interpolation_matrix,
     lagrange_interpolation_matrix,
+    local_lagrange_matrix,
     quadrature_weights,
     sinc_weights,
 )
@@ -150,3 +151,24 @@ def test_unsupported_orders_are_errors():
         integration_matrix(np.array([1.0]), N, T, order=5)
     with pytest.raises(GridError):
         derivative_matrix(np.array([1.0]), N, T, order=3)
+
+
+def test_local_lagrange_is_exact_for_cubics_and_sparse():
+    """The check-point interpolation of slow states: exact on cubics, ``points`` nonzeros per
+    row, the samples themselves at the nodes, windows shifted inwards at the ends."""
+    t = np.linspace(0.0, N * T, 257)
+    cubic = lambda s: 0.3 - 1.2 * s + 0.5 * s**2 - 0.07 * s**3  # noqa: E731
+    L = local_lagrange_matrix(t, N, T, 4)
+    assert np.allclose(L @ cubic(T * np.arange(N + 1)), cubic(t), atol=1e-10)
+    assert np.all(np.count_nonzero(np.abs(L) > 0, axis=1) <= 4)
+    assert np.allclose(L.sum(axis=1), 1.0)
+    nodes = T * np.arange(N + 1)
+    assert np.allclose(local_lagrange_matrix(nodes, N, T, 4), np.eye(N + 1), atol=1e-12)
+    assert np.flatnonzero(local_lagrange_matrix([0.1], N, T, 4)[0]).tolist() == [0, 1, 2, 3]
+    last = np.flatnonzero(local_lagrange_matrix([N * T - 0.1], N, T, 4)[0])
+    assert last.tolist() == [N - 3, N - 2, N - 1, N]
+    for bad in ({"points": 1}, {"points": N + 2}, {"points": 2.5}):
+        with pytest.raises(GridError):
+            local_lagrange_matrix(t, N, T, **bad)
+    with pytest.raises(GridError, match="inside"):
+        local_lagrange_matrix([N * T + 1.0], N, T)

@@ -67,15 +67,19 @@ def _double_integrator(grid: SincGrid, **kw) -> OptimalControlProblem:
     )
 
 
-@pytest.mark.parametrize("formulation", ["condensed", "lifted"])
-def test_derivatives_handed_to_ipopt_are_exact(formulation):
+@pytest.mark.parametrize(
+    ("formulation", "check_points"),
+    [("condensed", 0), ("lifted", 0), ("condensed", 2), ("lifted", 1)],
+)
+def test_derivatives_handed_to_ipopt_are_exact(formulation, check_points):
     """The structured gradient/Jacobian/Hessian equal CasADi's AD of the same NLP (a sparse
-    gradient once reached IPOPT scrambled: this would catch it)."""
+    gradient once reached IPOPT scrambled: this would catch it), also with the lifted
+    check-point values."""
     import dataclasses
 
     from nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
 
-    pp = dataclasses.replace(IWP_PLAN_TABLE_6_1, formulation=formulation)
+    pp = dataclasses.replace(IWP_PLAN_TABLE_6_1, formulation=formulation, check_points=check_points)
     tr = WheeledPendulumPlanner(pp, compiled_model("wheeled_pendulum")).transcription
     rng = np.random.default_rng(3)
     z = 0.1 * rng.standard_normal(tr.nz)
