@@ -863,6 +863,8 @@ class ExperimentSettings:
             # for the robot's disc (the unknown obstacles sit on that plan); the sensed
             # obstacles make this loop re-route anyway
             plan_for="robot",
+            # so are its bubbles: fixed (the unknown obstacles and faults were placed for them)
+            bubble_size="fixed",
         )
 
 

@@ -272,7 +272,9 @@ class KinematicNavigator:
     ) -> None:
         self.model = model
         self.parameters = parameters
-        self.settings = settings or NavigationSettings()
+        # fixed bubbles: the speed suprema (3.29) are computed per bubble radius, and the
+        # adaptive sizes were not measured with the kinematic law
+        self.settings = settings or NavigationSettings(bubble_size="fixed")
         self.limits = limits or KinematicSettings()
         self.switching = UnicycleNavigator(model, scene, parameters, self.settings)
         self.laws = {k: unicycle_kinematic_law(k, parameters, model) for k in ("A", "B")}

@@ -378,6 +378,37 @@ def _random_jobs(count: int, master_seed: int, scenes: RandomSceneSettings) -> l
     return jobs
 
 
+def _navigation_files(item: str, paths: list[str]) -> list[str]:
+    """The navigation scenario files among ``paths`` (what a glob or folder matched); the
+    others (experiment, wheeled pendulum, helicopter files are run by ``switchpot run``) are
+    named on stderr and left out. A malformed file is not left out: it fails in
+    :func:`_file_job` with its own message."""
+    from switchpot.scenario import ScenarioError, scenario_kind
+
+    kept, skipped = [], []
+    for path in paths:
+        try:
+            kind = scenario_kind(path)
+        except ScenarioError:
+            kind = "navigation"
+        if kind == "navigation":
+            kept.append(path)
+        else:
+            skipped.append(f"{path} ({kind})")
+    if skipped:
+        print(
+            f"switchpot sweep: {item!r}: leaving out {len(skipped)} file(s) of another kind "
+            f"(the sweep runs navigation scenarios; use switchpot run for these): "
+            + ", ".join(skipped),
+            file=sys.stderr,
+        )
+    if not kept:
+        raise SweepError(
+            f"sweep spec item {item!r}: no navigation scenario among its {len(paths)} file(s)."
+        )
+    return kept
+
+
 def _file_job(path: str) -> Job:
     from switchpot.scenario import ScenarioError, load_scenario
 
@@ -479,16 +510,17 @@ def parse_spec(
                     scenario=BUILTIN[item](),
                 )
             )
-        elif glob.has_magic(item):
-            matches = sorted(glob.glob(item))
-            if not matches:
-                raise SweepError(f"sweep spec item {item!r}: the pattern matches no file.")
-            jobs += [_file_job(m) for m in matches]
-        elif Path(item).is_dir():
-            matches = sorted(str(p) for p in Path(item).glob("*.toml"))
-            if not matches:
-                raise SweepError(f"sweep spec item {item!r}: the folder has no .toml scenario.")
-            jobs += [_file_job(m) for m in matches]
+        elif glob.has_magic(item) or Path(item).is_dir():
+            if glob.has_magic(item):
+                matches = sorted(glob.glob(item))
+                if not matches:
+                    raise SweepError(f"sweep spec item {item!r}: the pattern matches no file.")
+            else:
+                matches = sorted(str(p) for p in Path(item).glob("*.toml"))
+                if not matches:
+                    raise SweepError(f"sweep spec item {item!r}: the folder has no .toml scenario.")
+            navigation = _navigation_files(item, matches)
+            jobs += [_file_job(m) for m in navigation]
         elif item.endswith(".toml") or Path(item).exists():
             jobs.append(_file_job(item))
         else:
@@ -1157,7 +1189,8 @@ def _sweep_locked(
 SWEEP_DESCRIPTION = """\
 Run many unicycle navigations and tabulate their certificates.
 
-SPEC items: built-in scenario names (maze), scenario .toml files (globs and folders are expanded),
+SPEC items: built-in scenario names (maze), navigation .toml files (globs and folders are expanded;
+files of other kinds found there are named and left out: `switchpot run` runs those),
 or random:N for N random 2-D scenes (3-5 m rooms with 2-8 circles, start and goal at least
 1.05 Ro from every obstacle, random headings), scene k seeded from --seed so it can be rebuilt
 alone (switchpot.sweep.random_scenario(switchpot.sweep.scene_seed(SEED, k))).

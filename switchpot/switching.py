@@ -113,14 +113,18 @@ class NavigationSettings:
         (default), or at the target as in Sec. 3.5.1 (see :meth:`UnicycleNavigator.decide`).
         On 60 seeded random rooms, ("bubble", "step") reached 40 goals, 20 had no path for the
         bubble, none stalled; ("robot", "target") stalled in about a third of them.
-    bubble_size : {"fixed", "adaptive"}
-        "fixed" (default): every travelling bubble has the workspace radius ``Ro = sigma_o Ri``
-        (Sec. 3.5.1). "adaptive": a new bubble takes the largest of ``bubble_levels`` free radii
-        in ``[bubble_min_fraction R, R]`` that is free at its centre, so passages narrower than
-        ``2 Ro`` (but wider than ``2 (Ri + bubble_min_fraction R)``) can be passed; with
-        ``plan_for="bubble"`` the plan is then made for the smallest bubble. Each radius has its
-        own ``chi_m`` (computed once, in :meth:`UnicycleNavigator.prepare`) and its own step
-        limit ``sigma_s R_k`` (see :meth:`UnicycleNavigator.step_limit`).
+    bubble_size : {"adaptive", "fixed"}
+        "adaptive" (default): a new bubble takes the largest of ``bubble_levels`` free radii in
+        ``[bubble_min_fraction R, R]`` that is free at its centre, so passages narrower than
+        ``2 Ro`` (but wider than ``2 (Ri + bubble_min_fraction R)``) can be passed; the plan is
+        made for the largest of these sizes that has a path (``Ro`` first, so a map the fixed
+        bubble passes keeps its route). Each radius has its own ``chi_m`` (computed once, in
+        :meth:`UnicycleNavigator.prepare`) and its own step limit ``sigma_s R_k`` (see
+        :meth:`UnicycleNavigator.step_limit`). "fixed": every travelling bubble has the
+        workspace radius ``Ro = sigma_o Ri`` (Sec. 3.5.1). On 1000 random rooms
+        (``benchmarks/bench_adaptive_bubbles.py``) "adaptive" reaches 952 goals, "fixed" 653
+        (345 without a path for the fixed bubble); none is unsafe with either, and the default
+        maze is the same run.
     bubble_min_fraction : float
         Smallest free radius of an adaptive bubble as a fraction of ``R = Ro - Ri``, in
         ``(0, 1]``. The default 0.1 (with Table 3.1, a smallest bubble of radius ``1.1 Ri``)
@@ -150,7 +154,7 @@ class NavigationSettings:
     stall_time: float = 60.0
     plan_for: Literal["bubble", "robot"] = "bubble"
     bubble_axis: Literal["step", "target"] = "step"
-    bubble_size: Literal["fixed", "adaptive"] = "fixed"
+    bubble_size: Literal["fixed", "adaptive"] = "adaptive"
     bubble_min_fraction: float = 0.1
     bubble_levels: int = 6
     bubble_preference: float = 0.5

@@ -169,7 +169,7 @@ def test_experiment_refuses_bad_task_lists():
 
 
 def test_an_infeasible_start_names_the_problem(navigator):
-    with pytest.raises(NavigationError, match="clearance .* < Ro"):
+    with pytest.raises(NavigationError, match=r"clearance .* < .*(Ro|smallest adaptive bubble)"):
         navigator.run([2.0, 1.0, 0.0], GOOD_GOAL)  # on wall A
     with pytest.raises(NavigationError, match="infeasible"):
         navigator.run([0.8, 0.8, 0.0, 0.5, 0.0], GOOD_GOAL)  # too fast for any bubble

@@ -7,14 +7,17 @@ Outcomes are counted and printed in pytest's terminal summary (see ``conftest.py
 * planner: ``planned`` / ``no_path`` over 300 seeded scenes, and 200 more drawn by hypothesis
   (derandomised, no example database);
 * navigation (48 seeded scenes with Table 3.1's robot): ``reached`` (the certificate holds),
-  ``stalled, gap < 2 Ro`` / ``stalled, other`` (see :func:`classify`), ``no_path``.
+  ``stopped safely, narrow plan`` / ``stopped safely, other`` (see :func:`classify`),
+  ``no_path``.
 
 A *stall* is a run that ends without reaching the goal (the navigator stops it once the robot
 has made no progress for ``stall_time``, reporting ``certificate.stalled``, or it reaches
 ``t_max``) while every bound held and the robot was inside its active bubble all along. It is
-the safe outcome Alg. 3.5.1 promises when no feasible bubble leads on; it is split by cause:
-the plan (made for the robot's disc, radius ``Ri``) uses a bubble narrower than the robot's
-fixed bubble ``Ro = 2 Ri``, which the fixed bubble cannot pass, or not.
+the safe outcome Alg. 3.5.1 promises when no feasible bubble leads on; it is split by whether
+the plan passes gaps narrower than the full bubble ``Ro = 2 Ri`` (the default adaptive bubbles
+shrink there, with a smaller gain) or not. With fixed bubbles (session 1) these 48 rooms gave
+32 reached, 16 no path; with adaptive ones 43 reached, 2 stopped safely at ``t_max``, 3 no
+path.
 """
 
 from __future__ import annotations
@@ -178,7 +181,8 @@ def navigation_scene(seed: int) -> tuple[Scene, np.ndarray, np.ndarray]:
 
 
 def classify(result: NavigationResult, settings_: NavigationSettings) -> str:
-    """``reached``, ``stalled, gap < 2 Ro``, ``stalled, other``, or ``UNSAFE: ...``.
+    """``reached``, ``stopped safely, narrow plan``, ``stopped safely, other``, or
+    ``UNSAFE: ...``.
 
     Parameters
     ----------
@@ -212,7 +216,7 @@ def classify(result: NavigationResult, settings_: NavigationSettings) -> str:
     if failed:
         return "UNSAFE: " + ", ".join(failed)
     narrow = bool((result.plan.radii() < P.Ro).any())
-    return "stalled, gap < 2 Ro" if narrow else "stalled, other"
+    return "stopped safely, narrow plan" if narrow else "stopped safely, other"
 
 
 def test_random_scenes_reach_the_goal_or_stop_safely_inside_the_bubble():
@@ -244,8 +248,8 @@ def test_random_scenes_reach_the_goal_or_stop_safely_inside_the_bubble():
     record("random scenes: navigation", tally)
     assert not unsafe, unsafe
     assert sum(tally.values()) == len(NAVIGATION_SEEDS)
-    # most rooms are passable for the fixed bubble; the stalls are not a silent majority
-    assert tally["reached"] >= len(NAVIGATION_SEEDS) // 2, tally
+    # the safe stops are not a silent majority: most rooms are reached
+    assert tally["reached"] >= 0.8 * len(NAVIGATION_SEEDS), tally
 
 
 @pytest.mark.parametrize("seed", [3, 5])

@@ -88,7 +88,7 @@ def assert_safe(nav: UnicycleNavigator, result: NavigationResult, scene: Scene) 
 # -- a narrow passage ----------------------------------------------------------------------------
 def test_fixed_bubbles_have_no_path_through_the_narrow_passage():
     with pytest.raises(NoPathError, match="no path"):
-        navigator(NARROW, NavigationSettings()).run(START, GOAL)
+        navigator(NARROW, NavigationSettings(bubble_size="fixed")).run(START, GOAL)
 
 
 def test_adaptive_bubbles_pass_the_narrow_passage_with_every_bound():
@@ -213,8 +213,9 @@ def test_adaptive_settings_are_validated():
     ):
         with pytest.raises(InvalidParameterError, match=next(iter(bad))):
             NavigationSettings(**bad)
-    assert NavigationSettings().bubble_size == "fixed"
-    assert navigator(NARROW, NavigationSettings()).bubble_radii == (P.R,)
+    assert NavigationSettings().bubble_size == "adaptive"
+    assert navigator(NARROW, NavigationSettings(bubble_size="fixed")).bubble_radii == (P.R,)
+    assert len(navigator(NARROW, NavigationSettings()).bubble_radii) == 6
 
 
 def test_start_too_close_for_the_smallest_bubble_is_refused():
@@ -259,12 +260,13 @@ def test_sweep_passes_bubble_size_through_with_its_own_fingerprints():
     plain = parse_spec(["random:2", "maze"], seed=3)
     fixed = parse_spec(["random:2", "maze"], seed=3, bubble_size="fixed")
     adaptive = parse_spec(["random:2", "maze"], seed=3, bubble_size="adaptive")
-    # same ids; "fixed" resumes logs written without the option, "adaptive" never does
+    # same ids; the default ("adaptive") resumes logs written without the option, "fixed"
+    # never takes them
     assert [j.job_id for j in plain] == [j.job_id for j in fixed] == [j.job_id for j in adaptive]
-    assert [j.fingerprint for j in plain] == [j.fingerprint for j in fixed]
-    assert not {j.fingerprint for j in plain} & {j.fingerprint for j in adaptive}
-    assert all(j.build().settings.bubble_size == "adaptive" for j in adaptive)
-    assert all(j.build().settings.bubble_size == "fixed" for j in fixed + plain)
+    assert [j.fingerprint for j in plain] == [j.fingerprint for j in adaptive]
+    assert not {j.fingerprint for j in plain} & {j.fingerprint for j in fixed}
+    assert all(j.build().settings.bubble_size == "adaptive" for j in adaptive + plain)
+    assert all(j.build().settings.bubble_size == "fixed" for j in fixed)
     # the scene itself is untouched
     np.testing.assert_array_equal(adaptive[0].build().start, plain[0].build().start)
     with pytest.raises(SweepError, match="bubble-size"):
@@ -281,7 +283,8 @@ def test_sweep_passes_bubble_size_through_with_its_own_fingerprints():
 def test_an_adaptive_sweep_runs_in_the_pool_as_it_runs_here(tmp_path):
     """The option reaches the worker processes (their warm-up prepares the adaptive navigator)
     and the rows hold the certificates of in-process adaptive runs, bit for bit; a rerun with
-    the option resumes, one without it does not take the adaptive rows for fixed ones."""
+    the option resumes, one with ``bubble_size="fixed"`` does not take the adaptive rows for
+    fixed ones."""
     from switchpot.runner import navigate
     from switchpot.sweep import CERTIFICATE_COLUMNS, parse_spec, run_sweep
 
@@ -297,6 +300,6 @@ def test_an_adaptive_sweep_runs_in_the_pool_as_it_runs_here(tmp_path):
             continue
         assert {c: row[c] for c in CERTIFICATE_COLUMNS} == certificate
     assert run_sweep(jobs, tmp_path, workers=1, progress=False).skipped == 2
-    fixed = parse_spec(["random:2"], seed=2005)
+    fixed = parse_spec(["random:2"], seed=2005, bubble_size="fixed")
     logged = {r["fingerprint"] for r in report.rows}
     assert not logged & {j.fingerprint for j in fixed}

@@ -95,6 +95,19 @@ def test_navigation_reader_refuses_other_kinds_and_the_sweep_says_why():
         parse_spec([str(PENDULUM)])
 
 
+def test_a_sweep_glob_keeps_the_navigation_files_and_names_the_others(capsys):
+    from switchpot.sweep import SweepError, parse_spec
+
+    jobs = parse_spec([str(ROOT / "*.toml")])
+    assert {j.name for j in jobs} == {
+        p.stem for p in ROOT.glob("*.toml") if scenario_kind(p) == "navigation"
+    }
+    err = capsys.readouterr().err
+    assert "three_robots_noise.toml (experiment)" in err and "helicopter" in err
+    with pytest.raises(SweepError, match="no navigation scenario"):
+        parse_spec([str(ROOT / "helicopter*.toml")])
+
+
 # -- each kind runs to a certificate ---------------------------------------------------------------
 def test_injected_obstacle_file_reaches_the_goal_without_touching_anything(tmp_path, capsys):
     code, info = run_cli(OBSTACLE, tmp_path)

@@ -109,7 +109,8 @@ def test_find_free_bubble_detours_and_reports_a_blocked_robot():
 def test_start_or_goal_too_close_to_an_obstacle_is_refused(which):
     scenario = default_scenario()
     start, goal = scenario.start.copy(), scenario.goal.copy()
-    point = np.array([2.0 - 0.3, 1.0])  # 0.3 m from wall A, less than Ro = 0.406 m
+    # 0.2 m from wall A: less than Ro = 0.406 m and than the smallest adaptive bubble's 0.223 m
+    point = np.array([2.0 - 0.2, 1.0])
     if which == "start":
         start[:2] = point
     else:
@@ -151,18 +152,22 @@ def test_certificate_fails_when_any_bound_fails():
 def test_a_robot_that_makes_no_progress_is_stopped_and_reported_as_stalled():
     """With the dissertation's choices (plan for the robot's disc, X axis at the target) this
     random room has a gap the robot's bubble cannot pass: the run ends early (not at t_max),
-    safely inside the bubble, and says it stalled. With the defaults (plan for the bubble) the
-    same room is refused up front."""
+    safely inside the bubble, and says it stalled. Planned for the fixed bubble the same room is
+    refused up front; with the default adaptive bubbles the robot passes the gap and arrives."""
     from switchpot.planner import NoPathError
     from switchpot.runner import navigate
     from switchpot.sweep import random_scenario, scene_seed
 
     scenario = random_scenario(scene_seed(2005, 0))
-    dissertation = dataclasses.replace(scenario.settings, plan_for="robot", bubble_axis="target")
+    dissertation = dataclasses.replace(
+        scenario.settings, plan_for="robot", bubble_axis="target", bubble_size="fixed"
+    )
     c = navigate(dataclasses.replace(scenario, settings=dissertation)).certificate
     assert c.stalled and not c.goal_reached and not c.holds
     assert c.time < scenario.settings.t_max / 2
     assert not c.left_bubble and c.max_torque_ratio <= 1 and c.max_kinetic_ratio <= 1
     assert c.min_clearance > 0
+    fixed = dataclasses.replace(scenario.settings, bubble_size="fixed")
     with pytest.raises(NoPathError):
-        navigate(scenario)
+        navigate(dataclasses.replace(scenario, settings=fixed))
+    assert navigate(scenario).certificate.holds
