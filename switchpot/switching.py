@@ -885,6 +885,7 @@ class UnicycleNavigator:
         ``bubble_size="adaptive"`` the largest of its sizes that has a path, down to
         :attr:`min_bubble_radius`) or its disc (``Ri``), as ``settings.plan_for`` says."""
         adaptive = self.settings.bubble_size == "adaptive"
+        p = self.parameters
         for label, point in (("start", start), ("goal", goal)):
             clearance = float(self.scene.clearance(np.asarray(point, dtype=float)[None, :2])[0])
             if adaptive and clearance < self.min_bubble_radius:
@@ -893,6 +894,15 @@ class UnicycleNavigator:
                     f"< {self.min_bubble_radius:.3f} m, the radius of the robot's smallest "
                     f"adaptive bubble (Ri + bubble_min_fraction (Ro - Ri)); move the {label} "
                     "further from every obstacle or lower bubble_min_fraction."
+                )
+            if adaptive and label == "goal" and clearance < p.Ri + p.R_last:
+                # the final bubble (free radius delta Ri) is centred on the goal and is not
+                # searched for: it must be free there, and it can be larger than the smallest
+                # adaptive bubble
+                raise NavigationError(
+                    f"the goal {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
+                    f"< {p.Ri + p.R_last:.3f} m, the radius of the final bubble ((1 + delta) Ri) "
+                    "centred on it; move the goal further from every obstacle or lower delta."
                 )
             if not adaptive and clearance < self.parameters.Ro:
                 raise NavigationError(

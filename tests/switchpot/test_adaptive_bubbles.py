@@ -225,6 +225,18 @@ def test_start_too_close_for_the_smallest_bubble_is_refused():
         navigator(NARROW).run([2.0 - 0.2, 0.5, 0.0], GOAL)  # 0.2 m from the wall
 
 
+def test_goal_too_close_for_the_final_bubble_is_refused():
+    """The final bubble (free radius delta Ri = 2.5 cm) is larger than the smallest adaptive
+    one (2.0 cm) and is not searched for: a goal between the two clearances is refused."""
+    from switchpot.switching import NavigationError
+
+    nav = navigator(NARROW)
+    clearance = 0.5 * (nav.min_bubble_radius + P.Ri + P.R_last)
+    assert nav.min_bubble_radius < clearance < P.Ri + P.R_last
+    with pytest.raises(NavigationError, match="final bubble"):
+        nav.run(START, [2.0 + clearance, 0.5, 0.0])
+
+
 # -- random rooms --------------------------------------------------------------------------------
 @settings(
     max_examples=12,
