@@ -28,6 +28,36 @@ COST_CHOICE = (
 _PLAN_FIELDS = {f.name for f in dataclasses.fields(IWPPlanParameters)} - {"goal"}
 
 
+@dataclasses.dataclass(frozen=True)
+class PlanJobSettings:
+    """What :func:`nmpc_iwp` does around the plan itself.
+
+    Attributes
+    ----------
+    early_iterations : int
+        IPOPT iteration budget of the early-stopped plan of Fig. 6.4 (>= 1).
+    perturbation : float
+        Relative error of the tracking plant's ``Iyy, Izz, cz`` against the planner's model,
+        in ``(-1, 1)`` (0: the plant is the model).
+    """
+
+    early_iterations: int = 10
+    perturbation: float = 0.0
+
+    def __post_init__(self) -> None:
+        early = self.early_iterations
+        if isinstance(early, bool) or not isinstance(early, int) or not 1 <= early <= 100_000:
+            raise ProblemDefinitionError(
+                f"PlanJobSettings.early_iterations = {early!r} must be a whole number in "
+                "[1, 100000]."
+            )
+        value = self.perturbation
+        if isinstance(value, bool) or not isinstance(value, int | float) or not -1 < value < 1:
+            raise ProblemDefinitionError(
+                f"PlanJobSettings.perturbation = {value!r} must be a relative error in (-1, 1)."
+            )
+
+
 def path_deviation(plan: IWPPlan, samples: int = 1501) -> float:
     """Largest distance [m] of the planned path from the straight segment start -> goal."""
     t = np.linspace(plan.t_start, plan.t_end, samples)

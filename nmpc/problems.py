@@ -61,6 +61,7 @@ import models
 from nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from nmpc.sinc import SincGrid
 from nmpc.transcription import (
+    FORMULATIONS,
     Constraint,
     NodeVariables,
     OptimalControlProblem,
@@ -176,6 +177,11 @@ class IWPPlanParameters:
         if self.terminal not in ("weighted", "equality"):
             raise ProblemDefinitionError(
                 f"terminal = {self.terminal!r}; use 'weighted' or 'equality'."
+            )
+        if self.formulation not in FORMULATIONS:
+            # caught here, with the other settings, not when the NLP is built
+            raise ProblemDefinitionError(
+                f"formulation = {self.formulation!r}; use one of {', '.join(FORMULATIONS)}."
             )
         for name in ("terminal_weight", "terminal_smoothing", "tau_norm"):
             if not getattr(self, name) > 0.0:

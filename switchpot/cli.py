@@ -331,6 +331,9 @@ switchpot/scenario.py, one example per kind in scenarios/):
   helicopter        the hover-mode helicopter (Ch. 5) flying a 3-D path: start, goal,
                     sampled, [map] (spheres, segments, triangles, bounds, [map.terrain]),
                     [helicopter], [control], [vehicle]
+  nmpc              one sinc-collocation NMPC plan of the wheeled pendulum (Ch. 6), tracked:
+                    goal, [plan], [job]; it holds when IPOPT solves it and the torque and
+                    pitch bounds hold on the whole plan (set check_points = 1 in [plan])
 
 Exit codes: 0 every bound held, 2 bad input (a bad file writes nothing), 3 the run finished
 but its certificate does not hold (see summary.json).
@@ -345,6 +348,7 @@ examples:
   switchpot run scenarios/unknown_obstacle.toml     an obstacle appears in the next bubble
   switchpot run scenarios/pendulum_corridor.toml    the wheeled pendulum
   switchpot run scenarios/helicopter_room.toml --sampled
+  switchpot run scenarios/nmpc_plan.toml            an NMPC plan to a goal of yours
   switchpot run multi-robot                         a built-in scenario of another kind
 """
 

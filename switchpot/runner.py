@@ -29,6 +29,7 @@ from switchpot.scenario import (
     AnyScenario,
     ExperimentScenario,
     HelicopterScenario,
+    NmpcScenario,
     PendulumScenario,
     Scenario,
 )
@@ -164,7 +165,7 @@ def run_scenario(
 
     Parameters
     ----------
-    scenario : Scenario, ExperimentScenario, PendulumScenario or HelicopterScenario
+    scenario : Scenario, ExperimentScenario, PendulumScenario, HelicopterScenario or NmpcScenario
         From :func:`switchpot.scenario.load_scenario_file` (or built by hand).
     out_dir : path
     gif : bool, optional
@@ -238,4 +239,73 @@ def run_scenario(
             gif=gif,
             source=scenario.source,
         )
+    if isinstance(scenario, NmpcScenario):
+        return run_nmpc_plan(scenario, out)
     raise TypeError(f"not a scenario: {scenario!r}")
+
+
+def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]:
+    """Plan, track and plot one sinc-collocation NMPC problem (``kind = "nmpc"``).
+
+    :func:`nmpc.nmpc_iwp` on the scenario's :class:`~nmpc.problems.IWPPlanParameters`, with a
+    ``certificate`` added for the command line: it holds when IPOPT solved the plan *and* the
+    torque and pitch bounds hold on the whole band-limited plan (its refined peaks), not only
+    at the nodes where they are enforced. Node-only plans (``check_points = 0``, Sec. 6.3)
+    overshoot the torque bound between the nodes by a few per cent and so do not hold;
+    ``check_points = 1`` (with its matched back-off) makes them hold.
+
+    Parameters
+    ----------
+    scenario : NmpcScenario
+    out_dir : path
+        Figs. 6.2-6.6 as PNG and ``summary.json``.
+
+    Returns
+    -------
+    dict
+        :func:`nmpc.nmpc_iwp`'s summary, with ``scenario``, ``source``, ``certificate`` and
+        ``files``.
+    """
+    import dataclasses
+
+    import nmpc
+
+    out = Path(out_dir)
+    options = {
+        f.name: getattr(scenario.plan, f.name)
+        for f in dataclasses.fields(scenario.plan)
+        if f.name != "goal"
+    }
+    info = nmpc.nmpc_iwp(
+        scenario.plan.goal,
+        out,
+        **options,
+        early_iterations=scenario.job.early_iterations,
+        perturbation=scenario.job.perturbation,
+    )
+    plan = info["plan"]
+    info = {"scenario": scenario.name, "source": scenario.source, **info}
+    tolerance = 1e-6  # IPOPT's constraint tolerance is 1e-8; the peaks are refined maxima
+    torque = plan.get("normalised_torque_max_dense")
+    torque_ok = scenario.plan.tau_max is None or (
+        torque is not None
+        and torque * scenario.plan.tau_norm <= scenario.plan.tau_max * (1 + tolerance)
+    )
+    pitch_ok = plan["max_abs_alpha_dense"] <= plan["alpha_max_rad"] * (1 + tolerance)
+    info["certificate"] = {
+        "holds": bool(plan["success"] and torque_ok and pitch_ok),
+        "torque_bound_whole_plan": bool(torque_ok),
+        "pitch_bound_whole_plan": bool(pitch_ok),
+        "ipopt_status": plan["status"],
+        "iterations": plan["iterations"],
+        "solve_time_ms": plan["solve_time_ms"],
+        "end_point_error_m": plan["end_point_error_m"],
+        "max_abs_alpha_rad": plan["max_abs_alpha_dense"],
+        "alpha_max_rad": plan["alpha_max_rad"],
+        "normalised_torque_max_nodes": plan["normalised_torque_max_nodes"],
+        "normalised_torque_max_whole_plan": plan.get("normalised_torque_max_dense"),
+        "at_rest_at_end": plan["at_rest_at_end"],
+    }
+    info["files"] = [*info.get("figures", {}).values(), str(out / "summary.json")]
+    write_atomically(out / "summary.json", json.dumps(info, indent=2, default=str).encode())
+    return info

@@ -58,7 +58,7 @@ Shared tables
                      # dt, plant_steps, speed_time_constant, t_max, hit_radius,
                      # explained_tolerance, join_distance, memory, kp_fraction, directions,
                      # radial_steps, settle_speed, settle_heading, bubble_axis,
-                     # containment_margin, reserve_bubbles, reservation_margin
+                     # containment_margin, reserve_bubbles, reservation_margin, stall_time
     [sensor]         # switchpot.experiment.SensorRing: rays, range
     [faults]         # switchpot.experiment.Faults: position_noise, heading_noise, seed,
                      # torque_limit, setpoint_limits = [v_lim, w_lim], setpoint_delay
@@ -89,6 +89,19 @@ Shared tables
     [vehicle]        # models.wheeled_pendulum.WheeledPendulumParameters of the controller's
                      # model: Mb, Mw, R, cz, b, Ixx, Iyy, Izz, Iwa, Iwd, g
     [plant]          # the same fields for the physical pendulum, where they differ
+
+``kind = "nmpc"`` (:class:`NmpcScenario`; Ch. 6, one sinc-collocation plan of the wheeled pendulum)
+------------------------------------------------------------------------------------------------
+::
+
+    kind = "nmpc"
+    goal = [0.5, 1.3]                # x, y [m] from rest at the origin, heading 0 (Table 6.1)
+    [plan]           # nmpc.problems.IWPPlanParameters (default Table 6.1, no goal here): N,
+                     # T, alpha_max, tau_max, thetadot_max, tau_norm, kp, kv, terminal_weight,
+                     # terminal_smoothing, effort_weight, yaw_rate_weight, rest_inputs_at_end,
+                     # terminal = "equality" | "weighted", formulation = "condensed" |
+                     # "lifted", max_iter, check_points, bound_margin
+    [job]            # nmpc.jobs.PlanJobSettings: early_iterations, perturbation
 
 ``kind = "helicopter"`` (:class:`HelicopterScenario`; Ch. 5, a 3-D path, z up)
 ------------------------------------------------------------------------------
@@ -140,6 +153,8 @@ from switchpot.switching import NavigationSettings
 if TYPE_CHECKING:
     from models.helicopter import HelicopterParameters
     from models.wheeled_pendulum import WheeledPendulumParameters
+    from nmpc.jobs import PlanJobSettings
+    from nmpc.problems import IWPPlanParameters
     from switchpot.experiment import ExperimentSettings, RobotTask
     from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
     from switchpot.vehicles.wheeled_pendulum import PositionGains
@@ -150,6 +165,7 @@ __all__ = [
     "KINDS",
     "ExperimentScenario",
     "HelicopterScenario",
+    "NmpcScenario",
     "PendulumScenario",
     "Scenario",
     "ScenarioError",
@@ -162,7 +178,7 @@ __all__ = [
 ]
 
 #: The values of a scenario file's ``kind``.
-KINDS = ("navigation", "experiment", "wheeled_pendulum", "helicopter")
+KINDS = ("navigation", "experiment", "wheeled_pendulum", "helicopter", "nmpc")
 
 
 # -- the scenarios ---------------------------------------------------------------------------------
@@ -287,8 +303,28 @@ class HelicopterScenario:
     kind: ClassVar[str] = "helicopter"
 
 
+@dataclasses.dataclass(frozen=True)
+class NmpcScenario:
+    """One sinc-collocation plan of the wheeled pendulum, tracked (``kind = "nmpc"``).
+
+    Attributes
+    ----------
+    name : str
+    plan : IWPPlanParameters
+        With the file's ``goal`` [m].
+    job : PlanJobSettings
+    source : str
+    """
+
+    name: str
+    plan: IWPPlanParameters
+    job: PlanJobSettings
+    source: str = "built-in"
+    kind: ClassVar[str] = "nmpc"
+
+
 #: Any scenario :func:`load_scenario_file` returns.
-AnyScenario = Scenario | ExperimentScenario | PendulumScenario | HelicopterScenario
+AnyScenario = Scenario | ExperimentScenario | PendulumScenario | HelicopterScenario | NmpcScenario
 
 
 def default_scenario() -> Scenario:
@@ -608,11 +644,31 @@ def _helicopter(source: str, data: dict, name: str) -> HelicopterScenario:
     return HelicopterScenario(name, scene, start, goal, sampled, settings, control, vehicle, source)
 
 
+def _nmpc(source: str, data: dict, name: str) -> NmpcScenario:
+    from nmpc.jobs import PlanJobSettings
+    from nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
+
+    check.keys(source, "", data, {"kind", "name", "goal", "plan", "job"}, ("goal",))
+    goal = check.vector(source, "goal", data["goal"], 2)
+    plan = check.table(
+        source,
+        "plan",
+        data.get("plan", {}),
+        IWPPlanParameters,
+        IWP_PLAN_TABLE_6_1,
+        exclude={"goal": "give the top-level goal = [x, y]"},
+        extra={"goal": (float(goal[0]), float(goal[1]))},
+    )
+    job = check.table(source, "job", data.get("job", {}), PlanJobSettings, PlanJobSettings())
+    return NmpcScenario(name, plan, job, source)
+
+
 _LOADERS = {
     "navigation": _navigation,
     "experiment": _experiment,
     "wheeled_pendulum": _pendulum,
     "helicopter": _helicopter,
+    "nmpc": _nmpc,
 }
 
 
@@ -657,7 +713,7 @@ def load_scenario_file(path: str | Path) -> AnyScenario:
 
     Returns
     -------
-    Scenario, ExperimentScenario, PendulumScenario or HelicopterScenario
+    Scenario, ExperimentScenario, PendulumScenario, HelicopterScenario or NmpcScenario
         By the file's ``kind``.
 
     Raises

@@ -23,12 +23,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from models.errors import SwitchpotError
+from nmpc.jobs import PlanJobSettings
+from nmpc.problems import IWPPlanParameters
 from switchpot import scenario_fields
 from switchpot.cli import main
 from switchpot.experiment import ExperimentSettings, Faults, InjectedObstacle, SensorRing
 from switchpot.scenario import (
     ExperimentScenario,
     HelicopterScenario,
+    NmpcScenario,
     PendulumScenario,
     ScenarioError,
     load_scenario,
@@ -45,6 +48,7 @@ NOISE = ROOT / "three_robots_noise.toml"
 OBSTACLE = ROOT / "unknown_obstacle.toml"
 PENDULUM = ROOT / "pendulum_corridor.toml"
 HELICOPTER = ROOT / "helicopter_room.toml"
+NMPC = ROOT / "nmpc_plan.toml"
 RI = 0.203  # Table 3.1 robot radius [m]
 
 
@@ -82,6 +86,9 @@ def test_every_example_loads_with_its_overrides():
     assert isinstance(heli, HelicopterScenario) and heli.scene.dim == 3 and not heli.sampled
     assert heli.scene.triangles.shape == (2 * 6**2, 3, 3)  # the terrain mesh
     assert heli.settings.goal_yaw == pytest.approx(math.radians(10.0), abs=1e-4)
+    plan = load_scenario_file(NMPC)
+    assert isinstance(plan, NmpcScenario) and plan.plan.goal == (1.0, -0.6)
+    assert plan.plan.check_points == 1 and plan.job == PlanJobSettings(perturbation=0.02)
 
 
 def test_navigation_reader_refuses_other_kinds_and_the_sweep_says_why():
@@ -177,6 +184,26 @@ def test_helicopter_file_flies_the_room_without_collision(tmp_path, capsys):
     assert (tmp_path / "path3d.png").stat().st_size > 10_000
 
 
+def test_nmpc_file_plans_within_its_bounds_on_the_whole_plan(tmp_path, capsys):
+    """With a check point per interval the plan holds its torque and pitch bounds on the whole
+    band-limited trajectory; the same file without check points overshoots the torque bound
+    between the nodes, and the run says so (exit 3)."""
+    code, info = run_cli(NMPC, tmp_path / "checked")
+    assert code == 0, capsys.readouterr().out
+    c = info["certificate"]
+    assert c["holds"] and c["ipopt_status"] == "Solve_Succeeded"
+    assert c["normalised_torque_max_whole_plan"] * 0.7 <= 0.7 * (1 + 1e-6)
+    assert c["max_abs_alpha_rad"] <= c["alpha_max_rad"] and c["end_point_error_m"] < 1e-6
+    tracking = info["tracking"]  # on a plant 2 % off the model
+    assert max(tracking["max_abs_xo_error"], tracking["max_abs_yo_error"]) < 0.05
+    assert {Path(f).name for f in info["files"]} >= {"fig6_3.png", "fig6_5.png", "summary.json"}
+    node_only = _set(doc(NMPC), "plan.check_points", 0)
+    code, info = run_cli(write(tmp_path, node_only), tmp_path / "nodes")
+    c = info["certificate"]
+    assert code == 3 and not c["holds"] and not c["torque_bound_whole_plan"]
+    assert c["normalised_torque_max_nodes"] <= 1 + 1e-6 < c["normalised_torque_max_whole_plan"]
+
+
 def test_sampled_flag_is_for_helicopter_files_only(tmp_path, capsys):
     assert main(["run", str(PENDULUM), "--sampled", "--out", str(tmp_path / "x")]) == 2
     assert "helicopter" in capsys.readouterr().err and not (tmp_path / "x").exists()
@@ -267,6 +294,18 @@ BAD_KEYS = [
     (HELICOPTER, "helicopter.radius_cap", 0.5, "[helicopter]", "HeliPathSettings.radius_cap"),
     (HELICOPTER, "control.beta_h", 1.5, "[control]", "beta_h"),
     (HELICOPTER, "vehicle.m", -4.9, "[vehicle]", "HelicopterParameters.m"),
+    (NMPC, "plan.goal", [1.0, 1.0], "`plan.goal`", "top-level goal"),
+    (NMPC, "plan.speed", 1.0, "`plan.speed`", "'alpha_max'"),
+    (NMPC, "plan.check_points", 1.5, "`plan.check_points`", "whole number"),
+    (NMPC, "plan.rest_inputs_at_end", 1, "`plan.rest_inputs_at_end`", "true or false"),
+    (NMPC, "goal", [1.0], "`goal`", "list of 2 numbers"),
+    (NMPC, "goal", ..., "`goal`", "is missing"),
+    (NMPC, "job.budget", 5, "`job.budget`", "'early_iterations'"),
+    (NMPC, "plan.N", 1, "[plan]", "too few"),
+    (NMPC, "plan.formulation", "dense", "[plan]", "formulation"),
+    (NMPC, "plan.terminal", "soft", "[plan]", "terminal"),
+    (NMPC, "job.early_iterations", 0, "[job]", "early_iterations"),
+    (NMPC, "job.perturbation", 1.5, "[job]", "perturbation"),
 ]
 
 
@@ -361,6 +400,8 @@ def test_every_settings_field_has_a_type_the_reader_knows():
         hc.HeliControlParameters,
         iwp.PositionGains,
         iwp.LowerLevelGains,
+        IWPPlanParameters,
+        PlanJobSettings,
     ):
         hints = typing.get_type_hints(cls)
         for field in dataclasses.fields(cls):
@@ -411,6 +452,8 @@ def test_the_module_docstring_lists_every_key():
         WheeledPendulumParameters,
         hc.HeliPathSettings,
         hc.HeliControlParameters,
+        IWPPlanParameters,
+        PlanJobSettings,
     )
     missing = [
         f"{cls.__name__}.{f.name}"
@@ -525,7 +568,9 @@ def mutate(data: dict, draw) -> dict:
     return data
 
 
-@pytest.mark.parametrize("example", [NOISE, OBSTACLE, PENDULUM, HELICOPTER], ids=lambda p: p.stem)
+@pytest.mark.parametrize(
+    "example", [NOISE, OBSTACLE, PENDULUM, HELICOPTER, NMPC], ids=lambda p: p.stem
+)
 @settings(FUZZ, max_examples=150)
 @given(data=st.data())
 def test_fuzzed_files_raise_only_scenario_errors_and_write_nothing(tmp_path_factory, example, data):
@@ -543,6 +588,9 @@ def test_fuzzed_files_raise_only_scenario_errors_and_write_nothing(tmp_path_fact
     if isinstance(scenario, ExperimentScenario):
         assert scenario.tasks and all(np.isfinite(t.start).all() for t in scenario.tasks)
         assert isinstance(scenario.settings.faults, Faults)
+    elif isinstance(scenario, NmpcScenario):
+        assert np.isfinite(scenario.plan.goal).all() and len(scenario.plan.goal) == 2
+        assert isinstance(scenario.plan, IWPPlanParameters)
     else:
         assert np.isfinite(scenario.start).all() and np.isfinite(scenario.goal).all()
         assert scenario.start.shape == ((3,) if isinstance(scenario, HelicopterScenario) else (2,))
