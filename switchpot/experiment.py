@@ -740,11 +740,19 @@ class ExperimentSettings:
         avoidance of Sec. 3.6, by sensing alone, is reactive and not certified (under noise two
         robots may touch; the certificate reports it). The price is waiting: a robot whose way
         is reserved keeps its bubble, and a deadlock lasts until ``t_max`` (goal not reached, and
-        reported so). Default off (the dissertation's loop).
+        reported so) or until ``stall_time`` stops both. Default off (the dissertation's loop).
     reservation_margin : float
         Gap kept between reserved discs [m] (>= 0): room for a measured pose that is off (the
         noise) or a plant that lags, which can take a robot's body a little out of its bubble.
         Two robots each out by less than half of it still do not touch.
+    stall_time : float
+        A robot still travelling (mode ``run``) whose measured centre has moved less than
+        ``Ri`` over the last ``stall_time`` seconds [s] is stopped as *stalled*: parked where
+        it is (zero set-points) in the bubble it has, which it keeps (it stays an obstacle, and
+        with ``reserve_bubbles`` a reservation, for the others); the other robots carry on.
+        Like :attr:`switchpot.switching.NavigationSettings.stall_time`: a deadlock of reserved
+        bubbles, or a robot held by what it senses, then ends instead of running to ``t_max``.
+        Finite and > 0; ``t_max`` or more never stops a robot early.
     faults : Faults
         Injected faults (default none).
     """
@@ -769,13 +777,14 @@ class ExperimentSettings:
     containment_margin: float = 0.1
     reserve_bubbles: bool = False
     reservation_margin: float = 0.05
+    stall_time: float = 60.0
     faults: Faults = Faults()
 
     def __post_init__(self) -> None:
         numeric = (
             "sample_period", "decision_period", "t_max", "hit_radius", "containment_margin",
             "explained_tolerance", "join_distance", "memory", "speed_time_constant",
-            "reservation_margin",
+            "reservation_margin", "stall_time",
         )  # fmt: skip
         for name in numeric:
             value = getattr(self, name)
@@ -783,7 +792,7 @@ class ExperimentSettings:
                 raise InvalidParameterError(
                     f"ExperimentSettings.{name} = {value!r} is not a number."
                 )
-        for name in ("sample_period", "decision_period", "t_max", "hit_radius"):
+        for name in ("sample_period", "decision_period", "t_max", "hit_radius", "stall_time"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise InvalidParameterError(f"ExperimentSettings.{name} = {value!r} must be > 0.")
@@ -936,12 +945,13 @@ class RobotCertificate:
         Switched-to bubbles that intersected an obstacle (static, known or not, or another
         robot's disc) at the moment of the switch: what the sensors missed.
     goal_reached : bool
-        Ended within ``delta Ri`` of the goal, heading within ``settle_heading``.
+        Ended within ``delta Ri`` of the goal, heading within ``settle_heading`` (never for a
+        stalled robot).
     final_position_error, final_heading_error : float
         [m], [rad] (wrapped).
     switches : int
     time : float
-        Time the robot finished (or the run ended) [s].
+        Time the robot finished, was stopped as stalled, or the run ended [s].
     robot_radius : float
         ``Ri`` [m], for the collision test.
     lyapunov_tolerance : float
@@ -972,6 +982,10 @@ class RobotCertificate:
         measured state lay outside the level set ``V < Kp`` of its bubble (where containment
         and the torque bound are proven), or the onboard integration from it was not itself
         certified (``V`` rose, or it ended outside that set); 0 without faults.
+    stalled : bool
+        The robot was stopped, while travelling, for making no progress: its centre moved less
+        than ``Ri`` in ``ExperimentSettings.stall_time`` (a deadlock, or held by what it
+        sensed); it was parked in its bubble, and the goal counts as not reached.
     """
 
     max_torque_ratio: float
@@ -1002,6 +1016,7 @@ class RobotCertificate:
     max_heading_measurement_error: float = 0.0
     faults: tuple[str, ...] = ()
     guard_stops: int = 0
+    stalled: bool = False
 
     @property
     def collision_free(self) -> bool:
@@ -1068,8 +1083,8 @@ class RobotCertificate:
 
     @property
     def holds(self) -> bool:
-        """Every bound held and the goal was reached."""
-        return self.bounds_hold and self.goal_reached
+        """Every bound held and the goal was reached (so never for a stalled robot)."""
+        return self.bounds_hold and self.goal_reached and not self.stalled
 
     def as_dict(self) -> dict[str, float | bool | int | None]:
         """The fields and the derived verdicts.
@@ -1283,6 +1298,12 @@ class _Robot:
     heading_error: float = 0.0
     stop_levels: list[float] = dataclasses.field(default_factory=list)
     rejected: int = 0
+    # stall detection: (time, measured centre) at every decision, the next check, the verdict
+    track: collections.deque[tuple[float, FloatArray]] = dataclasses.field(
+        default_factory=collections.deque
+    )
+    next_stall_check: float = 0.0
+    stalled: bool = False
 
 
 class Experiment:
@@ -1492,6 +1513,23 @@ class Experiment:
         world.injected = (t, centre, float(spec.radius))
         world.injected_row = k * self.settings.plant_steps
 
+    def _stalled(self, robot: _Robot, measured: FloatArray, t: float) -> bool:
+        """Record the measured centre at this decision; whether it moved less than ``Ri`` over
+        the last ``stall_time`` seconds (as ``UnicycleNavigator._stalled``; only samples of
+        that window are kept, so a check is cheap)."""
+        window = self.settings.stall_time
+        robot.track.append((t, measured[:2].copy()))
+        while robot.track and robot.track[0][0] < t - window - 1e-9:
+            robot.track.popleft()
+        # checked once per simulated second, as the navigator does: progress is slow by nature
+        if robot.segment is None or robot.segment.mode != "run" or t < robot.next_stall_check:
+            return False
+        robot.next_stall_check = t + 1.0
+        if t < window - 1e-9:
+            return False
+        recent = np.array([xy for _, xy in robot.track])
+        return bool(np.linalg.norm(recent - recent[-1], axis=1).max() < self.parameters.Ri)
+
     def _reserved_discs(self, robots: Sequence[_Robot]) -> tuple[FloatArray, FloatArray]:
         """Centres [m], shape ``(n, 2)``, and radii ``R + Ri`` [m], shape ``(n,)``, of the
         robots' active bubbles (the room each body may use)."""
@@ -1661,9 +1699,17 @@ class Experiment:
                 if k == 0:
                     r.segment = nav.first_segment(measured, r.plan, feasibility=feasibility)
                     r.segments.append(r.segment)
+                    r.track.append((t, measured[:2].copy()))  # where progress is counted from
                     if s.reserve_bubbles and i == len(robots) - 1:
                         self._check_reservations(robots)
                 elif k % per_decision == 0:
+                    if self._stalled(r, measured, t):
+                        # no progress for stall_time (a deadlock of reserved bubbles, or held
+                        # by what it senses): park it in the bubble it has, which it keeps, so
+                        # it is still an obstacle (and a reservation) the others plan around
+                        r.done, r.stalled, r.finished_at = True, True, t
+                        setpoints.append(np.zeros(2))
+                        continue
                     if (
                         f.obstacle is not None
                         and world.injected is None
@@ -1724,8 +1770,10 @@ class Experiment:
                     r.plant_torque.append(np.linalg.norm(U, axis=0))
                     r.plant_command.append(MON[0].copy())
                 r.plant_x.append(X.T)
-                # a parked robot that still receives a (late) non-zero set-point keeps its bubble
-                parked = r.done and not np.any(applied)
+                # a parked robot that still receives a (late) non-zero set-point keeps its bubble;
+                # a stalled one keeps it for good (it stopped short of its goal, and containment
+                # is still measured while it brakes)
+                parked = r.done and not r.stalled and not np.any(applied)
                 r.plant_seg.append(-1 if parked else len(r.segments) - 1)
                 r.x = x_end
             centres = np.stack([r.plant_x[-1][:, :2] for r in robots], axis=1)  # (steps, R, 2)
@@ -1827,7 +1875,10 @@ class Experiment:
             min_robot_distance=robot_distance,
             unsafe_bubbles=r.unsafe,
             goal_reached=bool(
-                r.done and position_error <= p.delta * p.Ri and heading_error <= s.settle_heading
+                r.done
+                and not r.stalled
+                and position_error <= p.delta * p.Ri
+                and heading_error <= s.settle_heading
             ),
             final_position_error=position_error,
             final_heading_error=heading_error,
@@ -1840,6 +1891,7 @@ class Experiment:
             max_heading_measurement_error=r.heading_error,
             faults=f.describe(),
             guard_stops=len(r.stop_levels) + r.rejected,
+            stalled=r.stalled,
             **torque_stats,
         )
         late_or_clipped = f.setpoint_limits is not None or f.setpoint_delay > 0

@@ -10,7 +10,8 @@ A *sweep spec* is a list of items, each one of
 
 Each job plans and navigates its scenario (no figures: :func:`navigate_prepared`, which is
 :func:`switchpot.runner.navigate` bit for bit but reuses the worker's prepared navigator) and
-yields one *row*: the job id, the seed, a status (``ok``, ``certificate_failed``, ``no_path``,
+yields one *row*: the job id, the seed, the bubble size it ran with
+(``NavigationSettings.bubble_size``), a status (``ok``, ``certificate_failed``, ``no_path``,
 ``infeasible`` or ``error: <type>``), every :class:`~switchpot.switching.Certificate` field, the
 simulated time, the wall times, the real-time factor and the plan's size. A run that raises one
 of our :class:`~models.errors.SwitchpotError` is a row with that status; anything else is a row
@@ -132,6 +133,7 @@ COLUMNS = (
     "source",
     "seed",
     "index",
+    "bubble_size",
     "status",
     "error_type",
     "message",
@@ -354,6 +356,20 @@ class Job:
         settings = dataclasses.replace(scenario.settings, bubble_size=self.bubble_size)
         return dataclasses.replace(scenario, settings=settings)
 
+    @property
+    def effective_bubble_size(self) -> Literal["fixed", "adaptive"]:
+        """The ``NavigationSettings.bubble_size`` this job runs with (the ``bubble_size``
+        column): the override, else the scenario's own (random scenes have the defaults).
+
+        Read from the job without building it: a random scene is only drawn in the worker.
+        """
+        if self.bubble_size is not None:
+            return self.bubble_size
+        from switchpot.switching import NavigationSettings
+
+        own = self.scenario.settings if self.scenario is not None else NavigationSettings()
+        return own.bubble_size
+
 
 def _digest(*parts: object) -> str:
     return hashlib.sha256("\x1f".join(map(str, parts)).encode()).hexdigest()[:16]
@@ -428,22 +444,19 @@ def _file_job(path: str) -> Job:
 
 
 def _with_bubble_size(job: Job, bubble_size: Literal["fixed", "adaptive"] | None) -> Job:
-    """``job`` run with ``bubble_size``.
+    """``job`` run with ``bubble_size`` (``None``: the scenario's own).
 
-    The fingerprint changes only when ``bubble_size`` differs from the scenario's own (random
-    scenes and the built-in maze have fixed bubbles): ``--bubble-size fixed`` resumes a log
-    written without the option, and a log of fixed runs is never taken for adaptive ones. Job
-    ids and table columns stay the same.
+    The fingerprint folds in the bubble size the job runs with, unless it is "fixed", the size
+    of every log written before adaptive bubbles existed (and the default until then): a fixed
+    run resumes such a log, and a row of one size is never taken for a run of the other (a log
+    of fixed runs is not resumed by the adaptive default). Job ids stay the same.
     """
-    if bubble_size is None:
-        return job
-    from switchpot.switching import NavigationSettings
-
-    own = (job.scenario.settings if job.scenario is not None else NavigationSettings()).bubble_size
-    fingerprint = job.fingerprint
-    if bubble_size != own:
-        fingerprint = _digest(fingerprint, "bubble_size", bubble_size)
-    return dataclasses.replace(job, bubble_size=bubble_size, fingerprint=fingerprint)
+    if bubble_size is not None:
+        job = dataclasses.replace(job, bubble_size=bubble_size)
+    size = job.effective_bubble_size
+    if size != "fixed":
+        job = dataclasses.replace(job, fingerprint=_digest(job.fingerprint, "bubble_size", size))
+    return job
 
 
 def parse_spec(
@@ -684,6 +697,7 @@ def run_job(
         source=job.source,
         seed=job.seed,
         index=job.index,
+        bubble_size=job.effective_bubble_size,
         fingerprint=job.fingerprint,
     )
     try:
@@ -1161,6 +1175,11 @@ def _sweep_locked(
         for job in jobs
         if job.job_id in logged and logged[job.job_id].get("fingerprint") == job.fingerprint
     }
+    for job in jobs:
+        if job.job_id in done and "bubble_size" not in done[job.job_id]:
+            # a log written before the column existed: the fingerprint matched, so the row ran
+            # with exactly this job's settings, and its bubble size is the job's
+            done[job.job_id]["bubble_size"] = job.effective_bubble_size
     todo = [job for job in jobs if job.job_id not in done]
     fn = run_job if navigate_fn is None else functools.partial(run_job, navigate_fn=navigate_fn)
     bar = _Progress(len(jobs), len(done), progress)
@@ -1196,7 +1215,7 @@ or random:N for N random 2-D scenes (3-5 m rooms with 2-8 circles, start and goa
 alone (switchpot.sweep.random_scenario(switchpot.sweep.scene_seed(SEED, k))).
 
 Each finished run is appended to OUT/results.jsonl at once; at the end OUT/results.csv and
-OUT/results.json (one row per run, sorted by job id: status, every certificate field,
+OUT/results.json (one row per run, sorted by job id: bubble size, status, every certificate field,
 simulated time, wall time, real-time factor, plan size) are rewritten. Statuses: ok,
 certificate_failed (a bound or the goal was missed), no_path, infeasible (start/goal too close
 to an obstacle, no certified gain), error: <type> (a bug; the row keeps the traceback).

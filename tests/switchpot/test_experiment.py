@@ -336,6 +336,7 @@ def test_multi_robot_no_collision_and_who_reached():
         assert (result.known.clearance(r.x[:, :2]) > P.Ri).all()
         assert (_plant_rho_ratio(r) < 1).all()
         assert len(r.sensed_points()) > 0  # each saw the others
+        assert not c.stalled  # stall detection (stall_time 60 s) leaves this scenario alone
         # "reached" is what the final state says
         assert c.goal_reached == (
             c.final_position_error <= P.delta * P.Ri
@@ -406,6 +407,68 @@ def test_reservation_settings_are_checked():
         ExperimentSettings(reservation_margin=-0.01)
     with pytest.raises(ValueError, match="reservation_margin"):
         ExperimentSettings(reservation_margin=math.inf)
+
+
+def _corridor_deadlock(stall_time: float, t_max: float):
+    """Two robots with reserved bubbles meeting head-on in a 1 m corridor: a bubble of radius
+    ``Ro = 0.406 m`` fits only with its centre within 0.094 m of the centre line, so neither
+    can pass the other's reserved disc, and each one's goal lies beyond the other robot."""
+    scene = Scene(2, bounds=([0.0, 0.0], [5.0, 1.0]))
+    tasks = [
+        RobotTask("east", (0.6, 0.5, 0.0), (4.0, 0.5, 0.0)),
+        RobotTask("west", (4.4, 0.5, math.pi), (1.0, 0.5, math.pi)),
+    ]
+    settings_ = ExperimentSettings(reserve_bubbles=True, stall_time=stall_time, t_max=t_max)
+    return Experiment(compiled_model("unicycle"), scene, settings=settings_).run(tasks)
+
+
+def test_a_deadlock_of_reserved_bubbles_runs_to_t_max_without_stall_detection():
+    """The deadlock is real: with ``stall_time >= t_max`` (never stop early) neither robot
+    reaches its goal, and the run lasts until ``t_max`` with both still trying."""
+    result = _corridor_deadlock(stall_time=60.0, t_max=60.0)
+    assert result.t[-1] == pytest.approx(60.0)
+    for r in result.robots:
+        c = r.certificate
+        assert not c.goal_reached and not c.stalled and c.time == pytest.approx(60.0)
+        assert c.bounds_hold, (r.name, c.violations)
+        # each is still far from its goal, on the near side of the other robot
+        assert c.final_position_error > 1.0
+
+
+def test_stall_detection_ends_a_deadlock_of_reserved_bubbles():
+    """With ``stall_time = 5 s`` each deadlocked robot is stopped as stalled once its centre
+    has moved less than ``Ri`` in 5 s; the run ends long before ``t_max``, with no collision and
+    every bound held, and each stalled robot stays parked in the bubble it had."""
+    stall_time, t_max = 5.0, 120.0
+    result = _corridor_deadlock(stall_time, t_max)
+    assert result.t[-1] < 40.0  # they meet after ~20 s: well before t_max
+    for r in result.robots:
+        c = r.certificate
+        assert c.stalled and not c.goal_reached and not c.holds, (r.name, c.as_dict())
+        assert c.as_dict()["stalled"] is True and c.as_dict()["holds"] is False
+        assert c.bounds_hold and c.collision_free, (r.name, c.violations)
+        assert stall_time <= c.time < result.t[-1] + 1e-9
+        # the verdict, recomputed from the trajectory at the decisions of the last window
+        decisions = np.isclose(np.mod(r.t + 1e-9, 0.15), 0.0, atol=1e-6)
+        window = decisions & (r.t >= c.time - stall_time - 1e-9) & (r.t <= c.time + 1e-9)
+        stop = np.flatnonzero(window)[-1]
+        assert np.linalg.norm(r.x[window, :2] - r.x[stop, :2], axis=1).max() < P.Ri
+        # parked from then on: zero set-points, the same bubble (kept, and still checked)
+        after = r.setpoint_t >= c.time - 1e-9
+        assert after.any() and not r.setpoints[after].any()
+        kept = r.plant_segment_index[stop:]
+        assert (kept == len(r.segments) - 1).all()
+        assert (_plant_rho_ratio(r)[stop:] < 1).all()
+        assert np.linalg.norm(r.x[stop:, :2] - r.x[stop, :2], axis=1).max() < 0.05
+    assert result.min_robot_distance() > 2 * P.Ri
+
+
+def test_stall_time_is_validated():
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="stall_time"):
+            ExperimentSettings(stall_time=bad)
+    with pytest.raises(ValueError, match="stall_time"):
+        ExperimentSettings(stall_time="60")
 
 
 # -- kinematic switching -------------------------------------------------------------------------

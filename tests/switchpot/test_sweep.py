@@ -352,3 +352,30 @@ def test_switchpot_cli_runs_sweep_when_wired(tmp_path):
         ["sweep", "random:1", "--out", str(tmp_path), "--workers", "1", "--no-progress"]
     )
     assert code == 0 and (tmp_path / "results.csv").exists()
+
+
+def test_bubble_size_column_and_resuming_a_log_without_it(tmp_path):
+    """Every row records the bubble size its job ran with (after ``--bubble-size``), and a log
+    written before the column existed still resumes, the column filled in from the job."""
+    no_path = functools.partial(_raising, NoPathError("no chain"))
+    for override in (None, "fixed", "adaptive"):
+        jobs = parse_spec(["random:2", "maze"], bubble_size=override)
+        for job in jobs:
+            row = run_job(job, no_path)
+            assert row["bubble_size"] == job.build().settings.bubble_size
+            assert override is None or row["bubble_size"] == override
+    # the column is not part of a job's identity: ids and fingerprints as without it
+    jobs = parse_spec(["random:2", "maze"], bubble_size="fixed")
+    assert [j.job_id for j in parse_spec(["random:2", "maze"])] == [j.job_id for j in jobs]
+    old = [{k: v for k, v in run_job(j, no_path).items() if k != "bubble_size"} for j in jobs]
+    (tmp_path / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in old))
+    # every job is in the log, so nothing runs (a navigate_fn that would raise is never called)
+    report = run_sweep(jobs, tmp_path, workers=1, progress=False, navigate_fn=failing_navigate)
+    assert (report.ran, report.skipped) == (0, 3)
+    assert [r["bubble_size"] for r in report.rows] == ["fixed"] * 3
+    assert {r["job_id"]: r["fingerprint"] for r in report.rows} == {
+        j.job_id: j.fingerprint for j in jobs
+    }
+    assert [c["bubble_size"] for c in _csv_rows(tmp_path / "results.csv")] == ["fixed"] * 3
+    table = json.loads((tmp_path / "results.json").read_text())
+    assert all(r["bubble_size"] == "fixed" for r in table["rows"])
