@@ -41,7 +41,7 @@ Shared tables
                      # kp_fraction, directions, radial_steps, settle_speed, settle_heading,
                      # stall_time, plan_for = "bubble" | "robot", bubble_axis = "step" | "target",
                      # bubble_size = "fixed" | "adaptive", bubble_min_fraction, bubble_levels,
-                     # bubble_preference
+                     # bubble_preference, goal_bubble = "fixed" | "shrink"
 
 ``kind = "experiment"`` (:class:`ExperimentScenario`; the Sec. 3.6 loop, one or more robots)
 ---------------------------------------------------------------------------------------------

@@ -141,6 +141,21 @@ class NavigationSettings:
         (larger bubbles allow larger gains and steps; 1 always takes the best progress).
         On the 1000-room sweep (``benchmarks/bench_adaptive_bubbles.py``) 0.5 and 0.8 reach
         the same goals within a few rooms.
+    goal_bubble : {"fixed", "shrink"}
+        "fixed" (default): A keeps the goal bubble until the final one (Sec. 3.5.1).
+        "shrink": while controller A runs in the goal bubble and the final bubble is not yet
+        feasible, A moves to the smallest adaptive radius ``R_k`` below its current one with
+        the centre within ``sigma_s R_k`` of the goal (the margin every travelling bubble
+        starts with), concentric with the goal bubble (so obstacle-free), once
+        CheckDynamicFeasibility certifies a gain there. Why: A's pull near the centre
+        (``~ Kp rho / R^2``) is weak in the full bubble, so the robot creeps into the final
+        bubble (free radius ``delta Ri``) and enters it near its edge, where the barrier makes
+        ``h'(U_inf)``, hence B's heading gradient, tiny (4 of the 1000 sweep rooms were still
+        turning at ``t_max``). The smaller bubbles' ``chi_m`` grows more slowly than
+        ``1 / R^2`` (so they pull harder), and the robot enters the final bubble deep inside.
+        Measured (``switchpot sweep random:200 --seed 2005``): no room worse, one timeout
+        fewer, but 9 s (5 %) longer to the goal on average (the default maze 251 s instead of
+        237 s), hence opt-in. No-op with ``bubble_size="fixed"`` (one radius).
     """
 
     dt: float = 0.01
@@ -158,6 +173,7 @@ class NavigationSettings:
     bubble_min_fraction: float = 0.1
     bubble_levels: int = 6
     bubble_preference: float = 0.5
+    goal_bubble: Literal["fixed", "shrink"] = "fixed"
 
     def __post_init__(self) -> None:
         numeric = (
@@ -225,6 +241,7 @@ class NavigationSettings:
             ("plan_for", ("bubble", "robot")),
             ("bubble_axis", ("step", "target")),
             ("bubble_size", ("fixed", "adaptive")),
+            ("goal_bubble", ("fixed", "shrink")),
         ):
             if getattr(self, name) not in allowed:
                 raise InvalidParameterError(
@@ -863,13 +880,29 @@ class UnicycleNavigator:
                     kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
                     mode = "goal" if at_goal else "run"
         elif mode == "goal":
-            if np.hypot(*(x[:2] - goal[:2])) < p.delta * p.Ri:
+            rho = float(np.hypot(*(x[:2] - goal[:2])))
+            if rho < p.delta * p.Ri:
                 final = BubbleFrame(
                     float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last
                 )
                 new_Kp = feasibility(x, final, "B")
                 if new_Kp is not None:
                     kind, bubble, Kp, switched, mode = "B", final, new_Kp, True, "final"
+            if not switched and s.goal_bubble == "shrink":
+                # A's pull near the centre is weak in the full bubble, so the robot would creep
+                # into the final bubble and enter it at its edge (where B hardly turns it):
+                # move A to the smallest concentric (hence obstacle-free) adaptive bubble that
+                # holds the robot at the margin a travelling bubble starts with (eps < sigma_s).
+                # Radii only shrink, so this switches at most once per radius.
+                for R_k in sorted(self._radii):
+                    if R_k >= bubble.R:
+                        break
+                    if rho < p.sigma_s * R_k:
+                        smaller = BubbleFrame(bubble.x, bubble.y, bubble.angle, R_k)
+                        new_Kp = feasibility(x, smaller, "A")
+                        if new_Kp is not None:
+                            bubble, Kp, switched = smaller, new_Kp, True
+                            break
         elif mode == "final":
             # The final bubble (R = delta Ri) already holds the centre within delta Ri of
             # the goal; controller B's damping is lowest along the heading, so the robot may

@@ -265,6 +265,46 @@ def test_adaptive_random_rooms_reach_the_goal_or_stop_safely(index):
         assert c.stalled or c.time >= nav_settings.t_max - nav_settings.decision_period
 
 
+# -- the goal bubble shrinks (NavigationSettings.goal_bubble) -----------------------------------
+def test_a_shrinking_goal_bubble_lets_room_343_settle_with_every_bound():
+    """Room 00343 of ``switchpot sweep random:1000 --seed 2005``: in the full goal bubble
+    (``goal_bubble="fixed"``) controller A creeps into the final bubble, enters it near its edge
+    and the heading is still 2.4 deg off at t_max = 600 s; with "shrink" it settles
+    at 189 s (opt-in: it makes runs about 5 % longer on average)."""
+    from switchpot.sweep import random_scenario, scene_seed
+
+    scenario = random_scenario(scene_seed(2005, 343))
+    assert NavigationSettings().goal_bubble == "fixed"
+    full = navigator(scenario.scene).run(scenario.start, scenario.goal).certificate
+    assert not full.goal_reached and full.final_heading_error > math.radians(1.0)
+    nav = navigator(scenario.scene, dataclasses.replace(ADAPTIVE, goal_bubble="shrink"))
+    result = nav.run(scenario.start, scenario.goal)
+    c = result.certificate
+    assert c.holds, c.as_dict()
+    assert c.time < 250.0
+    assert_safe(nav, result, scenario.scene)
+    goal = [s for s in result.segments if s.mode == "goal"]
+    final = next(s for s in result.segments if s.mode == "final")
+    # A moved to smaller bubbles concentric with the goal bubble (each holding the robot at the
+    # start margin eps < sigma_s), so the final bubble was entered well inside, not at its edge
+    assert len({s.bubble.R for s in goal}) > 1
+    assert all((s.bubble.x, s.bubble.y) == (goal[0].bubble.x, goal[0].bubble.y) for s in goal)
+    i = int(np.searchsorted(result.t, final.t0))
+    g = np.array([final.bubble.x, final.bubble.y])
+    assert np.hypot(*(result.x[i, :2] - g)) < 0.75 * P.R_last
+
+
+def test_the_full_goal_bubble_keeps_the_dissertations_rule():
+    """With ``goal_bubble="fixed"`` (the default) A keeps the goal bubble until the final one
+    (Sec. 3.5.1)."""
+    nav = navigator(NARROW, ADAPTIVE)
+    result = nav.run(START, GOAL)
+    goal = [s for s in result.segments if s.mode == "goal"]
+    assert len({s.bubble.R for s in goal}) == 1
+    with pytest.raises(InvalidParameterError, match="goal_bubble"):
+        NavigationSettings(goal_bubble="smaller")  # type: ignore[arg-type]
+
+
 # -- the sweep option ----------------------------------------------------------------------------
 def test_sweep_passes_bubble_size_through_with_its_own_fingerprints():
     from switchpot.sweep import SweepError, add_sweep_subcommand, parse_spec
