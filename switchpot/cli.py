@@ -322,6 +322,9 @@ switchpot/scenario.py, one example per kind in scenarios/):
 
   navigation        (default) the unicycle of Ch. 3 driven by switched potentials: start,
                     goal, [map], [vehicle], [control], [simulation]
+  kinematic         the kinematic unicycle switched on geometric feasibility (end of
+                    Sec. 3.5.1): start, goal, [map], [kinematic], [vehicle], [control],
+                    [simulation]
   experiment        the Sec. 3.6 loop (speed set-points, range sensors) for one or several
                     robots, with faults: [map], [unknown], [[robots]], [experiment],
                     [sensor], [faults] (+ [faults.plant_parameters], [faults.obstacle]),
@@ -344,6 +347,7 @@ examples:
   switchpot run                                     the default maze, out/maze/
   switchpot run maze --gif
   switchpot run scenarios/two_rooms.toml --out res  a navigation file
+  switchpot run scenarios/kinematic_two_rooms.toml  the kinematic unicycle
   switchpot run scenarios/three_robots_noise.toml   three robots under 1 cm / 1 deg noise
   switchpot run scenarios/unknown_obstacle.toml     an obstacle appears in the next bubble
   switchpot run scenarios/pendulum_corridor.toml    the wheeled pendulum

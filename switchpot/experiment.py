@@ -2111,8 +2111,6 @@ def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> d
     """
     import codegen
     import models
-    from switchpot import plots_experiment as plots
-    from switchpot.runner import save_figure, write_atomically
 
     out = Path(out_dir)
     known_names = ("experiment", "multi-robot", "kinematic")
@@ -2127,12 +2125,68 @@ def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> d
     if name == "multi-robot":
         known, tasks = multi_robot_problem()
         return run_experiment_problem(name, known, None, tasks, out, model=model, gif=gif)
-    from switchpot.kinematic import KinematicNavigator, kinematic_problem
+    from switchpot.kinematic import kinematic_problem
 
-    started = time.perf_counter()
     scene, start, goal = kinematic_problem()
-    result = KinematicNavigator(model, scene).run(start, goal)
-    info: dict[str, Any] = {"scenario": name, **result.summary()}
+    return run_kinematic_problem(name, scene, start, goal, out, model=model)
+
+
+def run_kinematic_problem(
+    name: str,
+    scene: Scene,
+    start: ArrayLike,
+    goal: ArrayLike,
+    out_dir: Path,
+    *,
+    parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
+    settings: NavigationSettings | None = None,
+    limits: Any = None,
+    model: CompiledModel | None = None,
+    source: str = "built-in",
+) -> dict[str, Any]:
+    """Run the kinematic unicycle switched on geometric feasibility (end of Sec. 3.5.1), write
+    ``map.png``, ``speeds.png`` and ``summary.json``.
+
+    The built-in ``kinematic`` scenario and the ``kind = "kinematic"`` scenario files
+    (:mod:`switchpot.scenario`) run through here.
+
+    Parameters
+    ----------
+    name : str
+        Scenario name (in the summary).
+    scene : Scene
+        2-D.
+    start, goal : array_like, shape (3,)
+        ``[x, y, theta]`` [m, m, rad].
+    out_dir : pathlib.Path
+        Nothing is written before the run has finished.
+    parameters : UnicycleControlParameters, optional
+    settings : NavigationSettings, optional
+        Fixed bubbles (the default of :class:`~switchpot.kinematic.KinematicNavigator`).
+    limits : KinematicSettings, optional
+        The speed limits (3.29).
+    model : CompiledModel, optional
+        The compiled unicycle; the default-parameter one when omitted.
+    source : str, optional
+        A file path or ``"built-in"``, for the summary.
+
+    Returns
+    -------
+    dict
+        JSON-able summary (also in ``summary.json``), with ``certificate`` and ``files``.
+    """
+    import codegen
+    import models
+    from switchpot import plots_experiment as plots
+    from switchpot.kinematic import KinematicNavigator
+    from switchpot.runner import save_figure, write_atomically
+
+    out = Path(out_dir)
+    model = model or codegen.compile(models.get("unicycle"))
+    started = time.perf_counter()
+    navigator = KinematicNavigator(model, scene, parameters, settings=settings, limits=limits)
+    result = navigator.run(start, goal)
+    info: dict[str, Any] = {"scenario": name, "source": source, **result.summary()}
     files = [
         save_figure(plots.plot_kinematic_map(scene, result), out / "map.png"),
         save_figure(plots.plot_kinematic_speeds(result), out / "speeds.png"),

@@ -29,6 +29,7 @@ from switchpot.scenario import (
     AnyScenario,
     ExperimentScenario,
     HelicopterScenario,
+    KinematicScenario,
     NmpcScenario,
     PendulumScenario,
     Scenario,
@@ -165,7 +166,8 @@ def run_scenario(
 
     Parameters
     ----------
-    scenario : Scenario, ExperimentScenario, PendulumScenario, HelicopterScenario or NmpcScenario
+    scenario : Scenario, KinematicScenario, ExperimentScenario, PendulumScenario,
+        HelicopterScenario or NmpcScenario
         From :func:`switchpot.scenario.load_scenario_file` (or built by hand).
     out_dir : path
     gif : bool, optional
@@ -191,6 +193,21 @@ def run_scenario(
     out = Path(out_dir)
     if isinstance(scenario, Scenario):
         return run_unicycle_scenario(scenario, out, gif=gif, progress=progress)
+    if isinstance(scenario, KinematicScenario):
+        from switchpot.experiment import run_kinematic_problem
+
+        return run_kinematic_problem(
+            scenario.name,
+            scenario.scene,
+            scenario.start,
+            scenario.goal,
+            out,
+            parameters=scenario.control,
+            settings=scenario.settings,
+            limits=scenario.limits,
+            model=codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict())),
+            source=scenario.source,
+        )
     if isinstance(scenario, ExperimentScenario):
         from switchpot.experiment import run_experiment_problem
 

@@ -43,6 +43,19 @@ Shared tables
                      # bubble_size = "fixed" | "adaptive", bubble_min_fraction, bubble_levels,
                      # bubble_preference, goal_bubble = "fixed" | "shrink"
 
+``kind = "kinematic"`` (:class:`KinematicScenario`; the kinematic unicycle, end of Sec. 3.5.1)
+---------------------------------------------------------------------------------------------
+::
+
+    kind = "kinematic"
+    start = [0.8, 0.8, 0.0]          # x [m], y [m], theta [rad]
+    goal = [5.2, 3.2, 1.5708]
+    [map]            # as above
+    [kinematic]      # switchpot.kinematic.KinematicSettings: v_max, w_max, eps_max
+    [vehicle]        # as for navigation
+    [control]        # as for navigation
+    [simulation]     # as for navigation, but the bubbles are fixed (no bubble_size here)
+
 ``kind = "experiment"`` (:class:`ExperimentScenario`; the Sec. 3.6 loop, one or more robots)
 ---------------------------------------------------------------------------------------------
 ::
@@ -156,6 +169,7 @@ if TYPE_CHECKING:
     from nmpc.jobs import PlanJobSettings
     from nmpc.problems import IWPPlanParameters
     from switchpot.experiment import ExperimentSettings, RobotTask
+    from switchpot.kinematic import KinematicSettings
     from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
     from switchpot.vehicles.wheeled_pendulum import PositionGains
     from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
@@ -165,6 +179,7 @@ __all__ = [
     "KINDS",
     "ExperimentScenario",
     "HelicopterScenario",
+    "KinematicScenario",
     "NmpcScenario",
     "PendulumScenario",
     "Scenario",
@@ -178,7 +193,7 @@ __all__ = [
 ]
 
 #: The values of a scenario file's ``kind``.
-KINDS = ("navigation", "experiment", "wheeled_pendulum", "helicopter", "nmpc")
+KINDS = ("navigation", "kinematic", "experiment", "wheeled_pendulum", "helicopter", "nmpc")
 
 
 # -- the scenarios ---------------------------------------------------------------------------------
@@ -208,6 +223,37 @@ class Scenario:
     settings: NavigationSettings = NavigationSettings()
     source: str = "built-in"
     kind: ClassVar[str] = "navigation"
+
+
+@dataclasses.dataclass(frozen=True)
+class KinematicScenario:
+    """The kinematic unicycle switched on geometric feasibility (``kind = "kinematic"``).
+
+    Attributes
+    ----------
+    name : str
+    scene : Scene
+    start, goal : numpy.ndarray
+        ``[x, y, theta]`` [m, m, rad], shape ``(3,)``.
+    vehicle : UnicycleParameters
+    control : UnicycleControlParameters
+    settings : NavigationSettings
+        With fixed bubbles.
+    limits : KinematicSettings
+        The speed limits (3.29).
+    source : str
+    """
+
+    name: str
+    scene: Scene
+    start: np.ndarray
+    goal: np.ndarray
+    vehicle: UnicycleParameters
+    control: UnicycleControlParameters
+    settings: NavigationSettings
+    limits: KinematicSettings
+    source: str = "built-in"
+    kind: ClassVar[str] = "kinematic"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -324,7 +370,14 @@ class NmpcScenario:
 
 
 #: Any scenario :func:`load_scenario_file` returns.
-AnyScenario = Scenario | ExperimentScenario | PendulumScenario | HelicopterScenario | NmpcScenario
+AnyScenario = (
+    Scenario
+    | KinematicScenario
+    | ExperimentScenario
+    | PendulumScenario
+    | HelicopterScenario
+    | NmpcScenario
+)
 
 
 def default_scenario() -> Scenario:
@@ -501,6 +554,36 @@ def _navigation(source: str, data: dict, name: str) -> Scenario:
     return Scenario(name, scene, start, goal, vehicle, control, settings, source)
 
 
+def _kinematic(source: str, data: dict, name: str) -> KinematicScenario:
+    from switchpot.kinematic import KinematicSettings
+
+    check.keys(
+        source,
+        "",
+        data,
+        {"kind", "name", "start", "goal", "map", "vehicle", "control", "simulation", "kinematic"},
+        ("start", "goal", "map"),
+    )
+    start = check.vector(source, "start", data["start"], 3)
+    goal = check.vector(source, "goal", data["goal"], 3)
+    scene = _map_2d(source, "map", data["map"])
+    vehicle, control = _unicycle(source, data)
+    settings = check.table(
+        source,
+        "simulation",
+        data.get("simulation", {}),
+        NavigationSettings,
+        NavigationSettings(bubble_size="fixed"),
+        # its speed suprema (3.29) are computed per bubble radius; adaptive sizes are untried
+        exclude={"bubble_size": "the kinematic navigator uses fixed bubbles"},
+        extra={"bubble_size": "fixed"},
+    )
+    limits = check.table(
+        source, "kinematic", data.get("kinematic", {}), KinematicSettings, KinematicSettings()
+    )
+    return KinematicScenario(name, scene, start, goal, vehicle, control, settings, limits, source)
+
+
 def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
     from switchpot.experiment import RobotTask
 
@@ -665,6 +748,7 @@ def _nmpc(source: str, data: dict, name: str) -> NmpcScenario:
 
 _LOADERS = {
     "navigation": _navigation,
+    "kinematic": _kinematic,
     "experiment": _experiment,
     "wheeled_pendulum": _pendulum,
     "helicopter": _helicopter,
@@ -713,7 +797,8 @@ def load_scenario_file(path: str | Path) -> AnyScenario:
 
     Returns
     -------
-    Scenario, ExperimentScenario, PendulumScenario, HelicopterScenario or NmpcScenario
+    Scenario, KinematicScenario, ExperimentScenario, PendulumScenario, HelicopterScenario or
+        NmpcScenario
         By the file's ``kind``.
 
     Raises

@@ -28,9 +28,11 @@ from nmpc.problems import IWPPlanParameters
 from switchpot import scenario_fields
 from switchpot.cli import main
 from switchpot.experiment import ExperimentSettings, Faults, InjectedObstacle, SensorRing
+from switchpot.kinematic import KinematicSettings
 from switchpot.scenario import (
     ExperimentScenario,
     HelicopterScenario,
+    KinematicScenario,
     NmpcScenario,
     PendulumScenario,
     ScenarioError,
@@ -49,6 +51,7 @@ OBSTACLE = ROOT / "unknown_obstacle.toml"
 PENDULUM = ROOT / "pendulum_corridor.toml"
 HELICOPTER = ROOT / "helicopter_room.toml"
 NMPC = ROOT / "nmpc_plan.toml"
+KINEMATIC = ROOT / "kinematic_two_rooms.toml"
 RI = 0.203  # Table 3.1 robot radius [m]
 
 
@@ -184,6 +187,22 @@ def test_helicopter_file_flies_the_room_without_collision(tmp_path, capsys):
     assert (tmp_path / "path3d.png").stat().st_size > 10_000
 
 
+def test_kinematic_file_reaches_the_goal_within_its_speed_limits(tmp_path, capsys):
+    scenario = load_scenario_file(KINEMATIC)
+    assert isinstance(scenario, KinematicScenario) and scenario.settings.bubble_size == "fixed"
+    assert scenario.limits.v_max == 0.12 and scenario.settings.t_max == 400.0
+    code, info = run_cli(KINEMATIC, tmp_path)
+    assert code == 0, capsys.readouterr().out
+    c = info["certificate"]
+    assert c["holds"] and c["goal_reached"] and not c["left_bubble"]
+    assert c["max_speed_ratio"] <= 1 and c["max_turn_ratio"] <= 1 and c["min_clearance"] > 0
+    assert info["v_max"] == 0.12 and info["source"] == str(KINEMATIC)
+    slower = _set(doc(KINEMATIC), "kinematic.v_max", 0.06)
+    code, info = run_cli(write(tmp_path, slower), tmp_path / "slower")
+    assert code == 0 and info["v_max"] == 0.06
+    assert info["certificate"]["time"] > c["time"]  # the cap is what sets the pace
+
+
 def test_nmpc_file_plans_within_its_bounds_on_the_whole_plan(tmp_path, capsys):
     """With a check point per interval the plan holds its torque and pitch bounds on the whole
     band-limited trajectory; the same file without check points overshoots the torque bound
@@ -294,6 +313,10 @@ BAD_KEYS = [
     (HELICOPTER, "helicopter.radius_cap", 0.5, "[helicopter]", "HeliPathSettings.radius_cap"),
     (HELICOPTER, "control.beta_h", 1.5, "[control]", "beta_h"),
     (HELICOPTER, "vehicle.m", -4.9, "[vehicle]", "HelicopterParameters.m"),
+    (KINEMATIC, "simulation.bubble_size", "adaptive", "`simulation.bubble_size`", "fixed"),
+    (KINEMATIC, "kinematic.v_max", -0.1, "[kinematic]", "v_max"),
+    (KINEMATIC, "kinematic.vmax", 0.1, "`kinematic.vmax`", "'v_max'"),
+    (KINEMATIC, "start", [0.6, 0.6], "`start`", "list of 3 numbers"),
     (NMPC, "plan.goal", [1.0, 1.0], "`plan.goal`", "top-level goal"),
     (NMPC, "plan.speed", 1.0, "`plan.speed`", "'alpha_max'"),
     (NMPC, "plan.check_points", 1.5, "`plan.check_points`", "whole number"),
@@ -402,6 +425,7 @@ def test_every_settings_field_has_a_type_the_reader_knows():
         iwp.LowerLevelGains,
         IWPPlanParameters,
         PlanJobSettings,
+        KinematicSettings,
     ):
         hints = typing.get_type_hints(cls)
         for field in dataclasses.fields(cls):
@@ -454,6 +478,7 @@ def test_the_module_docstring_lists_every_key():
         hc.HeliControlParameters,
         IWPPlanParameters,
         PlanJobSettings,
+        KinematicSettings,
     )
     missing = [
         f"{cls.__name__}.{f.name}"
@@ -569,7 +594,7 @@ def mutate(data: dict, draw) -> dict:
 
 
 @pytest.mark.parametrize(
-    "example", [NOISE, OBSTACLE, PENDULUM, HELICOPTER, NMPC], ids=lambda p: p.stem
+    "example", [NOISE, OBSTACLE, PENDULUM, HELICOPTER, NMPC, KINEMATIC], ids=lambda p: p.stem
 )
 @settings(FUZZ, max_examples=150)
 @given(data=st.data())
@@ -593,4 +618,5 @@ def test_fuzzed_files_raise_only_scenario_errors_and_write_nothing(tmp_path_fact
         assert isinstance(scenario.plan, IWPPlanParameters)
     else:
         assert np.isfinite(scenario.start).all() and np.isfinite(scenario.goal).all()
-        assert scenario.start.shape == ((3,) if isinstance(scenario, HelicopterScenario) else (2,))
+        three = isinstance(scenario, HelicopterScenario | KinematicScenario)
+        assert scenario.start.shape == ((3,) if three else (2,))
