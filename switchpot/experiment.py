@@ -99,14 +99,13 @@ from models.errors import InvalidParameterError
 from switchpot.bounds import (
     UNICYCLE_CONTROL_TABLE_3_1,
     UnicycleControlParameters,
-    gain_interval,
     kinetic_energy_speed_limits,
 )
 from switchpot.control import BubbleFrame
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
-from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
+from switchpot.simulate import ClosedLoop, closed_loop
 from switchpot.switching import NavigationError, NavigationSettings, Segment, UnicycleNavigator
 
 __all__ = [
@@ -1358,9 +1357,8 @@ class Experiment:
             )
         else:
             self.plant = speed_loop_plant(s.sample_period, s.plant_steps, s.speed_time_constant)
-        self._energy = {k: FastFunction(c.lyapunov) for k, c in self.navigator.controllers.items()}
-        self._B_norm = self.navigator.controllers["B"].B_norm  # constant for the unicycle
-        self._chi_m: dict[tuple[str, float], float] = {}
+        # the navigator's compiled Lyapunov functions (one set of fast calls for both)
+        self._energy = self.navigator._energies
         # S^T M S = diag(m, Iz) is configuration-independent for the unicycle
         self._STMS = np.asarray(model.STMS(np.zeros(3)), dtype=float)
 
@@ -1389,23 +1387,10 @@ class Experiment:
         float or None
             ``Kp`` [J] at ``kp_fraction`` of the (narrowed) interval, ``None`` if empty.
         """
-        controller = self.navigator.controllers[kind]
-        key = (kind, bubble.R)
-        if key not in self._chi_m:
-            self._chi_m[key] = controller.chi_m(bubble.R)
-        _, U_sigma, U_KE = self._energy[kind](x, controller.params(0.0, bubble))
-        p = self.parameters
-        interval = gain_interval(
-            float(U_sigma[0, 0]) + self.settings.containment_margin,
-            float(U_KE[0, 0]),
-            U_KE_max=p.U_KE_max,
-            tau_max=p.tau_max,
-            B_norm=self._B_norm,
-            chi_m=self._chi_m[key],
+        # the navigator's chi_m cache: prepare() already filled it, so the run computes none
+        return self.navigator.check_dynamic_feasibility(
+            x, bubble, kind, margin=self.settings.containment_margin
         )
-        if not interval.feasible:
-            return None
-        return interval.pick(self.settings.kp_fraction)
 
     def plan(self, task: RobotTask) -> BubbleChain:
         """Alg. 1.2.1 on the known map for ``task`` (robot radius ``Ri``).

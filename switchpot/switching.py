@@ -716,10 +716,20 @@ class UnicycleNavigator:
         return None
 
     def check_dynamic_feasibility(
-        self, x: np.ndarray, bubble: BubbleFrame, kind: str
+        self, x: np.ndarray, bubble: BubbleFrame, kind: str, *, margin: float = 0.0
     ) -> float | None:
         """``CheckDynamicFeasibility``: a certified ``Kp`` for state ``x`` in ``bubble`` under
         controller ``kind``, or ``None`` when (2.24), (2.34) or (2.46) fails.
+
+        Parameters
+        ----------
+        x : numpy.ndarray, shape (5,)
+        bubble : BubbleFrame
+        kind : {"A", "B"}
+        margin : float, optional
+            Test the state as if its ``U_Sigma(q0)`` were ``margin`` higher (room for the jumps
+            of ``V`` of a sampled loop, see :meth:`switchpot.experiment.Experiment.
+            check_feasibility`); 0 is exactly (2.24), (2.34), (2.46).
 
         Returns
         -------
@@ -733,7 +743,7 @@ class UnicycleNavigator:
         _, U_sigma, U_KE = self._energies[kind](x, controller.params(0.0, bubble))
         p = self.parameters
         interval = gain_interval(
-            float(U_sigma[0, 0]),
+            float(U_sigma[0, 0]) + margin,
             float(U_KE[0, 0]),
             U_KE_max=p.U_KE_max,
             tau_max=p.tau_max,
