@@ -536,12 +536,17 @@ def _unicycle(source: str, data: dict) -> tuple[UnicycleParameters, UnicycleCont
     return vehicle, control
 
 
-def _navigation(source: str, data: dict, name: str) -> Scenario:
+def _unicycle_run(
+    source: str, data: dict, extra_keys: set[str], base: NavigationSettings, **simulation: Any
+) -> tuple[Scene, np.ndarray, np.ndarray, UnicycleParameters, UnicycleControlParameters, Any]:
+    """What navigation and kinematic files share: ``start``, ``goal``, ``[map]``,
+    ``[vehicle]``, ``[control]`` and ``[simulation]`` (over ``base``, with ``simulation`` as
+    :func:`check.table`'s keywords), in the field order of both scenario classes."""
     check.keys(
         source,
         "",
         data,
-        {"kind", "name", "start", "goal", "map", "vehicle", "control", "simulation"},
+        {"kind", "name", "start", "goal", "map", "vehicle", "control", "simulation", *extra_keys},
         ("start", "goal", "map"),
     )
     start = check.vector(source, "start", data["start"], 3)
@@ -549,30 +554,22 @@ def _navigation(source: str, data: dict, name: str) -> Scenario:
     scene = _map_2d(source, "map", data["map"])
     vehicle, control = _unicycle(source, data)
     settings = check.table(
-        source, "simulation", data.get("simulation", {}), NavigationSettings, NavigationSettings()
+        source, "simulation", data.get("simulation", {}), NavigationSettings, base, **simulation
     )
-    return Scenario(name, scene, start, goal, vehicle, control, settings, source)
+    return scene, start, goal, vehicle, control, settings
+
+
+def _navigation(source: str, data: dict, name: str) -> Scenario:
+    return Scenario(name, *_unicycle_run(source, data, set(), NavigationSettings()), source)
 
 
 def _kinematic(source: str, data: dict, name: str) -> KinematicScenario:
     from switchpot.kinematic import KinematicSettings
 
-    check.keys(
+    common = _unicycle_run(
         source,
-        "",
         data,
-        {"kind", "name", "start", "goal", "map", "vehicle", "control", "simulation", "kinematic"},
-        ("start", "goal", "map"),
-    )
-    start = check.vector(source, "start", data["start"], 3)
-    goal = check.vector(source, "goal", data["goal"], 3)
-    scene = _map_2d(source, "map", data["map"])
-    vehicle, control = _unicycle(source, data)
-    settings = check.table(
-        source,
-        "simulation",
-        data.get("simulation", {}),
-        NavigationSettings,
+        {"kinematic"},
         NavigationSettings(bubble_size="fixed"),
         # its speed suprema (3.29) are computed per bubble radius; adaptive sizes are untried
         exclude={"bubble_size": "the kinematic navigator uses fixed bubbles"},
@@ -581,7 +578,7 @@ def _kinematic(source: str, data: dict, name: str) -> KinematicScenario:
     limits = check.table(
         source, "kinematic", data.get("kinematic", {}), KinematicSettings, KinematicSettings()
     )
-    return KinematicScenario(name, scene, start, goal, vehicle, control, settings, limits, source)
+    return KinematicScenario(name, *common, limits, source)
 
 
 def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
