@@ -36,6 +36,7 @@ from switchpot.geometry import Scene
 from switchpot.kinematic import KinematicNavigator, KinematicSettings, kinematic_problem
 from switchpot.switching import NavigationError, UnicycleNavigator
 from tests.conftest import compiled_model
+from tests.properties.test_faults import reserved_gaps
 
 P = UNICYCLE_CONTROL_TABLE_3_1
 M_ROBOT, IZ_ROBOT = 18.2, 0.39375  # Table 3.1
@@ -355,25 +356,10 @@ def test_reserved_bubbles_all_robots_reach_their_goals_with_bubbles_apart():
     known, tasks = multi_robot_problem()
     settings_ = ExperimentSettings(reserve_bubbles=True)
     result = Experiment(compiled_model("unicycle"), known, settings=settings_).run(tasks)
-    discs = []
     for r in result.robots:
         c = r.certificate
         assert c.goal_reached and c.bounds_hold, (r.name, c.violations)
-        last = len(r.segments) - 1
-        index = np.where(r.plant_segment_index >= 0, r.plant_segment_index, last)
-        discs.append(
-            np.array(
-                [
-                    [g.bubble.x, g.bubble.y, g.bubble.R + P.Ri]
-                    for g in (r.segments[j] for j in index)
-                ]
-            )
-        )
-    for i in range(3):
-        for j in range(i + 1, 3):
-            a, b = discs[i], discs[j]
-            gap = np.linalg.norm(a[:, :2] - b[:, :2], axis=1) - a[:, 2] - b[:, 2]
-            assert gap.min() >= settings_.reservation_margin - 1e-12
+    assert reserved_gaps(result).min() >= settings_.reservation_margin - 1e-12
     assert result.min_robot_distance() > 2 * P.Ri + settings_.reservation_margin
 
 
