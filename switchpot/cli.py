@@ -208,25 +208,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
                   file=sys.stderr)  # fmt: skip
             return 2
         return _run_other(args.scenario, args.out, args.gif, args.sampled)
-    spec = args.scenario
-    if (
-        spec is not None
-        and spec != "maze"
-        and not spec.endswith(".toml")
-        and not Path(spec).exists()
-    ):
-        import difflib
-
-        from switchpot.scenario import ScenarioError
-
-        names = ["maze", *OTHER_SCENARIOS]
-        close = difflib.get_close_matches(spec, names, n=1)
-        raise ScenarioError(
-            f"unknown scenario {spec!r}"
-            + (f" (did you mean {close[0]!r}?)" if close else "")
-            + f": give a built-in name ({', '.join(names)}) or the path of a .toml scenario file."
-        )
-    scenario = resolve_any_scenario(spec)  # a bad file raises before anything is run
+    # a bad file raises before anything is run
+    scenario = resolve_any_scenario(args.scenario, others=OTHER_SCENARIOS)
     if args.sampled and scenario.kind != "helicopter":
         print("switchpot run: --sampled applies to the helicopter scenarios only", file=sys.stderr)
         return 2

@@ -149,6 +149,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -837,14 +838,22 @@ def load_scenario(path: str | Path) -> Scenario:
     return _navigation(source, data, check.name(source, "name", data.get("name", Path(path).stem)))
 
 
-def _resolve(spec: str | None, load) -> Any:
+def _resolve(spec: str | None, load, others: Iterable[str] = ()) -> Any:
+    """A built-in scenario, or ``load(spec)`` for a file; an unknown name lists the built-ins
+    (``others``: those the caller runs itself, such as the CLI's other vehicles) and suggests
+    the closest one."""
     if spec is None or spec in BUILTIN:
         return BUILTIN[spec or "maze"]()
     if spec.endswith(".toml") or Path(spec).exists():
         return load(spec)
+    import difflib
+
+    names = [*sorted(BUILTIN), *others]
+    close = difflib.get_close_matches(spec, names, n=1)
     raise ScenarioError(
-        f"unknown scenario {spec!r}: give a built-in name ({', '.join(sorted(BUILTIN))}) or the "
-        "path of a .toml scenario file."
+        f"unknown scenario {spec!r}"
+        + (f" (did you mean {close[0]!r}?)" if close else "")
+        + f": give a built-in name ({', '.join(names)}) or the path of a .toml scenario file."
     )
 
 
@@ -854,6 +863,7 @@ def resolve_scenario(spec: str | None) -> Scenario:
     return _resolve(spec, load_scenario)
 
 
-def resolve_any_scenario(spec: str | None) -> AnyScenario:
-    """As :func:`resolve_scenario`, but a file may be of any ``kind``."""
-    return _resolve(spec, load_scenario_file)
+def resolve_any_scenario(spec: str | None, *, others: Iterable[str] = ()) -> AnyScenario:
+    """As :func:`resolve_scenario`, but a file may be of any ``kind``; ``others`` are built-in
+    names the caller handles itself (listed when ``spec`` is unknown)."""
+    return _resolve(spec, load_scenario_file, others)
