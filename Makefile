@@ -1,38 +1,61 @@
 # The two front-door commands are `make demo` and `make test` (see README.md).
+# Both run the wheel built from the current sources, installed non-editable into .venv: what a
+# user installs is what the tests run (`make dev` swaps in an editable install for hacking).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+WHEEL  := $(VENV)/.wheel-installed
+PACKAGE_FILES := $(shell find models codegen switchpot nmpc scenarios -type f \
+                   -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install demo test lint bench regen figures clean
+.PHONY: install dist dev demo test lint bench regen figures clean
 
-$(STAMP): pyproject.toml
+# the dependencies and the development tools (switchpot itself: $(WHEEL))
+$(STAMP): pyproject.toml setup.py
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet '.[dev]'
 	touch $(STAMP)
 
-install: $(STAMP)
+# sdist, then the wheel built from that sdist (so the sdist is proven complete), installed
+$(WHEEL): $(STAMP) $(PACKAGE_FILES) pyproject.toml setup.py MANIFEST.in LICENSE README.md
+	rm -rf dist
+	$(BIN)/python -m build --outdir dist . > $(VENV)/build.log 2>&1 || (cat $(VENV)/build.log; exit 1)
+	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall dist/switchpot-*.whl
+	touch $(WHEEL)
 
-demo: $(STAMP)
+install: $(WHEEL)
+
+dist: $(WHEEL)
+
+dev: $(STAMP)
+	$(BIN)/python -m pip install --quiet --no-deps -e .
+	rm -f $(WHEEL)
+
+demo: $(WHEEL)
 	$(BIN)/switchpot demo
 
-test: $(STAMP)
+# pytest runs from the checkout but imports the installed wheel (--import-mode=append);
+# SWITCHPOT_WHEEL makes tests/test_package.py check that wheel and refuse a source import
+test: $(WHEEL)
 	$(BIN)/ruff check .
-	$(BIN)/python -m pytest -q
+	SWITCHPOT_WHEEL="$(wildcard dist/switchpot-*.whl)" SWITCHPOT_SDIST="$(wildcard dist/switchpot-*.tar.gz)" \
+		$(BIN)/pytest -q
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
 
-bench: $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[dev,bench]' || echo "benchmark peers unavailable: falling back to our own baselines"
+bench: $(WHEEL)
+	$(BIN)/python -m pip install --quiet '.[bench]' || echo "benchmark peers unavailable: falling back to our own baselines"
+	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall dist/switchpot-*.whl
 	$(BIN)/python -m benchmarks
 
-regen: $(STAMP)
+regen: $(WHEEL)
 	$(BIN)/switchpot regen
 
-figures: $(STAMP)
+figures: $(WHEEL)
 	$(BIN)/switchpot figures --out figures
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache out figures
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache out figures

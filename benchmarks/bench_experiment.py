@@ -64,8 +64,7 @@ def _line(label: str, results) -> None:
 
 
 def main() -> None:
-    import codegen
-    import models
+    from switchpot import codegen, models
     from switchpot.kinematic import KinematicNavigator, kinematic_problem
 
     header("switchpot: Sec. 3.6 experiment loop (set-points, sensors, several robots)")

@@ -30,9 +30,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-import codegen
-import models
 from benchmarks.common import best_time, header
+from switchpot import codegen, models
 from switchpot.vehicles.helicopter_control import (
     NX_AUG,
     controller_for,

@@ -14,9 +14,8 @@ import casadi as ca
 import numpy as np
 import sympy as sp
 
-import codegen
-import models
 from benchmarks.common import best_time, header
+from switchpot import codegen, models
 
 BATCH = 100_000
 

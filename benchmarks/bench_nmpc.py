@@ -17,10 +17,10 @@ import time
 
 import casadi as ca
 import numpy as np
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
+from switchpot.nmpc.receding import SCENARIOS, run_receding
 
 from benchmarks.common import best_time, header
-from nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
-from nmpc.receding import SCENARIOS, run_receding
 
 GOAL = IWP_PLAN_TABLE_6_1.goal
 
@@ -177,7 +177,7 @@ def check_point_comparison(planner: WheeledPendulumPlanner, rounds: int = 5) -> 
         f"{'>1':>3s} {'cold ms':>8s} {'x':>5s} {'it':>3s} {'warm ms':>8s} {'x':>5s} "
         f"{'it':>4s} {'warm peak':>9s} {'cost':>8s} {'dev cm':>6s} {'theta':>7s}"
     )
-    from nmpc.jobs import path_deviation
+    from switchpot.nmpc.jobs import path_deviation
 
     for i, ((label, _, _), pl) in enumerate(zip(CHECK_CONFIGS, planners, strict=True)):
         plan = first[i]

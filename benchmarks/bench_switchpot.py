@@ -50,9 +50,7 @@ class SteppedLoop:
 
 
 def _run(stepped: bool):
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     scenario = default_scenario()
     nav = UnicycleNavigator(codegen.compile(models.get("unicycle")), default_maze().scene)
     nav.prepare()

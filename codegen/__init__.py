@@ -1,12 +1,12 @@
 """sympy -> CasADi compilation, on-disk cache and C export.
 
->>> import models, codegen
+>>> from switchpot import codegen, models
 >>> uni = codegen.compile(models.get("unicycle"))
 >>> uni.dynamics([0, 0, 0, 0.1, 0], [0.1, 0.1])  # doctest: +SKIP
 """
 
-from codegen.cexport import CCompilerError, export_c, find_compiler
-from codegen.compiled import (
+from switchpot.codegen.cexport import CCompilerError, export_c, find_compiler
+from switchpot.codegen.compiled import (
     CacheError,
     CompiledModel,
     cache_key,
@@ -14,7 +14,7 @@ from codegen.compiled import (
     compile,
     default_cache_dir,
 )
-from codegen.translate import UnsupportedExpressionError, to_casadi
+from switchpot.codegen.translate import UnsupportedExpressionError, to_casadi
 
 __all__ = [
     "CCompilerError",

@@ -14,9 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
-
-from codegen.compiled import CompiledModel
-from models.errors import SwitchpotError
+from switchpot.codegen.compiled import CompiledModel
+from switchpot.models.errors import SwitchpotError
 
 
 class CCompilerError(SwitchpotError):
@@ -47,7 +46,7 @@ def export_c(
     Parameters
     ----------
     compiled : CompiledModel
-        From :func:`codegen.compile`.
+        From :func:`switchpot.codegen.compile`.
     out_dir : path
         Folder for ``<name>.c`` and ``lib<name>.so`` (created if missing).
     functions : sequence of str, optional

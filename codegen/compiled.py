@@ -24,10 +24,9 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import sympy as sp
-
-from codegen.translate import to_casadi
-from models.core import VehicleModel
-from models.errors import InvalidParameterError, SwitchpotError
+from switchpot.codegen.translate import to_casadi
+from switchpot.models.core import VehicleModel
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
 
 #: Bump when the compiled layout changes: invalidates every cache entry.
 CODEGEN_VERSION = "1"
@@ -297,7 +296,7 @@ def compile(  # noqa: A001 - the natural name for this entry point
     Parameters
     ----------
     model : VehicleModel
-        From :func:`models.get` or :func:`models.reduce_lagrangian`.
+        From :func:`switchpot.models.get` or :func:`switchpot.models.reduce_lagrangian`.
     cache : bool, optional
         Read and write the on-disk cache (default True).
     cache_dir : path, optional

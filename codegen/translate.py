@@ -22,8 +22,7 @@ from collections.abc import Mapping, Sequence
 
 import casadi as ca
 import sympy as sp
-
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 
 class UnsupportedExpressionError(SwitchpotError):

@@ -1,6 +1,6 @@
 """Symbolic vehicle models (sympy): what a vehicle *is*.
 
->>> import models
+>>> from switchpot import models
 >>> models.available()
 ('unicycle', 'tricycle', 'wheeled_pendulum', 'helicopter')
 >>> uni = models.get("unicycle", m=20.0)   # Table 3.1 with a heavier robot
@@ -12,8 +12,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from models.core import NonholonomicModel, VehicleModel, reduce_lagrangian
-from models.errors import (
+from switchpot.models.core import NonholonomicModel, VehicleModel, reduce_lagrangian
+from switchpot.models.errors import (
     InvalidParameterError,
     ModelDefinitionError,
     SingularInputMatrixError,
@@ -23,10 +23,10 @@ from models.errors import (
 
 # name -> (module, name of its default parameter set)
 _REGISTRY: dict[str, tuple[str, str]] = {
-    "unicycle": ("models.unicycle", "UNICYCLE_TABLE_3_1"),
-    "tricycle": ("models.tricycle", "TRICYCLE_DEFAULT"),
-    "wheeled_pendulum": ("models.wheeled_pendulum", "WHEELED_PENDULUM_TABLE_4_1"),
-    "helicopter": ("models.helicopter", "HELICOPTER_TABLE_5_1"),
+    "unicycle": ("switchpot.models.unicycle", "UNICYCLE_TABLE_3_1"),
+    "tricycle": ("switchpot.models.tricycle", "TRICYCLE_DEFAULT"),
+    "wheeled_pendulum": ("switchpot.models.wheeled_pendulum", "WHEELED_PENDULUM_TABLE_4_1"),
+    "helicopter": ("switchpot.models.helicopter", "HELICOPTER_TABLE_5_1"),
 }
 
 

@@ -32,8 +32,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
-
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 Matrix = sp.ImmutableMatrix
 
@@ -428,7 +427,7 @@ class InputAffineSystem:
         parameter_values: Mapping[sp.Symbol, float] | None = None,
     ) -> InputAffineSystem:
         """From any model with sympy ``drift`` ``(n, 1)``, ``input_matrix`` ``(n, m)`` and
-        ``state`` (e.g. :class:`models.NonholonomicModel`).
+        ``state`` (e.g. :class:`switchpot.models.NonholonomicModel`).
 
         Parameters
         ----------

@@ -20,9 +20,8 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
-
-from models.errors import ModelDefinitionError, SingularInputMatrixError
-from models.parameters import PhysicalParameters
+from switchpot.models.errors import ModelDefinitionError, SingularInputMatrixError
+from switchpot.models.parameters import PhysicalParameters
 
 Matrix = sp.ImmutableMatrix
 

@@ -32,9 +32,8 @@ import dataclasses
 import functools
 
 import sympy as sp
-
-from models.core import Matrix, VehicleModel
-from models.parameters import PhysicalParameters
+from switchpot.models.core import Matrix, VehicleModel
+from switchpot.models.parameters import PhysicalParameters
 
 
 @dataclasses.dataclass(frozen=True)

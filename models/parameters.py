@@ -11,7 +11,7 @@ import dataclasses
 import math
 from typing import ClassVar
 
-from models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError
 
 
 @dataclasses.dataclass(frozen=True)

@@ -22,9 +22,8 @@ from __future__ import annotations
 import dataclasses
 
 import sympy as sp
-
-from models.core import NonholonomicModel, reduce_lagrangian
-from models.parameters import PhysicalParameters
+from switchpot.models.core import NonholonomicModel, reduce_lagrangian
+from switchpot.models.parameters import PhysicalParameters
 
 
 @dataclasses.dataclass(frozen=True)

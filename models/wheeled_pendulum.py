@@ -32,9 +32,8 @@ from __future__ import annotations
 import dataclasses
 
 import sympy as sp
-
-from models.core import NonholonomicModel, reduce_lagrangian
-from models.parameters import PhysicalParameters
+from switchpot.models.core import NonholonomicModel, reduce_lagrangian
+from switchpot.models.parameters import PhysicalParameters
 
 # -- symbols (module-level so callers can substitute into the model's expressions) ---------------
 #: Configuration ``q``.

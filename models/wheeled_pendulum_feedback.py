@@ -1,7 +1,7 @@
 """Input feedback, partial feedback linearisation and steady-state acceleration of the inverted
 wheeled pendulum (dissertation Secs. 4.3-4.6.1, SPEC section 5), as sympy facts.
 
-Everything is written in the symbols of :mod:`models.wheeled_pendulum` (state ``x1..x7 =
+Everything is written in the symbols of :mod:`switchpot.models.wheeled_pendulum` (state ``x1..x7 =
 xo, yo, theta, alpha, alphadot, v, thetadot``) plus the new inputs defined here. The chain of
 inputs is
 
@@ -30,7 +30,7 @@ on the body with the opposite sign to the wheels), give the input-free relation
 / (Mb R^2 + 2 Mw R^2 + 2 Iwa + Mb cz R cos a)``; the tests check it against (4.48) computed
 from ``f2``. Its slope at ``alpha_r = 0`` (``thetadot = 0``) is (4.55).
 
-:func:`build` wraps the model so that :func:`codegen.compile` caches these maps with the
+:func:`build` wraps the model so that :func:`switchpot.codegen.compile` caches these maps with the
 dynamics (names in :data:`FEEDBACK_FUNCTIONS`).
 """
 
@@ -40,10 +40,9 @@ import dataclasses
 import functools
 
 import sympy as sp
-
-from models.core import Matrix, NonholonomicModel
-from models.errors import ModelDefinitionError
-from models.wheeled_pendulum import (
+from switchpot.models.core import Matrix, NonholonomicModel
+from switchpot.models.errors import ModelDefinitionError
+from switchpot.models.wheeled_pendulum import (
     INPUTS,
     PARAMETER_SYMBOLS,
     STATE,
@@ -67,8 +66,8 @@ from models.wheeled_pendulum import (
     thetadot,
     v,
 )
-from models.wheeled_pendulum import build as build_wheeled_pendulum
-from models.wheeled_pendulum import theta as theta_sym
+from switchpot.models.wheeled_pendulum import build as build_wheeled_pendulum
+from switchpot.models.wheeled_pendulum import theta as theta_sym
 
 #: Bump when any expression below changes (part of the compiled-cache key).
 FEEDBACK_VERSION = "1"
@@ -201,7 +200,7 @@ def f2(model: NonholonomicModel) -> Matrix:
     Parameters
     ----------
     model : NonholonomicModel
-        The pendulum from :func:`models.wheeled_pendulum.build` (symbolic parameters).
+        The pendulum from :func:`switchpot.models.wheeled_pendulum.build` (symbolic parameters).
 
     Returns
     -------
@@ -518,7 +517,7 @@ class WheeledPendulumFeedbackModel(NonholonomicModel):
 def build(
     parameters: WheeledPendulumParameters = WHEELED_PENDULUM_TABLE_4_1,
 ) -> WheeledPendulumFeedbackModel:
-    """The pendulum of :func:`models.wheeled_pendulum.build` carrying the feedback maps.
+    """The pendulum of :func:`switchpot.models.wheeled_pendulum.build` carrying the feedback maps.
 
     Parameters
     ----------
@@ -528,7 +527,8 @@ def build(
     Returns
     -------
     WheeledPendulumFeedbackModel
-        Named ``"wheeled_pendulum_feedback"``; ``codegen.compile`` of it has the functions of
+        Named ``"wheeled_pendulum_feedback"``; ``switchpot.codegen.compile`` of it has the
+        functions of
         :data:`FEEDBACK_FUNCTIONS` next to ``dynamics``.
     """
     base = build_wheeled_pendulum(parameters)

@@ -1,25 +1,26 @@
 """Sinc-collocation NMPC (dissertation Ch. 6, SPEC section 7).
 
-- :mod:`nmpc.sinc`: band-limited interpolation, exact integration/derivative weights.
-- :mod:`nmpc.transcription`: generic NLP of (6.7) on the sinc grid, solved with IPOPT.
-- :mod:`nmpc.problems`: the wheeled-pendulum plan of Sec. 6.3 and a kinematic unicycle plan.
-- :mod:`nmpc.tracking`: the lower-level controller following a plan (Remark 6.1).
-- :mod:`nmpc.receding`: receding horizon with computation delay (Sec. 6.4).
-- :mod:`nmpc.plots`: Figs. 6.2-6.8.
+- :mod:`switchpot.nmpc.sinc`: band-limited interpolation, exact integration/derivative weights.
+- :mod:`switchpot.nmpc.transcription`: generic NLP of (6.7) on the sinc grid, solved with IPOPT.
+- :mod:`switchpot.nmpc.problems`: the wheeled-pendulum plan of Sec. 6.3 and a kinematic unicycle
+  plan.
+- :mod:`switchpot.nmpc.tracking`: the lower-level controller following a plan (Remark 6.1).
+- :mod:`switchpot.nmpc.receding`: receding horizon with computation delay (Sec. 6.4).
+- :mod:`switchpot.nmpc.plots`: Figs. 6.2-6.8.
 
 Imports ``models`` and ``codegen`` only (never ``switchpot``).
 """
 
 from __future__ import annotations
 
-from nmpc.errors import (
+from switchpot.nmpc.errors import (
     GridError,
     InfeasibleProblemError,
     NmpcError,
     ProblemDefinitionError,
     ScenarioError,
 )
-from nmpc.jobs import nmpc_iwp, run_nmpc_scenario
+from switchpot.nmpc.jobs import nmpc_iwp, run_nmpc_scenario
 
 __all__ = [
     "GridError",

@@ -1,14 +1,15 @@
 """Errors raised by :mod:`nmpc` on bad input.
 
-All subclass :class:`models.errors.SwitchpotError` (itself a :class:`ValueError`), so a caller
+All subclass :class:`switchpot.models.errors.SwitchpotError` (itself a :class:`ValueError`), so a
+caller
 can catch one type for the whole toolkit. A *solver* outcome (IPOPT infeasible, iteration cap) is
-not an error: it is reported in :class:`nmpc.transcription.SolveResult` and handled by the
+not an error: it is reported in :class:`switchpot.nmpc.transcription.SolveResult` and handled by the
 receding-horizon loop (safe stop of the previous plan).
 """
 
 from __future__ import annotations
 
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 
 class NmpcError(SwitchpotError):

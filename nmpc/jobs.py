@@ -10,12 +10,16 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-
-from nmpc import plots
-from nmpc.errors import ProblemDefinitionError, ScenarioError
-from nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlan, IWPPlanParameters, WheeledPendulumPlanner
-from nmpc.receding import SCENARIOS, RecedingOptions, scenario
-from nmpc.tracking import TrackingGains, TrackingSimulator, track_plan
+from switchpot.nmpc import plots
+from switchpot.nmpc.errors import ProblemDefinitionError, ScenarioError
+from switchpot.nmpc.problems import (
+    IWP_PLAN_TABLE_6_1,
+    IWPPlan,
+    IWPPlanParameters,
+    WheeledPendulumPlanner,
+)
+from switchpot.nmpc.receding import SCENARIOS, RecedingOptions, scenario
+from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, track_plan
 
 #: What this toolkit does with the degenerate cost (6.15) (SPEC section 7), for reports.
 COST_CHOICE = (
@@ -91,7 +95,7 @@ def nmpc_iwp(
     out_dir : pathlib.Path
         Folder for the PNG figures (created).
     **options
-        Fields of :class:`~nmpc.problems.IWPPlanParameters` (``N``, ``T``, ``alpha_max``,
+        Fields of :class:`~switchpot.nmpc.problems.IWPPlanParameters` (``N``, ``T``, ``alpha_max``,
         ``tau_max``, ``terminal``, ``formulation``, ``check_points`` ...), and
         ``early_iterations`` (IPOPT budget of Fig. 6.4, default 10), ``perturbation``
         (relative error of the tracking plant's ``Iyy, Izz, cz``, default 0), ``figures``
@@ -221,7 +225,8 @@ def run_nmpc_scenario(
     Parameters
     ----------
     name : str
-        One of :data:`nmpc.receding.SCENARIOS` (``"fig6_8"``: ``Tc = 7.5 s``, ``Tp = 15 s``,
+        One of :data:`switchpot.nmpc.receding.SCENARIOS` (``"fig6_8"``: ``Tc = 7.5 s``, ``Tp = 15
+        s``,
         1.5 % model error; ``"realtime"``: ``Tc`` = measured solve time; ``"safe_stop"``: two
         plans forced to fail).
     out_dir : pathlib.Path
@@ -231,7 +236,7 @@ def run_nmpc_scenario(
     figures : bool, optional
         Write the figures.
     **options
-        Fields of :class:`~nmpc.receding.RecedingOptions` (``mode``, ``Tc``, ``period``,
+        Fields of :class:`~switchpot.nmpc.receding.RecedingOptions` (``mode``, ``Tc``, ``period``,
         ``perturbation``, ``fail_plans`` ...).
 
     Returns

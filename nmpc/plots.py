@@ -10,12 +10,11 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
-
-from nmpc.problems import IWPPlan
-from nmpc.receding import RecedingResult
-from nmpc.sinc import interpolate, lagrange_interpolation_matrix
-from nmpc.tracking import TrackingResult
-from nmpc.transcription import check_times
+from switchpot.nmpc.problems import IWPPlan
+from switchpot.nmpc.receding import RecedingResult
+from switchpot.nmpc.sinc import interpolate, lagrange_interpolation_matrix
+from switchpot.nmpc.tracking import TrackingResult
+from switchpot.nmpc.transcription import check_times
 
 
 def runge(x: np.ndarray) -> np.ndarray:
@@ -226,7 +225,7 @@ def fig6_7(result: RecedingResult, state: str = "xo", plans: int = 4) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    from nmpc.problems import IWP_STATE
+    from switchpot.nmpc.problems import IWP_STATE
 
     i_state = IWP_STATE.index(state)
     fig = Figure(figsize=(8.0, 4.0), layout="constrained")

@@ -5,7 +5,8 @@ Wheeled pendulum (IWP). The fast subsystem ``(theta, alpha)`` is feedback-linear
 its accelerations ``w = [thetaddot, alphaddot]`` are pseudo-inputs, and the planner decides their
 samples together with samples of the forward speed ``v`` (6.11). ``theta, thetadot, alpha,
 alphadot`` are exact double/single sinc integrals of the pseudo-inputs; ``v`` must satisfy its
-own dynamics (4.47) at every node (integral form, see :mod:`nmpc.transcription`); ``xo, yo``
+own dynamics (4.47) at every node (integral form, see :mod:`switchpot.nmpc.transcription`); ``xo,
+yo``
 are quadratures of ``v cos(theta), v sin(theta)`` (6.12)-(6.13).
 
 The inverse feedback ``w -> tau`` and ``vdot(x, w)`` are derived in CasADi from the compiled
@@ -22,7 +23,7 @@ keeps its running plan, which ends at rest). ``terminal="weighted"`` keeps the n
 (``eps = 1 mm``: IPOPT needs a twice-differentiable objective and the kink sits exactly at the
 optimum; the optimum then lies within ``eps / 10`` of a reachable goal): it gives the closest
 feasible plan to an unreachable goal, but converges far more slowly (measured: 60-200 IPOPT
-iterations against 15-25), hence the fallback role in :func:`nmpc.jobs.nmpc_iwp`.
+iterations against 15-25), hence the fallback role in :func:`switchpot.nmpc.jobs.nmpc_iwp`.
 
 ``|v|`` is exact and smooth: ``v`` is a split state ``v = v+ - v-`` with ``v+, v- >= 0`` and
 cost ``v+ + v-`` (the quadrature weights are positive, so at the optimum one part is zero). The
@@ -55,12 +56,9 @@ from collections.abc import Mapping, Sequence
 
 import casadi as ca
 import numpy as np
-
-import codegen
-import models
-from nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
-from nmpc.sinc import SincGrid
-from nmpc.transcription import (
+from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.nmpc.sinc import SincGrid
+from switchpot.nmpc.transcription import (
     FORMULATIONS,
     Constraint,
     NodeVariables,
@@ -69,6 +67,8 @@ from nmpc.transcription import (
     Transcription,
     check_check_points,
 )
+
+from switchpot import codegen, models
 
 #: IWP state order (the compiled model's), ``x = [xo, yo, theta, alpha, alphadot, v, thetadot]``.
 IWP_STATE = ("xo", "yo", "theta", "alpha", "alphadot", "v", "thetadot")
@@ -117,13 +117,13 @@ class IWPPlanParameters:
         End point as an equality (default) or as the weighted, smoothed terminal norm (see the
         module docstring).
     formulation : {"condensed", "lifted"}
-        NLP formulation of :class:`~nmpc.transcription.Transcription`.
+        NLP formulation of :class:`~switchpot.nmpc.transcription.Transcription`.
     max_iter : int
         IPOPT iteration cap.
     check_points : int
         Extra points per node interval where the torque, pitch and yaw-rate bounds are also
         imposed, on the band-limited plan (sinc interpolation / exact sinc integrals of the
-        decisions, see :mod:`nmpc.transcription`); 0 = at the nodes only, as in Sec. 6.3.
+        decisions, see :mod:`switchpot.nmpc.transcription`); 0 = at the nodes only, as in Sec. 6.3.
         ``check_points = 1`` keeps ``|tau| <= tau_max`` on the whole of single plans (module
         docstring) at about 1.3x the cold and 1.8x the warm solve time.
     bound_margin : float or None
@@ -248,7 +248,7 @@ class WheeledPendulumMaps:
     Parameters
     ----------
     compiled : codegen.CompiledModel
-        ``codegen.compile(models.get("wheeled_pendulum"))`` (any parameters).
+        ``switchpot.codegen.compile(models.get("wheeled_pendulum"))`` (any parameters).
 
     Attributes
     ----------
@@ -331,7 +331,7 @@ class IWPPlan:
     @property
     def success(self) -> bool:
         """Whether IPOPT reported a usable solution
-        (:data:`nmpc.transcription.SUCCESS_STATUSES`)."""
+        (:data:`switchpot.nmpc.transcription.SUCCESS_STATUSES`)."""
         return self.result.success
 
     @property
@@ -906,7 +906,7 @@ class UnicyclePlanner:
     parameters : UnicyclePlanParameters, optional
         Grid and bounds.
     compiled : codegen.CompiledModel, optional
-        Default ``codegen.compile(models.get("unicycle"))``.
+        Default ``switchpot.codegen.compile(models.get("unicycle"))``.
     """
 
     def __init__(

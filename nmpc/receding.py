@@ -30,16 +30,15 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-
-from nmpc.errors import ScenarioError
-from nmpc.problems import (
+from switchpot.nmpc.errors import ScenarioError
+from switchpot.nmpc.problems import (
     IWP_PLAN_TABLE_6_1,
     IWP_STATE,
     IWPPlan,
     IWPPlanParameters,
     WheeledPendulumPlanner,
 )
-from nmpc.tracking import TrackingGains, TrackingSimulator, Trajectory, hold_reference
+from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, Trajectory, hold_reference
 
 _FAST = [IWP_STATE.index(n) for n in ("theta", "alpha", "alphadot", "thetadot")]
 _SLOW = [IWP_STATE.index(n) for n in ("xo", "yo", "v")]
@@ -79,7 +78,8 @@ class RecedingOptions:
     guess : {"continuation", "heuristic"}
         Initial guess of each plan: the running plan continued (shifted in time, then the
         turn-then-drive manoeuvre to the new goal; see
-        :meth:`~nmpc.problems.WheeledPendulumPlanner.continuation_guess`), or the planner's
+        :meth:`~switchpot.nmpc.problems.WheeledPendulumPlanner.continuation_guess`), or the
+        planner's
         turn-then-drive guess from the estimated start.
     warm_multipliers : bool
         Also pass the running plan's IPOPT multipliers (warm IPOPT instance) when the shift is

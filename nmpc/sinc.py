@@ -24,8 +24,7 @@ import math
 
 import numpy as np
 from scipy.special import comb, factorial, sici
-
-from nmpc.errors import GridError
+from switchpot.nmpc.errors import GridError
 
 #: Largest repeated-integration order supported (higher orders lose digits to cancellation).
 MAX_INTEGRATION_ORDER = 4

@@ -1,7 +1,8 @@
 """Tracking a sinc plan with the linear lower-level controller (Remark 6.1, Fig. 6.6).
 
 The fast subsystem ``(theta, alpha)`` is feedback-linearised by the inverse feedback of
-:class:`~nmpc.problems.WheeledPendulumMaps` (the controller's *nominal* model), and each of the
+:class:`~switchpot.nmpc.problems.WheeledPendulumMaps` (the controller's *nominal* model), and each
+of the
 two double integrators is driven by feed-forward plus PD on the planned reference,
 
     w_theta = thetaddot_r + kv (thetadot_r - thetadot) + kp (theta_r - theta),
@@ -24,10 +25,15 @@ from collections.abc import Callable, Mapping
 
 import casadi as ca
 import numpy as np
+from switchpot.nmpc.errors import ProblemDefinitionError
+from switchpot.nmpc.problems import (
+    IWP_STATE,
+    IWPPlan,
+    WheeledPendulumMaps,
+    default_wheeled_pendulum,
+)
 
-import codegen
-from nmpc.errors import ProblemDefinitionError
-from nmpc.problems import IWP_STATE, IWPPlan, WheeledPendulumMaps, default_wheeled_pendulum
+from switchpot import codegen
 
 #: Reference rows handed to the controller, per stage time.
 REFERENCE = ("theta", "thetadot", "thetaddot", "alpha", "alphadot", "alphaddot")
@@ -68,7 +74,7 @@ class Trajectory:
     t : numpy.ndarray
         Times [s], shape ``(n + 1,)``.
     x : numpy.ndarray
-        States, shape ``(n + 1, 7)`` in :data:`~nmpc.problems.IWP_STATE` order.
+        States, shape ``(n + 1, 7)`` in :data:`~switchpot.nmpc.problems.IWP_STATE` order.
     tau : numpy.ndarray
         Motor torques applied at the start of each step [N m], shape ``(n, 2)``.
     """
@@ -173,7 +179,7 @@ class TrackingSimulator:
             Initial state (7,).
         reference : callable
             ``times (m,) -> {name: (m,)}`` with the :data:`REFERENCE` names, e.g.
-            :meth:`~nmpc.problems.IWPPlan.dense`.
+            :meth:`~switchpot.nmpc.problems.IWPPlan.dense`.
         t0 : float
             Start time [s].
         duration : float

@@ -1,6 +1,7 @@
 """Generic sinc-collocation transcription of an optimal-control problem (6.2)-(6.7), IPOPT.
 
-The problem is posed on a :class:`~nmpc.sinc.SincGrid` in terms of four kinds of signals, all
+The problem is posed on a :class:`~switchpot.nmpc.sinc.SincGrid` in terms of four kinds of signals,
+all
 sampled at the ``N + 1`` nodes:
 
 ``u`` (pseudo-inputs)
@@ -37,7 +38,7 @@ are *constant* linear maps of the decisions and start values, so the NLP keeps i
 gains ``c N`` rows per constraint; the check values a nonlinear function uses are lifted like
 the chain states, so its derivatives stay node-local. Between check points the overshoot is
 smaller (about ``1 / (c + 1)^2`` of the one between nodes) but not zero: a problem that needs
-the bound everywhere must also back it off (see ``bound_margin`` in :mod:`nmpc.problems`).
+the bound everywhere must also back it off (see ``bound_margin`` in :mod:`switchpot.nmpc.problems`).
 
 Two formulations of the same NLP (``formulation=``):
 
@@ -54,7 +55,7 @@ Two formulations of the same NLP (``formulation=``):
     nonlinear couplings (Newton sometimes needs fewer iterations), but the KKT system is about
     twice as large and, the sinc weights being dense, MUMPS pays for it.
 
-Nothing here is vehicle-specific: :mod:`nmpc.problems` builds the wheeled-pendulum plan of
+Nothing here is vehicle-specific: :mod:`switchpot.nmpc.problems` builds the wheeled-pendulum plan of
 Sec. 6.3 and a kinematic unicycle plan on it.
 """
 
@@ -67,9 +68,8 @@ from collections.abc import Callable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
-
-from nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
-from nmpc.sinc import SincGrid, local_lagrange_matrix
+from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.nmpc.sinc import SincGrid, local_lagrange_matrix
 
 #: IPOPT return statuses that count as a usable plan.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")

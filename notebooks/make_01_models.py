@@ -10,7 +10,7 @@ cells = [
         "time one call."
     ),
     nbf.v4.new_code_cell(
-        "import time\n\nimport numpy as np\nimport sympy as sp\n\nimport codegen\nimport models\n\n"
+        "import time\n\nimport numpy as np\nimport sympy as sp\n\nfrom switchpot import codegen\nfrom switchpot import models\n\n"
         "models.available()"
     ),
     nbf.v4.new_code_cell(
@@ -55,7 +55,7 @@ cells = [
         "`g1[5]/D_alpha`."
     ),
     nbf.v4.new_code_cell(
-        "from models import wheeled_pendulum as wp\n\n"
+        "from switchpot.models import wheeled_pendulum as wp\n\n"
         "alpha = sp.Symbol('alpha', real=True)\n"
         "expected = float((wp.g1_5(wp.WHEELED_PENDULUM_TABLE_4_1) / "
         "wp.D_alpha(wp.WHEELED_PENDULUM_TABLE_4_1)).subs(alpha, x[3]))\n"

@@ -50,7 +50,7 @@ cells = [
        "contact is possible."),
     code("import math\nfrom switchpot import plots_experiment\n"
          "from switchpot.experiment import Experiment, ExperimentSettings, Faults, "
-         "multi_robot_problem\nimport codegen, models\n\n"
+         "multi_robot_problem\nfrom switchpot import codegen, models\n\n"
          "unicycle = codegen.compile(models.get('unicycle'))\n"
          "known, tasks = multi_robot_problem()\n"
          "noise = Faults(position_noise=0.01, heading_noise=math.radians(1.0), seed=3)\n"

@@ -15,7 +15,7 @@ cells = [
     nbf.v4.new_code_cell(
         "import math\n\nimport matplotlib.pyplot as plt\nimport numpy as np\n"
         "from scipy.spatial.transform import Rotation\n\n"
-        "import codegen\nimport models\n"
+        "from switchpot import codegen\nfrom switchpot import models\n"
         "from switchpot.vehicles import helicopter_plots as plots_heli\n"
         "from switchpot.vehicles import helicopter_control as hc\n\n"
         "ctrl = hc.controller_for(codegen.compile(models.get('helicopter')))\n"

@@ -15,8 +15,8 @@ cells = [
     ),
     nbf.v4.new_code_cell(
         "%matplotlib inline\nimport numpy as np\nfrom IPython.display import display\n\n"
-        "from nmpc import plots\nfrom nmpc.problems import WheeledPendulumPlanner\n"
-        "from nmpc.receding import scenario\nfrom nmpc.tracking import TrackingGains, "
+        "from switchpot.nmpc import plots\nfrom switchpot.nmpc.problems import WheeledPendulumPlanner\n"
+        "from switchpot.nmpc.receding import scenario\nfrom switchpot.nmpc.tracking import TrackingGains, "
         "TrackingSimulator, track_plan"
     ),
     nbf.v4.new_markdown_cell(
@@ -24,7 +24,7 @@ cells = [
         "oscillates near the ends; the sinc interpolant (band-limited to `1/(2T)`) does not."
     ),
     nbf.v4.new_code_cell(
-        "from nmpc.sinc import interpolate, lagrange_interpolation_matrix\n\n"
+        "from switchpot.nmpc.sinc import interpolate, lagrange_interpolation_matrix\n\n"
         "nodes = np.linspace(-1, 1, 15)\nx = np.linspace(-1, 1, 1001)\n"
         "f = plots.runge\n"
         "poly_err = np.abs(lagrange_interpolation_matrix(x, nodes) @ f(nodes) - f(x)).max()\n"
@@ -64,7 +64,7 @@ cells = [
         "the nodes.)"
     ),
     nbf.v4.new_code_cell(
-        "import dataclasses\n\nfrom nmpc.problems import IWP_PLAN_TABLE_6_1\n\n"
+        "import dataclasses\n\nfrom switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1\n\n"
         "tau_m = IWP_PLAN_TABLE_6_1.tau_max\n"
         "checked = WheeledPendulumPlanner(\n"
         "    dataclasses.replace(IWP_PLAN_TABLE_6_1, check_points=1), planner.compiled\n)\n"

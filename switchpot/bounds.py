@@ -32,9 +32,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import optimize
 
-from models.errors import InvalidParameterError, SwitchpotError
-from models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.errors import InfeasibleGainError
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.potentials import (
     analytical_switch,
     analytical_switch_slope,
@@ -43,7 +43,7 @@ from switchpot.potentials import (
 )
 
 if TYPE_CHECKING:
-    from codegen.compiled import CompiledModel
+    from switchpot.codegen.compiled import CompiledModel
 
 __all__ = [
     "UNICYCLE_CONTROL_TABLE_3_1",
@@ -101,7 +101,7 @@ class UnicycleControlParameters:
     alpha_hat_m_B : float
         Its bound (Table 3.1: 10.1).
     Ri : float
-        Robot radius [m] (default ``models.unicycle.UNICYCLE_TABLE_3_1.Ri``).
+        Robot radius [m] (default ``switchpot.models.unicycle.UNICYCLE_TABLE_3_1.Ri``).
     """
 
     gamma: float = 10.0
@@ -236,7 +236,7 @@ class UnicycleControlParameters:
         return a0 + a1 * ca.exp(-k * shape)
 
 
-#: Table 3.1's control entries (``Ri`` from :data:`models.unicycle.UNICYCLE_TABLE_3_1`).
+#: Table 3.1's control entries (``Ri`` from :data:`switchpot.models.unicycle.UNICYCLE_TABLE_3_1`).
 UNICYCLE_CONTROL_TABLE_3_1 = UnicycleControlParameters()
 
 
@@ -567,9 +567,7 @@ def kinematic_speed_suprema(
 # -- the unicycle (Fig. 3.2, Table 3.2) --------------------------------------------------------
 @functools.cache
 def _unicycle_model() -> CompiledModel:
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     return codegen.compile(models.get("unicycle"))
 
 

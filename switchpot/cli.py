@@ -1,6 +1,7 @@
 """The ``switchpot`` command line: the one place that knows every package.
 
-Exit codes: 0 success, 2 bad input (one of our :class:`models.errors.SwitchpotError`; the message
+Exit codes: 0 success, 2 bad input (one of our :class:`switchpot.models.errors.SwitchpotError`; the
+message
 says what to fix), 3 a run finished but its certificate does not hold (a bound or the goal was
 missed; details in summary.json), 1 anything else (a bug: please report it).
 
@@ -12,6 +13,8 @@ Examples
 ``switchpot codegen unicycle --out build/c``  C library of the compiled unicycle
 ``switchpot run``                         navigate the default maze, write out/maze/*
 ``switchpot run my_map.toml --gif``       a scenario file (any kind), with an animation
+``switchpot run two_rooms``               an example file shipped with switchpot, by name
+``switchpot examples --copy my_scenarios``  copy the example files for editing
 ``switchpot run multi-robot``             a built-in scenario of another vehicle
 ``switchpot demo``                        the default job (see README)
 """
@@ -28,9 +31,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-import codegen
-import models
-from models.errors import SwitchpotError
+from switchpot import __version__, codegen, models
+from switchpot.models.errors import SwitchpotError
 
 if TYPE_CHECKING:
     from switchpot.scenario import AnyScenario, Scenario
@@ -169,7 +171,7 @@ def _report(info: dict, out_dir: Path) -> int:
     exit code (0, or 3 when the certificate does not hold)."""
     import json
 
-    from switchpot.runner import write_atomically
+    from switchpot.outputs import write_atomically
 
     for key, value in info.get("certificate", {}).items():
         if not isinstance(value, (dict, list)):
@@ -232,8 +234,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def _cmd_nmpc(args: argparse.Namespace) -> int:
     import json
 
-    import nmpc
-    from switchpot.runner import write_atomically
+    from switchpot import nmpc
+    from switchpot.outputs import write_atomically
 
     if args.action == "iwp":
         out_dir = Path(args.out or "out/nmpc-iwp")
@@ -272,6 +274,25 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
     return 0 if ok else 3
 
 
+def _cmd_examples(args: argparse.Namespace) -> int:
+    from switchpot import examples
+
+    if args.copy is not None:
+        written = examples.copy_to(args.copy, overwrite=args.force)
+        total = len(examples.names())
+        unchanged = total - len(written)
+        print(
+            f"copied {len(written)} of {total} example files to {args.copy}"
+            + (f" ({unchanged} already there, unchanged)" if unchanged else "")
+            + f"; run one with `switchpot run {Path(args.copy) / examples.names()[0]}.toml`"
+        )
+        return 0
+    for example in examples.catalogue():
+        print(f"{example.name:20s} {example.kind:17s} " + textwrap.shorten(example.description, 72))
+    print(f"(files in {examples.folder()}; `switchpot run NAME` runs one)")
+    return 0
+
+
 def _cmd_figures(args: argparse.Namespace) -> int:
     from switchpot.figures import make_figures
 
@@ -298,10 +319,11 @@ _EXIT_CODES = _fill(
 _RUN_DESCRIPTION = """\
 Plan, simulate and certify a scenario; write its figures and summary.json (the certificate).
 
-SCENARIO is a built-in name or a TOML scenario file. Built-ins:
+SCENARIO is a built-in name, the name of an example file shipped with switchpot
+(`switchpot examples` lists them) or the path of a TOML scenario file. Built-ins:
 {builtins}.
 A file's top-level `kind` chooses what it runs (every key is checked; the formats are in
-switchpot/scenario.py, one example per kind in scenarios/):
+switchpot/scenario.py, one example per kind in `switchpot examples`):
 
   navigation        (default) the unicycle of Ch. 3 driven by switched potentials: start,
                     goal, [map], [vehicle], [control], [simulation]
@@ -329,7 +351,8 @@ _RUN_EXAMPLES = """\
 examples:
   switchpot run                                     the default maze, out/maze/
   switchpot run maze --gif
-  switchpot run scenarios/two_rooms.toml --out res  a navigation file
+  switchpot run two_rooms                           an example file, by name
+  switchpot run scenarios/two_rooms.toml --out res  a navigation file, by path
   switchpot run scenarios/kinematic_two_rooms.toml  the kinematic unicycle
   switchpot run scenarios/three_robots_noise.toml   three robots under 1 cm / 1 deg noise
   switchpot run scenarios/unknown_obstacle.toml     an obstacle appears in the next bubble
@@ -350,6 +373,7 @@ def build_parser() -> argparse.ArgumentParser:
         "1 internal error.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"switchpot {__version__}")
     parser.add_argument(
         "--cache-dir",
         default=None,
@@ -433,7 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="?",
         default=None,
         metavar="SCENARIO",
-        help="a built-in name (default maze) or a .toml scenario file",
+        help="a built-in name (default maze), an example name or a .toml scenario file",
     )
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
@@ -506,6 +530,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="figures", metavar="DIR", help="output folder (figures)")
     p.add_argument("--only", nargs="*", metavar="NAME", help="a subset of the figure sets")
     p.set_defaults(run=_cmd_figures)
+
+    p = sub.add_parser(
+        "examples",
+        help="list the example scenario files, or copy them for editing",
+        description=_fill(
+            "List the example scenario files shipped with switchpot (name, kind, what it "
+            "shows); `switchpot run NAME` runs one. With --copy, copy them all into a folder "
+            "of yours to edit: files already there with the same contents are left alone, and "
+            "one that differs (your edits) is replaced only with --force."
+        ),
+        epilog="examples:\n  switchpot examples\n  switchpot examples --copy my_scenarios\n"
+        "  switchpot run my_scenarios/two_rooms.toml\n\n" + _EXIT_CODES,
+        formatter_class=raw,
+    )
+    p.add_argument("--copy", default=None, metavar="DIR", help="copy the files into DIR")
+    p.add_argument(
+        "--force", action="store_true", help="with --copy: replace files that differ"
+    )
+    p.set_defaults(run=_cmd_examples)
 
     p = sub.add_parser(
         "demo",

@@ -33,7 +33,6 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from models.errors import SingularInputMatrixError, SwitchpotError
 from switchpot.bounds import (
     UNICYCLE_CONTROL_TABLE_3_1,
     B_norm_m,
@@ -43,6 +42,7 @@ from switchpot.bounds import (
     mu,
     unicycle_chi_m,
 )
+from switchpot.models.errors import SingularInputMatrixError, SwitchpotError
 from switchpot.potentials import (
     analytical_switch,
     analytical_switch_slope,
@@ -53,7 +53,7 @@ from switchpot.potentials import (
 )
 
 if TYPE_CHECKING:
-    from codegen.compiled import CompiledModel
+    from switchpot.codegen.compiled import CompiledModel
 
 __all__ = [
     "BubbleFrame",
@@ -549,9 +549,7 @@ class UnicycleController:
 
 
 def _default_unicycle() -> CompiledModel:
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     return codegen.compile(models.get("unicycle"))
 
 
@@ -568,7 +566,7 @@ def unicycle_controller(
     parameters : UnicycleControlParameters, optional
         Default Table 3.1.
     model : CompiledModel, optional
-        The compiled unicycle; default ``codegen.compile(models.get("unicycle"))``.
+        The compiled unicycle; default ``switchpot.codegen.compile(models.get("unicycle"))``.
 
     Returns
     -------

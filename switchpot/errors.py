@@ -1,13 +1,14 @@
 """Errors raised by the switched-potential machinery (geometry and planner).
 
-All of them derive from :class:`models.errors.SwitchpotError` (itself a :class:`ValueError`), so
+All of them derive from :class:`switchpot.models.errors.SwitchpotError` (itself a
+:class:`ValueError`), so
 callers can catch one type for every bad-input condition of the toolkit. Each message names the
 problem, the numbers behind it (coordinates, clearances) and a fix.
 """
 
 from __future__ import annotations
 
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 __all__ = [
     "GeometryError",

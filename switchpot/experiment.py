@@ -94,15 +94,15 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from codegen.compiled import CompiledModel
-from models.errors import InvalidParameterError
 from switchpot.bounds import (
     UNICYCLE_CONTROL_TABLE_3_1,
     UnicycleControlParameters,
     kinetic_energy_speed_limits,
 )
+from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
 from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, closed_loop
@@ -474,7 +474,7 @@ def dynamic_speed_loop_plant(
         ``T`` of the speed loop [s], > 0.
     parameters : mapping of str to float, optional
         Plant parameters that differ from the model's, e.g. ``{"m": 19.11, "Iz": 0.413}`` (SI);
-        passed to :meth:`~codegen.compiled.CompiledModel.parameter_vector`.
+        passed to :meth:`~switchpot.codegen.compiled.CompiledModel.parameter_vector`.
     torque_limit : float, optional
         Actuator limit on ``|tau|_2`` [N m]; ``None`` for none.
 
@@ -1311,7 +1311,7 @@ class Experiment:
     Parameters
     ----------
     model : CompiledModel
-        The compiled unicycle (``codegen.compile(models.get("unicycle"))``).
+        The compiled unicycle (``switchpot.codegen.compile(models.get("unicycle"))``).
     known : Scene
         The map the planners know (2-D).
     unknown : Scene, optional
@@ -2040,10 +2040,9 @@ def run_experiment_problem(
         JSON-able summary (also in ``summary.json``): ``robots`` (each with its
         :meth:`RobotCertificate.as_dict`), timings, ``faults``, ``settings``, ``files``.
     """
-    import codegen
-    import models
+    from switchpot import codegen, models
     from switchpot import plots_experiment as plots
-    from switchpot.runner import save_figure, write_atomically
+    from switchpot.outputs import save_figure, write_atomically
 
     out = Path(out_dir)
     model = model or codegen.compile(models.get("unicycle"))
@@ -2094,9 +2093,7 @@ def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> d
     InvalidParameterError
         Unknown scenario name.
     """
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     out = Path(out_dir)
     known_names = ("experiment", "multi-robot", "kinematic")
     if name not in known_names:
@@ -2160,11 +2157,10 @@ def run_kinematic_problem(
     dict
         JSON-able summary (also in ``summary.json``), with ``certificate`` and ``files``.
     """
-    import codegen
-    import models
+    from switchpot import codegen, models
     from switchpot import plots_experiment as plots
     from switchpot.kinematic import KinematicNavigator
-    from switchpot.runner import save_figure, write_atomically
+    from switchpot.outputs import save_figure, write_atomically
 
     out = Path(out_dir)
     model = model or codegen.compile(models.get("unicycle"))

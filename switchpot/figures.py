@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from switchpot.runner import save_figure, write_atomically
+from switchpot.outputs import save_figure, write_atomically
 
 
 def _chi(out: Path) -> dict[str, Any]:
@@ -73,8 +73,7 @@ def _heli(name: str, sampled: bool) -> Callable[[Path], dict[str, Any]]:
 
 
 def _trim(out: Path) -> dict[str, Any]:
-    import codegen
-    import models
+    from switchpot import codegen, models
     from switchpot.vehicles.helicopter import hover_trim
 
     trim = hover_trim(codegen.compile(models.get("helicopter")))
@@ -89,14 +88,12 @@ def _trim(out: Path) -> dict[str, Any]:
 
 
 def _nmpc_plan(out: Path) -> dict[str, Any]:
-    import nmpc
-
+    from switchpot import nmpc
     return nmpc.nmpc_iwp((0.5, 1.3), out / "ch6_plan")
 
 
 def _nmpc_receding(out: Path) -> dict[str, Any]:
-    import nmpc
-
+    from switchpot import nmpc
     return nmpc.run_nmpc_scenario("fig6_8", out / "ch6_receding")
 
 
@@ -135,7 +132,7 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
         ``name -> {"summary": ..., "seconds": ...}`` (``{"error": message}`` for a producer that
         failed: the others still run).
     """
-    from models.errors import SwitchpotError
+    from switchpot.models.errors import SwitchpotError
 
     out = Path(out_dir)
     names = list(PRODUCERS) if not only else only

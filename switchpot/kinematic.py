@@ -33,14 +33,13 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from codegen.compiled import CompiledModel
-from models.errors import InvalidParameterError
 from switchpot.bounds import (
     UNICYCLE_CONTROL_TABLE_3_1,
     UnicycleControlParameters,
     kinematic_gains,
     unicycle_speed_suprema,
 )
+from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import (
     BubbleFrame,
     bounded_potential_function,
@@ -48,6 +47,7 @@ from switchpot.control import (
     unicycle_kinematic_law,
 )
 from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, closed_loop

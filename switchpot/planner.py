@@ -31,7 +31,6 @@ from collections.abc import Iterator
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from models.errors import InvalidParameterError
 from switchpot.errors import (
     GoalInsideObstacleError,
     NoPathError,
@@ -39,6 +38,7 @@ from switchpot.errors import (
     StartInsideObstacleError,
 )
 from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError
 
 __all__ = [
     "Bubble",

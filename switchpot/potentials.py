@@ -46,7 +46,7 @@ from typing import Literal, TypeVar
 import casadi as ca
 import numpy as np
 
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 __all__ = [
     "POTENTIAL_KINDS",

@@ -23,8 +23,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-import codegen
-import models
+from switchpot import codegen, models
+from switchpot.outputs import figure_png, write_atomically
 from switchpot.scenario import (
     AnyScenario,
     ExperimentScenario,
@@ -35,52 +35,6 @@ from switchpot.scenario import (
     Scenario,
 )
 from switchpot.switching import NavigationResult, UnicycleNavigator
-
-
-def write_atomically(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", dir=path.parent)
-    try:
-        # mkstemp makes the file 0600; give it the permissions a plain open() would
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def figure_png(fig) -> bytes:
-    """Render a matplotlib figure as PNG bytes and close it.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-
-    Returns
-    -------
-    bytes
-    """
-    import io
-
-    import matplotlib.pyplot as plt
-
-    buffer = io.BytesIO()
-    try:
-        fig.savefig(buffer, format="png", dpi=110)
-    finally:
-        plt.close(fig)
-    return buffer.getvalue()
-
-
-def save_figure(fig, path: Path) -> Path:
-    """Save a matplotlib figure as PNG atomically and close it."""
-    write_atomically(path, figure_png(fig))
-    return path
 
 
 def navigate(scenario: Scenario, *, progress: bool = False) -> NavigationResult:
@@ -264,7 +218,8 @@ def run_scenario(
 def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]:
     """Plan, track and plot one sinc-collocation NMPC problem (``kind = "nmpc"``).
 
-    :func:`nmpc.nmpc_iwp` on the scenario's :class:`~nmpc.problems.IWPPlanParameters`, with a
+    :func:`switchpot.nmpc.nmpc_iwp` on the scenario's
+    :class:`~switchpot.nmpc.problems.IWPPlanParameters`, with a
     ``certificate`` added for the command line: it holds when IPOPT solved the plan *and* the
     torque and pitch bounds hold on the whole band-limited plan (its refined peaks), not only
     at the nodes where they are enforced. Node-only plans (``check_points = 0``, Sec. 6.3)
@@ -280,13 +235,13 @@ def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]
     Returns
     -------
     dict
-        :func:`nmpc.nmpc_iwp`'s summary, with ``scenario``, ``source``, ``certificate`` and
+        :func:`switchpot.nmpc.nmpc_iwp`'s summary, with ``scenario``, ``source``, ``certificate``
+        and
         ``files``.
     """
     import dataclasses
 
-    import nmpc
-
+    from switchpot import nmpc
     out = Path(out_dir)
     options = {
         f.name: getattr(scenario.plan, f.name)

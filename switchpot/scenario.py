@@ -140,7 +140,8 @@ Shared tables
     [vehicle]        # models.helicopter.HelicopterParameters: m, g, Ixx, Iyy, Izz, lm1..lm3,
                      # lt1..lt3, CQm, CQt, DQm, DQt
 
-Examples of every kind are in ``scenarios/``. :func:`load_scenario_file` reads any kind;
+Examples of every kind are in ``scenarios/`` (installed as ``switchpot.scenarios``: ``switchpot run
+two_rooms``, ``switchpot examples``). :func:`load_scenario_file` reads any kind;
 :func:`load_scenario` (what the sweep uses) only navigation scenarios.
 """
 
@@ -155,22 +156,22 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from models.errors import SwitchpotError
-from models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot import scenario_fields as check
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
+from switchpot.models.errors import SwitchpotError
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.scenario_fields import ScenarioError
 from switchpot.switching import NavigationSettings
 
 if TYPE_CHECKING:
-    from models.helicopter import HelicopterParameters
-    from models.wheeled_pendulum import WheeledPendulumParameters
-    from nmpc.jobs import PlanJobSettings
-    from nmpc.problems import IWPPlanParameters
     from switchpot.experiment import ExperimentSettings, RobotTask
     from switchpot.kinematic import KinematicSettings
+    from switchpot.models.helicopter import HelicopterParameters
+    from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
+    from switchpot.nmpc.jobs import PlanJobSettings
+    from switchpot.nmpc.problems import IWPPlanParameters
     from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
     from switchpot.vehicles.wheeled_pendulum import PositionGains
     from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
@@ -667,7 +668,10 @@ def _experiment(source: str, data: dict, name: str) -> ExperimentScenario:
 
 
 def _pendulum(source: str, data: dict, name: str) -> PendulumScenario:
-    from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
+    from switchpot.models.wheeled_pendulum import (
+        WHEELED_PENDULUM_TABLE_4_1,
+        WheeledPendulumParameters,
+    )
     from switchpot.vehicles.wheeled_pendulum import BUBBLE_GAINS, PositionGains
     from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
 
@@ -699,7 +703,7 @@ def _pendulum(source: str, data: dict, name: str) -> PendulumScenario:
 
 
 def _helicopter(source: str, data: dict, name: str) -> HelicopterScenario:
-    from models.helicopter import HELICOPTER_TABLE_5_1, HelicopterParameters
+    from switchpot.models.helicopter import HELICOPTER_TABLE_5_1, HelicopterParameters
     from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
 
     check.keys(
@@ -726,8 +730,8 @@ def _helicopter(source: str, data: dict, name: str) -> HelicopterScenario:
 
 
 def _nmpc(source: str, data: dict, name: str) -> NmpcScenario:
-    from nmpc.jobs import PlanJobSettings
-    from nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
+    from switchpot.nmpc.jobs import PlanJobSettings
+    from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
 
     check.keys(source, "", data, {"kind", "name", "goal", "plan", "job"}, ("goal",))
     goal = check.vector(source, "goal", data["goal"], 2)
@@ -839,21 +843,29 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _resolve(spec: str | None, load, others: Iterable[str] = ()) -> Any:
-    """A built-in scenario, or ``load(spec)`` for a file; an unknown name lists the built-ins
-    (``others``: those the caller runs itself, such as the CLI's other vehicles) and suggests
-    the closest one."""
+    """A built-in scenario, an example file by name (:mod:`switchpot.examples`), or
+    ``load(spec)`` for a file; an unknown name lists the built-ins (``others``: those the caller
+    runs itself, such as the CLI's other vehicles) and the examples, and suggests the closest."""
+    from switchpot import examples
+
     if spec is None or spec in BUILTIN:
         return BUILTIN[spec or "maze"]()
-    if spec.endswith(".toml") or Path(spec).exists():
+    if spec.endswith(".toml"):
+        return load(spec)
+    if spec in examples.names():
+        return load(examples.path(spec))
+    if Path(spec).exists():
         return load(spec)
     import difflib
 
     names = [*sorted(BUILTIN), *others]
-    close = difflib.get_close_matches(spec, names, n=1)
+    close = difflib.get_close_matches(spec, [*names, *examples.names()], n=1)
     raise ScenarioError(
         f"unknown scenario {spec!r}"
         + (f" (did you mean {close[0]!r}?)" if close else "")
-        + f": give a built-in name ({', '.join(names)}) or the path of a .toml scenario file."
+        + f": give a built-in name ({', '.join(names)}), an example ("
+        + ", ".join(examples.names())
+        + ", see `switchpot examples`) or the path of a .toml scenario file."
     )
 
 

@@ -7,7 +7,8 @@ from its annotation (:func:`convert`): a ``float`` takes a finite number (not ``
 an ``X`` (TOML has no null). A field added to a dataclass is therefore read without any change
 here. Every failure is a :class:`ScenarioError` naming the file and the dotted key
 (``faults.obstacle.radius``, ``robots[1].start``) and what was expected; a value the dataclass
-itself refuses (its ``__post_init__``, one of our :class:`~models.errors.SwitchpotError`) is
+itself refuses (its ``__post_init__``, one of our :class:`~switchpot.models.errors.SwitchpotError`)
+is
 re-raised as a :class:`ScenarioError` prefixed with the file and the table.
 """
 
@@ -22,7 +23,7 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 __all__ = [
     "ScenarioError",

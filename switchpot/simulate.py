@@ -15,7 +15,7 @@ import functools
 import casadi as ca
 import numpy as np
 
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 from switchpot.potentials import wrap_angle  # noqa: F401  (re-exported: one wrap for all)
 
 

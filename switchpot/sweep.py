@@ -5,6 +5,7 @@ A *sweep spec* is a list of items, each one of
 * a built-in scenario name (``maze``),
 * the path of a scenario TOML file (a glob such as ``scenarios/*.toml`` or a folder of ``.toml``
   files is expanded here too, for shells that do not),
+* the name of an example navigation file shipped with switchpot (``two_rooms``),
 * ``random:N``: ``N`` random 2-D scenes (:func:`random_scenario`), scene ``k`` seeded by
   :func:`scene_seed` ``(master_seed, k)``, so any one of them can be rebuilt alone.
 
@@ -14,7 +15,8 @@ yields one *row*: the job id, the seed, the bubble size it ran with
 (``NavigationSettings.bubble_size``), a status (``ok``, ``certificate_failed``, ``no_path``,
 ``infeasible`` or ``error: <type>``), every :class:`~switchpot.switching.Certificate` field, the
 simulated time, the wall times, the real-time factor and the plan's size. A run that raises one
-of our :class:`~models.errors.SwitchpotError` is a row with that status; anything else is a row
+of our :class:`~switchpot.models.errors.SwitchpotError` is a row with that status; anything else is
+a row
 with status ``error: <type>``, its message and traceback: one bad job never stops a sweep.
 
 Rows are appended, as they finish, to ``results.jsonl`` in the output folder (one JSON object a
@@ -64,7 +66,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
@@ -490,6 +492,7 @@ def parse_spec(
         nothing, a malformed ``random:N``, a scenario file that does not load (the message says
         which item and why).
     """
+    from switchpot import examples
     from switchpot.scenario import BUILTIN
 
     if not items:
@@ -536,11 +539,14 @@ def parse_spec(
             jobs += [_file_job(m) for m in navigation]
         elif item.endswith(".toml") or Path(item).exists():
             jobs.append(_file_job(item))
+        elif item in examples.names():
+            jobs.append(_file_job(str(examples.path(item))))
         else:
             raise SweepError(
                 f"unknown sweep spec item {item!r}: give a built-in unicycle scenario "
-                f"({', '.join(sorted(BUILTIN))}), the path of a .toml scenario file (or a glob or "
-                "folder of them), or random:N."
+                f"({', '.join(sorted(BUILTIN))}), an example navigation file by name (such as "
+                "two_rooms), the path of a .toml scenario file (or a glob or folder of them), "
+                "or random:N."
             )
     unique: dict[str, Job] = {}
     for job in jobs:
@@ -557,9 +563,7 @@ _NAVIGATOR_CACHE_SIZE = 8
 
 @functools.lru_cache(maxsize=_NAVIGATOR_CACHE_SIZE)
 def _compiled_unicycle(vehicle: Any) -> Any:
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     return codegen.compile(models.get("unicycle", **vehicle.as_dict()))
 
 
@@ -766,7 +770,7 @@ def read_results(out: str | Path, *, repair: bool = False) -> dict[str, dict[str
         rows[row["job_id"]] = row
         good.append(line + b"\n")
     if repair and b"".join(good) != raw:
-        from switchpot.runner import write_atomically
+        from switchpot.outputs import write_atomically
 
         write_atomically(path, b"".join(good))
     return rows
@@ -807,7 +811,7 @@ def _csv_bytes(rows: Sequence[dict[str, Any]]) -> bytes:
 
 
 def _write_tables(out: Path, rows: Sequence[dict[str, Any]]) -> tuple[Path, Path]:
-    from switchpot.runner import write_atomically
+    from switchpot.outputs import write_atomically
 
     counts = tally(rows)
     table = {
@@ -1359,7 +1363,7 @@ def add_sweep_subcommand(subparsers: argparse._SubParsersAction) -> argparse.Arg
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m switchpot.sweep ...``: the ``sweep`` subcommand alone; returns the exit code
-    (2 on a :class:`~models.errors.SwitchpotError`, like ``switchpot``)."""
+    (2 on a :class:`~switchpot.models.errors.SwitchpotError`, like ``switchpot``)."""
     parser = argparse.ArgumentParser(prog="switchpot")
     add_sweep_subcommand(parser.add_subparsers(dest="command", required=True, metavar="COMMAND"))
     args = parser.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])

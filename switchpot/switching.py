@@ -37,13 +37,12 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from codegen.compiled import CompiledModel
-from models.errors import InvalidParameterError
 from switchpot.bounds import (
     UNICYCLE_CONTROL_TABLE_3_1,
     UnicycleControlParameters,
     gain_interval,
 )
+from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame, unicycle_controller
 from switchpot.errors import (
     GoalInsideObstacleError,
@@ -52,6 +51,7 @@ from switchpot.errors import (
     StartInsideObstacleError,
 )
 from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError
 from switchpot.planner import BubbleChain, plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, SimulationError, closed_loop
@@ -412,7 +412,7 @@ class UnicycleNavigator:
     Parameters
     ----------
     model : CompiledModel
-        The compiled unicycle (``codegen.compile(models.get("unicycle"))``).
+        The compiled unicycle (``switchpot.codegen.compile(models.get("unicycle"))``).
     scene : Scene
         2-D obstacles.
     parameters : UnicycleControlParameters, optional

@@ -4,11 +4,17 @@ it is warm), so test files do not each pay for the symbolic derivation."""
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import pytest
 
-import codegen
-import models
+from switchpot import codegen, models
+
+
+def pytest_report_header(config) -> str:
+    import switchpot
+
+    return f"switchpot {switchpot.__version__} imported from {Path(switchpot.__file__).parent}"
 
 
 @functools.cache

@@ -1,6 +1,7 @@
 """Hover trim of the hover-mode helicopter (SPEC section 8, Fig. 5.4).
 
-Everything here works on a :class:`codegen.CompiledModel` (CasADi functions), never on sympy.
+Everything here works on a :class:`switchpot.codegen.CompiledModel` (CasADi functions), never on
+sympy.
 The trim is the steady hover ``R f_b + m g e3 = 0``, ``tau_b = 0`` at ``v = 0``,
 ``Omega = 0``: six equations in ``(Tm, Tt, a, b, roll, pitch)`` for a given yaw.
 
@@ -18,8 +19,8 @@ import casadi as ca
 import numpy as np
 from scipy import optimize
 
-from codegen.compiled import CompiledModel
-from models.errors import SwitchpotError
+from switchpot.codegen.compiled import CompiledModel
+from switchpot.models.errors import SwitchpotError
 
 #: Compiled functions the trim needs from the model.
 REQUIRED_FUNCTIONS = ("body_force", "body_torque")
@@ -110,7 +111,7 @@ def hover_trim(
     Parameters
     ----------
     compiled : CompiledModel
-        ``codegen.compile(models.get("helicopter", ...))``.
+        ``switchpot.codegen.compile(models.get("helicopter", ...))``.
     yaw : float, optional
         Heading [rad]. Roll, pitch and the inputs do not depend on it.
     tol : float, optional

@@ -1,6 +1,7 @@
 """Two-time-scale control of the hover-mode helicopter and 3-D bubble switching (Ch. 5).
 
-Everything here runs on the compiled model (``codegen.compile(models.get("helicopter"))``):
+Everything here runs on the compiled model
+(``switchpot.codegen.compile(models.get("helicopter"))``):
 CasADi functions built once per parameter set, with the nonlinear solves unrolled in SX so they
 live inside the compiled closed loops. Python runs once per higher-level period (``dTh``), never
 once per integration step.
@@ -42,8 +43,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from codegen.compiled import CompiledModel
-from models.errors import InvalidParameterError, SwitchpotError
+from switchpot.codegen.compiled import CompiledModel
 from switchpot.errors import (
     FlipCommandError,
     HelicopterControlError,
@@ -51,6 +51,7 @@ from switchpot.errors import (
     UnreachableGoalError,
 )
 from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
 from switchpot.planner import BubbleChain, densify_chain, plan_bubbles
 from switchpot.simulate import ClosedLoop, closed_loop
 from switchpot.vehicles.helicopter import HoverTrim, hover_trim
@@ -376,7 +377,7 @@ class HelicopterController:
     Parameters
     ----------
     compiled : CompiledModel
-        ``codegen.compile(models.get("helicopter", ...))``.
+        ``switchpot.codegen.compile(models.get("helicopter", ...))``.
     params : HeliControlParameters, optional
         Gains and periods; default Table 5.1.
 
@@ -1678,9 +1679,7 @@ def run_heli_path(
         No path (:class:`UnreachableGoalError`), ``kt`` above (5.42) for the smallest bubble
         (:class:`HeliGainError`), a non-3-D scene.
     """
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     tic = time.perf_counter()
     params = params or HeliControlParameters()
     ctrl = controller_for(compiled or codegen.compile(models.get("helicopter")), params)
@@ -1703,7 +1702,7 @@ def _write_flight(
 ) -> dict[str, Any]:
     """The figures and summary of a finished flight (the runs are done before anything is
     written, so a refused scenario leaves ``out`` untouched)."""
-    from switchpot.runner import save_figure, write_atomically
+    from switchpot.outputs import save_figure, write_atomically
     from switchpot.vehicles import helicopter_plots as plots_heli
 
     def _save(fig, target: Path) -> str:
@@ -1777,9 +1776,7 @@ def run_heli_scenario(
     SwitchpotError
         Unknown scenario name (and whatever the planner or controllers raise on bad input).
     """
-    import codegen
-    import models
-
+    from switchpot import codegen, models
     if name not in SCENARIOS:
         raise HelicopterControlError(
             f"unknown helicopter scenario {name!r}; choose one of {list(SCENARIOS)}."

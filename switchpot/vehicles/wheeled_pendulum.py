@@ -1,7 +1,7 @@
 """Two-time-scale control of the inverted wheeled pendulum (dissertation Secs. 4.4-4.6, SPEC 5).
 
 Everything here works on compiled CasADi functions: the symbolic facts of
-:mod:`models.wheeled_pendulum_feedback` are compiled (and cached on disk) once by
+:mod:`switchpot.models.wheeled_pendulum_feedback` are compiled (and cached on disk) once by
 :func:`compiled_pendulum`; no sympy runs per step or per decision.
 
 Structure
@@ -94,10 +94,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import optimize
 
-import codegen
-from codegen.compiled import CompiledModel
-from models import wheeled_pendulum_feedback as feedback
-from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
+from switchpot import codegen
+from switchpot.codegen.compiled import CompiledModel
 from switchpot.errors import (
     InfeasibleGainError,
     PendulumControlError,
@@ -105,6 +103,8 @@ from switchpot.errors import (
     PitchLimitError,
 )
 from switchpot.geometry import Scene
+from switchpot.models import wheeled_pendulum_feedback as feedback
+from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import BubbleChain
 from switchpot.potentials import safe_norm, wrap_angle
 from switchpot.simulate import closed_loop
@@ -168,7 +168,8 @@ def compiled_pendulum(
     -------
     CompiledModel
         ``dynamics`` and the functions of
-        :data:`models.wheeled_pendulum_feedback.FEEDBACK_FUNCTIONS` (``f_ss``, ``tau_from_w``,
+        :data:`switchpot.models.wheeled_pendulum_feedback.FEEDBACK_FUNCTIONS` (``f_ss``,
+        ``tau_from_w``,
         ``T`` ...), parameters baked in; ``parametric`` versions too.
     """
     return codegen.compile(feedback.build(parameters))

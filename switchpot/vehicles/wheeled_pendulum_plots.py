@@ -22,7 +22,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from codegen.compiled import CompiledModel
+from switchpot.codegen.compiled import CompiledModel
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain
 from switchpot.plots import draw_plan, draw_scene

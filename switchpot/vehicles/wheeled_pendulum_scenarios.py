@@ -37,10 +37,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
-from models.errors import InvalidParameterError, SwitchpotError
-from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles import wheeled_pendulum as iwp
@@ -74,7 +74,7 @@ class UnknownScenarioError(SwitchpotError):
 
 
 def _save(fig, out_dir: Path, name: str, written: list[str]) -> None:
-    from switchpot.runner import write_atomically
+    from switchpot.outputs import write_atomically
 
     path = out_dir / name
     buffer = io.BytesIO()
@@ -349,7 +349,7 @@ def run_crossing(
         No plan (:class:`~switchpot.errors.NoPathError`...), a start not certified in any
         bubble (:class:`~switchpot.errors.InfeasibleGainError`), a bad model.
     """
-    from switchpot.runner import write_atomically
+    from switchpot.outputs import write_atomically
 
     s = settings
     out_dir = Path(out_dir)

@@ -6,10 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
+from switchpot.models.core import NonholonomicModel
 
-import codegen
-import models
-from models.core import NonholonomicModel
+from switchpot import codegen, models
 from tests.conftest import compiled_model, symbolic_model
 
 PLANAR = ["unicycle", "tricycle"]

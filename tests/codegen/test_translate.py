@@ -10,8 +10,7 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from codegen import UnsupportedExpressionError, to_casadi
+from switchpot.codegen import UnsupportedExpressionError, to_casadi
 
 x, y = sp.symbols("x y", real=True)
 

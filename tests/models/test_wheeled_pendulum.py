@@ -1,7 +1,7 @@
 """Inverted wheeled pendulum (SPEC section 5, App. A), and the reduced dynamics of the unicycle
 and of the pendulum against independent ``sympy.physics.mechanics`` derivations.
 
-The references here share nothing with :mod:`models.core`: the unicycle goes through
+The references here share nothing with :mod:`switchpot.models.core`: the unicycle goes through
 ``LagrangesMethod`` with its constraint multiplier, the pendulum through ``KanesMethod`` with
 true wheel kinematics (wheel centres at ``O -+ b y_v``, no-slip taken from the velocity of the
 wheels' contact points) and the motor torques as action-reaction pairs on wheel and body.
@@ -17,13 +17,12 @@ import numpy as np
 import pytest
 import sympy as sp
 import sympy.physics.mechanics as me
+from switchpot.models import wheeled_pendulum as wp
+from switchpot.models.errors import InvalidParameterError
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
+from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 
-import codegen
-import models
-from models import wheeled_pendulum as wp
-from models.errors import InvalidParameterError
-from models.unicycle import UNICYCLE_TABLE_3_1
-from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
+from switchpot import codegen, models
 from tests.conftest import compiled_model, symbolic_model
 
 STATE_NAMES = ("xo", "yo", "theta", "alpha", "alphadot", "v", "thetadot")

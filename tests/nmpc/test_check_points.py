@@ -9,18 +9,18 @@ import dataclasses
 import casadi as ca
 import numpy as np
 import pytest
-
-from nmpc.errors import NmpcError, ProblemDefinitionError
-from nmpc.jobs import _plan_summary
-from nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner, auto_bound_margin
-from nmpc.sinc import SincGrid
-from nmpc.transcription import (
+from switchpot.nmpc.errors import NmpcError, ProblemDefinitionError
+from switchpot.nmpc.jobs import _plan_summary
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner, auto_bound_margin
+from switchpot.nmpc.sinc import SincGrid
+from switchpot.nmpc.transcription import (
     MAX_CHECK_POINTS,
     Constraint,
     OptimalControlProblem,
     Transcription,
     check_times,
 )
+
 from tests.conftest import compiled_model
 
 TAU_M = IWP_PLAN_TABLE_6_1.tau_max

@@ -6,9 +6,8 @@ import json
 
 import pytest
 from matplotlib.figure import Figure
-
-from nmpc import nmpc_iwp, plots, run_nmpc_scenario
-from nmpc.errors import GridError, ProblemDefinitionError, ScenarioError
+from switchpot.nmpc import nmpc_iwp, plots, run_nmpc_scenario
+from switchpot.nmpc.errors import GridError, ProblemDefinitionError, ScenarioError
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

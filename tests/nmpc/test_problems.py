@@ -7,16 +7,21 @@ import math
 
 import numpy as np
 import pytest
-
-from nmpc.errors import GridError, InfeasibleProblemError, NmpcError, ProblemDefinitionError
-from nmpc.jobs import path_deviation
-from nmpc.problems import (
+from switchpot.nmpc.errors import (
+    GridError,
+    InfeasibleProblemError,
+    NmpcError,
+    ProblemDefinitionError,
+)
+from switchpot.nmpc.jobs import path_deviation
+from switchpot.nmpc.problems import (
     IWP_PLAN_TABLE_6_1,
     IWP_STATE,
     IWPPlanParameters,
     WheeledPendulumMaps,
     WheeledPendulumPlanner,
 )
+
 from tests.conftest import compiled_model
 
 

@@ -6,15 +6,15 @@ import dataclasses
 
 import numpy as np
 import pytest
-
-from nmpc.errors import ScenarioError
-from nmpc.problems import WheeledPendulumPlanner
-from nmpc.receding import (
+from switchpot.nmpc.errors import ScenarioError
+from switchpot.nmpc.problems import WheeledPendulumPlanner
+from switchpot.nmpc.receding import (
     SCENARIOS,
     RecedingOptions,
     run_receding,
     waypoint_goal,
 )
+
 from tests.conftest import compiled_model
 
 

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 from scipy.special import erf
-
-from nmpc.errors import GridError, NmpcError
-from nmpc.sinc import (
+from switchpot.nmpc.errors import GridError, NmpcError
+from switchpot.nmpc.sinc import (
     SincGrid,
     derivative_matrix,
     differentiation_weights,

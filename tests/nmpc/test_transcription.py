@@ -6,11 +6,11 @@ import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.nmpc.problems import UnicyclePlanner, UnicyclePlanParameters
+from switchpot.nmpc.sinc import SincGrid, interpolate
+from switchpot.nmpc.transcription import Constraint, OptimalControlProblem, Transcription
 
-from nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
-from nmpc.problems import UnicyclePlanner, UnicyclePlanParameters
-from nmpc.sinc import SincGrid, interpolate
-from nmpc.transcription import Constraint, OptimalControlProblem, Transcription
 from tests.conftest import compiled_model
 
 
@@ -77,7 +77,7 @@ def test_derivatives_handed_to_ipopt_are_exact(formulation, check_points):
     check-point values."""
     import dataclasses
 
-    from nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
+    from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
 
     pp = dataclasses.replace(IWP_PLAN_TABLE_6_1, formulation=formulation, check_points=check_points)
     tr = WheeledPendulumPlanner(pp, compiled_model("wheeled_pendulum")).transcription

@@ -1,7 +1,7 @@
 """Bad inputs everywhere (issue 7, "Reliability"): NaN/inf states, parameters, settings and
 obstacles, empty maps, zero or negative robot radii, degenerate segments, malformed scenario
 files fuzzed with hypothesis. Each one is refused with an error of our own type
-(:class:`models.errors.SwitchpotError`) whose message names the problem, never with a bare
+(:class:`switchpot.models.errors.SwitchpotError`) whose message names the problem, never with a bare
 ``TypeError`` / ``KeyError`` / ``IndexError`` / ``ZeroDivisionError`` / ``OverflowError`` or a
 CasADi ``RuntimeError``; ``switchpot run BAD.toml --out DIR`` exits with 2 and writes nothing.
 """
@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from switchpot.models.errors import SwitchpotError
+from switchpot.models.unicycle import UnicycleParameters
 
-import models
-from models.errors import SwitchpotError
-from models.unicycle import UnicycleParameters
+from switchpot import models
 from switchpot.bounds import UnicycleControlParameters
 from switchpot.cli import main
 from switchpot.errors import GeometryError, NoPathError, PlannerError
@@ -179,8 +179,7 @@ def test_a_diverging_simulation_is_our_error_not_a_nan_certificate():
     """A robot of 1 mg is stiff for the 0.01 s RK4 step: the state blows up. That used to come
     back as a certificate full of NaN; it is an error saying what to change."""
     light = models.get("unicycle", m=1e-6)
-    import codegen
-
+    from switchpot import codegen
     nav = UnicycleNavigator(
         codegen.compile(light), default_maze().scene, settings=NavigationSettings(t_max=5.0)
     )

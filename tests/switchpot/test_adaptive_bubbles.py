@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from switchpot.models.errors import InvalidParameterError
 
-from models.errors import InvalidParameterError
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.errors import NoPathError
 from switchpot.geometry import Scene

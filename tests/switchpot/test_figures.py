@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 
 import pytest
+from switchpot.models.errors import SwitchpotError
 
-from models.errors import SwitchpotError
 from switchpot.cli import main
 from switchpot.figures import PRODUCERS, make_figures
 

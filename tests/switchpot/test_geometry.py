@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from switchpot.models.errors import SwitchpotError
 
-from models.errors import SwitchpotError
 from switchpot.errors import GeometryError
 from switchpot.geometry import (
     Circle,

@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
 
-from models.errors import InvalidParameterError, SwitchpotError
 from switchpot.errors import (
     FlipCommandError,
     HelicopterControlError,

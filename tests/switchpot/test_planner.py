@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
 
-from models.errors import InvalidParameterError, SwitchpotError
 from switchpot.errors import (
     GoalInsideObstacleError,
     NoPathError,

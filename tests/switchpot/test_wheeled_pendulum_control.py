@@ -15,9 +15,9 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from switchpot.models.errors import SwitchpotError
+from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABLE
 
-from models.errors import SwitchpotError
-from models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABLE
 from switchpot.errors import PitchIneffectiveError, PitchLimitError
 from switchpot.maps import default_maze
 from switchpot.planner import plan_bubbles
