@@ -40,7 +40,7 @@ demo: $(WHEEL)
 # SWITCHPOT_WHEEL makes tests/test_package.py check that wheel and refuse a source import
 test: $(WHEEL)
 	$(BIN)/ruff check .
-	SWITCHPOT_WHEEL="$(wildcard dist/switchpot-*.whl)" SWITCHPOT_SDIST="$(wildcard dist/switchpot-*.tar.gz)" \
+	SWITCHPOT_WHEEL="$(abspath $(wildcard dist/switchpot-*.whl))" SWITCHPOT_SDIST="$(abspath $(wildcard dist/switchpot-*.tar.gz))" \
 		$(BIN)/pytest -q
 
 lint: $(STAMP)

@@ -17,10 +17,10 @@ import time
 
 import casadi as ca
 import numpy as np
-from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
-from switchpot.nmpc.receding import SCENARIOS, run_receding
 
 from benchmarks.common import best_time, header
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
+from switchpot.nmpc.receding import SCENARIOS, run_receding
 
 GOAL = IWP_PLAN_TABLE_6_1.goal
 

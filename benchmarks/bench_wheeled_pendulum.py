@@ -20,10 +20,10 @@ import time
 import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
-from switchpot.models.analysis import accessibility_report
 
 from benchmarks.common import best_time, header
 from switchpot import models
+from switchpot.models.analysis import accessibility_report
 from switchpot.simulate import FastFunction
 from switchpot.vehicles import wheeled_pendulum as iwp
 

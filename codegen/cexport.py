@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
+
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.models.errors import SwitchpotError
 

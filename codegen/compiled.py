@@ -24,9 +24,10 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import sympy as sp
+
 from switchpot.codegen.translate import to_casadi
 from switchpot.models.core import VehicleModel
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.errors import InvalidParameterError, ModelDefinitionError, SwitchpotError
 
 #: Bump when the compiled layout changes: invalidates every cache entry.
 CODEGEN_VERSION = "1"
@@ -307,7 +308,24 @@ def compile(  # noqa: A001 - the natural name for this entry point
     Returns
     -------
     CompiledModel
+
+    Raises
+    ------
+    ModelDefinitionError
+        ``model`` is not a symbolic model (say, a model's name instead of the model).
+    CacheError
+        The cache folder cannot be written.
     """
+    if not isinstance(model, VehicleModel):
+        hint = (
+            f"switchpot.models.get({model!r})"
+            if isinstance(model, str)
+            else "switchpot.models.get(NAME) or switchpot.models.reduce_lagrangian(...)"
+        )
+        raise ModelDefinitionError(
+            f"codegen.compile takes a symbolic vehicle model, not a {type(model).__name__} "
+            f"({model!r}); pass {hint}."
+        )
     key = cache_key(model)
     directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     entry = _entry(directory, model, key)

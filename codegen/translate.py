@@ -22,6 +22,7 @@ from collections.abc import Mapping, Sequence
 
 import casadi as ca
 import sympy as sp
+
 from switchpot.models.errors import SwitchpotError
 
 

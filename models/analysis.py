@@ -32,6 +32,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import sympy as sp
+
 from switchpot.models.errors import SwitchpotError
 
 Matrix = sp.ImmutableMatrix

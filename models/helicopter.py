@@ -32,6 +32,7 @@ import dataclasses
 import functools
 
 import sympy as sp
+
 from switchpot.models.core import Matrix, VehicleModel
 from switchpot.models.parameters import PhysicalParameters
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 
 import sympy as sp
+
 from switchpot.models.core import NonholonomicModel, reduce_lagrangian
 from switchpot.models.parameters import PhysicalParameters
 

@@ -40,6 +40,7 @@ import dataclasses
 import functools
 
 import sympy as sp
+
 from switchpot.models.core import Matrix, NonholonomicModel
 from switchpot.models.errors import ModelDefinitionError
 from switchpot.models.wheeled_pendulum import (

@@ -10,6 +10,7 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
+
 from switchpot.nmpc import plots
 from switchpot.nmpc.errors import ProblemDefinitionError, ScenarioError
 from switchpot.nmpc.problems import (

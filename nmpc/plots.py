@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
+
 from switchpot.nmpc.problems import IWPPlan
 from switchpot.nmpc.receding import RecedingResult
 from switchpot.nmpc.sinc import interpolate, lagrange_interpolation_matrix

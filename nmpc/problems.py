@@ -56,6 +56,8 @@ from collections.abc import Mapping, Sequence
 
 import casadi as ca
 import numpy as np
+
+from switchpot import codegen, models
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.sinc import SincGrid
 from switchpot.nmpc.transcription import (
@@ -67,8 +69,6 @@ from switchpot.nmpc.transcription import (
     Transcription,
     check_check_points,
 )
-
-from switchpot import codegen, models
 
 #: IWP state order (the compiled model's), ``x = [xo, yo, theta, alpha, alphadot, v, thetadot]``.
 IWP_STATE = ("xo", "yo", "theta", "alpha", "alphadot", "v", "thetadot")

@@ -30,6 +30,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
 from switchpot.nmpc.errors import ScenarioError
 from switchpot.nmpc.problems import (
     IWP_PLAN_TABLE_6_1,

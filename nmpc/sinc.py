@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 from scipy.special import comb, factorial, sici
+
 from switchpot.nmpc.errors import GridError
 
 #: Largest repeated-integration order supported (higher orders lose digits to cancellation).

@@ -25,6 +25,8 @@ from collections.abc import Callable, Mapping
 
 import casadi as ca
 import numpy as np
+
+from switchpot import codegen
 from switchpot.nmpc.errors import ProblemDefinitionError
 from switchpot.nmpc.problems import (
     IWP_STATE,
@@ -32,8 +34,6 @@ from switchpot.nmpc.problems import (
     WheeledPendulumMaps,
     default_wheeled_pendulum,
 )
-
-from switchpot import codegen
 
 #: Reference rows handed to the controller, per stage time.
 REFERENCE = ("theta", "thetadot", "thetaddot", "alpha", "alphadot", "alphaddot")

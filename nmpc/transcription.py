@@ -68,6 +68,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
+
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.sinc import SincGrid, local_lagrange_matrix
 

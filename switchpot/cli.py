@@ -22,6 +22,7 @@ Examples
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import textwrap
 import time
@@ -33,6 +34,7 @@ import numpy as np
 
 from switchpot import __version__, codegen, models
 from switchpot.models.errors import SwitchpotError
+from switchpot.outputs import check_output_folder
 
 if TYPE_CHECKING:
     from switchpot.scenario import AnyScenario, Scenario
@@ -71,6 +73,7 @@ def _cmd_regen(args: argparse.Namespace) -> int:
 
 
 def _cmd_codegen(args: argparse.Namespace) -> int:
+    check_output_folder(args.out)
     compiled = codegen.compile(models.get(args.name), cache_dir=args.cache_dir)
     library = codegen.export_c(compiled, args.out)
     x = np.zeros(compiled.nx)
@@ -104,7 +107,7 @@ def _print_certificate(info: dict) -> bool:
 def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool) -> int:
     from switchpot.runner import run_unicycle_scenario
 
-    out_dir = Path(out) if out else Path("out") / scenario.name
+    out_dir = check_output_folder(out if out else Path("out") / scenario.name)
     print(f"switchpot run {scenario.name} ({scenario.source}) -> {out_dir}")
     info = run_unicycle_scenario(scenario, out_dir, gif=gif, progress=progress)
     holds = _print_certificate(info)
@@ -148,7 +151,7 @@ def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
 
     module, function = OTHER_SCENARIOS[name]
     run = getattr(importlib.import_module(module), function)
-    out_dir = Path(out) if out else Path("out") / name
+    out_dir = check_output_folder(out if out else Path("out") / name)
     print(f"switchpot run {name} -> {out_dir}")
     options = {"gif": gif}
     if sampled:
@@ -160,7 +163,7 @@ def _run_file(scenario: AnyScenario, out: str | None, gif: bool, sampled: bool) 
     """A scenario file of a kind other than navigation (see switchpot/scenario.py)."""
     from switchpot.runner import run_scenario
 
-    out_dir = Path(out) if out else Path("out") / scenario.name
+    out_dir = check_output_folder(out if out else Path("out") / scenario.name)
     print(f"switchpot run {scenario.name} ({scenario.kind}, {scenario.source}) -> {out_dir}")
     info = run_scenario(scenario, out_dir, gif=gif, sampled=True if sampled else None)
     return _report(info, out_dir)
@@ -238,7 +241,7 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
     from switchpot.outputs import write_atomically
 
     if args.action == "iwp":
-        out_dir = Path(args.out or "out/nmpc-iwp")
+        out_dir = check_output_folder(args.out or "out/nmpc-iwp")
         print(f"switchpot nmpc iwp --goal {args.goal[0]} {args.goal[1]} -> {out_dir}")
         info = nmpc.nmpc_iwp(tuple(args.goal), out_dir)
         plan = info["plan"]
@@ -253,7 +256,7 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
         )
         ok = bool(plan["success"])
     else:
-        out_dir = Path(args.out or f"out/nmpc-{args.scenario}")
+        out_dir = check_output_folder(args.out or f"out/nmpc-{args.scenario}")
         print(f"switchpot nmpc receding {args.scenario} -> {out_dir}")
         info = nmpc.run_nmpc_scenario(args.scenario, out_dir)
         keys = (
@@ -278,6 +281,7 @@ def _cmd_examples(args: argparse.Namespace) -> int:
     from switchpot import examples
 
     if args.copy is not None:
+        check_output_folder(args.copy, option="--copy")
         written = examples.copy_to(args.copy, overwrite=args.force)
         total = len(examples.names())
         unchanged = total - len(written)
@@ -296,6 +300,7 @@ def _cmd_examples(args: argparse.Namespace) -> int:
 def _cmd_figures(args: argparse.Namespace) -> int:
     from switchpot.figures import make_figures
 
+    check_output_folder(args.out)
     print(f"switchpot figures -> {args.out}")
     report = make_figures(args.out, args.only or None)
     failed = [name for name, entry in report.items() if "error" in entry]
@@ -578,11 +583,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # the CLI only writes files
+    # --cache-dir reaches every compile of every command (and the processes a sweep starts)
+    # through the variable that codegen.default_cache_dir reads; restored for in-process callers
+    previous_cache = os.environ.get("SWITCHPOT_CACHE_DIR")
+    if args.cache_dir:
+        os.environ["SWITCHPOT_CACHE_DIR"] = str(args.cache_dir)
     try:
         return args.run(args)
     except SwitchpotError as exc:
         print(f"switchpot {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if previous_cache is None:
+            os.environ.pop("SWITCHPOT_CACHE_DIR", None)
+        else:
+            os.environ["SWITCHPOT_CACHE_DIR"] = previous_cache
 
 
 if __name__ == "__main__":

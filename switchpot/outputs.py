@@ -1,7 +1,8 @@
-"""Outputs written safely: atomic file writes and figures saved as PNG.
+"""Outputs written safely: output folders checked before any work, atomic file writes, figures
+saved as PNG.
 
-The ground floor of the package: it imports nothing of the project, so every module that writes
-a file can use it without importing the runners above it.
+The ground floor of the package: it imports nothing of the project but the error base, so every
+module that writes a file can use it without importing the runners above it.
 """
 
 from __future__ import annotations
@@ -9,6 +10,61 @@ from __future__ import annotations
 import os
 import tempfile
 from pathlib import Path
+
+from switchpot.models.errors import SwitchpotError
+
+
+class OutputFolderError(SwitchpotError):
+    """An output folder that cannot be created or written (an existing file, a dangling link, a
+    read-only or special file system)."""
+
+
+def check_output_folder(folder: str | os.PathLike, *, option: str = "--out") -> Path:
+    """Make sure ``folder`` can receive outputs, before a command does any work.
+
+    Nothing is created: a missing folder is checked by creating (and removing) a probe folder in
+    its nearest existing ancestor, so a run refused later leaves no trace of itself.
+
+    Parameters
+    ----------
+    folder : path
+        The output folder.
+    option : str
+        The command-line option that named it (for the message).
+
+    Returns
+    -------
+    Path
+        ``folder`` as a :class:`~pathlib.Path`.
+
+    Raises
+    ------
+    OutputFolderError
+        ``folder`` (or a parent) is a file or a dangling link, or cannot be written; the message
+        names it and says what to do.
+    """
+    path = Path(folder)
+    fix = f"give {option} a folder you can write (it is created if missing)"
+    probe_in = path
+    while True:
+        if probe_in.is_symlink() and not probe_in.exists():
+            raise OutputFolderError(f"output folder {path}: {probe_in} is a dangling link; {fix}.")
+        if probe_in.exists():
+            break
+        if probe_in.parent == probe_in:
+            break
+        probe_in = probe_in.parent
+    if probe_in.exists() and not probe_in.is_dir():
+        what = "is a file" if probe_in == path else f"lies under the file {probe_in}"
+        raise OutputFolderError(f"output folder {path} {what}; {fix}.")
+    try:
+        # the only reliable test (read-only mounts, /proc, ACLs): make something and remove it
+        os.rmdir(tempfile.mkdtemp(prefix=".switchpot-probe-", dir=probe_in))
+    except OSError as error:
+        raise OutputFolderError(
+            f"output folder {path}: cannot write in {probe_in} ({error.strerror}); {fix}."
+        ) from None
+    return path
 
 
 def write_atomically(path: Path, data: bytes) -> None:

@@ -377,6 +377,11 @@ def _digest(*parts: object) -> str:
     return hashlib.sha256("\x1f".join(map(str, parts)).encode()).hexdigest()[:16]
 
 
+#: The most random scenes one sweep takes (a 1000-scene sweep takes ~3 min on 2 cores, so this is
+#: days of work; a larger count is a typo that would only fill the memory with jobs).
+MAX_RANDOM_SCENES = 100_000
+
+
 def _random_jobs(count: int, master_seed: int, scenes: RandomSceneSettings) -> list[Job]:
     jobs = []
     for k in range(count):
@@ -513,6 +518,12 @@ def parse_spec(
                 raise SweepError(
                     f"sweep spec item {item!r}: write random:N with N a positive integer "
                     "(e.g. random:200)."
+                )
+            if int(count) > MAX_RANDOM_SCENES:
+                raise SweepError(
+                    f"sweep spec item {item!r}: at most random:{MAX_RANDOM_SCENES} in one sweep "
+                    f"(a typo? {int(count):,} scenes would take years); split a larger study "
+                    "into sweeps with different --seed values."
                 )
             jobs += _random_jobs(int(count), seed, scenes)
         elif item in BUILTIN:
@@ -1242,10 +1253,10 @@ unreachable scheduler...), 130 interrupted (Ctrl-C; run the same command again t
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from switchpot.outputs import check_output_folder
+
     jobs = parse_spec(args.spec, seed=args.seed, bubble_size=args.bubble_size)
-    if getattr(args, "cache_dir", None):
-        # switchpot --cache-dir DIR sweep ...: the pool's worker processes inherit it
-        os.environ["SWITCHPOT_CACHE_DIR"] = str(args.cache_dir)
+    check_output_folder(args.out)
     if args.dask is not None and args.workers is not None:
         print(
             "switchpot sweep: --workers is ignored with --dask (the cluster's workers run the "

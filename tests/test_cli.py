@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
+from pathlib import Path
+
+import pytest
 
 from switchpot.cli import build_parser, main
 
@@ -101,3 +105,57 @@ def test_unknown_built_in_lists_every_built_in_and_suggests_one(capsys):
     assert "did you mean 'multi-robot'" in err
     for name in ("maze", "experiment", "heli-path", "iwp-maze", "kinematic"):
         assert name in err
+
+
+def test_global_cache_dir_reaches_run_and_is_restored(tmp_path, monkeypatch):
+    monkeypatch.setenv("SWITCHPOT_CACHE_DIR", str(tmp_path / "users_cache"))
+    cache = tmp_path / "cache"
+    arguments = ["--cache-dir", str(cache), "run", "two_rooms", "--no-progress"]
+    assert main([*arguments, "--out", str(tmp_path / "out")]) == 0
+    assert [p.name.split("-")[0] for p in cache.iterdir()] == ["unicycle"]
+    assert not (tmp_path / "users_cache").exists()
+    assert os.environ["SWITCHPOT_CACHE_DIR"] == str(tmp_path / "users_cache")
+
+
+def _bad_output_folders(tmp_path):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("mine\n")
+    dangling = tmp_path / "dangling"
+    dangling.symlink_to(tmp_path / "nowhere")
+    return {
+        "an existing file": (a_file, "is a file"),
+        "a folder under a file": (a_file / "sub", "lies under the file"),
+        "a dangling link": (dangling, "dangling link"),
+        "a path under /proc": (Path("/proc/switchpot-out"), "cannot write"),
+    }
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["run", "two_rooms"],
+        ["run", "heli-bubble"],
+        ["run", "nmpc_plan"],
+        ["nmpc", "iwp"],
+        ["nmpc", "receding", "fig6_8"],
+        ["codegen", "unicycle"],
+        ["figures", "--only", "table5_1_trim"],
+        ["sweep", "maze"],
+        ["examples", "--copy"],
+    ],
+    ids=lambda c: "-".join(c[:2]),
+)
+def test_a_bad_output_folder_is_refused_before_any_work(command, tmp_path, capsys, monkeypatch):
+    def no_work(*args, **kwargs):
+        raise AssertionError("the run started although its output folder is unusable")
+
+    # every command's work goes through compiling a model; none may start
+    monkeypatch.setattr("switchpot.codegen.compile", no_work)
+    for label, (folder, message) in _bad_output_folders(tmp_path).items():
+        option = [str(folder)] if command[-1] == "--copy" else ["--out", str(folder)]
+        assert main([*command, *option]) == 2, label
+        err = capsys.readouterr().err
+        flag = "--copy" if command[-1] == "--copy" else "--out"
+        assert message in err and str(folder) in err and flag in err, (label, err)
+    assert (tmp_path / "a_file").read_text() == "mine\n"
+    assert not Path("/proc/switchpot-out").exists()

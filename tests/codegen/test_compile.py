@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import sympy as sp
-from switchpot.models.core import NonholonomicModel
 
 from switchpot import codegen, models
+from switchpot.models.core import NonholonomicModel
 from tests.conftest import compiled_model, symbolic_model
 
 PLANAR = ["unicycle", "tricycle"]
@@ -119,3 +119,11 @@ def test_c_export_of_unknown_function_is_refused(tmp_path):
 def test_missing_function_attribute_names_the_available_ones():
     with pytest.raises(AttributeError, match="STMS"):
         _ = compiled_model("unicycle").not_a_function
+
+
+@pytest.mark.parametrize("wrong", ["unicycle", None, 3.0])
+def test_compile_of_something_else_than_a_model_says_what_to_pass(wrong):
+    with pytest.raises(models.ModelDefinitionError, match="not a") as error:
+        codegen.compile(wrong)
+    if wrong == "unicycle":
+        assert "switchpot.models.get('unicycle')" in str(error.value)

@@ -10,6 +10,7 @@ import pytest
 import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from switchpot.codegen import UnsupportedExpressionError, to_casadi
 
 x, y = sp.symbols("x y", real=True)

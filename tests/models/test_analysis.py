@@ -15,10 +15,10 @@ import json
 import numpy as np
 import pytest
 import sympy as sp
+
 from switchpot.models import analysis
 from switchpot.models import wheeled_pendulum as wp
 from switchpot.models import wheeled_pendulum_feedback as fb
-
 from tests.conftest import symbolic_model
 
 x1, x2, x3 = sp.symbols("x1 x2 x3", real=True)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 import sympy as sp
-from switchpot.models.core import NonholonomicModel, reduce_lagrangian
-from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 
 from switchpot import models
+from switchpot.models.core import NonholonomicModel, reduce_lagrangian
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from tests.conftest import symbolic_model
 
 LAGRANGIAN_MODELS = ["unicycle", "tricycle", "wheeled_pendulum"]

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-from switchpot.models.helicopter import HELICOPTER_TABLE_5_1, HelicopterModel
 
 from switchpot import codegen, models
+from switchpot.models.helicopter import HELICOPTER_TABLE_5_1, HelicopterModel
 from switchpot.vehicles.helicopter import HoverTrim, TrimError, hover_trim
 from tests.conftest import compiled_model, symbolic_model
 

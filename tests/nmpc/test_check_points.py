@@ -9,6 +9,7 @@ import dataclasses
 import casadi as ca
 import numpy as np
 import pytest
+
 from switchpot.nmpc.errors import NmpcError, ProblemDefinitionError
 from switchpot.nmpc.jobs import _plan_summary
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner, auto_bound_margin
@@ -20,7 +21,6 @@ from switchpot.nmpc.transcription import (
     Transcription,
     check_times,
 )
-
 from tests.conftest import compiled_model
 
 TAU_M = IWP_PLAN_TABLE_6_1.tau_max

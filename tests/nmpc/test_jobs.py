@@ -6,6 +6,7 @@ import json
 
 import pytest
 from matplotlib.figure import Figure
+
 from switchpot.nmpc import nmpc_iwp, plots, run_nmpc_scenario
 from switchpot.nmpc.errors import GridError, ProblemDefinitionError, ScenarioError
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+
 from switchpot.nmpc.errors import (
     GridError,
     InfeasibleProblemError,
@@ -21,7 +22,6 @@ from switchpot.nmpc.problems import (
     WheeledPendulumMaps,
     WheeledPendulumPlanner,
 )
-
 from tests.conftest import compiled_model
 
 

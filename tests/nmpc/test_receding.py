@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+
 from switchpot.nmpc.errors import ScenarioError
 from switchpot.nmpc.problems import WheeledPendulumPlanner
 from switchpot.nmpc.receding import (
@@ -14,7 +15,6 @@ from switchpot.nmpc.receding import (
     run_receding,
     waypoint_goal,
 )
-
 from tests.conftest import compiled_model
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 from scipy.special import erf
+
 from switchpot.nmpc.errors import GridError, NmpcError
 from switchpot.nmpc.sinc import (
     SincGrid,

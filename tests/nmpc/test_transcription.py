@@ -6,11 +6,11 @@ import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.problems import UnicyclePlanner, UnicyclePlanParameters
 from switchpot.nmpc.sinc import SincGrid, interpolate
 from switchpot.nmpc.transcription import Constraint, OptimalControlProblem, Transcription
-
 from tests.conftest import compiled_model
 
 

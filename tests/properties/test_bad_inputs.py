@@ -23,8 +23,6 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from switchpot.models.errors import SwitchpotError
-from switchpot.models.unicycle import UnicycleParameters
 
 from switchpot import models
 from switchpot.bounds import UnicycleControlParameters
@@ -41,6 +39,8 @@ from switchpot.experiment import (
 )
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
+from switchpot.models.errors import SwitchpotError
+from switchpot.models.unicycle import UnicycleParameters
 from switchpot.planner import plan_bubbles
 from switchpot.scenario import Scenario, ScenarioError, load_scenario
 from switchpot.switching import NavigationError, NavigationSettings, UnicycleNavigator

@@ -10,11 +10,11 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
-from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 
 from switchpot import bounds, potentials
 from switchpot.errors import InfeasibleGainError
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from tests.conftest import compiled_model
 
 TABLE = bounds.UNICYCLE_CONTROL_TABLE_3_1

@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
-from switchpot.models.errors import SingularInputMatrixError, SwitchpotError
-from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 
 from switchpot import bounds, control, potentials
 from switchpot.errors import InfeasibleGainError
+from switchpot.models.errors import SingularInputMatrixError, SwitchpotError
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from tests.conftest import compiled_model
 
 TABLE = bounds.UNICYCLE_CONTROL_TABLE_3_1

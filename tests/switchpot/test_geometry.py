@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from switchpot.models.errors import SwitchpotError
 
 from switchpot.errors import GeometryError
 from switchpot.geometry import (
@@ -20,6 +19,7 @@ from switchpot.geometry import (
     point_segment_distance,
     point_triangle_distance,
 )
+from switchpot.models.errors import SwitchpotError
 
 # -- independent references -------------------------------------------------------------------
 

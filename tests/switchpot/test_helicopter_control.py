@@ -15,7 +15,6 @@ import math
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
 
 from switchpot.errors import (
     FlipCommandError,
@@ -25,6 +24,7 @@ from switchpot.errors import (
     UnreachableGoalError,
 )
 from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
 from switchpot.vehicles.helicopter_control import (
     HeliControlParameters,
     HelicopterController,

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
 
 from switchpot.errors import (
     GoalInsideObstacleError,
@@ -25,6 +24,7 @@ from switchpot.maps import (
     random_spheres,
     terrain_mesh,
 )
+from switchpot.models.errors import InvalidParameterError, SwitchpotError
 from switchpot.planner import BubbleChain, densify_chain, fibonacci_sphere, plan_bubbles
 
 TOL = 1e-9

@@ -21,14 +21,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from switchpot.models.errors import SwitchpotError
-from switchpot.nmpc.jobs import PlanJobSettings
-from switchpot.nmpc.problems import IWPPlanParameters
 
 from switchpot import scenario_fields
 from switchpot.cli import main
 from switchpot.experiment import ExperimentSettings, Faults, InjectedObstacle, SensorRing
 from switchpot.kinematic import KinematicSettings
+from switchpot.models.errors import SwitchpotError
+from switchpot.nmpc.jobs import PlanJobSettings
+from switchpot.nmpc.problems import IWPPlanParameters
 from switchpot.scenario import (
     ExperimentScenario,
     HelicopterScenario,
@@ -454,12 +454,11 @@ def test_runner_settings_defaults_are_those_of_the_functions_they_feed():
 def test_the_module_docstring_lists_every_key():
     """switchpot/scenario.py documents the format key by key; a field added to one of these
     dataclasses is read at once, and this test asks for its line in the docstring."""
+    import switchpot.scenario as module
+    from switchpot.bounds import UnicycleControlParameters
     from switchpot.models.helicopter import HelicopterParameters
     from switchpot.models.unicycle import UnicycleParameters
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
-
-    import switchpot.scenario as module
-    from switchpot.bounds import UnicycleControlParameters
     from switchpot.switching import NavigationSettings
 
     text = module.__doc__

@@ -289,6 +289,8 @@ def test_local_dask_cluster_gives_the_pools_rows_exactly(pool_sweep, tmp_path):
         (["no-such-scenario"], "unknown sweep spec item 'no-such-scenario'"),
         (["random:0"], "random:N with N a positive integer"),
         (["random:many"], "random:N with N a positive integer"),
+        (["random:100000000000"], "at most random:100000 in one sweep"),
+        (["random:100001"], "at most random:100000 in one sweep"),
         (["missing/*.toml"], "matches no file"),
         (["missing.toml"], "cannot read the scenario file"),
         ([], "the sweep spec is empty"),
@@ -379,3 +381,4 @@ def test_bubble_size_column_and_resuming_a_log_without_it(tmp_path):
     assert [c["bubble_size"] for c in _csv_rows(tmp_path / "results.csv")] == ["fixed"] * 3
     table = json.loads((tmp_path / "results.json").read_text())
     assert all(r["bubble_size"] == "fixed" for r in table["rows"])
+

@@ -15,11 +15,11 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from switchpot.models.errors import SwitchpotError
-from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABLE
 
 from switchpot.errors import PitchIneffectiveError, PitchLimitError
 from switchpot.maps import default_maze
+from switchpot.models.errors import SwitchpotError
+from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABLE
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles import wheeled_pendulum as iwp
