@@ -169,6 +169,7 @@ def nmpc_iwp(
     early_planner = WheeledPendulumPlanner(dataclasses.replace(parameters, max_iter=early))
     early_plan = early_planner.plan()
     summary["early_stop"] = _plan_summary(early_plan, parameters)
+    summary["certificate"] = plan_certificate(summary["plan"], parameters)
     if figures:
         out_dir.mkdir(parents=True, exist_ok=True)
         summary["figures"] = {
@@ -187,6 +188,49 @@ def nmpc_iwp(
             ),
         }
     return summary
+
+
+def plan_certificate(plan: dict[str, object], parameters: IWPPlanParameters) -> dict[str, object]:
+    """The verdict on one plan, the same for every command that makes one.
+
+    It holds when IPOPT solved the plan *and* the torque and pitch bounds hold on the whole
+    band-limited plan (its refined peaks), not only at the nodes where they are enforced.
+    Node-only plans (``check_points = 0``, Sec. 6.3) overshoot the torque bound between the
+    nodes by a few per cent and so do not hold; ``check_points = 1`` (with its matched back-off)
+    makes them hold.
+
+    Parameters
+    ----------
+    plan : dict
+        A plan's summary (``nmpc_iwp(...)["plan"]``).
+    parameters : IWPPlanParameters
+        The plan's parameters (``tau_max``, ``tau_norm``).
+
+    Returns
+    -------
+    dict
+        ``holds``, the two whole-plan checks, IPOPT's status and the measured peaks.
+    """
+    tolerance = 1e-6  # IPOPT's constraint tolerance is 1e-8; the peaks are refined maxima
+    torque = plan.get("normalised_torque_max_dense")
+    torque_ok = parameters.tau_max is None or (
+        torque is not None and torque * parameters.tau_norm <= parameters.tau_max * (1 + tolerance)
+    )
+    pitch_ok = plan["max_abs_alpha_dense"] <= plan["alpha_max_rad"] * (1 + tolerance)
+    return {
+        "holds": bool(plan["success"] and torque_ok and pitch_ok),
+        "torque_bound_whole_plan": bool(torque_ok),
+        "pitch_bound_whole_plan": bool(pitch_ok),
+        "ipopt_status": plan["status"],
+        "iterations": plan["iterations"],
+        "solve_time_ms": plan["solve_time_ms"],
+        "end_point_error_m": plan["end_point_error_m"],
+        "max_abs_alpha_rad": plan["max_abs_alpha_dense"],
+        "alpha_max_rad": plan["alpha_max_rad"],
+        "normalised_torque_max_nodes": plan["normalised_torque_max_nodes"],
+        "normalised_torque_max_whole_plan": torque,
+        "at_rest_at_end": plan["at_rest_at_end"],
+    }
 
 
 def _plan_summary(plan: IWPPlan, parameters: IWPPlanParameters) -> dict[str, object]:

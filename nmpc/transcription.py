@@ -71,6 +71,7 @@ import numpy as np
 
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.sinc import SincGrid, local_lagrange_matrix
+from switchpot.nmpc.solver_interrupts import signals_after_solve
 
 #: IPOPT return statuses that count as a usable plan.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -1042,7 +1043,8 @@ class Transcription:
         else:
             solver = self._solver("cold")
         start = time.perf_counter()
-        sol = solver(**args)
+        with signals_after_solve():  # Ctrl-C is an interrupt, not a failed plan
+            sol = solver(**args)
         elapsed = time.perf_counter() - start
         stats = solver.stats()
         z = np.array(sol["x"]).ravel()

@@ -1,9 +1,9 @@
 """The ``switchpot`` command line: the one place that knows every package.
 
-Exit codes: 0 success, 2 bad input (one of our :class:`switchpot.models.errors.SwitchpotError`; the
-message
-says what to fix), 3 a run finished but its certificate does not hold (a bound or the goal was
-missed; details in summary.json), 1 anything else (a bug: please report it).
+Exit codes: 0 success, 2 bad input (one of our
+:class:`switchpot.models.errors.SwitchpotError`; the message says what to fix), 3 a run finished
+but its certificate does not hold (a bound or the goal was missed; details in summary.json),
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM), 1 anything else (a bug: please report it).
 
 Examples
 --------
@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from switchpot import __version__, codegen, models
+from switchpot import __version__, codegen, interrupts, models
 from switchpot.models.errors import SwitchpotError
 from switchpot.outputs import check_output_folder
 
@@ -240,10 +240,29 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
     from switchpot import nmpc
     from switchpot.outputs import write_atomically
 
+    misplaced = (
+        [name for name, value in (("SCENARIO", args.scenario),) if value is not None]
+        if args.action == "iwp"
+        else [
+            option
+            for option, value in (("--goal", args.goal), ("--check-points", args.check_points))
+            if value is not None
+        ]
+    )
+    if misplaced:
+        raise SwitchpotError(
+            f"{' and '.join(misplaced)} do(es) not apply to `nmpc {args.action}`: SCENARIO is for "
+            "`nmpc receding`, --goal and --check-points for `nmpc iwp` (see switchpot nmpc -h)."
+        )
     if args.action == "iwp":
+        goal = args.goal if args.goal is not None else [0.5, 1.3]
+        check_points = 1 if args.check_points is None else args.check_points
         out_dir = check_output_folder(args.out or "out/nmpc-iwp")
-        print(f"switchpot nmpc iwp --goal {args.goal[0]} {args.goal[1]} -> {out_dir}")
-        info = nmpc.nmpc_iwp(tuple(args.goal), out_dir)
+        print(
+            f"switchpot nmpc iwp --goal {goal[0]} {goal[1]} --check-points {check_points} "
+            f"-> {out_dir}"
+        )
+        info = nmpc.nmpc_iwp(tuple(goal), out_dir, check_points=check_points)
         plan = info["plan"]
         print(
             f"  IPOPT: {plan['status']} in {plan['iterations']} iterations, "
@@ -254,11 +273,13 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
             f"  |tau|/tau_m: {plan['normalised_torque_max_nodes']:.3f} at the nodes, "
             f"{plan['normalised_torque_max_dense']:.3f} between them"
         )
-        ok = bool(plan["success"])
+        # the same verdict as the plan's scenario file (kind = "nmpc"): the whole plan counts
+        ok = bool(info["certificate"]["holds"])
     else:
-        out_dir = check_output_folder(args.out or f"out/nmpc-{args.scenario}")
-        print(f"switchpot nmpc receding {args.scenario} -> {out_dir}")
-        info = nmpc.run_nmpc_scenario(args.scenario, out_dir)
+        name = args.scenario or "fig6_8"
+        out_dir = check_output_folder(args.out or f"out/nmpc-{name}")
+        print(f"switchpot nmpc receding {name} -> {out_dir}")
+        info = nmpc.run_nmpc_scenario(name, out_dir)
         keys = (
             "reached_last_waypoint",
             "final_distance_m",
@@ -479,10 +500,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="sinc-collocation NMPC of the wheeled pendulum (plan, tracking, receding horizon)",
         description=_fill(
             "Action iwp: plan the Sec. 6.3 problem (rest to rest, Table 6.1) with IPOPT "
-            "on the sinc grid and track the plan (Figs. 6.3-6.6). Action receding: a delay-aware "
-            "receding-horizon run; SCENARIO is fig6_8 (Figs. 6.7-6.8: Tc 7.5 s, Tp 15 s, plant "
-            "1.5 % off), realtime (plans on the wall clock) or safe_stop (forced IPOPT failures "
-            "fall back to the safe stopping plan). Writes figures and summary.json."
+            "on the sinc grid and track the plan (Figs. 6.3-6.6); exit 3 unless IPOPT solved it "
+            "and the torque and pitch bounds hold on the whole plan. Action receding: a "
+            "delay-aware receding-horizon run; SCENARIO is fig6_8 (Figs. 6.7-6.8: Tc 7.5 s, "
+            "Tp 15 s, plant 1.5 % off), realtime (plans on the wall clock) or safe_stop (forced "
+            "IPOPT failures fall back to the safe stopping plan). Writes figures and "
+            "summary.json."
         ),
         epilog="examples:\n"
         "  switchpot nmpc iwp                           the Table 6.1 goal (0.5, 1.3) m\n"
@@ -495,7 +518,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "scenario",
         nargs="?",
-        default="fig6_8",
+        default=None,
         metavar="SCENARIO",
         help="receding: fig6_8 (default), realtime or safe_stop",
     )
@@ -503,9 +526,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--goal",
         nargs=2,
         type=float,
-        default=[0.5, 1.3],
+        default=None,
         metavar=("X", "Y"),
-        help="iwp: goal [m] from rest at the origin (Table 6.1: 0.5 1.3)",
+        help="iwp: goal [m] from rest at the origin (default Table 6.1's 0.5 1.3)",
+    )
+    p.add_argument(
+        "--check-points",
+        type=int,
+        default=None,
+        metavar="C",
+        help="iwp: bounds also imposed at C points between the sinc nodes (default 1, so they "
+        "hold on the whole plan; 0 is Sec. 6.3's node-only plan, which overshoots |tau| "
+        "between the nodes and so fails its certificate: exit 3)",
     )
     p.add_argument(
         "--out", default=None, metavar="DIR", help="output folder (default out/nmpc-...)"
@@ -577,8 +609,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``switchpot`` console script; returns the exit code."""
+def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); returns the exit code.
+
+    Ctrl-C and SIGTERM end a command with 130 / 143 (:mod:`switchpot.interrupts`); once a run
+    has been interrupted, further signals are ignored until the report is out, and with
+    ``restore_signals`` (for callers in the same process) the handlers are then put back.
+    """
     args = build_parser().parse_args(argv)
     import matplotlib
 
@@ -588,17 +625,43 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous_cache = os.environ.get("SWITCHPOT_CACHE_DIR")
     if args.cache_dir:
         os.environ["SWITCHPOT_CACHE_DIR"] = str(args.cache_dir)
+    handlers = interrupts.current_handlers()
     try:
-        return args.run(args)
+        with interrupts.signals_as_exceptions() as received:
+            try:
+                code = args.run(args)
+            except Exception as exc:
+                if received:  # compiled code wrapped the interrupt in an error of its own
+                    raise interrupts.interrupt_for(received[0]) from exc
+                raise
     except SwitchpotError as exc:
         print(f"switchpot {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        code = 2
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
+        interrupts.ignore_further()  # a second Ctrl-C must not cut the report short
+        print(
+            f"switchpot {args.command}: {interrupts.describe(interrupt)}: the unfinished run "
+            "wrote nothing (files already written are complete); run the command again to redo "
+            "it",
+            file=sys.stderr,
+        )
+        code = interrupts.exit_code(interrupt)
     finally:
         if previous_cache is None:
             os.environ.pop("SWITCHPOT_CACHE_DIR", None)
         else:
             os.environ["SWITCHPOT_CACHE_DIR"] = previous_cache
+    if code in interrupts.EXIT_CODES:
+        interrupts.ignore_further()  # the process is ending: no traceback from a second signal
+    if restore_signals:
+        interrupts.restore(handlers)
+    return code
+
+
+def console() -> None:
+    """The ``switchpot`` console script: :func:`main`, then exit with its code."""
+    sys.exit(main(restore_signals=False))
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -220,11 +220,9 @@ def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]
 
     :func:`switchpot.nmpc.nmpc_iwp` on the scenario's
     :class:`~switchpot.nmpc.problems.IWPPlanParameters`, with a
-    ``certificate`` added for the command line: it holds when IPOPT solved the plan *and* the
-    torque and pitch bounds hold on the whole band-limited plan (its refined peaks), not only
-    at the nodes where they are enforced. Node-only plans (``check_points = 0``, Sec. 6.3)
-    overshoot the torque bound between the nodes by a few per cent and so do not hold;
-    ``check_points = 1`` (with its matched back-off) makes them hold.
+    ``certificate`` of :func:`switchpot.nmpc.jobs.plan_certificate`: it holds when IPOPT solved
+    the plan *and* the torque and pitch bounds hold on the whole band-limited plan, not only at
+    the nodes (so node-only plans, ``check_points = 0``, do not hold).
 
     Parameters
     ----------
@@ -255,29 +253,8 @@ def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]
         early_iterations=scenario.job.early_iterations,
         perturbation=scenario.job.perturbation,
     )
-    plan = info["plan"]
+    # the verdict is nmpc's own (nmpc.jobs.plan_certificate), as for `switchpot nmpc iwp`
     info = {"scenario": scenario.name, "source": scenario.source, **info}
-    tolerance = 1e-6  # IPOPT's constraint tolerance is 1e-8; the peaks are refined maxima
-    torque = plan.get("normalised_torque_max_dense")
-    torque_ok = scenario.plan.tau_max is None or (
-        torque is not None
-        and torque * scenario.plan.tau_norm <= scenario.plan.tau_max * (1 + tolerance)
-    )
-    pitch_ok = plan["max_abs_alpha_dense"] <= plan["alpha_max_rad"] * (1 + tolerance)
-    info["certificate"] = {
-        "holds": bool(plan["success"] and torque_ok and pitch_ok),
-        "torque_bound_whole_plan": bool(torque_ok),
-        "pitch_bound_whole_plan": bool(pitch_ok),
-        "ipopt_status": plan["status"],
-        "iterations": plan["iterations"],
-        "solve_time_ms": plan["solve_time_ms"],
-        "end_point_error_m": plan["end_point_error_m"],
-        "max_abs_alpha_rad": plan["max_abs_alpha_dense"],
-        "alpha_max_rad": plan["alpha_max_rad"],
-        "normalised_torque_max_nodes": plan["normalised_torque_max_nodes"],
-        "normalised_torque_max_whole_plan": plan.get("normalised_torque_max_dense"),
-        "at_rest_at_end": plan["at_rest_at_end"],
-    }
     info["files"] = [*info.get("figures", {}).values(), str(out / "summary.json")]
     write_atomically(out / "summary.json", json.dumps(info, indent=2, default=str).encode())
     return info

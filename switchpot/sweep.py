@@ -54,6 +54,7 @@ import json
 import math
 import os
 import re
+import signal
 import socket
 import sys
 import threading
@@ -66,6 +67,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from switchpot import interrupts
 from switchpot.models.errors import SwitchpotError
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
@@ -644,16 +646,67 @@ def warm_up(*bubble_sizes: Literal["fixed", "adaptive"] | None) -> None:
         _prepared_navigator(dataclasses.replace(job, bubble_size=bubble_size).build())
 
 
+def _worker_initializer(parent: int, *bubble_sizes: Literal["fixed", "adaptive"] | None) -> None:
+    """Initializer of a local pool's worker processes.
+
+    A terminal's Ctrl-C reaches every process of the group: the workers ignore it and the main
+    process stops them (:func:`_stop_workers`). A worker also dies with the main process, even
+    when that is killed outright (SIGKILL), so none is left orphaned. A warm-up that fails (say,
+    an unwritable model cache) is not fatal here: it would break the whole pool, and every job
+    would look like a crash; each job then meets the failure itself and reports it in its row.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None).prctl(pr_set_pdeathsig, signal.SIGKILL)
+    if os.getppid() != parent:  # the main process died before the line above
+        os._exit(1)
+    try:
+        warm_up(*bubble_sizes)
+    except Exception:  # noqa: BLE001 - reported by the jobs themselves
+        pass
+
+
+def _stop_workers(pool: Any) -> None:
+    """End a local pool's worker processes now (on Ctrl-C, SIGTERM or an error), so that no job
+    runs on and nothing waits for one; a second Ctrl-C meanwhile only skips the grace time."""
+    # ProcessPoolExecutor has no public way to stop running jobs before Python 3.14
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    try:
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(timeout=2.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        for process in processes:
+            if process.is_alive():
+                process.kill()
+                process.join(timeout=2.0)
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
 def _bubble_sizes(jobs: Sequence[Job]) -> tuple[Literal["fixed", "adaptive"] | None, ...]:
     """The bubble sizes ``jobs`` ask for, for :func:`warm_up`."""
     return tuple(dict.fromkeys(job.bubble_size for job in jobs))
 
 
+#: The status of a row that met a failure of its environment (an unwritable model cache, a full
+#: disk), not of its scenario: a rerun retries these rows.
+ENVIRONMENT_STATUS = "error: environment"
+
+
 def _status_of(exc: BaseException) -> str:
+    from switchpot.codegen import CacheError
     from switchpot.errors import NoPathError
 
     if isinstance(exc, NoPathError):
         return "no_path"
+    if isinstance(exc, (CacheError, OSError)):
+        return ENVIRONMENT_STATUS
     if isinstance(exc, SwitchpotError):
         # NavigationError (start/goal clearance, a start infeasible in every bubble),
         # InfeasibleGainError, Start/GoalInsideObstacleError, a generator that could not place
@@ -920,14 +973,18 @@ def _run_pool(jobs: list[Job], workers: int, fn: Callable[[Job], dict], sink: Ro
 
     def new_pool(size: int) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(
-            max_workers=size, mp_context=context, initializer=warm_up, initargs=sizes
+            max_workers=size,
+            mp_context=context,
+            initializer=_worker_initializer,
+            initargs=(os.getpid(), *sizes),
         )
 
     queue: list[Job] = list(jobs)
     suspects: list[Job] = []
     while queue or suspects:
         if suspects:
-            with new_pool(1) as pool:
+            pool = new_pool(1)
+            try:
                 while suspects:
                     job = suspects.pop(0)
                     try:
@@ -935,6 +992,10 @@ def _run_pool(jobs: list[Job], workers: int, fn: Callable[[Job], dict], sink: Ro
                     except BrokenProcessPool:
                         sink(_crashed_row(job))
                         break  # this pool is broken: the next suspect gets a new one
+            except BaseException:
+                _stop_workers(pool)
+                raise
+            pool.shutdown(wait=True)
             continue
         finished: set[str] = set()
         pool = new_pool(max(1, min(workers, len(queue))))
@@ -948,7 +1009,7 @@ def _run_pool(jobs: list[Job], workers: int, fn: Callable[[Job], dict], sink: Ro
                 sink(row)
                 finished.add(futures[future].job_id)
         except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
+            _stop_workers(pool)
             raise
         pool.shutdown(wait=True)
         queue = [job for job in queue if job.job_id not in finished]
@@ -1188,7 +1249,9 @@ def _sweep_locked(
     done = {
         job.job_id: logged[job.job_id]
         for job in jobs
-        if job.job_id in logged and logged[job.job_id].get("fingerprint") == job.fingerprint
+        if job.job_id in logged
+        and logged[job.job_id].get("fingerprint") == job.fingerprint
+        and logged[job.job_id].get("status") != ENVIRONMENT_STATUS  # retried: fixed since?
     }
     for job in jobs:
         if job.job_id in done and "bubble_size" not in done[job.job_id]:
@@ -1215,7 +1278,8 @@ def _sweep_locked(
         # also on Ctrl-C: the tables show what finished, and the log lets a rerun resume
         rows = [done[job.job_id] for job in jobs if job.job_id in done]
         rows.sort(key=lambda r: _natural_key(r["job_id"]))
-        _write_tables(out, rows)
+        with interrupts.deferred():  # a second Ctrl-C waits for the tables (a fraction of a s)
+            _write_tables(out, rows)
     return rows, len(todo), len(jobs) - len(todo)
 
 
@@ -1233,7 +1297,9 @@ Each finished run is appended to OUT/results.jsonl at once; at the end OUT/resul
 OUT/results.json (one row per run, sorted by job id: bubble size, status, every certificate field,
 simulated time, wall time, real-time factor, plan size) are rewritten. Statuses: ok,
 certificate_failed (a bound or the goal was missed), no_path, infeasible (start/goal too close
-to an obstacle, no certified gain), error: <type> (a bug; the row keeps the traceback).
+to an obstacle, no certified gain), error: environment (the model cache or the disk
+failed: fix it and rerun, such rows are retried), error: <type> (a bug; the row keeps the
+traceback).
 
 Running the same command again resumes: finished runs are not redone (--fresh starts over).
 Runs go to a local process pool (--workers), or with --dask ADDRESS to a Dask cluster, with the
@@ -1257,6 +1323,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     jobs = parse_spec(args.spec, seed=args.seed, bubble_size=args.bubble_size)
     check_output_folder(args.out)
+    if args.dask is None:
+        # an unusable model cache fails here with exit 2, not in every worker as a crash row
+        from switchpot import codegen, models
+
+        codegen.compile(models.get("unicycle"))
     if args.dask is not None and args.workers is not None:
         print(
             "switchpot sweep: --workers is ignored with --dask (the cluster's workers run the "
@@ -1277,14 +1348,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             resume=not args.fresh,
             progress=not args.no_progress,
         )
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM through switchpot.interrupts
         finished = len(read_results(args.out)) if Path(args.out).is_dir() else 0
         print(
-            f"switchpot sweep: interrupted with {finished} runs in {args.out}/{LOG_NAME} (tables "
-            "written); run the same command again to resume",
+            f"switchpot sweep: {interrupts.describe(interrupt)} with {finished} runs in "
+            f"{args.out}/{LOG_NAME} (tables written, workers stopped); run the same command "
+            "again to resume",
             file=sys.stderr,
         )
-        return 130  # the shell's code for SIGINT
+        return interrupts.exit_code(interrupt)  # 130 or 143, the shell's codes
     counts = report.tally
     print(
         f"  {len(report.rows)} of {len(jobs)} runs finished ({report.ran} now, {report.skipped} "

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -159,3 +160,47 @@ def test_a_bad_output_folder_is_refused_before_any_work(command, tmp_path, capsy
         assert message in err and str(folder) in err and flag in err, (label, err)
     assert (tmp_path / "a_file").read_text() == "mine\n"
     assert not Path("/proc/switchpot-out").exists()
+
+
+def test_one_verdict_per_nmpc_plan_whichever_command_made_it(tmp_path, capsys):
+    """`nmpc iwp` and a kind = "nmpc" file judge a plan alike: by its whole band-limited plan."""
+    import json
+
+    from switchpot import examples
+
+    # Sec. 6.3's node-only plan overshoots |tau| between the nodes (Fig. 6.5: 1.029): exit 3
+    out = tmp_path / "node_only"
+    assert main(["nmpc", "iwp", "--check-points", "0", "--out", str(out)]) == 3
+    certificate = json.loads((out / "summary.json").read_text())["certificate"]
+    assert certificate["holds"] is False and certificate["torque_bound_whole_plan"] is False
+    assert 1.01 < certificate["normalised_torque_max_whole_plan"] < 1.05
+    # the example file's plan through both commands: the same certificate
+    assert main(["run", "nmpc_plan", "--out", str(tmp_path / "file")]) == 0
+    by_file = json.loads((tmp_path / "file" / "summary.json").read_text())["certificate"]
+    goal = tomllib.loads(examples.path("nmpc_plan").read_text())["goal"]
+    arguments = ["nmpc", "iwp", "--goal", *map(str, goal), "--check-points", "1"]
+    assert main([*arguments, "--out", str(tmp_path / "cli")]) == 0
+    by_cli = json.loads((tmp_path / "cli" / "summary.json").read_text())["certificate"]
+    # the file writes alpha_max as 0.3491 rad, the command line uses radians(20): same plan
+    # to 1e-4, the same checks and verdicts
+    assert set(by_cli) == set(by_file)
+    for key, value in by_file.items():
+        if isinstance(value, bool | str):
+            assert by_cli[key] == value, key
+        elif key != "solve_time_ms":
+            assert by_cli[key] == pytest.approx(value, rel=1e-3, abs=1e-8), key
+    assert by_cli["holds"] is True and by_cli["normalised_torque_max_whole_plan"] <= 1.0 + 1e-6
+
+
+@pytest.mark.parametrize(
+    "arguments, named",
+    [
+        (["nmpc", "iwp", "fig6_8"], "SCENARIO"),
+        (["nmpc", "receding", "--goal", "1", "1"], "--goal"),
+        (["nmpc", "receding", "safe_stop", "--check-points", "1"], "--check-points"),
+    ],
+)
+def test_nmpc_arguments_of_the_other_action_are_refused(arguments, named, tmp_path, capsys):
+    assert main([*arguments, "--out", str(tmp_path / "out")]) == 2
+    assert named in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

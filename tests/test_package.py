@@ -125,7 +125,7 @@ def test_wheel_metadata(wheel):
     for dependency in ("casadi", "sympy", "numpy", "scipy", "matplotlib", "tqdm"):
         assert dependency in requires
     entry_points = archive.read(f"{info}/entry_points.txt").decode()
-    assert "switchpot = switchpot.cli:main" in entry_points
+    assert "switchpot = switchpot.cli:console" in entry_points
 
 
 def test_sdist_holds_every_tracked_module_where_the_repository_has_it(sdist):

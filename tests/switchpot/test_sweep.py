@@ -20,12 +20,14 @@ import numpy as np
 import pytest
 
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
+from switchpot.codegen import CacheError
 from switchpot.errors import NoPathError
 from switchpot.runner import navigate
 from switchpot.scenario import load_scenario
 from switchpot.sweep import (
     CERTIFICATE_COLUMNS,
     COLUMNS,
+    ENVIRONMENT_STATUS,
     TIMING_COLUMNS,
     SweepError,
     deterministic_rows,
@@ -252,6 +254,8 @@ def test_our_errors_are_statuses():
         (NoPathError("no chain"), "no_path"),
         (NavigationError("goal too close"), "infeasible"),
         (KeyError("x"), "error: KeyError"),
+        (CacheError("cannot write the model cache"), ENVIRONMENT_STATUS),
+        (PermissionError("read-only file system"), ENVIRONMENT_STATUS),
     ]:
         row = run_job(job, functools.partial(_raising, exc))
         assert row["status"] == status and row["holds"] is None
@@ -382,3 +386,42 @@ def test_bubble_size_column_and_resuming_a_log_without_it(tmp_path):
     table = json.loads((tmp_path / "results.json").read_text())
     assert all(r["bubble_size"] == "fixed" for r in table["rows"])
 
+
+
+def environment_failing_navigate(scenario):
+    """The model cache fails in the worker (as an unwritable one does), in every job."""
+    raise CacheError("cannot write the model cache at /nowhere (read-only file system)")
+
+
+def test_environment_failures_are_rows_apart_and_retried_on_resume(tmp_path, monkeypatch):
+    spec = ["random:2"]
+    failed = run_sweep(
+        parse_spec(spec), tmp_path, workers=2, progress=False,
+        navigate_fn=environment_failing_navigate,
+    )  # fmt: skip
+    assert [r["status"] for r in failed.rows] == [ENVIRONMENT_STATUS] * 2
+    assert "read-only" in failed.rows[0]["message"]
+    # the environment is fixed: a rerun of the same command retries both rows (not "resumed")
+    calls = tmp_path / "calls.txt"
+    monkeypatch.setenv(CALLS_ENV, str(calls))
+    again = run_sweep(
+        parse_spec(spec), tmp_path, workers=2, progress=False, navigate_fn=counting_navigate
+    )
+    assert (again.ran, again.skipped) == (2, 0)
+    assert len(calls.read_text().split()) == 2
+    assert ENVIRONMENT_STATUS not in {r["status"] for r in again.rows}
+    assert len(read_results(tmp_path)) == 2  # the newer row of each job wins
+
+
+def test_an_unusable_model_cache_is_refused_before_the_pool_starts(tmp_path, monkeypatch, capsys):
+    from switchpot.cli import main as switchpot
+
+    (tmp_path / "a_file").write_text("")
+    out = tmp_path / "out"
+    code = switchpot(
+        ["--cache-dir", str(tmp_path / "a_file" / "cache"), "sweep", "random:2", "--out", str(out)]
+    )
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "model cache" in err and "SWITCHPOT_CACHE_DIR" in err
+    assert not (out / "results.jsonl").exists()
