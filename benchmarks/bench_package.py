@@ -66,7 +66,15 @@ def main() -> None:
         venv = tmp / "venv"
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
         python = venv / "bin" / "python"
-        # the dependencies come from this environment, behind the new one's own site-packages
+        start = time.perf_counter()
+        subprocess.run(
+            [str(python), "-m", "pip", "install", "--quiet", "--no-deps", str(wheel)],
+            check=True,
+            capture_output=True,
+        )
+        print(f"pip install of the wheel (no dependencies): {time.perf_counter() - start:.1f} s")
+        # then the dependencies come from this environment, behind the new one's site-packages
+        # (written after the install, or pip would take this environment's switchpot for it)
         own = subprocess.run(
             [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
             check=True,
@@ -75,13 +83,14 @@ def main() -> None:
         ).stdout.strip()
         ours = sysconfig.get_paths()["purelib"]
         (Path(own) / "switchpot_bench_dependencies.pth").write_text(ours + "\n")
-        start = time.perf_counter()
-        subprocess.run(
-            [str(python), "-m", "pip", "install", "--quiet", "--no-deps", str(wheel)],
+        where = subprocess.run(
+            [str(python), "-c", "import switchpot; print(switchpot.__file__)"],
+            cwd=tmp,
             check=True,
             capture_output=True,
-        )
-        print(f"pip install of the wheel (no dependencies): {time.perf_counter() - start:.1f} s")
+            text=True,
+        ).stdout.strip()
+        assert where.startswith(own), f"timed the wrong switchpot: {where}"
 
         outside = tmp / "outside"
         outside.mkdir()
