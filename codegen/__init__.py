@@ -7,7 +7,9 @@
 
 from switchpot.codegen.cexport import CCompilerError, export_c, find_compiler
 from switchpot.codegen.compiled import (
+    ArgumentShapeError,
     CacheError,
+    CheckedFunction,
     CompiledModel,
     cache_key,
     clear_cache,
@@ -17,8 +19,10 @@ from switchpot.codegen.compiled import (
 from switchpot.codegen.translate import UnsupportedExpressionError, to_casadi
 
 __all__ = [
+    "ArgumentShapeError",
     "CCompilerError",
     "CacheError",
+    "CheckedFunction",
     "CompiledModel",
     "UnsupportedExpressionError",
     "cache_key",

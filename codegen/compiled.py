@@ -18,8 +18,9 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -27,7 +28,12 @@ import sympy as sp
 
 from switchpot.codegen.translate import to_casadi
 from switchpot.models.core import VehicleModel
-from switchpot.models.errors import InvalidParameterError, ModelDefinitionError, SwitchpotError
+from switchpot.models.errors import (
+    InvalidParameterError,
+    ModelDefinitionError,
+    SwitchpotError,
+    shown,
+)
 
 #: Bump when the compiled layout changes: invalidates every cache entry.
 CODEGEN_VERSION = "1"
@@ -35,6 +41,62 @@ CODEGEN_VERSION = "1"
 
 class CacheError(SwitchpotError):
     """The cache directory cannot be used (not writable, corrupt entry that cannot be replaced)."""
+
+
+class ArgumentShapeError(SwitchpotError):
+    """A compiled function called with an argument of the wrong size."""
+
+
+class CheckedFunction:
+    """A compiled CasADi function that checks the sizes of numeric arguments.
+
+    CasADi broadcasts a scalar to a whole vector argument (``dynamics(x, [0.2])`` would drive
+    both wheels with 0.2 N m) and reports other size errors from deep inside its C++ code; this
+    refuses both with one of our errors that names the argument and its entries. Symbolic
+    arguments (``SX``, ``MX``: building a larger CasADi graph) pass straight through, and every
+    attribute of the CasADi function (``n_in``, ``map``, ``expand``, ``buffer`` ...) is reached
+    as before; the function itself is ``.function``.
+    """
+
+    def __init__(self, function: ca.Function, names: Mapping[str, Sequence[str]]) -> None:
+        self.function = function
+        self._names = names  # argument name -> entry names (states, inputs), where known
+
+    def __call__(self, *args: object, **kwargs: object) -> object:
+        f = self.function
+        given = dict(zip((f.name_in(i) for i in range(f.n_in())), args, strict=False))
+        given.update(kwargs)
+        if not any(isinstance(a, ca.SX | ca.MX) for a in given.values()):
+            for name, value in given.items():
+                self._check(name, value)
+        return f(*args, **kwargs)
+
+    def _check(self, name: str, value: object) -> None:
+        f = self.function
+        if name not in f.name_in():
+            raise ArgumentShapeError(
+                f"{f.name()}() has no argument {shown(name)}; its arguments are {f.name_in()}."
+            )
+        expected = f.numel_in(f.index_in(name))
+        try:
+            count = int(np.asarray(value, dtype=float).size)
+        except (TypeError, ValueError):
+            raise ArgumentShapeError(
+                f"{f.name()}(): {name} = {shown(value)} is not numbers; give {expected} values."
+            ) from None
+        if count != expected:
+            entries = self._names.get(name)
+            what = f" ({', '.join(entries)})" if entries else ""
+            raise ArgumentShapeError(
+                f"{f.name()}(): {name} has {count} entr{'y' if count == 1 else 'ies'}, expected "
+                f"{expected}{what}; CasADi would broadcast a single value to all of them."
+            )
+
+    def __getattr__(self, item: str) -> object:
+        return getattr(self.function, item)
+
+    def __repr__(self) -> str:
+        return f"CheckedFunction({shown(self.function)})"
 
 
 def default_cache_dir() -> Path:
@@ -59,8 +121,9 @@ class CompiledModel:
         Names in vector order.
     parameter_values : numpy.ndarray
         Default parameter vector baked into the functions, shape ``(np,)``.
-    dynamics : casadi.Function
-        ``(x[nx], u[nu]) -> xdot[nx]`` with the default parameters.
+    dynamics : CheckedFunction
+        ``(x[nx], u[nu]) -> xdot[nx]`` with the default parameters (a CasADi function that
+        refuses numeric arguments of the wrong size).
     functions : dict of str to casadi.Function
         ``dynamics`` and the model's other matrices (``M``, ``C``, ``S``, ``STMS``, ``B`` ...),
         parameters baked in. Also reachable as attributes: ``compiled.B(q)``.
@@ -68,6 +131,9 @@ class CompiledModel:
         The same functions with a trailing parameter input ``p[np]``.
     from_cache : bool
         True when loaded from disk without deriving anything.
+    parameters : dataclass or None
+        The model's parameter set (e.g. ``UNICYCLE_TABLE_3_1``); :meth:`parameter_vector` checks
+        its overrides against it (a negative mass is refused).
     """
 
     name: str
@@ -79,10 +145,11 @@ class CompiledModel:
     functions: Mapping[str, ca.Function]
     parametric: Mapping[str, ca.Function]
     from_cache: bool = False
+    parameters: Any = None
 
     @property
-    def dynamics(self) -> ca.Function:
-        return self.functions["dynamics"]
+    def dynamics(self) -> CheckedFunction:
+        return self._checked(self.functions["dynamics"])
 
     @property
     def nx(self) -> int:
@@ -92,12 +159,17 @@ class CompiledModel:
     def nu(self) -> int:
         return len(self.input_names)
 
-    def __getattr__(self, item: str) -> ca.Function:
+    def _checked(self, function: ca.Function) -> CheckedFunction:
+        names = {"x": self.state_names, "u": self.input_names, "p": self.parameter_names}
+        return CheckedFunction(function, names)
+
+    def __getattr__(self, item: str) -> CheckedFunction:
         functions = self.__dict__.get("functions", {})
         if item in functions:
-            return functions[item]
+            return self._checked(functions[item])
         raise AttributeError(
-            f"{type(self).__name__} {self.__dict__.get('name')!r} has no function {item!r}; "
+            f"{type(self).__name__} {shown(self.__dict__.get('name'))} has no function "
+            f"{shown(item)}; "
             f"it has {sorted(functions)}."
         )
 
@@ -125,9 +197,15 @@ class CompiledModel:
                 value = math.nan
             if isinstance(v, bool) or not math.isfinite(value):
                 raise InvalidParameterError(
-                    f"parameter {k} = {v!r} of {self.name} must be a finite number (SI)."
+                    f"parameter {k} = {shown(v)} of {self.name} must be a finite number (SI)."
                 )
             p[self.parameter_names.index(k)] = value
+        if self.parameters is not None and dataclasses.is_dataclass(self.parameters):
+            fields = {f.name for f in dataclasses.fields(self.parameters)}
+            # the parameter set's own checks (positive masses, inertias, lengths ...)
+            dataclasses.replace(
+                self.parameters, **{k: float(v) for k, v in overrides.items() if k in fields}
+            )
         return p
 
     def index(self, state_name: str) -> int:
@@ -243,6 +321,9 @@ def _save(compiled: CompiledModel, target: Path) -> None:
             "parameter_values": compiled.parameter_values.tolist(),
             "functions": sorted(compiled.functions),
             "casadi": ca.__version__,
+            # what the loader checks before trusting a file (a copied, edited or truncated
+            # .casadi file can still load, as a function of the wrong model)
+            "sha256": {f.name: _digest(f) for f in sorted(tmp.glob("*.casadi"))},
         }
         (tmp / "meta.json").write_text(json.dumps(meta, indent=1))
         if target.exists():
@@ -257,20 +338,40 @@ def _save(compiled: CompiledModel, target: Path) -> None:
         raise
 
 
-def _load(entry: Path) -> CompiledModel | None:
+def _digest(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _load(entry: Path, key: str) -> CompiledModel | None:
+    """The entry's model, or None when the entry is missing, partial, or not what it claims (a
+    file whose contents differ from the hash written with it, a function whose inputs do not fit
+    the model): the caller rebuilds it then."""
     meta_file = entry / "meta.json"
     if not meta_file.is_file():
         return None
     try:
         meta = json.loads(meta_file.read_text())
-        tables = {
-            kind: {
-                name: ca.Function.load(str(entry / f"{kind}.{name}.casadi"))
-                for name in meta["functions"]
-            }
+        hashes = meta["sha256"]  # entries written before hashes were kept are rebuilt once
+        files = {
+            kind: {name: entry / f"{kind}.{name}.casadi" for name in meta["functions"]}
             for kind in ("baked", "parametric")
         }
-    except (OSError, ValueError, KeyError, RuntimeError):
+        if meta["key"] != key or any(
+            hashes.get(f.name) != _digest(f) for table in files.values() for f in table.values()
+        ):
+            return None
+        tables = {
+            kind: {name: ca.Function.load(str(f)) for name, f in table.items()}
+            for kind, table in files.items()
+        }
+        nx, nu, n_p = (len(meta[k]) for k in ("state_names", "input_names", "parameter_names"))
+        dynamics = [tables["baked"]["dynamics"], tables["parametric"]["dynamics"]]
+        shapes = [[f.size1_in(i) for i in range(f.n_in())] for f in dynamics]
+        if shapes != [[nx, nu], [nx, nu, n_p]] or any(f.size1_out(0) != nx for f in dynamics):
+            return None
+    except (OSError, ValueError, KeyError, TypeError, RuntimeError):
         return None  # corrupt or partial entry: rebuild it
     return CompiledModel(
         name=meta["name"],
@@ -318,22 +419,22 @@ def compile(  # noqa: A001 - the natural name for this entry point
     """
     if not isinstance(model, VehicleModel):
         hint = (
-            f"switchpot.models.get({model!r})"
+            f"switchpot.models.get({shown(model)})"
             if isinstance(model, str)
             else "switchpot.models.get(NAME) or switchpot.models.reduce_lagrangian(...)"
         )
         raise ModelDefinitionError(
             f"codegen.compile takes a symbolic vehicle model, not a {type(model).__name__} "
-            f"({model!r}); pass {hint}."
+            f"({shown(model)}); pass {hint}."
         )
     key = cache_key(model)
     directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     entry = _entry(directory, model, key)
     if cache and not rebuild:
-        hit = _load(entry)
+        hit = _load(entry, key)
         if hit is not None:
-            return hit
-    compiled = _build(model, key)
+            return dataclasses.replace(hit, parameters=model.parameters)
+    compiled = dataclasses.replace(_build(model, key), parameters=model.parameters)
     if cache:
         try:
             _save(compiled, entry)

@@ -19,6 +19,7 @@ from switchpot.models.errors import (
     SingularInputMatrixError,
     SwitchpotError,
     UnknownModelError,
+    shown,
 )
 
 # name -> (module, name of its default parameter set)
@@ -72,7 +73,7 @@ def _lookup(name: str) -> tuple[str, str]:
         return _REGISTRY[name]
     except KeyError:
         raise UnknownModelError(
-            f"unknown model {name!r}; known models are {', '.join(available())}."
+            f"unknown model {shown(name)}; known models are {', '.join(available())}."
         ) from None
 
 

@@ -31,3 +31,11 @@ class ModelDefinitionError(SwitchpotError):
 
 class SingularInputMatrixError(SwitchpotError):
     """``S^T E`` is not square or not invertible, so ``B = (S^T E)^{-1}`` does not exist."""
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` for an error message, with NumPy scalars and arrays as plain numbers and
+    lists (``-0.25``, not ``np.float64(-0.25)``; ``[1.0, 2.0]``, not ``array([1., 2.])``)."""
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):
+        value = value.tolist()
+    return repr(value)

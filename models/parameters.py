@@ -11,7 +11,7 @@ import dataclasses
 import math
 from typing import ClassVar
 
-from switchpot.models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError, shown
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,17 +34,17 @@ class PhysicalParameters:
                 number = float(value)
             except (TypeError, ValueError, OverflowError):
                 raise InvalidParameterError(
-                    f"{type(self).__name__}.{field.name} = {value!r} is not a number; "
+                    f"{type(self).__name__}.{field.name} = {shown(value)} is not a number; "
                     "give a real value in SI units."
                 ) from None
             if not math.isfinite(number):
                 raise InvalidParameterError(
-                    f"{type(self).__name__}.{field.name} = {value!r} is not finite; "
+                    f"{type(self).__name__}.{field.name} = {shown(value)} is not finite; "
                     "give a finite value in SI units."
                 )
             if field.name in self.positive and number <= 0.0:
                 raise InvalidParameterError(
-                    f"{type(self).__name__}.{field.name} = {value!r} must be > 0 "
+                    f"{type(self).__name__}.{field.name} = {shown(value)} must be > 0 "
                     "(a mass, inertia, radius or length); give a positive value in SI units."
                 )
 

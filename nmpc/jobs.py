@@ -11,6 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from switchpot.models.errors import shown
 from switchpot.nmpc import plots
 from switchpot.nmpc.errors import ProblemDefinitionError, ScenarioError
 from switchpot.nmpc.problems import (
@@ -53,13 +54,14 @@ class PlanJobSettings:
         early = self.early_iterations
         if isinstance(early, bool) or not isinstance(early, int) or not 1 <= early <= 100_000:
             raise ProblemDefinitionError(
-                f"PlanJobSettings.early_iterations = {early!r} must be a whole number in "
+                f"PlanJobSettings.early_iterations = {shown(early)} must be a whole number in "
                 "[1, 100000]."
             )
         value = self.perturbation
         if isinstance(value, bool) or not isinstance(value, int | float) or not -1 < value < 1:
             raise ProblemDefinitionError(
-                f"PlanJobSettings.perturbation = {value!r} must be a relative error in (-1, 1)."
+                f"PlanJobSettings.perturbation = {shown(value)} must be a relative error in (-1, "
+                f"1)."
             )
 
 
@@ -120,7 +122,9 @@ def nmpc_iwp(
     """
     goal_arr = np.asarray(goal, dtype=float).reshape(-1)
     if goal_arr.size != 2 or not np.all(np.isfinite(goal_arr)):
-        raise ProblemDefinitionError(f"goal must be two finite numbers (x y) [m], got {goal!r}.")
+        raise ProblemDefinitionError(
+            f"goal must be two finite numbers (x y) [m], got {shown(goal)}."
+        )
     extra = {"early_iterations", "perturbation", "figures"}
     unknown = sorted(set(options) - _PLAN_FIELDS - extra)
     if unknown:
@@ -217,8 +221,10 @@ def plan_certificate(plan: dict[str, object], parameters: IWPPlanParameters) -> 
         torque is not None and torque * parameters.tau_norm <= parameters.tau_max * (1 + tolerance)
     )
     pitch_ok = plan["max_abs_alpha_dense"] <= plan["alpha_max_rad"] * (1 + tolerance)
+    checks = {"ipopt": bool(plan["success"]), "torque": torque_ok, "pitch": pitch_ok}
     return {
-        "holds": bool(plan["success"] and torque_ok and pitch_ok),
+        "holds": bool(all(checks.values())),
+        "violations": [name for name, ok in checks.items() if not ok],
         "torque_bound_whole_plan": bool(torque_ok),
         "pitch_bound_whole_plan": bool(pitch_ok),
         "ipopt_status": plan["status"],
@@ -296,7 +302,7 @@ def run_nmpc_scenario(
         Unknown scenario or option.
     """
     if name not in SCENARIOS:
-        raise ScenarioError(f"unknown scenario {name!r}; known: {sorted(SCENARIOS)}.")
+        raise ScenarioError(f"unknown scenario {shown(name)}; known: {sorted(SCENARIOS)}.")
     fields = {f.name for f in dataclasses.fields(RecedingOptions)}
     unknown = sorted(set(options) - fields)
     if unknown:

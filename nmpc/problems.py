@@ -58,6 +58,7 @@ import casadi as ca
 import numpy as np
 
 from switchpot import codegen, models
+from switchpot.models.errors import shown
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.sinc import SincGrid
 from switchpot.nmpc.transcription import (
@@ -176,12 +177,12 @@ class IWPPlanParameters:
             )
         if self.terminal not in ("weighted", "equality"):
             raise ProblemDefinitionError(
-                f"terminal = {self.terminal!r}; use 'weighted' or 'equality'."
+                f"terminal = {shown(self.terminal)}; use 'weighted' or 'equality'."
             )
         if self.formulation not in FORMULATIONS:
             # caught here, with the other settings, not when the NLP is built
             raise ProblemDefinitionError(
-                f"formulation = {self.formulation!r}; use one of {', '.join(FORMULATIONS)}."
+                f"formulation = {shown(self.formulation)}; use one of {', '.join(FORMULATIONS)}."
             )
         for name in ("terminal_weight", "terminal_smoothing", "tau_norm"):
             if not getattr(self, name) > 0.0:
@@ -425,7 +426,7 @@ class IWPPlan:
 
         if not (isinstance(points_per_interval, int) and points_per_interval >= 2):
             raise ProblemDefinitionError(
-                f"points_per_interval = {points_per_interval!r} must be an integer >= 2."
+                f"points_per_interval = {shown(points_per_interval)} must be an integer >= 2."
             )
 
         def value(times: np.ndarray) -> np.ndarray:
@@ -434,7 +435,7 @@ class IWPPlan:
             d = self.dense(times)
             if signal not in d:
                 raise ProblemDefinitionError(
-                    f"unknown signal {signal!r}; use 'torque_norm' or one of {sorted(d)}."
+                    f"unknown signal {shown(signal)}; use 'torque_norm' or one of {sorted(d)}."
                 )
             return np.abs(d[signal])
 
@@ -619,7 +620,7 @@ class WheeledPendulumPlanner:
         x = np.asarray(x0, dtype=float).reshape(-1)
         if x.size != 7 or not np.all(np.isfinite(x)):
             raise InfeasibleProblemError(
-                f"start state must be 7 finite numbers {IWP_STATE}, got {x0!r}."
+                f"start state must be 7 finite numbers {IWP_STATE}, got {shown(x0)}."
             )
         if abs(x[3]) > self.parameters.alpha_max:
             raise InfeasibleProblemError(

@@ -31,6 +31,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from switchpot.models.errors import shown
 from switchpot.nmpc.errors import ScenarioError
 from switchpot.nmpc.problems import (
     IWP_PLAN_TABLE_6_1,
@@ -107,7 +108,7 @@ class RecedingOptions:
 
     def __post_init__(self) -> None:
         if self.mode not in ("fixed", "realtime"):
-            raise ScenarioError(f"mode {self.mode!r}: use 'fixed' or 'realtime'.")
+            raise ScenarioError(f"mode {shown(self.mode)}: use 'fixed' or 'realtime'.")
         if not self.Tc > 0:
             raise ScenarioError(f"Tc = {self.Tc} s must be positive.")
         if self.period is not None and not self.period > 0:
@@ -119,7 +120,7 @@ class RecedingOptions:
         if not self.dt > 0:
             raise ScenarioError("dt must be positive.")
         if self.guess not in ("heuristic", "continuation"):
-            raise ScenarioError(f"guess {self.guess!r}: use 'heuristic' or 'continuation'.")
+            raise ScenarioError(f"guess {shown(self.guess)}: use 'heuristic' or 'continuation'.")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -500,7 +501,7 @@ def scenario(
         Unknown scenario or option.
     """
     if name not in SCENARIOS:
-        raise ScenarioError(f"unknown scenario {name!r}; known: {sorted(SCENARIOS)}.")
+        raise ScenarioError(f"unknown scenario {shown(name)}; known: {sorted(SCENARIOS)}.")
     spec = SCENARIOS[name]
     waypoints = overrides.pop("waypoints", spec["waypoints"])
     options: RecedingOptions = spec["options"]  # type: ignore[assignment]

@@ -25,6 +25,7 @@ import math
 import numpy as np
 from scipy.special import comb, factorial, sici
 
+from switchpot.models.errors import shown
 from switchpot.nmpc.errors import GridError
 
 #: Largest repeated-integration order supported (higher orders lose digits to cancellation).
@@ -33,11 +34,11 @@ MAX_INTEGRATION_ORDER = 4
 
 def _check_grid(N: int, T: float) -> None:
     if isinstance(N, bool) or not isinstance(N, (int, np.integer)):
-        raise GridError(f"N = {N!r} must be an integer number of intervals (N >= 2).")
+        raise GridError(f"N = {shown(N)} must be an integer number of intervals (N >= 2).")
     if N < 2:
         raise GridError(f"N = {N} intervals is too few for a sinc grid; use N >= 2.")
     if not (isinstance(T, (int, float, np.floating)) and math.isfinite(T) and T > 0.0):
-        raise GridError(f"T = {T!r} must be a positive, finite sample spacing [s].")
+        raise GridError(f"T = {shown(T)} must be a positive, finite sample spacing [s].")
 
 
 def _offsets(times: np.ndarray | float, N: int, T: float, t0: float) -> np.ndarray:
@@ -157,7 +158,7 @@ def integration_matrix(
     _check_grid(N, T)
     if not isinstance(order, (int, np.integer)) or not 1 <= order <= MAX_INTEGRATION_ORDER:
         raise GridError(
-            f"integration order {order!r} is not supported; use 1..{MAX_INTEGRATION_ORDER}."
+            f"integration order {shown(order)} is not supported; use 1..{MAX_INTEGRATION_ORDER}."
         )
     b = _offsets(times, N, T, t0)  # t - t_k
     a = np.broadcast_to(t0 - (t0 + T * np.arange(N + 1)), b.shape)  # t0 - t_k
@@ -209,7 +210,7 @@ def derivative_matrix(
         exact = -s / xs - 2.0 * co / xs**2 + 2.0 * s / xs**3
         series = -1.0 / 3.0 + x**2 / 10.0
         return c**2 * np.where(small, series, exact)
-    raise GridError(f"derivative order {order!r} is not supported; use 1 or 2.")
+    raise GridError(f"derivative order {shown(order)} is not supported; use 1 or 2.")
 
 
 def sinc_weights(N: int, T: float, order: int = 1) -> np.ndarray:
@@ -361,7 +362,7 @@ def local_lagrange_matrix(
     """
     _check_grid(N, T)
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
-        raise GridError(f"points = {points!r} must be an integer in 2..{N + 1}.")
+        raise GridError(f"points = {shown(points)} must be an integer in 2..{N + 1}.")
     if not 2 <= points <= N + 1:
         raise GridError(f"points = {points} must lie in 2..{N + 1} (nodes of the grid).")
     t = np.atleast_1d(np.asarray(times, dtype=float))

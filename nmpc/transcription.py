@@ -69,6 +69,7 @@ from collections.abc import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
+from switchpot.models.errors import shown
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.sinc import SincGrid, local_lagrange_matrix
 from switchpot.nmpc.solver_interrupts import signals_after_solve
@@ -115,7 +116,7 @@ def check_check_points(check_points: object) -> int:
         or not 0 <= check_points <= MAX_CHECK_POINTS
     ):
         raise ProblemDefinitionError(
-            f"check_points = {check_points!r} must be an integer in 0..{MAX_CHECK_POINTS} "
+            f"check_points = {shown(check_points)} must be an integer in 0..{MAX_CHECK_POINTS} "
             "(extra points per node interval where the path constraints are imposed)."
         )
     return int(check_points)
@@ -162,7 +163,7 @@ class NodeVariables:
             return self._values[name]
         except KeyError:
             raise ProblemDefinitionError(
-                f"unknown signal {name!r} here; known: {sorted(self._values)} (quadratures "
+                f"unknown signal {shown(name)} here; known: {sorted(self._values)} (quadratures "
                 f"are only available to terminal costs and constraints{self._hint})."
             ) from None
 
@@ -427,7 +428,7 @@ class Transcription:
     ) -> None:
         if formulation not in FORMULATIONS:
             raise ProblemDefinitionError(
-                f"formulation {formulation!r} unknown; use one of {FORMULATIONS}."
+                f"formulation {shown(formulation)} unknown; use one of {FORMULATIONS}."
             )
         self.problem = problem
         self.grid = problem.grid
@@ -877,7 +878,7 @@ class Transcription:
             return
         if name not in self._index:
             raise ProblemDefinitionError(
-                f"{name!r} is not a decision sample; known: {sorted(self._index)}."
+                f"{shown(name)} is not a decision sample; known: {sorted(self._index)}."
             )
         idx = self._index[name]
         keep = idx >= 0

@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from scipy import optimize
 
 from switchpot.errors import InfeasibleGainError
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.potentials import (
     analytical_switch,
@@ -127,26 +127,26 @@ class UnicycleControlParameters:
             # math.isfinite would raise a bare TypeError on a string or None
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {value!r} is not a number."
+                    f"UnicycleControlParameters.{name} = {shown(value)} is not a number."
                 )
             if not math.isfinite(value):
                 raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {value!r} must be finite."
+                    f"UnicycleControlParameters.{name} = {shown(value)} must be finite."
                 )
         positive = ("gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "Ri")
         for name in positive:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {value!r} must be finite and > 0."
+                    f"UnicycleControlParameters.{name} = {shown(value)} must be finite and > 0."
                 )
         if not self.sigma_o > 1:
             raise InvalidParameterError(
-                f"sigma_o = {self.sigma_o!r} must be > 1 (the bubble must be larger than the "
+                f"sigma_o = {shown(self.sigma_o)} must be > 1 (the bubble must be larger than the "
                 "robot)."
             )
         if not 0 < self.delta < 1:
-            raise InvalidParameterError(f"delta = {self.delta!r} must lie in (0, 1).")
+            raise InvalidParameterError(f"delta = {shown(self.delta)} must lie in (0, 1).")
         for kind in ("A", "B"):
             schedule = getattr(self, f"alpha_hat_{kind}")
             try:
@@ -155,7 +155,8 @@ class UnicycleControlParameters:
                 values = ()
             if len(values) != 3 or not all(math.isfinite(v) for v in values):
                 raise InvalidParameterError(
-                    f"alpha_hat_{kind} = {schedule!r} must be three finite numbers (a0, a1, k)."
+                    f"alpha_hat_{kind} = {shown(schedule)} must be three finite numbers (a0, a1, "
+                    f"k)."
                 )
             # a tuple of floats whatever was given (a list would make the frozen dataclass
             # unhashable)
@@ -243,7 +244,8 @@ UNICYCLE_CONTROL_TABLE_3_1 = UnicycleControlParameters()
 def _kind(kind: str) -> str:
     if kind not in ("A", "B"):
         raise SwitchpotError(
-            f"unknown unicycle controller {kind!r}; choose 'A' (to the centre) or 'B' (heading)."
+            f"unknown unicycle controller {shown(kind)}; choose 'A' (to the centre) or 'B' "
+            f"(heading)."
         )
     return kind
 

@@ -74,6 +74,7 @@ def _cmd_regen(args: argparse.Namespace) -> int:
 
 def _cmd_codegen(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
+    codegen.find_compiler()  # no compiler: exit 2 now, not after the model is compiled
     compiled = codegen.compile(models.get(args.name), cache_dir=args.cache_dir)
     library = codegen.export_c(compiled, args.out)
     x = np.zeros(compiled.nx)
@@ -100,6 +101,14 @@ def _print_certificate(info: dict) -> bool:
         f"  simulated {info['simulated_time_s']:.1f} s in {info['wall_time_s']:.2f} s wall "
         f"(real-time factor {info['real_time_factor']:.0f})"
     )
+    if info.get("violations"):
+        print(
+            "  violations: "
+            + ", ".join(
+                f"{name} {size:.3g}" if size is not None else name
+                for name, size in info["violations"].items()
+            )
+        )
     print("  wrote " + ", ".join(info["files"]))
     return bool(c["holds"])
 
@@ -204,9 +213,24 @@ def _report(info: dict, out_dir: Path) -> int:
     return 0 if holds else 3
 
 
+#: What draws no animation, so that --gif would be silently ignored: scenario-file kinds and
+#: built-ins.
+NO_ANIMATION_KINDS = ("kinematic", "nmpc")
+NO_ANIMATION_BUILTINS = ("iwp-velocity", "iwp-position", "kinematic")
+
+
+def _refuse_gif(what: str) -> None:
+    raise SwitchpotError(
+        f"--gif: {what} draws no animation; leave --gif out (navigation, experiment, "
+        "wheeled_pendulum and helicopter runs animate)."
+    )
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from switchpot.scenario import resolve_any_scenario
 
+    if args.gif and args.scenario in NO_ANIMATION_BUILTINS:
+        _refuse_gif(f"the built-in {args.scenario}")
     if args.scenario in OTHER_SCENARIOS:
         if args.sampled and not args.scenario.startswith("heli-"):
             print("switchpot run: --sampled applies to the helicopter scenarios only",
@@ -215,6 +239,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         return _run_other(args.scenario, args.out, args.gif, args.sampled)
     # a bad file raises before anything is run
     scenario = resolve_any_scenario(args.scenario, others=OTHER_SCENARIOS)
+    if scenario.source != "built-in":
+        args.source = scenario.source  # errors found from here on name the file
+    if args.gif and scenario.kind in NO_ANIMATION_KINDS:
+        _refuse_gif(f"a kind = {scenario.kind!r} scenario")
     if args.sampled and scenario.kind != "helicopter":
         print("switchpot run: --sampled applies to the helicopter scenarios only", file=sys.stderr)
         return 2
@@ -635,7 +663,9 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
                     raise interrupts.interrupt_for(received[0]) from exc
                 raise
     except SwitchpotError as exc:
-        print(f"switchpot {args.command}: error: {exc}", file=sys.stderr)
+        source = getattr(args, "source", None)
+        where = f"{source}: " if source and str(source) not in str(exc) else ""
+        print(f"switchpot {args.command}: error: {where}{exc}", file=sys.stderr)
         code = 2
     except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
         interrupts.ignore_further()  # a second Ctrl-C must not cut the report short

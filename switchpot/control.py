@@ -42,7 +42,7 @@ from switchpot.bounds import (
     mu,
     unicycle_chi_m,
 )
-from switchpot.models.errors import SingularInputMatrixError, SwitchpotError
+from switchpot.models.errors import SingularInputMatrixError, SwitchpotError, shown
 from switchpot.potentials import (
     analytical_switch,
     analytical_switch_slope,
@@ -194,7 +194,7 @@ def potential_law(
     Kp, theta = params[0], params[1:]
     U = _call(potential, q, theta)
     g = model.S(q).T @ ca.gradient(U, q)
-    alpha = _call(alpha_hat, q, theta) if isinstance(alpha_hat, ca.Function) else alpha_hat
+    alpha = _call(alpha_hat, q, theta) if callable(alpha_hat) else alpha_hat
     Kd = alpha * ca.sqrt(Kp)
     tau = -model.B(q) @ (Kp * analytical_switch_slope(U, lam) * g + Kd * nu)
     return ca.Function(name, [x, params], [tau], ["x", "params"], ["tau"])
@@ -303,7 +303,9 @@ class BubbleFrame:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.R) and self.R > 0):
-            raise SwitchpotError(f"BubbleFrame.R = {self.R!r} must be finite and > 0 (Ro - Ri).")
+            raise SwitchpotError(
+                f"BubbleFrame.R = {shown(self.R)} must be finite and > 0 (Ro - Ri)."
+            )
         if not all(math.isfinite(v) for v in (self.x, self.y, self.angle)):
             raise SwitchpotError("BubbleFrame centre and angle must be finite.")
 
@@ -435,7 +437,7 @@ def unicycle_bubble_potential(kind: Literal["A", "B"], gamma: float = 10.0) -> c
         :class:`BubbleFrame`); gradient finite at the bubble centre.
     """
     if kind not in ("A", "B"):
-        raise SwitchpotError(f"unknown unicycle controller {kind!r}; choose 'A' or 'B'.")
+        raise SwitchpotError(f"unknown unicycle controller {shown(kind)}; choose 'A' or 'B'.")
     build = potential_a if kind == "A" else potential_b
     q, b = ca.SX.sym("q", 3), ca.SX.sym("bubble", 4)
     U = build(_world_to_bubble_sx(q, b), b[3], gamma)

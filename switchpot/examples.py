@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError, shown
 from switchpot.outputs import write_atomically
 
 PACKAGE = "switchpot.scenarios"
@@ -76,8 +76,8 @@ def path(name: str) -> Path:
         return candidate
     close = difflib.get_close_matches(name, names(), n=1)
     raise ExampleError(
-        f"no example scenario {name!r}"
-        + (f" (did you mean {close[0]!r}?)" if close else "")
+        f"no example scenario {shown(name)}"
+        + (f" (did you mean {shown(close[0])}?)" if close else "")
         + f"; the examples are {', '.join(names())} (`switchpot examples` lists them)."
     )
 

@@ -102,7 +102,7 @@ from switchpot.bounds import (
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, closed_loop
@@ -302,9 +302,9 @@ class SensorRing:
     def __post_init__(self) -> None:
         _whole(self.rays, "SensorRing.rays", 3, 10_000)
         if isinstance(self.range, bool) or not isinstance(self.range, numbers.Real):
-            raise InvalidParameterError(f"SensorRing.range = {self.range!r} is not a number.")
+            raise InvalidParameterError(f"SensorRing.range = {shown(self.range)} is not a number.")
         if not (math.isfinite(self.range) and self.range > 0):
-            raise InvalidParameterError(f"SensorRing.range = {self.range!r} must be > 0 [m].")
+            raise InvalidParameterError(f"SensorRing.range = {shown(self.range)} must be > 0 [m].")
 
     def scan(self, pose: ArrayLike, robot_radius: float, scene: Scene) -> Scan:
         """Read the ring at ``pose`` against the true ``scene``.
@@ -431,7 +431,9 @@ def speed_loop_plant(sample_period: float, steps: int, time_constant: float) -> 
         ``x = [xc, yc, theta, v, thetadot]`` [m, m, rad, m/s, rad/s].
     """
     if not (math.isfinite(time_constant) and time_constant >= 0):
-        raise InvalidParameterError(f"speed-loop time constant {time_constant!r} must be >= 0 s.")
+        raise InvalidParameterError(
+            f"speed-loop time constant {shown(time_constant)} must be >= 0 s."
+        )
     x, u = ca.SX.sym("x", 5), ca.SX.sym("setpoint", 2)
     if time_constant > 0:
         accel = (u - x[3:5]) / time_constant
@@ -492,10 +494,13 @@ def dynamic_speed_loop_plant(
     """
     if not (math.isfinite(time_constant) and time_constant > 0):
         raise InvalidParameterError(
-            f"the dynamic plant's speed loop needs a time constant > 0 s, got {time_constant!r}."
+            f"the dynamic plant's speed loop needs a time constant > 0 s, got "
+            f"{shown(time_constant)}."
         )
     if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
-        raise InvalidParameterError(f"torque_limit = {torque_limit!r} must be finite and > 0 N m.")
+        raise InvalidParameterError(
+            f"torque_limit = {shown(torque_limit)} must be finite and > 0 N m."
+        )
     values = model.parameter_vector(**dict(parameters or {}))
     x, setpoint, u = ca.SX.sym("x", 5), ca.SX.sym("setpoint", 2), ca.SX.sym("u", 2)
     q, nu = x[:3], x[3:5]
@@ -525,7 +530,7 @@ def _whole(value: Any, what: str, minimum: int, maximum: int | None = None) -> i
     if not ok or int(value) < minimum or (maximum is not None and int(value) > maximum):
         upto = f" and <= {maximum}" if maximum is not None else ""
         raise InvalidParameterError(
-            f"{what} = {value!r} must be a whole number >= {minimum}{upto}."
+            f"{what} = {shown(value)} must be a whole number >= {minimum}{upto}."
         )
     return int(value)
 
@@ -560,11 +565,17 @@ class InjectedObstacle:
         for name in ("time", "radius"):
             value = getattr(self, name)
             if not isinstance(value, numbers.Real) or isinstance(value, bool):
-                raise InvalidParameterError(f"InjectedObstacle.{name} = {value!r} is not a number.")
+                raise InvalidParameterError(
+                    f"InjectedObstacle.{name} = {shown(value)} is not a number."
+                )
         if not (math.isfinite(self.time) and self.time >= 0):
-            raise InvalidParameterError(f"InjectedObstacle.time = {self.time!r} must be >= 0 s.")
+            raise InvalidParameterError(
+                f"InjectedObstacle.time = {shown(self.time)} must be >= 0 s."
+            )
         if not (math.isfinite(self.radius) and self.radius > 0):
-            raise InvalidParameterError(f"InjectedObstacle.radius = {self.radius!r} must be > 0 m.")
+            raise InvalidParameterError(
+                f"InjectedObstacle.radius = {shown(self.radius)} must be > 0 m."
+            )
         _whole(self.robot, "InjectedObstacle.robot", 0)
 
 
@@ -606,9 +617,11 @@ class Faults:
         for name in ("position_noise", "heading_noise"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InvalidParameterError(f"Faults.{name} = {value!r} is not a number.")
+                raise InvalidParameterError(f"Faults.{name} = {shown(value)} is not a number.")
             if not (math.isfinite(value) and value >= 0):
-                raise InvalidParameterError(f"Faults.{name} = {value!r} must be finite and >= 0.")
+                raise InvalidParameterError(
+                    f"Faults.{name} = {shown(value)} must be finite and >= 0."
+                )
         _whole(self.seed, "Faults.seed", 0)
         _whole(self.setpoint_delay, "Faults.setpoint_delay", 0)
         raw = self.plant_parameters
@@ -619,12 +632,12 @@ class Faults:
             items = tuple(sorted((str(k), float(v)) for k, v in pairs))
         except (TypeError, ValueError, OverflowError):
             raise InvalidParameterError(
-                f"Faults.plant_parameters = {raw!r} must map parameter names to numbers."
+                f"Faults.plant_parameters = {shown(raw)} must map parameter names to numbers."
             ) from None
         for k, v in items:
             if not (math.isfinite(v) and v > 0):
                 raise InvalidParameterError(
-                    f"Faults.plant_parameters[{k!r}] = {v!r} must be finite and > 0."
+                    f"Faults.plant_parameters[{shown(k)}] = {shown(v)} must be finite and > 0."
                 )
         object.__setattr__(self, "plant_parameters", items)
         if self.torque_limit is not None:
@@ -634,7 +647,9 @@ class Faults:
                 or not isinstance(t, numbers.Real)
                 or not (math.isfinite(t) and t > 0)
             ):
-                raise InvalidParameterError(f"Faults.torque_limit = {t!r} must be finite and > 0.")
+                raise InvalidParameterError(
+                    f"Faults.torque_limit = {shown(t)} must be finite and > 0."
+                )
         if self.setpoint_limits is not None:
             try:
                 if isinstance(self.setpoint_limits, str | bytes):
@@ -644,13 +659,14 @@ class Faults:
                 limits = ()
             if len(limits) != 2 or not all(math.isfinite(v) and v > 0 for v in limits):
                 raise InvalidParameterError(
-                    f"Faults.setpoint_limits = {self.setpoint_limits!r} must be (v_lim, w_lim), "
+                    f"Faults.setpoint_limits = {shown(self.setpoint_limits)} must be (v_lim, "
+                    f"w_lim), "
                     "both finite and > 0 [m/s, rad/s]."
                 )
             object.__setattr__(self, "setpoint_limits", limits)
         if self.obstacle is not None and not isinstance(self.obstacle, InjectedObstacle):
             raise InvalidParameterError(
-                f"Faults.obstacle = {self.obstacle!r} must be an InjectedObstacle or None."
+                f"Faults.obstacle = {shown(self.obstacle)} must be an InjectedObstacle or None."
             )
 
     @property
@@ -789,22 +805,25 @@ class ExperimentSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise InvalidParameterError(
-                    f"ExperimentSettings.{name} = {value!r} is not a number."
+                    f"ExperimentSettings.{name} = {shown(value)} is not a number."
                 )
         for name in ("sample_period", "decision_period", "t_max", "hit_radius", "stall_time"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(f"ExperimentSettings.{name} = {value!r} must be > 0.")
+                raise InvalidParameterError(
+                    f"ExperimentSettings.{name} = {shown(value)} must be > 0."
+                )
         if not 0 <= self.containment_margin < 1:
             raise InvalidParameterError("ExperimentSettings.containment_margin must be in [0, 1).")
         if not isinstance(self.reserve_bubbles, bool):
             raise InvalidParameterError(
-                f"ExperimentSettings.reserve_bubbles = {self.reserve_bubbles!r}: give True or "
+                f"ExperimentSettings.reserve_bubbles = {shown(self.reserve_bubbles)}: give True or "
                 "False."
             )
         if not (math.isfinite(self.reservation_margin) and self.reservation_margin >= 0):
             raise InvalidParameterError(
-                f"ExperimentSettings.reservation_margin = {self.reservation_margin!r} must be a "
+                f"ExperimentSettings.reservation_margin = {shown(self.reservation_margin)} must "
+                f"be a "
                 "finite distance >= 0 m."
             )
         for name in ("explained_tolerance", "join_distance", "memory"):
@@ -817,15 +836,16 @@ class ExperimentSettings:
         _whole(self.plant_steps, "ExperimentSettings.plant_steps", 1, 100_000)
         if not isinstance(self.sensor, SensorRing):
             raise InvalidParameterError(
-                f"ExperimentSettings.sensor = {self.sensor!r}: give a SensorRing."
+                f"ExperimentSettings.sensor = {shown(self.sensor)}: give a SensorRing."
             )
         if not isinstance(self.faults, Faults):
             raise InvalidParameterError(
-                f"ExperimentSettings.faults = {self.faults!r}: give a Faults."
+                f"ExperimentSettings.faults = {shown(self.faults)}: give a Faults."
             )
         if not (math.isfinite(self.speed_time_constant) and self.speed_time_constant >= 0):
             raise InvalidParameterError(
-                f"ExperimentSettings.speed_time_constant = {self.speed_time_constant!r} must be "
+                f"ExperimentSettings.speed_time_constant = {shown(self.speed_time_constant)} must "
+                f"be "
                 ">= 0 s (0: exact set-point following)."
             )
         if self.faults.dynamic_plant and not self.speed_time_constant > 0:
@@ -835,7 +855,8 @@ class ExperimentSettings:
             )
         if self.bubble_axis not in ("target", "step"):
             raise InvalidParameterError(
-                f"ExperimentSettings.bubble_axis = {self.bubble_axis!r}: choose 'target' or 'step'."
+                f"ExperimentSettings.bubble_axis = {shown(self.bubble_axis)}: choose 'target' or "
+                f"'step'."
             )
         ratio = self.decision_period / self.sample_period
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -902,7 +923,8 @@ class RobotTask:
                 v = np.empty(0)
             if v.shape != (3,) or not np.isfinite(v).all():
                 raise InvalidParameterError(
-                    f"RobotTask {self.name!r}: {label} = {value!r} must be (x, y, theta), three "
+                    f"RobotTask {shown(self.name)}: {label} = {shown(value)} must be (x, y, "
+                    f"theta), three "
                     "finite numbers [m, m, rad]."
                 )
 
@@ -1545,7 +1567,8 @@ class Experiment:
                 gap = float(np.hypot(*(centres[i] - centres[j])) - radii[i] - radii[j])
                 if gap < s.reservation_margin:
                     raise NavigationError(
-                        f"robots {a!r} and {b!r} start with bubbles {gap:.3f} m apart, less than "
+                        f"robots {shown(a)} and {shown(b)} start with bubbles {gap:.3f} m apart, "
+                        f"less than "
                         f"ExperimentSettings.reservation_margin = {s.reservation_margin} m: start "
                         f"them at least 2 Ro + margin = {2 * p.Ro + s.reservation_margin:.3f} m "
                         "apart, or lower the margin."
@@ -1553,7 +1576,8 @@ class Experiment:
                 gap = float(np.hypot(*(goals[i] - goals[j])) - 2 * p.Ro)
                 if gap < s.reservation_margin:
                     raise NavigationError(
-                        f"the goals of robots {a!r} and {b!r} are closer than 2 Ro + margin = "
+                        f"the goals of robots {shown(a)} and {shown(b)} are closer than 2 Ro + "
+                        f"margin = "
                         f"{2 * p.Ro + s.reservation_margin:.3f} m: with reserve_bubbles the one "
                         "that arrives second could never enter its goal bubble. Move the goals "
                         "apart or switch the reservation off."
@@ -1659,7 +1683,7 @@ class Experiment:
             gap = min((np.hypot(*(o.x[:2] - r.x[:2])) for o in near), default=math.inf)
             if clearance < p.Ro or gap < p.Ro + p.Ri:
                 raise NavigationError(
-                    f"robot {r.task.name!r} starts {clearance:.3f} m from an obstacle and "
+                    f"robot {shown(r.task.name)} starts {clearance:.3f} m from an obstacle and "
                     f"{gap:.3f} m from another robot; its first bubble (radius Ro = {p.Ro:.3f} m) "
                     f"needs clearance >= Ro and >= Ro + Ri from the others."
                 )
@@ -2098,7 +2122,7 @@ def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> d
     known_names = ("experiment", "multi-robot", "kinematic")
     if name not in known_names:
         raise InvalidParameterError(
-            f"unknown experiment scenario {name!r}; choose one of {', '.join(known_names)}."
+            f"unknown experiment scenario {shown(name)}; choose one of {', '.join(known_names)}."
         )
     model = codegen.compile(models.get("unicycle"))
     if name == "experiment":

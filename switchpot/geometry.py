@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from switchpot.errors import GeometryError
+from switchpot.models.errors import shown
 
 __all__ = [
     "Circle",
@@ -58,7 +59,8 @@ def _floats(a: ArrayLike, what: str) -> FloatArray:
         return np.array(a, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as exc:
         raise GeometryError(
-            f"{what} must be numbers (one row of equal length per obstacle), got {a!r} ({exc})."
+            f"{what} must be numbers (one row of equal length per obstacle), got {shown(a)} "
+            f"({exc})."
         ) from None
 
 
@@ -81,7 +83,7 @@ def _readonly(a: ArrayLike, shape_tail: tuple[int, ...], what: str) -> FloatArra
 def _vector(a: ArrayLike, dim: int, what: str) -> FloatArray:
     v = _floats(a, what).reshape(-1)
     if v.shape != (dim,) or not np.all(np.isfinite(v)):
-        raise GeometryError(f"{what} must be a finite vector of length {dim}, got {a!r}.")
+        raise GeometryError(f"{what} must be a finite vector of length {dim}, got {shown(a)}.")
     v.setflags(write=False)
     return v
 
@@ -96,7 +98,7 @@ def _validate_ball(ball: Circle | Sphere, dim: int, kind: str) -> None:
     object.__setattr__(ball, "centre", _vector(ball.centre, dim, f"{kind} centre"))
     r = _floats(ball.radius, f"{kind} radius").reshape(-1)
     if r.size != 1 or not (np.isfinite(r[0]) and r[0] > 0.0):
-        raise GeometryError(f"{kind} radius must be finite and > 0, got {ball.radius!r}.")
+        raise GeometryError(f"{kind} radius must be finite and > 0, got {shown(ball.radius)}.")
     object.__setattr__(ball, "radius", float(r[0]))
 
 
@@ -154,7 +156,7 @@ class Segment:
     def __post_init__(self) -> None:
         a = _floats(self.a, "Segment end point a").reshape(-1)
         if a.shape not in ((2,), (3,)):
-            raise GeometryError(f"Segment end points must have length 2 or 3, got {self.a!r}.")
+            raise GeometryError(f"Segment end points must have length 2 or 3, got {shown(self.a)}.")
         object.__setattr__(self, "a", _vector(self.a, a.size, "Segment end point a"))
         object.__setattr__(self, "b", _vector(self.b, a.size, "Segment end point b"))
 
@@ -357,7 +359,7 @@ class Scene:
     def __post_init__(self) -> None:
         d = self.dim
         if d not in (2, 3):
-            raise GeometryError(f"Scene dim must be 2 or 3, got {d!r}.")
+            raise GeometryError(f"Scene dim must be 2 or 3, got {shown(d)}.")
         centres = _readonly(
             np.empty((0, d)) if self.ball_centres is None else self.ball_centres, (d,),
             "ball_centres",
@@ -394,7 +396,7 @@ class Scene:
                 pair = ()
             if len(pair) != 2:
                 raise GeometryError(
-                    f"bounds must be a pair (lo, hi) of {d}-vectors, got {self.bounds!r}."
+                    f"bounds must be a pair (lo, hi) of {d}-vectors, got {shown(self.bounds)}."
                 )
             lo = _vector(pair[0], d, "bounds lo")
             hi = _vector(pair[1], d, "bounds hi")
@@ -414,7 +416,7 @@ class Scene:
         # int(nan) / int(inf) would raise bare ValueError / OverflowError
         whole = isinstance(thr, numbers.Real) and not isinstance(thr, bool)
         if not (whole and np.isfinite(thr) and thr == int(thr) and thr >= 0):
-            raise GeometryError(f"kdtree_threshold must be a whole number >= 0, got {thr!r}.")
+            raise GeometryError(f"kdtree_threshold must be a whole number >= 0, got {shown(thr)}.")
         thr = int(thr)
         set_(self, "kdtree_threshold", thr)
         # Pruners are derived data; building them here keeps queries free of lazy-init races.
@@ -473,7 +475,7 @@ class Scene:
                 dims.add(o.dim)
             else:
                 raise GeometryError(
-                    f"unknown obstacle {o!r}; use Circle, Sphere, Segment or Triangle."
+                    f"unknown obstacle {shown(o)}; use Circle, Sphere, Segment or Triangle."
                 )
         if dim is None:
             if not dims and bounds is not None:
@@ -708,7 +710,7 @@ class Scene:
         v = self._points(path)
         spacing = float(spacing)
         if not spacing > 0.0:
-            raise GeometryError(f"spacing must be > 0, got {spacing!r}.")
+            raise GeometryError(f"spacing must be > 0, got {shown(spacing)}.")
         if v.shape[0] == 1:
             return float(self.clearance(v)[0])
         seg = np.diff(v, axis=0)

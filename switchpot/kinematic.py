@@ -47,7 +47,7 @@ from switchpot.control import (
     unicycle_kinematic_law,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
@@ -88,10 +88,12 @@ class KinematicSettings:
         for name in ("v_max", "w_max"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(f"KinematicSettings.{name} = {value!r} must be > 0.")
+                raise InvalidParameterError(
+                    f"KinematicSettings.{name} = {shown(value)} must be > 0."
+                )
         if not 0 < self.eps_max < 1:
             raise InvalidParameterError(
-                f"KinematicSettings.eps_max = {self.eps_max!r} must lie in (0, 1)."
+                f"KinematicSettings.eps_max = {shown(self.eps_max)} must lie in (0, 1)."
             )
 
     @property
@@ -164,6 +166,18 @@ class KinematicCertificate:
         """
         out: dict[str, Any] = dataclasses.asdict(self)
         out["holds"] = self.holds
+        out["violations"] = [
+            name
+            for name, ok in (
+                ("speed", self.max_speed_ratio <= 1.0),
+                ("turn_rate", self.max_turn_ratio <= 1.0),
+                ("left_bubble", not self.left_bubble),
+                ("potential_increase", self.max_potential_increase <= self.potential_tolerance),
+                ("clearance", self.min_clearance > 0.0),
+                ("goal", self.goal_reached),
+            )
+            if not ok
+        ]
         return out
 
 

@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError, shown
 
 __all__ = [
     "MAZE_ROBOT_RADIUS",
@@ -105,15 +105,16 @@ def default_maze() -> PlanningProblem:
 
 def _check_common(n: int, size: float, coverage: float, robot_radius: float) -> None:
     if int(n) < 0:
-        raise InvalidParameterError(f"n must be >= 0, got {n!r}.")
+        raise InvalidParameterError(f"n must be >= 0, got {shown(n)}.")
     if not (math.isfinite(size) and size > 0.0):
-        raise InvalidParameterError(f"size must be finite and > 0 (m), got {size!r}.")
+        raise InvalidParameterError(f"size must be finite and > 0 (m), got {shown(size)}.")
     if not (0.0 < coverage < 0.7):
         raise InvalidParameterError(
-            f"coverage must lie in (0, 0.7), got {coverage!r}; denser fields leave no free space."
+            f"coverage must lie in (0, 0.7), got {shown(coverage)}; denser fields leave no free "
+            f"space."
         )
     if not (math.isfinite(robot_radius) and robot_radius > 0.0):
-        raise InvalidParameterError(f"robot_radius must be > 0 (m), got {robot_radius!r}.")
+        raise InvalidParameterError(f"robot_radius must be > 0 (m), got {shown(robot_radius)}.")
 
 
 def _place_balls(
@@ -179,7 +180,7 @@ def random_circles(
     _check_common(n, size, coverage, robot_radius)
     f = 3.0 * robot_radius if free_radius is None else float(free_radius)
     if not (0.0 < f < size / 2):
-        raise InvalidParameterError(f"free_radius must lie in (0, size/2), got {f!r}.")
+        raise InvalidParameterError(f"free_radius must lie in (0, size/2), got {shown(f)}.")
     rng = np.random.default_rng(seed)
     n = int(n)
     start = np.array([f, f])
@@ -229,9 +230,9 @@ def terrain_mesh(
     """
     cells = int(cells)
     if cells < 1:
-        raise InvalidParameterError(f"cells must be >= 1, got {cells!r}.")
+        raise InvalidParameterError(f"cells must be >= 1, got {shown(cells)}.")
     if not amplitude >= 0.0:
-        raise InvalidParameterError(f"amplitude must be >= 0 (m), got {amplitude!r}.")
+        raise InvalidParameterError(f"amplitude must be >= 0 (m), got {shown(amplitude)}.")
     rng = np.random.default_rng(seed)
     g = np.linspace(0.0, size, cells + 1)
     X, Y = np.meshgrid(g, g, indexing="ij")
@@ -308,7 +309,7 @@ def random_spheres(
     z0 = floor + f
     if not (f < size / 2 and z0 + f < size):
         raise InvalidParameterError(
-            f"free_radius={f!r} m does not fit in a {size} m cube above the terrain; lower it "
+            f"free_radius={shown(f)} m does not fit in a {size} m cube above the terrain; lower it "
             "or enlarge size."
         )
     start = np.array([f, f, z0])

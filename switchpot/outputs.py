@@ -111,3 +111,42 @@ def save_figure(fig, path: Path) -> Path:
     """Save a matplotlib figure as PNG atomically and close it."""
     write_atomically(path, figure_png(fig))
     return path
+
+
+#: Staging folders are named after the process that writes them, so a later run can tell the
+#: leftovers of a killed one (SIGKILL runs no cleanup) from a live run's.
+STAGING = ".switchpot-staging-"
+
+
+def staging_prefix() -> str:
+    """The name prefix of this process's staging folders (``tempfile.mkdtemp(prefix=...)``)."""
+    return f"{STAGING}{os.getpid()}-"
+
+
+def remove_stale_staging(folder: Path) -> list[Path]:
+    """Remove the staging folders in ``folder`` left by processes that no longer run.
+
+    Returns
+    -------
+    list of Path
+        The folders removed.
+    """
+    import shutil
+
+    removed = []
+    for staged in Path(folder).glob(f"{STAGING}*"):
+        pid = staged.name.removeprefix(STAGING).split("-", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(staged, ignore_errors=True)
+            removed.append(staged)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # somebody else's live process
+    return True

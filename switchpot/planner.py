@@ -38,7 +38,7 @@ from switchpot.errors import (
     StartInsideObstacleError,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError, shown
 
 __all__ = [
     "Bubble",
@@ -263,7 +263,7 @@ def _point(a: ArrayLike, dim: int, what: str) -> FloatArray:
     v = np.asarray(a, dtype=float).reshape(-1)
     if v.shape != (dim,) or not np.all(np.isfinite(v)):
         raise InvalidParameterError(
-            f"{what} must be a finite point of length {dim} for this {dim}-D scene, got {a!r}."
+            f"{what} must be a finite point of length {dim} for this {dim}-D scene, got {shown(a)}."
         )
     return v
 
@@ -274,7 +274,7 @@ def _real(value: object, what: str) -> float:
     if isinstance(value, np.ndarray) and value.shape == ():
         value = value.item()
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InvalidParameterError(f"{what} must be a number, got {value!r}.")
+        raise InvalidParameterError(f"{what} must be a number, got {shown(value)}.")
     return float(value)
 
 
@@ -290,7 +290,9 @@ def _count(value: object, what: str, minimum: int) -> int:
         or value != int(value)
         or int(value) < minimum
     ):
-        raise InvalidParameterError(f"{what} must be a whole number >= {minimum}, got {value!r}.")
+        raise InvalidParameterError(
+            f"{what} must be a whole number >= {minimum}, got {shown(value)}."
+        )
     return int(value)
 
 
@@ -381,15 +383,17 @@ def plan_bubbles(
     R_robot = _real(robot_radius, "robot_radius")
     if not (math.isfinite(R_robot) and R_robot > 0.0):
         raise InvalidParameterError(
-            f"robot_radius must be finite and > 0 (m), got {robot_radius!r}."
+            f"robot_radius must be finite and > 0 (m), got {shown(robot_radius)}."
         )
     delta = _real(delta_offset, "delta_offset")
     if not (math.isfinite(delta) and delta >= 0.0):
-        raise InvalidParameterError(f"delta_offset must be finite and >= 0, got {delta_offset!r}.")
+        raise InvalidParameterError(
+            f"delta_offset must be finite and >= 0, got {shown(delta_offset)}."
+        )
     n = DEFAULT_SAMPLES[dim] if samples is None else _count(samples, "samples", 0)
     if n < dim + 1:
         raise InvalidParameterError(
-            f"samples must be at least {dim + 1} in {dim}-D, got {samples!r}; use 16 or more."
+            f"samples must be at least {dim + 1} in {dim}-D, got {shown(samples)}; use 16 or more."
         )
     max_bubbles = _count(max_bubbles, "max_bubbles", 1)
     if seed is not None:
@@ -401,7 +405,7 @@ def plan_bubbles(
         cap = _real(radius_cap, "radius_cap")
         if not cap > keep_above:
             raise InvalidParameterError(
-                f"radius_cap={radius_cap!r} m must exceed the minimum bubble clearance "
+                f"radius_cap={shown(radius_cap)} m must exceed the minimum bubble clearance "
                 f"(1 + delta_offset) * robot_radius = {keep_above:.4g} m; raise it or lower "
                 "delta_offset."
             )
@@ -610,11 +614,13 @@ def densify_chain(
     enclose = float(enclose)
     min_radius = float(min_radius)
     if not (math.isfinite(shrink) and shrink >= 0.0):
-        raise InvalidParameterError(f"shrink must be finite and >= 0 (m), got {shrink!r}.")
+        raise InvalidParameterError(f"shrink must be finite and >= 0 (m), got {shown(shrink)}.")
     if not (0.0 < enclose <= 1.0):
-        raise InvalidParameterError(f"enclose must lie in (0, 1], got {enclose!r}.")
+        raise InvalidParameterError(f"enclose must lie in (0, 1], got {shown(enclose)}.")
     if not (math.isfinite(min_radius) and min_radius >= 0.0):
-        raise InvalidParameterError(f"min_radius must be finite and >= 0 (m), got {min_radius!r}.")
+        raise InvalidParameterError(
+            f"min_radius must be finite and >= 0 (m), got {shown(min_radius)}."
+        )
     if chain.shrink:
         raise InvalidParameterError(
             f"this chain was already shrunk by {chain.shrink} m; densify the original plan."

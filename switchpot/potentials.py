@@ -46,7 +46,7 @@ from typing import Literal, TypeVar
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError, shown
 
 __all__ = [
     "POTENTIAL_KINDS",
@@ -286,7 +286,7 @@ def _check_kind(kind: str) -> Callable[[ca.SX, float | ca.SX, float], ca.SX]:
         return _POTENTIALS[kind]
     except KeyError:
         raise SwitchpotError(
-            f"unknown unicycle potential {kind!r}; choose 'A' (3.15, to the bubble centre) or "
+            f"unknown unicycle potential {shown(kind)}; choose 'A' (3.15, to the bubble centre) or "
             "'B' (3.19, to heading 0 on the bubble's Y axis)."
         ) from None
 

@@ -24,7 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from switchpot import codegen, models
-from switchpot.outputs import figure_png, write_atomically
+from switchpot.models.errors import shown
+from switchpot.outputs import figure_png, remove_stale_staging, staging_prefix, write_atomically
 from switchpot.scenario import (
     AnyScenario,
     ExperimentScenario,
@@ -50,6 +51,8 @@ def summary(scenario: Scenario, result: NavigationResult, setup_time: float) -> 
         "scenario": scenario.name,
         "source": scenario.source,
         "certificate": result.certificate.as_dict(),
+        # what failed and by how much (empty when the certificate holds), as in experiment runs
+        "violations": result.certificate.violations,
         "plan_bubbles": len(result.plan),
         "setup_time_s": setup_time,
         "simulated_time_s": float(result.t[-1]),
@@ -97,7 +100,8 @@ def run_unicycle_scenario(
     info["files"] = [str(out / name) for name in names]
     outputs["summary.json"] = json.dumps(info, indent=2).encode()
     out.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix=".switchpot-", dir=out) as tmp:
+    remove_stale_staging(out)
+    with tempfile.TemporaryDirectory(prefix=staging_prefix(), dir=out) as tmp:
         staged = Path(tmp)
         if gif:  # the animation writes a file itself: stage it next to the others
             plots.animate_navigation(scenario.scene, result, staged / "navigation.gif")
@@ -105,6 +109,9 @@ def run_unicycle_scenario(
             (staged / name).write_bytes(data)  # plain open(): the usual permissions
         for name in names:
             os.replace(staged / name, out / name)
+    if not gif:
+        # an animation of an earlier run would pass for this run's
+        (out / "navigation.gif").unlink(missing_ok=True)
     return info
 
 
@@ -212,7 +219,7 @@ def run_scenario(
         )
     if isinstance(scenario, NmpcScenario):
         return run_nmpc_plan(scenario, out)
-    raise TypeError(f"not a scenario: {scenario!r}")
+    raise TypeError(f"not a scenario: {shown(scenario)}")
 
 
 def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]:

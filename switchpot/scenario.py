@@ -160,7 +160,7 @@ from switchpot import scenario_fields as check
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
-from switchpot.models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError, shown
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.scenario_fields import ScenarioError
 from switchpot.switching import NavigationSettings
@@ -420,7 +420,7 @@ def _map_2d(source: str, key: str, raw: Any, *, bounds: bool = True) -> Scene | 
     box = _bounds(source, f"{key}.bounds", raw["bounds"], 2) if "bounds" in raw else None
     for i, (_, _, r) in enumerate(circles):
         if r <= 0:
-            raise check.fail(source, f"{key}.circles[{i}]", f"radius must be > 0, got {r!r}.")
+            raise check.fail(source, f"{key}.circles[{i}]", f"radius must be > 0, got {shown(r)}.")
     for i, (x1, y1, x2, y2) in enumerate(segments):
         if x1 == x2 and y1 == y2:
             # a wall of zero length is almost surely a typo (a post is a small circle)
@@ -467,7 +467,7 @@ def _terrain(source: str, key: str, raw: Any) -> np.ndarray:
         read = check.whole if integral else check.number
         values[k] = read(source, f"{key}.{k}", v)
         if not ok(values[k]):
-            raise check.fail(source, f"{key}.{k}", f"must be {what}, got {v!r}.")
+            raise check.fail(source, f"{key}.{k}", f"must be {what}, got {shown(v)}.")
     p = {k: values.get(k, default) for k, (default, *_) in _TERRAIN.items()}
     try:
         return terrain_mesh(
@@ -495,7 +495,7 @@ def _map_3d(source: str, key: str, raw: Any) -> Scene:
     box = _bounds(source, f"{key}.bounds", raw["bounds"], 3) if "bounds" in raw else None
     for i, r in enumerate(spheres[:, 3]):
         if r <= 0:
-            raise check.fail(source, f"{key}.spheres[{i}]", f"radius must be > 0, got {r!r}.")
+            raise check.fail(source, f"{key}.spheres[{i}]", f"radius must be > 0, got {shown(r)}.")
     for i, (a, b) in enumerate(segments):
         if (a == b).all():
             raise check.fail(
@@ -591,7 +591,7 @@ def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
             source,
             "robots",
             f"must be an array of tables ([[robots]] with start, goal and an optional name), "
-            f"at least one; got {raw!r}.",
+            f"at least one; got {shown(raw)}.",
         )
     tasks: list[RobotTask] = []
     for i, robot in enumerate(raw):
@@ -600,7 +600,7 @@ def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
         name = check.name(source, f"{key}.name", robot.get("name", f"robot {i + 1}"))
         if any(t.name == name for t in tasks):
             raise check.fail(
-                source, f"{key}.name", f"repeats {name!r}; give each robot its own name."
+                source, f"{key}.name", f"repeats {shown(name)}; give each robot its own name."
             )
         start = check.vector(source, f"{key}.start", robot["start"], 3)
         goal = check.vector(source, f"{key}.goal", robot["goal"], 3)
@@ -773,7 +773,7 @@ def _read(path: str | Path) -> tuple[str, dict, str]:
     kind = data.get("kind", "navigation")
     if kind not in KINDS:
         raise check.fail(
-            source, "kind", f"must be one of {', '.join(map(repr, KINDS))}, got {kind!r}."
+            source, "kind", f"must be one of {', '.join(map(repr, KINDS))}, got {shown(kind)}."
         )
     return source, data, kind
 
@@ -836,7 +836,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise check.fail(
             source,
             "kind",
-            f"is {kind!r}: only navigation scenarios are read here (and swept); run it with "
+            f"is {shown(kind)}: only navigation scenarios are read here (and swept); run it with "
             "`switchpot run` (switchpot.scenario.load_scenario_file reads every kind).",
         )
     return _navigation(source, data, check.name(source, "name", data.get("name", Path(path).stem)))
@@ -861,8 +861,8 @@ def _resolve(spec: str | None, load, others: Iterable[str] = ()) -> Any:
     names = [*sorted(BUILTIN), *others]
     close = difflib.get_close_matches(spec, [*names, *examples.names()], n=1)
     raise ScenarioError(
-        f"unknown scenario {spec!r}"
-        + (f" (did you mean {close[0]!r}?)" if close else "")
+        f"unknown scenario {shown(spec)}"
+        + (f" (did you mean {shown(close[0])}?)" if close else "")
         + f": give a built-in name ({', '.join(names)}), an example ("
         + ", ".join(examples.names())
         + ", see `switchpot examples`) or the path of a .toml scenario file."

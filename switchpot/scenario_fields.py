@@ -23,7 +23,7 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError, shown
 
 __all__ = [
     "ScenarioError",
@@ -57,13 +57,13 @@ def is_number(value: Any) -> bool:
 def number(source: str, key: str, value: Any) -> float:
     """``value`` as a finite float, or a :class:`ScenarioError` naming ``key``."""
     if not is_number(value):
-        raise fail(source, key, f"must be a number, got {value!r}.")
+        raise fail(source, key, f"must be a number, got {shown(value)}.")
     try:
         out = float(value)
     except OverflowError:  # a TOML integer beyond float range (10**400)
-        raise fail(source, key, f"is too large, got {value!r}.") from None
+        raise fail(source, key, f"is too large, got {shown(value)}.") from None
     if not math.isfinite(out):
-        raise fail(source, key, f"must be finite, got {value!r}.")
+        raise fail(source, key, f"must be finite, got {shown(value)}.")
     return out
 
 
@@ -73,24 +73,24 @@ def whole(source: str, key: str, value: Any) -> int:
     if not is_number(value) or not (
         isinstance(value, int) or (math.isfinite(value) and value == int(value))
     ):
-        raise fail(source, key, f"must be a whole number, got {value!r}.")
+        raise fail(source, key, f"must be a whole number, got {shown(value)}.")
     try:
         float(value)  # the dataclasses' own checks (math.isfinite) would overflow on 10**400
     except OverflowError:
-        raise fail(source, key, f"is too large, got {value!r}.") from None
+        raise fail(source, key, f"is too large, got {shown(value)}.") from None
     return int(value)
 
 
 def vector(source: str, key: str, value: Any, length: int) -> np.ndarray:
     """``value`` as ``length`` finite floats, shape ``(length,)``, or a :class:`ScenarioError`."""
     if not isinstance(value, list) or len(value) != length or not all(is_number(v) for v in value):
-        raise fail(source, key, f"must be a list of {length} numbers, got {value!r}.")
+        raise fail(source, key, f"must be a list of {length} numbers, got {shown(value)}.")
     try:
         out = np.array(value, dtype=float)
     except OverflowError:  # a TOML integer beyond float range (10**400)
-        raise fail(source, key, f"must be finite, got {value!r}.") from None
+        raise fail(source, key, f"must be finite, got {shown(value)}.") from None
     if not np.isfinite(out).all():
-        raise fail(source, key, f"must be finite, got {value!r}.")
+        raise fail(source, key, f"must be finite, got {shown(value)}.")
     return out
 
 
@@ -98,7 +98,7 @@ def rows(source: str, key: str, value: Any, width: int) -> np.ndarray:
     """``value`` as a list of :func:`vector` rows, shape ``(n, width)`` (row ``i`` is named
     ``key[i]`` in messages)."""
     if not isinstance(value, list):
-        raise fail(source, key, f"must be a list of [{width} numbers] rows, got {value!r}.")
+        raise fail(source, key, f"must be a list of [{width} numbers] rows, got {shown(value)}.")
     return np.array(
         [vector(source, f"{key}[{i}]", row, width) for i, row in enumerate(value)], dtype=float
     ).reshape(-1, width)
@@ -166,12 +166,12 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         for option in options:
             if _fits(value, option):
                 return convert(source, key, value, option, base)
-        raise fail(source, key, f"must be {_describe(hint)}, got {value!r}.")
+        raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if hint is bool:
         # a number for a flag (or a flag for a number) is a typo, not a value to coerce
         if not isinstance(value, bool):
-            raise fail(source, key, f"must be true or false, got {value!r}.")
+            raise fail(source, key, f"must be true or false, got {shown(value)}.")
         return value
     if hint is int:
         return whole(source, key, value)
@@ -179,16 +179,16 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         return number(source, key, value)
     if hint is str:
         if not isinstance(value, str):
-            raise fail(source, key, f"must be a string, got {value!r}.")
+            raise fail(source, key, f"must be a string, got {shown(value)}.")
         return value
     if origin is Literal:
         if not isinstance(value, str) or value not in args:
-            raise fail(source, key, f"must be {_describe(hint)}, got {value!r}.")
+            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
         return value
     if origin is tuple:
         variable = len(args) == 2 and args[1] is Ellipsis
         if not isinstance(value, list) or (not variable and len(value) != len(args)):
-            raise fail(source, key, f"must be {_describe(hint)}, got {value!r}.")
+            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
         kinds = [args[0]] * len(value) if variable else list(args)
         return tuple(
             convert(source, f"{key}[{i}]", v, t)
@@ -196,12 +196,12 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         )
     if origin in (dict, collections.abc.Mapping):
         if not isinstance(value, dict):
-            raise fail(source, key, f"must be {_describe(hint)}, got {value!r}.")
+            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
         return {k: convert(source, f"{key}.{k}", v, args[1]) for k, v in value.items()}
     if dataclasses.is_dataclass(hint):
         return table(source, key, value, hint, base if isinstance(base, hint) else None)
     # a field type this reader does not know yet: say so rather than pass the raw value on
-    raise fail(source, key, f"cannot be set from a scenario file (its type is {hint!r}).")
+    raise fail(source, key, f"cannot be set from a scenario file (its type is {shown(hint)}).")
 
 
 def table(
@@ -246,7 +246,9 @@ def table(
     known = sorted(n for n in names if n not in exclude)
     if not isinstance(value, dict):
         raise fail(
-            source, table_key, f"must be a table of {cls.__name__} fields {known}, got {value!r}."
+            source,
+            table_key,
+            f"must be a table of {cls.__name__} fields {known}, got {shown(value)}.",
         )
     hints = typing.get_type_hints(cls)
     kwargs: dict[str, Any] = {}
@@ -301,5 +303,5 @@ def name(source: str, key: str, value: Any) -> str:
         or value.strip() in ("", ".", "..")
         or any(c in value for c in "/\\")
     ):
-        raise fail(source, key, f"must be a non-empty string without slashes, got {value!r}.")
+        raise fail(source, key, f"must be a non-empty string without slashes, got {shown(value)}.")
     return value

@@ -68,7 +68,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from switchpot import interrupts
-from switchpot.models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError, shown
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
@@ -199,18 +199,22 @@ class RandomSceneSettings:
     def __post_init__(self) -> None:
         lo, hi = self.size
         if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
-            raise SweepError(f"RandomSceneSettings.size = {self.size!r} needs 0 < low <= high [m].")
+            raise SweepError(
+                f"RandomSceneSettings.size = {shown(self.size)} needs 0 < low <= high [m]."
+            )
         if not (0 <= self.circles[0] <= self.circles[1]):
             raise SweepError(
-                f"RandomSceneSettings.circles = {self.circles!r} needs 0 <= low <= high."
+                f"RandomSceneSettings.circles = {shown(self.circles)} needs 0 <= low <= high."
             )
         if not (0 < self.coverage[0] <= self.coverage[1] < 0.7):
             raise SweepError(
-                f"RandomSceneSettings.coverage = {self.coverage!r} needs 0 < low <= high < 0.7."
+                f"RandomSceneSettings.coverage = {shown(self.coverage)} needs 0 < low <= high < "
+                f"0.7."
             )
         if not (math.isfinite(self.clearance_margin) and self.clearance_margin > 1.0):
             raise SweepError(
-                f"RandomSceneSettings.clearance_margin = {self.clearance_margin!r} must be > 1 "
+                f"RandomSceneSettings.clearance_margin = {shown(self.clearance_margin)} must be > "
+                f"1 "
                 "(start and goal need a clearance of at least Ro)."
             )
 
@@ -235,7 +239,9 @@ def scene_seed(master_seed: int, index: int) -> int:
         In ``[0, 2**63)``, for :func:`random_scenario`.
     """
     if master_seed < 0 or index < 0:
-        raise SweepError(f"seeds and indices must be >= 0, got {master_seed!r}, {index!r}.")
+        raise SweepError(
+            f"seeds and indices must be >= 0, got {shown(master_seed)}, {shown(index)}."
+        )
     sequence = np.random.SeedSequence(int(master_seed), spawn_key=(int(index),))
     return int(sequence.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
@@ -422,14 +428,14 @@ def _navigation_files(item: str, paths: list[str]) -> list[str]:
             skipped.append(f"{path} ({kind})")
     if skipped:
         print(
-            f"switchpot sweep: {item!r}: leaving out {len(skipped)} file(s) of another kind "
+            f"switchpot sweep: {shown(item)}: leaving out {len(skipped)} file(s) of another kind "
             f"(the sweep runs navigation scenarios; use switchpot run for these): "
             + ", ".join(skipped),
             file=sys.stderr,
         )
     if not kept:
         raise SweepError(
-            f"sweep spec item {item!r}: no navigation scenario among its {len(paths)} file(s)."
+            f"sweep spec item {shown(item)}: no navigation scenario among its {len(paths)} file(s)."
         )
     return kept
 
@@ -441,7 +447,7 @@ def _file_job(path: str) -> Job:
         scenario = load_scenario(path)
         data = Path(path).read_bytes()
     except (ScenarioError, OSError) as exc:
-        raise SweepError(f"sweep spec item {path!r}: {exc}") from exc
+        raise SweepError(f"sweep spec item {shown(path)}: {exc}") from exc
     return Job(
         job_id=f"file:{Path(os.path.normpath(path)).as_posix()}",
         kind="file",
@@ -507,10 +513,10 @@ def parse_spec(
             "the sweep spec is empty: give scenario files, built-in names or random:N."
         )
     if not (isinstance(seed, int) and seed >= 0):
-        raise SweepError(f"--seed must be an integer >= 0, got {seed!r}.")
+        raise SweepError(f"--seed must be an integer >= 0, got {shown(seed)}.")
     if bubble_size not in (None, *BUBBLE_SIZES):
         raise SweepError(
-            f"--bubble-size must be one of {', '.join(BUBBLE_SIZES)}, got {bubble_size!r}."
+            f"--bubble-size must be one of {', '.join(BUBBLE_SIZES)}, got {shown(bubble_size)}."
         )
     jobs: list[Job] = []
     for item in items:
@@ -518,12 +524,13 @@ def parse_spec(
             count = item.removeprefix("random:")
             if not (count.isdigit() and int(count) > 0):
                 raise SweepError(
-                    f"sweep spec item {item!r}: write random:N with N a positive integer "
+                    f"sweep spec item {shown(item)}: write random:N with N a positive integer "
                     "(e.g. random:200)."
                 )
             if int(count) > MAX_RANDOM_SCENES:
                 raise SweepError(
-                    f"sweep spec item {item!r}: at most random:{MAX_RANDOM_SCENES} in one sweep "
+                    f"sweep spec item {shown(item)}: at most random:{MAX_RANDOM_SCENES} in one "
+                    f"sweep "
                     f"(a typo? {int(count):,} scenes would take years); split a larger study "
                     "into sweeps with different --seed values."
                 )
@@ -543,11 +550,13 @@ def parse_spec(
             if glob.has_magic(item):
                 matches = sorted(glob.glob(item))
                 if not matches:
-                    raise SweepError(f"sweep spec item {item!r}: the pattern matches no file.")
+                    raise SweepError(f"sweep spec item {shown(item)}: the pattern matches no file.")
             else:
                 matches = sorted(str(p) for p in Path(item).glob("*.toml"))
                 if not matches:
-                    raise SweepError(f"sweep spec item {item!r}: the folder has no .toml scenario.")
+                    raise SweepError(
+                        f"sweep spec item {shown(item)}: the folder has no .toml scenario."
+                    )
             navigation = _navigation_files(item, matches)
             jobs += [_file_job(m) for m in navigation]
         elif item.endswith(".toml") or Path(item).exists():
@@ -556,7 +565,7 @@ def parse_spec(
             jobs.append(_file_job(str(examples.path(item))))
         else:
             raise SweepError(
-                f"unknown sweep spec item {item!r}: give a built-in unicycle scenario "
+                f"unknown sweep spec item {shown(item)}: give a built-in unicycle scenario "
                 f"({', '.join(sorted(BUILTIN))}), an example navigation file by name (such as "
                 "two_rooms), the path of a .toml scenario file (or a glob or folder of them), "
                 "or random:N."
@@ -1028,7 +1037,7 @@ def _normalise_address(address: str) -> str:
     full = address if "://" in address else f"tcp://{address}"
     if not re.fullmatch(r"(tcp|tls|ws|wss|ucx)://(\[[0-9a-fA-F:]+\]|[^\s:/\[\]]+):\d{1,5}", full):
         raise SweepError(
-            f"--dask {address!r} is not a scheduler address: give PROTOCOL://HOST:PORT, e.g. "
+            f"--dask {shown(address)} is not a scheduler address: give PROTOCOL://HOST:PORT, e.g. "
             "tcp://127.0.0.1:8786 (what `dask scheduler` prints)."
         )
     return full
@@ -1200,12 +1209,12 @@ def run_sweep(
     if dask is None:
         workers = (os.cpu_count() or 1) if workers is None else workers
         if not (isinstance(workers, int) and workers >= 1):
-            raise SweepError(f"--workers must be an integer >= 1, got {workers!r}.")
+            raise SweepError(f"--workers must be an integer >= 1, got {shown(workers)}.")
         executor = f"pool ({workers} worker{'s' if workers > 1 else ''})"
     else:
         dask = _normalise_address(dask)
         if not (math.isfinite(dask_timeout) and dask_timeout > 0):
-            raise SweepError(f"--dask-timeout must be > 0 s, got {dask_timeout!r}.")
+            raise SweepError(f"--dask-timeout must be > 0 s, got {shown(dask_timeout)}.")
         executor = f"dask {dask}"
     out = Path(out)
     with contextlib.ExitStack() as stack:

@@ -51,7 +51,7 @@ from switchpot.errors import (
     StartInsideObstacleError,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
+from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain, plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, SimulationError, closed_loop
@@ -192,7 +192,7 @@ class NavigationSettings:
             # math.isfinite would raise a bare TypeError on a string or None
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {value!r} is not a number."
+                    f"NavigationSettings.{name} = {shown(value)} is not a number."
                 )
         positive = (
             "dt",
@@ -205,7 +205,9 @@ class NavigationSettings:
         for name in positive:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(f"NavigationSettings.{name} = {value!r} must be > 0.")
+                raise InvalidParameterError(
+                    f"NavigationSettings.{name} = {shown(value)} must be > 0."
+                )
         for name in ("directions", "radial_steps"):
             value = getattr(self, name)
             # linspace(.., n) needs a whole n >= 0 (a negative one raises a bare ValueError,
@@ -213,7 +215,7 @@ class NavigationSettings:
             whole = isinstance(value, numbers.Integral) and not isinstance(value, bool)
             if not whole or not 1 <= value <= MAX_SAMPLES:
                 raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {value!r} must be a whole number in "
+                    f"NavigationSettings.{name} = {shown(value)} must be a whole number in "
                     f"[1, {MAX_SAMPLES}]."
                 )
         levels = self.bubble_levels
@@ -223,18 +225,20 @@ class NavigationSettings:
             or not 1 <= levels <= MAX_BUBBLE_LEVELS
         ):
             raise InvalidParameterError(
-                f"NavigationSettings.bubble_levels = {levels!r} must be a whole number in "
+                f"NavigationSettings.bubble_levels = {shown(levels)} must be a whole number in "
                 f"[1, {MAX_BUBBLE_LEVELS}] (each level costs one chi_m maximisation per "
                 "controller)."
             )
         if not 0.0 < self.bubble_min_fraction <= 1.0:
             raise InvalidParameterError(
-                f"NavigationSettings.bubble_min_fraction = {self.bubble_min_fraction!r} must be "
+                f"NavigationSettings.bubble_min_fraction = {shown(self.bubble_min_fraction)} must "
+                f"be "
                 "in (0, 1]: the smallest adaptive bubble's free radius as a fraction of Ro - Ri."
             )
         if not 0.0 <= self.bubble_preference <= 1.0:
             raise InvalidParameterError(
-                f"NavigationSettings.bubble_preference = {self.bubble_preference!r} must be in "
+                f"NavigationSettings.bubble_preference = {shown(self.bubble_preference)} must be "
+                f"in "
                 "[0, 1]."
             )
         for name, allowed in (
@@ -245,11 +249,13 @@ class NavigationSettings:
         ):
             if getattr(self, name) not in allowed:
                 raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {getattr(self, name)!r}: choose one of {allowed}."
+                    f"NavigationSettings.{name} = {shown(getattr(self, name))}: choose one of "
+                    f"{allowed}."
                 )
         if not 0.0 < self.kp_fraction < 1.0:
             raise InvalidParameterError(
-                f"NavigationSettings.kp_fraction = {self.kp_fraction!r} must be in (0, 1): the "
+                f"NavigationSettings.kp_fraction = {shown(self.kp_fraction)} must be in (0, 1): "
+                f"the "
                 "ends of the Kp interval are excluded by (2.24) and (2.46)."
             )
         ratio = self.decision_period / self.dt
@@ -349,6 +355,31 @@ class Certificate:
             and self.lyapunov_monotone
             and self.goal_reached
         )
+
+    @property
+    def violations(self) -> dict[str, float | None]:
+        """Every part of :attr:`holds` that failed, with the size of the failure.
+
+        Empty exactly when :attr:`holds` is true. ``torque``, ``kinetic_energy``: ratio - 1
+        (relative excess); ``clearance``: penetration into an obstacle [m]; ``left_bubble``:
+        ``None`` (the run records that it left, not by how much); ``lyapunov_increase``: the
+        largest increase minus its tolerance; ``goal``: the final position error [m] (or the
+        heading error [rad] when the position was reached).
+        """
+        out: dict[str, float | None] = {}
+        if not self.max_torque_ratio <= 1.0:
+            out["torque"] = self.max_torque_ratio - 1.0
+        if not self.max_kinetic_ratio <= 1.0:
+            out["kinetic_energy"] = self.max_kinetic_ratio - 1.0
+        if not self.min_clearance > 0.0:
+            out["clearance"] = -self.min_clearance
+        if self.left_bubble:
+            out["left_bubble"] = None
+        if not self.lyapunov_monotone:
+            out["lyapunov_increase"] = self.max_lyapunov_increase - self.lyapunov_tolerance
+        if not self.goal_reached:
+            out["goal"] = self.final_position_error or self.final_heading_error
+        return out
 
     def as_dict(self) -> dict[str, float | bool | int]:
         out = dataclasses.asdict(self)
@@ -930,29 +961,27 @@ class UnicycleNavigator:
         adaptive = self.settings.bubble_size == "adaptive"
         p = self.parameters
         for label, point in (("start", start), ("goal", goal)):
-            clearance = float(self.scene.clearance(np.asarray(point, dtype=float)[None, :2])[0])
-            if adaptive and clearance < self.min_bubble_radius:
-                raise NavigationError(
-                    f"the {label} {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
-                    f"< {self.min_bubble_radius:.3f} m, the radius of the robot's smallest "
-                    f"adaptive bubble (Ri + bubble_min_fraction (Ro - Ri)); move the {label} "
-                    "further from every obstacle or lower bubble_min_fraction."
+            xy = np.asarray(point, dtype=float)[:2]
+            clearance = float(self.scene.clearance(xy[None, :])[0])
+            if adaptive:
+                needed = self.min_bubble_radius
+                if label == "goal":
+                    # the final bubble (free radius delta Ri) is centred on the goal and is not
+                    # searched for: it must be free there, and it can be larger than the
+                    # smallest adaptive bubble
+                    needed = max(needed, p.Ri + p.R_last)
+                what = (
+                    "the radius of the final bubble ((1 + delta) Ri) centred on it; lower delta"
+                    if needed > self.min_bubble_radius
+                    else "the radius of the robot's smallest adaptive bubble (Ri + "
+                    "bubble_min_fraction (Ro - Ri)); lower bubble_min_fraction"
                 )
-            if adaptive and label == "goal" and clearance < p.Ri + p.R_last:
-                # the final bubble (free radius delta Ri) is centred on the goal and is not
-                # searched for: it must be free there, and it can be larger than the smallest
-                # adaptive bubble
+            else:
+                needed = p.Ro
+                what = "Ro, the radius of the robot's bubble (sigma_o Ri); lower sigma_o"
+            if clearance < needed:
                 raise NavigationError(
-                    f"the goal {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
-                    f"< {p.Ri + p.R_last:.3f} m, the radius of the final bubble ((1 + delta) Ri) "
-                    "centred on it; move the goal further from every obstacle or lower delta."
-                )
-            if not adaptive and clearance < self.parameters.Ro:
-                raise NavigationError(
-                    f"the {label} {np.asarray(point)[:2].tolist()} has clearance {clearance:.3f} m "
-                    f"< Ro = {self.parameters.Ro:.3f} m, the radius of the robot's bubble "
-                    f"(sigma_o Ri); move the {label} at least Ro away from every obstacle or lower "
-                    "sigma_o."
+                    _not_free(label, xy, clearance, needed, p.Ri, what, self.scene)
                 )
         ends = np.asarray(start)[:2], np.asarray(goal)[:2]
         if self.settings.plan_for == "robot":
@@ -968,7 +997,25 @@ class UnicycleNavigator:
                 return plan_bubbles(self.scene, *ends, radius, delta_offset=0.0)
             except (NoPathError, StartInsideObstacleError, GoalInsideObstacleError):
                 continue  # a smaller bubble may pass (or fit at the start / goal)
-        return plan_bubbles(self.scene, *ends, sizes[-1], delta_offset=0.0)
+        try:
+            return plan_bubbles(self.scene, *ends, sizes[-1], delta_offset=0.0)
+        except NoPathError as exc:
+            # the planner's advice names its own knobs (samples, delta_offset), which a
+            # navigation scenario does not have: say what this navigator can change
+            fix = (
+                "lower bubble_min_fraction under [simulation]"
+                if adaptive
+                else 'set bubble_size = "adaptive" under [simulation] (smaller bubbles in narrow '
+                "passages)"
+            )
+            raise NoPathError(
+                f"no path: no chain of bubbles of radius {sizes[-1]:.3g} m (the robot's "
+                f"{'smallest adaptive ' if adaptive else ''}bubble) joins the start "
+                f"({ends[0][0]:.3g}, {ends[0][1]:.3g}) and the goal ({ends[1][0]:.3g}, "
+                f"{ends[1][1]:.3g}): a passage on every route is narrower than "
+                f"{2 * sizes[-1]:.3g} m, or one of them is walled in. Widen the passages, move "
+                f"the start or the goal, or {fix}."
+            ) from exc
 
     def run(
         self,
@@ -1018,7 +1065,7 @@ class UnicycleNavigator:
         ):
             raise NavigationError(
                 "start must be [x, y, theta(, v, thetadot)] and goal [x, y, theta], all finite; "
-                f"got start={start!r}, goal={goal!r}."
+                f"got start={shown(start)}, goal={shown(goal)}."
             )
         goal = goal_v
         x = np.zeros(5)
@@ -1151,3 +1198,31 @@ class UnicycleNavigator:
             wall_time=wall,
             parameters=p,
         )
+
+
+def _not_free(
+    label: str, xy: np.ndarray, clearance: float, needed: float, Ri: float, what: str, scene: Scene
+) -> str:
+    """Why a start or goal cannot be used, in the words of what is wrong there: outside the map,
+    inside an obstacle, closer to one than the robot's radius, or too close for the bubble the
+    controller needs (and only then the setting that can change it)."""
+    where = f"the {label} ({xy[0]:.3g}, {xy[1]:.3g})"
+    if scene.bounds is not None:
+        lo, hi = (np.asarray(b, dtype=float)[:2] for b in scene.bounds)
+        if np.any(xy < lo) or np.any(xy > hi):
+            return (
+                f"{where} lies outside the map's bounds ({lo[0]:.3g}, {lo[1]:.3g}) to "
+                f"({hi[0]:.3g}, {hi[1]:.3g}); put the {label} inside them."
+            )
+    if clearance <= 0.0:
+        return f"{where} lies inside an obstacle (clearance {clearance:.3g} m); move it out."
+    if clearance < Ri:
+        return (
+            f"{where} has clearance {clearance:.3g} m, less than the robot's radius Ri = "
+            f"{Ri:.3g} m: the robot would overlap an obstacle; move the {label} further away."
+        )
+    fix = what.rsplit("; ", 1)
+    return (
+        f"{where} has clearance {clearance:.3g} m < {needed:.3g} m, {fix[0]}; move the {label} "
+        f"further from every obstacle or {fix[1]}."
+    )

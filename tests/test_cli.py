@@ -173,6 +173,7 @@ def test_one_verdict_per_nmpc_plan_whichever_command_made_it(tmp_path, capsys):
     assert main(["nmpc", "iwp", "--check-points", "0", "--out", str(out)]) == 3
     certificate = json.loads((out / "summary.json").read_text())["certificate"]
     assert certificate["holds"] is False and certificate["torque_bound_whole_plan"] is False
+    assert certificate["violations"] == ["torque"]
     assert 1.01 < certificate["normalised_torque_max_whole_plan"] < 1.05
     # the example file's plan through both commands: the same certificate
     assert main(["run", "nmpc_plan", "--out", str(tmp_path / "file")]) == 0
@@ -204,3 +205,88 @@ def test_nmpc_arguments_of_the_other_action_are_refused(arguments, named, tmp_pa
     assert main([*arguments, "--out", str(tmp_path / "out")]) == 2
     assert named in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_an_error_found_while_running_a_file_names_the_file(tmp_path, capsys):
+    from switchpot import examples
+
+    text = examples.path("two_rooms").read_text()
+    text = text.replace("start = [0.6, 0.6,", "start = [1.0, 1.7,")
+    path = tmp_path / "mine.toml"
+    path.write_text(text)
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"error: {path}: the start (1, 1.7) lies inside an obstacle" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_failed_navigation_summary_lists_its_violations(tmp_path, capsys):
+    import json
+
+    from switchpot import examples
+
+    path = tmp_path / "short.toml"
+    path.write_text(examples.path("two_rooms").read_text().replace("t_max = 400.0", "t_max = 10.0"))
+    assert main(["run", str(path), "--no-progress", "--out", str(tmp_path / "out")]) == 3
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["certificate"]["holds"] is False
+    assert list(summary["violations"]) == ["goal"]  # every bound held; only time ran out
+    assert summary["violations"]["goal"] == summary["certificate"]["final_position_error"] > 0
+    assert "violations: goal" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("scenario", ["nmpc_plan", "kinematic_two_rooms", "iwp-velocity"])
+def test_gif_where_nothing_animates_is_refused(scenario, tmp_path, capsys):
+    assert main(["run", scenario, "--gif", "--out", str(tmp_path / "out")]) == 2
+    assert "draws no animation" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_rerun_leaves_no_stale_animation_nor_a_killed_runs_staging_folder(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()  # fmt: skip
+    leftover = out / f".switchpot-staging-{dead}-x1y2"  # as a SIGKILLed run leaves it
+    leftover.mkdir(parents=True)
+    (out / "navigation.gif").write_bytes(b"GIF89a from an earlier run")
+    assert main(["run", "two_rooms", "--no-progress", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["limits.png", "map.png", "summary.json"]
+
+
+def test_codegen_without_a_c_compiler_is_refused_before_any_work(tmp_path, monkeypatch, capsys):
+    def no_work(*args, **kwargs):
+        raise AssertionError("compiled the model although no C compiler is there")
+
+    monkeypatch.setattr("switchpot.codegen.compile", no_work)
+    monkeypatch.setenv("PATH", str(tmp_path))  # cc, gcc, clang: none on it
+    monkeypatch.delenv("CC", raising=False)
+    assert main(["codegen", "unicycle", "--out", str(tmp_path / "c")]) == 2
+    assert "no C compiler found" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
+
+
+@pytest.mark.parametrize(
+    "example, old, new",
+    [
+        ("kinematic_two_rooms", "t_max = 400.0", "t_max = 5.0"),
+        ("pendulum_corridor", "duration = 200.0", "duration = 5.0"),
+        ("helicopter_room", "goal_yaw = 0.1745", "goal_yaw = 0.1745\nt_max = 5.0"),
+    ],
+)
+def test_every_failed_summary_lists_its_violations(example, old, new, tmp_path):
+    """Out of time before the goal: the run exits 3 and its summary names the goal (only)."""
+    import json
+
+    from switchpot import examples
+
+    text = examples.path(example).read_text()
+    assert old in text
+    path = tmp_path / f"{example}.toml"
+    path.write_text(text.replace(old, new))
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 3
+    certificate = json.loads((tmp_path / "out" / "summary.json").read_text())["certificate"]
+    assert certificate["holds"] is False
+    assert certificate["violations"] == ["goal"]

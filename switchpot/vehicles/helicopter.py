@@ -20,7 +20,7 @@ import numpy as np
 from scipy import optimize
 
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.models.errors import SwitchpotError
+from switchpot.models.errors import SwitchpotError, shown
 
 #: Compiled functions the trim needs from the model.
 REQUIRED_FUNCTIONS = ("body_force", "body_torque")
@@ -136,11 +136,11 @@ def hover_trim(
     missing += [p for p in ("m", "g") if p not in compiled.parameter_names]
     if missing:
         raise TrimError(
-            f"model {compiled.name!r} has no {missing}; hover_trim needs the compiled "
+            f"model {shown(compiled.name)} has no {missing}; hover_trim needs the compiled "
             "helicopter (codegen.compile(models.get('helicopter')))."
         )
     if not math.isfinite(yaw):
-        raise TrimError(f"yaw = {yaw!r} is not finite; give a heading in radians.")
+        raise TrimError(f"yaw = {shown(yaw)} is not finite; give a heading in radians.")
     params = dict(zip(compiled.parameter_names, compiled.parameter_values, strict=True))
     weight = float(params["m"] * params["g"])
 
@@ -177,7 +177,8 @@ def hover_trim(
     worst = float(np.abs(fun(x)[0]).max()) if np.all(np.isfinite(x)) else math.inf
     if not worst <= tol:
         raise TrimError(
-            f"hover trim of {compiled.name!r} at yaw = {yaw!r} rad did not converge: largest "
+            f"hover trim of {shown(compiled.name)} at yaw = {shown(yaw)} rad did not converge: "
+            f"largest "
             f"residual {worst:.3g} > tol = {tol:.3g} ({sol.message}). Check the parameters "
             "(can the rotors carry m g and balance the torques?) or loosen tol."
         )
@@ -191,7 +192,7 @@ def hover_trim(
     tilt = math.acos(max(-1.0, min(1.0, float(R_trim[2, 2]))))
     if abs(b) >= math.pi / 2 or tilt > max_tilt:
         raise TrimError(
-            f"hover trim of {compiled.name!r} converged to a root that is not a hover (a = "
+            f"hover trim of {shown(compiled.name)} converged to a root that is not a hover (a = "
             f"{a:.3g}, b = {b:.3g}, roll = {roll:.3g}, pitch = {pitch:.3g} rad, tilt "
             f"{math.degrees(tilt):.1f} deg > max_tilt = {math.degrees(max_tilt):.1f} deg); "
             "check the lever arms and rotor torque coefficients (can the tail rotor balance "

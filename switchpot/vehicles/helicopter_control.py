@@ -51,7 +51,7 @@ from switchpot.errors import (
     UnreachableGoalError,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
 from switchpot.planner import BubbleChain, densify_chain, plan_bubbles
 from switchpot.simulate import ClosedLoop, closed_loop
 from switchpot.vehicles.helicopter import HoverTrim, hover_trim
@@ -175,13 +175,13 @@ class HeliControlParameters:
         for name in positive:
             value = float(getattr(self, name))
             if not (math.isfinite(value) and value > 0.0):
-                raise InvalidParameterError(f"{name} must be finite and > 0, got {value!r}.")
+                raise InvalidParameterError(f"{name} must be finite and > 0, got {shown(value)}.")
         if not 0.0 < self.lambda_u <= 1.0:
-            raise InvalidParameterError(f"lambda_u must lie in (0, 1], got {self.lambda_u!r}.")
+            raise InvalidParameterError(f"lambda_u must lie in (0, 1], got {shown(self.lambda_u)}.")
         if not 0.0 < self.beta_h < 1.0:
-            raise InvalidParameterError(f"beta_h must lie in (0, 1), got {self.beta_h!r}.")
+            raise InvalidParameterError(f"beta_h must lie in (0, 1), got {shown(self.beta_h)}.")
         if not 0.0 < self.delta_sq <= 1.0:
-            raise InvalidParameterError(f"delta_sq must lie in (0, 1], got {self.delta_sq!r}.")
+            raise InvalidParameterError(f"delta_sq must lie in (0, 1], got {shown(self.delta_sq)}.")
         for name in ("hlc_iterations", "llc_iterations"):
             if int(getattr(self, name)) < 1:
                 raise InvalidParameterError(f"{name} must be >= 1.")
@@ -399,7 +399,7 @@ class HelicopterController:
         missing = [f for f in need if f not in self.compiled.functions]
         if missing:
             raise HelicopterControlError(
-                f"model {self.compiled.name!r} lacks the compiled functions {missing}; pass "
+                f"model {shown(self.compiled.name)} lacks the compiled functions {missing}; pass "
                 "codegen.compile(models.get('helicopter'))."
             )
 
@@ -767,7 +767,7 @@ class HelicopterController:
         """
         if actuation not in ("rotor", "torque"):
             raise InvalidParameterError(
-                f"actuation must be 'rotor' or 'torque', got {actuation!r}."
+                f"actuation must be 'rotor' or 'torque', got {shown(actuation)}."
             )
         x, theta = ca.SX.sym("x", 18), ca.SX.sym("theta", 13)
         R_r = ca.reshape(theta[0:9], 3, 3)
@@ -1501,14 +1501,16 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
         clearance = path.scene.clearance(run.position_map)
         out["min_clearance_margin_m"] = float((clearance - path.half_length).min())
         out["collision"] = bool(clearance.min() <= path.half_length)
-    out["holds"] = bool(
-        out["reached"]
-        and not out["left_bubble"]
-        and not out.get("collision", False)
-        and out["inputs_within_limits"]
-        and out["tilt_within_bound"]
-        and out["W_path_drops_at_switches"]
-    )
+    checks = {
+        "goal": out["reached"],
+        "left_bubble": not out["left_bubble"],
+        "collision": not out.get("collision", False),
+        "inputs": out["inputs_within_limits"],
+        "tilt": out["tilt_within_bound"],
+        "W_path_drops": out["W_path_drops_at_switches"],
+    }
+    out["holds"] = bool(all(checks.values()))
+    out["violations"] = [name for name, ok in checks.items() if not ok]
     return out
 
 
@@ -1607,14 +1609,16 @@ class HeliPathSettings:
                 or not math.isfinite(value)
                 or not ok(value)
             ):
-                raise InvalidParameterError(f"HeliPathSettings.{name} = {value!r} must be {what}.")
+                raise InvalidParameterError(
+                    f"HeliPathSettings.{name} = {shown(value)} must be {what}."
+                )
         for name, low in (("samples", 4), ("seed", 0)):
             value = getattr(self, name)
             if value is None and name == "samples":
                 continue
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
                 raise InvalidParameterError(
-                    f"HeliPathSettings.{name} = {value!r} must be a whole number >= {low}."
+                    f"HeliPathSettings.{name} = {shown(value)} must be a whole number >= {low}."
                 )
 
     def plan(self) -> dict[str, Any]:
@@ -1779,7 +1783,7 @@ def run_heli_scenario(
     from switchpot import codegen, models
     if name not in SCENARIOS:
         raise HelicopterControlError(
-            f"unknown helicopter scenario {name!r}; choose one of {list(SCENARIOS)}."
+            f"unknown helicopter scenario {shown(name)}; choose one of {list(SCENARIOS)}."
         )
     if name == "heli-path":
         scene, start, goal = default_path_problem()

@@ -104,6 +104,7 @@ from switchpot.errors import (
 )
 from switchpot.geometry import Scene
 from switchpot.models import wheeled_pendulum_feedback as feedback
+from switchpot.models.errors import shown
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import BubbleChain
 from switchpot.potentials import safe_norm, wrap_angle
@@ -218,7 +219,7 @@ def check_pitch_limit(alpha_m: float) -> float:
     a = float(alpha_m)
     if not (math.isfinite(a) and 0.0 < a < math.pi / 2):
         raise PitchLimitError(
-            f"pitch limit alpha_m = {alpha_m!r} rad ({math.degrees(a):.4g} deg) must lie in "
+            f"pitch limit alpha_m = {shown(alpha_m)} rad ({math.degrees(a):.4g} deg) must lie in "
             "(0, pi/2): at |alpha| = pi/2 the body is horizontal and the pitch no longer "
             "controls the acceleration; use e.g. pi/9 (20 deg) or pi/4 (45 deg)."
         )
@@ -424,7 +425,7 @@ class LowerLevelGains:
             d, k = getattr(self, damping), getattr(self, stiffness)
             if d < 2.0 * math.sqrt(k) * (1.0 - 1e-12):
                 raise PendulumControlError(
-                    f"LowerLevelGains.{damping} = {d!r} must be >= 2 sqrt({stiffness}) = "
+                    f"LowerLevelGains.{damping} = {shown(d)} must be >= 2 sqrt({stiffness}) = "
                     f"{2.0 * math.sqrt(k):.6g} 1/s (critically or over-damped)."
                 )
 
@@ -452,7 +453,9 @@ def _check_gains(
                 or not math.isfinite(value)
                 or not ok(value)
             ):
-                raise PendulumControlError(f"{name}.{field} = {value!r} must be finite and {what}.")
+                raise PendulumControlError(
+                    f"{name}.{field} = {shown(value)} must be finite and {what}."
+                )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -581,11 +584,11 @@ class PositionGains:
         )  # fmt: skip
         if not self.sigma > 1.0:  # also refuses nan
             raise PendulumControlError(
-                f"PositionGains.sigma = {self.sigma!r} must be > 1 (the potential (4.73))."
+                f"PositionGains.sigma = {shown(self.sigma)} must be > 1 (the potential (4.73))."
             )
         if not isinstance(self.lower, LowerLevelGains):
             raise PendulumControlError(
-                f"PositionGains.lower = {self.lower!r}: give a LowerLevelGains."
+                f"PositionGains.lower = {shown(self.lower)}: give a LowerLevelGains."
             )
 
     @property
@@ -612,7 +615,7 @@ def max_potential_slope(sigma: float) -> float:
         ``sigma <= 1``.
     """
     if not sigma > 1.0:
-        raise InfeasibleGainError(f"sigma = {sigma!r} must be > 1 in (4.73).")
+        raise InfeasibleGainError(f"sigma = {shown(sigma)} must be > 1 in (4.73).")
     return 2.0 / (sigma - 1.0)
 
 

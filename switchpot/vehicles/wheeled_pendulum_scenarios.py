@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike
 
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
@@ -250,12 +250,13 @@ class CrossingSettings:
             _check_number(self, "radius_cap", lambda v: v > self.robot_radius, "> robot_radius [m]")
         if self.decision_period < self.dt:
             raise InvalidParameterError(
-                f"CrossingSettings.decision_period = {self.decision_period!r} s is shorter than "
-                f"the RK4 step dt = {self.dt!r} s."
+                f"CrossingSettings.decision_period = {shown(self.decision_period)} s is shorter "
+                f"than "
+                f"the RK4 step dt = {shown(self.dt)} s."
             )
         if not isinstance(self.centre_path, bool):
             raise InvalidParameterError(
-                f"CrossingSettings.centre_path = {self.centre_path!r}: give True or False."
+                f"CrossingSettings.centre_path = {shown(self.centre_path)}: give True or False."
             )
         for name, low in (("plan_samples", 3), ("plan_seed", 0)):
             value = getattr(self, name)
@@ -263,7 +264,7 @@ class CrossingSettings:
                 continue
             if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
                 raise InvalidParameterError(
-                    f"CrossingSettings.{name} = {value!r} must be a whole number >= {low}."
+                    f"CrossingSettings.{name} = {shown(value)} must be a whole number >= {low}."
                 )
 
     def simulation(self) -> dict[str, Any]:
@@ -286,7 +287,7 @@ def _check_number(settings: CrossingSettings, name: str, ok, what: str) -> None:
         or not math.isfinite(value)
         or not ok(value)
     ):
-        raise InvalidParameterError(f"CrossingSettings.{name} = {value!r} must be {what}.")
+        raise InvalidParameterError(f"CrossingSettings.{name} = {shown(value)} must be {what}.")
 
 
 def run_crossing(
@@ -385,7 +386,10 @@ def run_crossing(
         # the robot's centre stayed in its active bubble at every sample
         "contained": bool(containment >= 0.0),
     }
-    certificate["holds"] = all(certificate.values())
+    names = {"goal_reached": "goal", "alpha_within_limit": "pitch", "collision_free": "collision",
+             "contained": "left_bubble"}  # fmt: skip
+    certificate["violations"] = [names[name] for name, ok in certificate.items() if not ok]
+    certificate["holds"] = not certificate["violations"]
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     _save(
@@ -448,7 +452,7 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
     """
     if name not in SCENARIOS:
         raise UnknownScenarioError(
-            f"unknown scenario {name!r}; the pendulum scenarios are {', '.join(SCENARIOS)}."
+            f"unknown scenario {shown(name)}; the pendulum scenarios are {', '.join(SCENARIOS)}."
         )
     out_dir = Path(out_dir)
     if name == "iwp-maze":

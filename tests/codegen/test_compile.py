@@ -33,7 +33,7 @@ def test_unicycle_B_function(rng):
     expected = p.rw / 2 * np.array([[1, 1 / p.bw], [1, -1 / p.bw]])
     q = rng.uniform(-3, 3, 3)
     np.testing.assert_allclose(np.array(compiled.B(q)), expected, rtol=1e-14)
-    assert compiled.functions["B"] is compiled.B
+    assert compiled.B.function is compiled.functions["B"]  # checked, the same function
 
 
 def test_parametric_functions_sweep_without_regenerating(rng, tmp_path):
@@ -127,3 +127,71 @@ def test_compile_of_something_else_than_a_model_says_what_to_pass(wrong):
         codegen.compile(wrong)
     if wrong == "unicycle":
         assert "switchpot.models.get('unicycle')" in str(error.value)
+
+
+def _swap_dynamics(source, target, tmp_path, *, rehash: bool) -> None:
+    """Put ``source``'s compiled dynamics file into ``target``'s cache entry."""
+    import hashlib
+    import json
+    import shutil
+
+    entry_from = tmp_path / f"{source.name}-{source.key}"
+    entry_to = tmp_path / f"{target.name}-{target.key}"
+    shutil.copy(entry_from / "baked.dynamics.casadi", entry_to / "baked.dynamics.casadi")
+    if rehash:  # a consistent-looking entry: the hash now matches the wrong file
+        meta = json.loads((entry_to / "meta.json").read_text())
+        data = (entry_to / "baked.dynamics.casadi").read_bytes()
+        meta["sha256"]["baked.dynamics.casadi"] = hashlib.sha256(data).hexdigest()
+        (entry_to / "meta.json").write_text(json.dumps(meta))
+
+
+@pytest.mark.parametrize(
+    "other, rehash",
+    [
+        (("unicycle", {"m": 20.0}), False),  # same signature, another robot: only the hash sees
+        (("tricycle", {}), False),
+        (("tricycle", {}), True),  # hash made to match: the shapes do not fit the unicycle
+    ],
+    ids=["heavier-unicycle", "tricycle", "tricycle-rehashed"],
+)
+def test_a_wrong_cache_file_is_detected_and_rebuilt(other, rehash, tmp_path):
+    unicycle = codegen.compile(models.get("unicycle"), cache_dir=tmp_path)
+    wrong = codegen.compile(models.get(other[0], **other[1]), cache_dir=tmp_path)
+    _swap_dynamics(wrong, unicycle, tmp_path, rehash=rehash)
+    x, u = [0.1, 0.2, 0.3, 0.4, 0.5], [0.7, -0.2]
+    again = codegen.compile(models.get("unicycle"), cache_dir=tmp_path)
+    assert not again.from_cache  # not trusted: derived again
+    assert np.array_equal(np.array(again.dynamics(x, u)), np.array(unicycle.dynamics(x, u)))
+    fixed = codegen.compile(models.get("unicycle"), cache_dir=tmp_path)
+    assert fixed.from_cache  # the entry was rewritten whole
+    assert np.array_equal(np.array(fixed.dynamics(x, u)), np.array(unicycle.dynamics(x, u)))
+
+
+def test_compiled_functions_refuse_numeric_arguments_of_the_wrong_size():
+    cm = compiled_model("unicycle")
+    x = [0.0, 0.0, 0.3, 0.1, 0.0]
+    with pytest.raises(codegen.ArgumentShapeError, match=r"u has 1 entry, expected 2 \(tau_r, "):
+        cm.dynamics(x, [0.2])  # CasADi alone would drive both wheels with 0.2 N m
+    with pytest.raises(codegen.ArgumentShapeError, match="x has 4 entries, expected 5"):
+        cm.dynamics(x[:4], [0.2, 0.1])
+    with pytest.raises(codegen.ArgumentShapeError, match="not numbers"):
+        cm.dynamics(x, ["a", "b"])
+    with pytest.raises(codegen.ArgumentShapeError, match="no argument 'w'"):
+        cm.dynamics(x=x, w=[0.2, 0.1])
+    # right sizes, keywords, and symbolic arguments behave as CasADi's own function
+    expected = np.array(cm.functions["dynamics"](x, [0.2, 0.1]))
+    assert np.array_equal(np.array(cm.dynamics(x, [0.2, 0.1])), expected)
+    assert np.array_equal(np.array(cm.dynamics(x=x, u=[0.2, 0.1])["xdot"]), expected)
+    import casadi as ca
+
+    xs, us = ca.SX.sym("x", 5), ca.SX.sym("u", 2)
+    graph = ca.Function("g", [xs, us], [cm.dynamics(xs, us)])
+    assert np.array_equal(np.array(graph(x, [0.2, 0.1])), expected)
+    assert cm.dynamics.n_in() == 2 and cm.B.function is cm.functions["B"]
+
+
+def test_parameter_vector_applies_the_parameter_sets_checks():
+    cm = compiled_model("unicycle")
+    with pytest.raises(models.InvalidParameterError, match="m = -1.0 must be > 0"):
+        cm.parameter_vector(m=-1.0)
+    assert cm.parameter_vector(m=20.0)[cm.parameter_names.index("m")] == 20.0

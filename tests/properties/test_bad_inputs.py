@@ -169,7 +169,7 @@ def test_experiment_refuses_bad_task_lists():
 
 
 def test_an_infeasible_start_names_the_problem(navigator):
-    with pytest.raises(NavigationError, match=r"clearance .* < .*(Ro|smallest adaptive bubble)"):
+    with pytest.raises(NavigationError, match=r"the start \(2, 1\) lies inside an obstacle"):
         navigator.run([2.0, 1.0, 0.0], GOOD_GOAL)  # on wall A
     with pytest.raises(NavigationError, match="infeasible"):
         navigator.run([0.8, 0.8, 0.0, 0.5, 0.0], GOOD_GOAL)  # too fast for any bubble
@@ -594,3 +594,14 @@ def test_faulty_experiment_settings_are_our_errors():
         {"faults": Faults(obstacle=InjectedObstacle(1.0)), "speed_time_constant": math.nan},
     ):
         assert ours(ExperimentSettings, **bad) is not None
+
+
+def test_numpy_values_read_as_plain_numbers_in_messages():
+    from switchpot.models.errors import InvalidParameterError, shown
+    from switchpot.switching import NavigationSettings
+
+    with pytest.raises(InvalidParameterError) as error:
+        NavigationSettings(kp_fraction=np.float64(-0.25))
+    assert "kp_fraction = -0.25 must be in (0, 1)" in str(error.value)
+    assert "np." not in str(error.value)
+    assert shown(np.array([1.0, 2.0])) == "[1.0, 2.0]" and shown("A") == "'A'"

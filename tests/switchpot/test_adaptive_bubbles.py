@@ -221,8 +221,13 @@ def test_adaptive_settings_are_validated():
 def test_start_too_close_for_the_smallest_bubble_is_refused():
     from switchpot.switching import NavigationError
 
-    with pytest.raises(NavigationError, match="smallest adaptive bubble"):
-        navigator(NARROW).run([2.0 - 0.2, 0.5, 0.0], GOAL)  # 0.2 m from the wall
+    # 0.21 m from the wall: more than Ri (0.203 m), less than the smallest bubble (0.223 m)
+    with pytest.raises(NavigationError, match="smallest adaptive bubble.*bubble_min_fraction"):
+        navigator(NARROW).run([2.0 - 0.21, 0.5, 0.0], GOAL)
+    # 0.2 m: the robot itself would overlap the wall, which no bubble setting can change
+    with pytest.raises(NavigationError, match="less than the robot's radius") as error:
+        navigator(NARROW).run([2.0 - 0.2, 0.5, 0.0], GOAL)
+    assert "bubble_min_fraction" not in str(error.value)
 
 
 def test_goal_too_close_for_the_final_bubble_is_refused():

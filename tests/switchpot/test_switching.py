@@ -171,3 +171,46 @@ def test_a_robot_that_makes_no_progress_is_stopped_and_reported_as_stalled():
     with pytest.raises(NoPathError):
         navigate(dataclasses.replace(scenario, settings=fixed))
     assert navigate(scenario).certificate.holds
+
+
+@pytest.mark.parametrize(
+    "point, message",
+    [
+        ([1.0, 1.7], r"the start \(1, 1.7\) lies inside an obstacle \(clearance -0.25 m\)"),
+        ([5.0, 0.6], r"the start \(5, 0.6\) lies outside the map's bounds \(0, 0\) to \(4, 2.4\)"),
+        ([-0.1, 0.6], r"outside the map's bounds"),
+    ],
+)
+def test_a_start_inside_an_obstacle_or_off_the_map_is_named_as_such(point, message):
+    from switchpot.examples import path
+    from switchpot.scenario import load_scenario
+
+    scenario = load_scenario(path("two_rooms"))
+    start = scenario.start.copy()
+    start[:2] = point
+    model = compiled_model("unicycle")
+    with pytest.raises(NavigationError, match=message) as error:
+        UnicycleNavigator(model, scenario.scene).run(start, scenario.goal)
+    assert "bubble_min_fraction" not in str(error.value) and "np.float64" not in str(error.value)
+
+
+@pytest.mark.parametrize("bubble_size, fix", [("adaptive", "bubble_min_fraction"),
+                                              ("fixed", 'bubble_size = "adaptive"')])  # fmt: skip
+def test_no_path_advice_names_what_a_navigation_file_can_change(bubble_size, fix):
+    from switchpot.errors import NoPathError
+    from switchpot.examples import path
+    from switchpot.scenario import load_scenario
+
+    scenario = load_scenario(path("two_rooms"))
+    from switchpot.geometry import Segment
+
+    walled = Scene.from_obstacles(  # the door closed: a wall across the whole room
+        [Segment([2.0, 0.0], [2.0, 2.4])], bounds=scenario.scene.bounds
+    )
+    settings = NavigationSettings(bubble_size=bubble_size)
+    with pytest.raises(NoPathError, match="no path") as error:
+        UnicycleNavigator(compiled_model("unicycle"), walled, settings=settings).run(
+            scenario.start, scenario.goal
+        )
+    message = str(error.value)
+    assert fix in message and "samples" not in message and "delta_offset" not in message
