@@ -61,35 +61,50 @@ class CheckedFunction:
     def __init__(self, function: ca.Function, names: Mapping[str, Sequence[str]]) -> None:
         self.function = function
         self._names = names  # argument name -> entry names (states, inputs), where known
+        # asked of CasADi once: each query is a call through SWIG
+        self._arguments = [
+            (function.name_in(i), function.numel_in(i)) for i in range(function.n_in())
+        ]
+        self._sizes = dict(self._arguments)
 
     def __call__(self, *args: object, **kwargs: object) -> object:
-        f = self.function
-        given = dict(zip((f.name_in(i) for i in range(f.n_in())), args, strict=False))
-        given.update(kwargs)
-        if not any(isinstance(a, ca.SX | ca.MX) for a in given.values()):
-            for name, value in given.items():
-                self._check(name, value)
-        return f(*args, **kwargs)
+        symbolic = (ca.SX, ca.MX)
+        if not any(isinstance(a, symbolic) for a in args) and not any(
+            isinstance(a, symbolic) for a in kwargs.values()
+        ):
+            for (name, expected), value in zip(self._arguments, args, strict=False):
+                self._check(name, expected, value)
+            for name, value in kwargs.items():
+                if name not in self._sizes:
+                    raise ArgumentShapeError(
+                        f"{self.function.name()}() has no argument {name!r}; its arguments are "
+                        f"{list(self._sizes)}."
+                    )
+                self._check(name, self._sizes[name], value)
+        return self.function(*args, **kwargs)
 
-    def _check(self, name: str, value: object) -> None:
-        f = self.function
-        if name not in f.name_in():
-            raise ArgumentShapeError(
-                f"{f.name()}() has no argument {shown(name)}; its arguments are {f.name_in()}."
-            )
-        expected = f.numel_in(f.index_in(name))
-        try:
-            count = int(np.asarray(value, dtype=float).size)
-        except (TypeError, ValueError):
-            raise ArgumentShapeError(
-                f"{f.name()}(): {name} = {shown(value)} is not numbers; give {expected} values."
-            ) from None
+    def _check(self, name: str, expected: int, value: object) -> None:
+        if isinstance(value, np.ndarray):
+            count = value.size
+        elif isinstance(value, float | int):
+            count = 1
+        elif isinstance(value, ca.DM):
+            count = value.numel()
+        else:
+            try:
+                count = int(np.asarray(value, dtype=float).size)
+            except (TypeError, ValueError):
+                raise ArgumentShapeError(
+                    f"{self.function.name()}(): {name} = {value!r} is not numbers; give "
+                    f"{expected} values."
+                ) from None
         if count != expected:
             entries = self._names.get(name)
             what = f" ({', '.join(entries)})" if entries else ""
             raise ArgumentShapeError(
-                f"{f.name()}(): {name} has {count} entr{'y' if count == 1 else 'ies'}, expected "
-                f"{expected}{what}; CasADi would broadcast a single value to all of them."
+                f"{self.function.name()}(): {name} has {count} entr{'y' if count == 1 else 'ies'}, "
+                f"expected {expected}{what}; CasADi would broadcast a single value to all of "
+                "them."
             )
 
     def __getattr__(self, item: str) -> object:
@@ -160,8 +175,12 @@ class CompiledModel:
         return len(self.input_names)
 
     def _checked(self, function: ca.Function) -> CheckedFunction:
-        names = {"x": self.state_names, "u": self.input_names, "p": self.parameter_names}
-        return CheckedFunction(function, names)
+        # one wrapper per function, kept (the dataclass is frozen: its __dict__ is not)
+        wrappers = self.__dict__.setdefault("_checked_functions", {})
+        if function.name() not in wrappers:
+            names = {"x": self.state_names, "u": self.input_names, "p": self.parameter_names}
+            wrappers[function.name()] = CheckedFunction(function, names)
+        return wrappers[function.name()]
 
     def __getattr__(self, item: str) -> CheckedFunction:
         functions = self.__dict__.get("functions", {})

@@ -165,6 +165,7 @@ def test_pendulum_file_crosses_the_corridor_within_its_pitch_limit(tmp_path, cap
         "alpha_within_limit": True,
         "collision_free": True,
         "contained": True,
+        "violations": [],
         "holds": True,
     }
     assert run["max_abs_alpha_deg"] <= run["alpha_m_deg"] == pytest.approx(20.0, abs=0.01)
