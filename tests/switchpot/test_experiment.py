@@ -29,9 +29,9 @@ from switchpot.experiment import (
     cast_rays_in_scene,
     experiment_problem,
     multi_robot_problem,
-    run_experiment_scenario,
     sensed_obstacles,
 )
+from switchpot.experiment_jobs import run_experiment_scenario
 from switchpot.geometry import Scene
 from switchpot.kinematic import KinematicNavigator, KinematicSettings, kinematic_problem
 from switchpot.switching import NavigationError, UnicycleNavigator

@@ -37,12 +37,12 @@ from switchpot.vehicles.helicopter_control import (
     kt_upper_bound,
     plan_heli_path,
     rotation_angle,
-    run_heli_scenario,
     s_delta,
     simulate_attitude,
     tilt_limit,
     vr_of,
 )
+from switchpot.vehicles.helicopter_jobs import run_heli_scenario
 from tests.conftest import compiled_model
 
 P0 = HeliControlParameters()
