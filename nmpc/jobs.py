@@ -60,8 +60,8 @@ class PlanJobSettings:
         value = self.perturbation
         if isinstance(value, bool) or not isinstance(value, int | float) or not -1 < value < 1:
             raise ProblemDefinitionError(
-                f"PlanJobSettings.perturbation = {shown(value)} must be a relative error in (-1, "
-                f"1)."
+                f"PlanJobSettings.perturbation = {shown(value)} must be a "
+                "relative error in (-1, 1)."
             )
 
 

@@ -155,8 +155,8 @@ class UnicycleControlParameters:
                 values = ()
             if len(values) != 3 or not all(math.isfinite(v) for v in values):
                 raise InvalidParameterError(
-                    f"alpha_hat_{kind} = {shown(schedule)} must be three finite numbers (a0, a1, "
-                    f"k)."
+                    f"alpha_hat_{kind} = {shown(schedule)} must be three finite "
+                    "numbers (a0, a1, k)."
                 )
             # a tuple of floats whatever was given (a list would make the frozen dataclass
             # unhashable)
@@ -244,8 +244,8 @@ UNICYCLE_CONTROL_TABLE_3_1 = UnicycleControlParameters()
 def _kind(kind: str) -> str:
     if kind not in ("A", "B"):
         raise SwitchpotError(
-            f"unknown unicycle controller {shown(kind)}; choose 'A' (to the centre) or 'B' "
-            f"(heading)."
+            f"unknown unicycle controller {shown(kind)}; choose 'A' (to the "
+            "centre) or 'B' (heading)."
         )
     return kind
 

@@ -657,8 +657,7 @@ class Faults:
             if len(limits) != 2 or not all(math.isfinite(v) and v > 0 for v in limits):
                 raise InvalidParameterError(
                     f"Faults.setpoint_limits = {shown(self.setpoint_limits)} must be (v_lim, "
-                    f"w_lim), "
-                    "both finite and > 0 [m/s, rad/s]."
+                    "w_lim), both finite and > 0 [m/s, rad/s]."
                 )
             object.__setattr__(self, "setpoint_limits", limits)
         if self.obstacle is not None and not isinstance(self.obstacle, InjectedObstacle):
@@ -820,8 +819,7 @@ class ExperimentSettings:
         if not (math.isfinite(self.reservation_margin) and self.reservation_margin >= 0):
             raise InvalidParameterError(
                 f"ExperimentSettings.reservation_margin = {shown(self.reservation_margin)} must "
-                f"be a "
-                "finite distance >= 0 m."
+                "be a finite distance >= 0 m."
             )
         for name in ("explained_tolerance", "join_distance", "memory"):
             if not getattr(self, name) >= 0:
@@ -842,8 +840,7 @@ class ExperimentSettings:
         if not (math.isfinite(self.speed_time_constant) and self.speed_time_constant >= 0):
             raise InvalidParameterError(
                 f"ExperimentSettings.speed_time_constant = {shown(self.speed_time_constant)} must "
-                f"be "
-                ">= 0 s (0: exact set-point following)."
+                "be >= 0 s (0: exact set-point following)."
             )
         if self.faults.dynamic_plant and not self.speed_time_constant > 0:
             raise InvalidParameterError(
@@ -852,8 +849,8 @@ class ExperimentSettings:
             )
         if self.bubble_axis not in ("target", "step"):
             raise InvalidParameterError(
-                f"ExperimentSettings.bubble_axis = {shown(self.bubble_axis)}: choose 'target' or "
-                f"'step'."
+                f"ExperimentSettings.bubble_axis = {shown(self.bubble_axis)}: "
+                "choose 'target' or 'step'."
             )
         ratio = self.decision_period / self.sample_period
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -921,8 +918,7 @@ class RobotTask:
             if v.shape != (3,) or not np.isfinite(v).all():
                 raise InvalidParameterError(
                     f"RobotTask {shown(self.name)}: {label} = {shown(value)} must be (x, y, "
-                    f"theta), three "
-                    "finite numbers [m, m, rad]."
+                    "theta), three finite numbers [m, m, rad]."
                 )
 
 
@@ -1564,8 +1560,8 @@ class Experiment:
                 gap = float(np.hypot(*(centres[i] - centres[j])) - radii[i] - radii[j])
                 if gap < s.reservation_margin:
                     raise NavigationError(
-                        f"robots {shown(a)} and {shown(b)} start with bubbles {gap:.3f} m apart, "
-                        f"less than "
+                        f"robots {shown(a)} and {shown(b)} start with bubbles "
+                        f"{gap:.3f} m apart, less than "
                         f"ExperimentSettings.reservation_margin = {s.reservation_margin} m: start "
                         f"them at least 2 Ro + margin = {2 * p.Ro + s.reservation_margin:.3f} m "
                         "apart, or lower the margin."
@@ -1573,8 +1569,8 @@ class Experiment:
                 gap = float(np.hypot(*(goals[i] - goals[j])) - 2 * p.Ro)
                 if gap < s.reservation_margin:
                     raise NavigationError(
-                        f"the goals of robots {shown(a)} and {shown(b)} are closer than 2 Ro + "
-                        f"margin = "
+                        f"the goals of robots {shown(a)} and {shown(b)} are closer "
+                        "than 2 Ro + margin = "
                         f"{2 * p.Ro + s.reservation_margin:.3f} m: with reserve_bubbles the one "
                         "that arrives second could never enter its goal bubble. Move the goals "
                         "apart or switch the reservation off."

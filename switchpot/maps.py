@@ -110,8 +110,8 @@ def _check_common(n: int, size: float, coverage: float, robot_radius: float) -> 
         raise InvalidParameterError(f"size must be finite and > 0 (m), got {shown(size)}.")
     if not (0.0 < coverage < 0.7):
         raise InvalidParameterError(
-            f"coverage must lie in (0, 0.7), got {shown(coverage)}; denser fields leave no free "
-            f"space."
+            f"coverage must lie in (0, 0.7), got {shown(coverage)}; denser fields "
+            "leave no free space."
         )
     if not (math.isfinite(robot_radius) and robot_radius > 0.0):
         raise InvalidParameterError(f"robot_radius must be > 0 (m), got {shown(robot_radius)}.")

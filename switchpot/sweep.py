@@ -208,14 +208,13 @@ class RandomSceneSettings:
             )
         if not (0 < self.coverage[0] <= self.coverage[1] < 0.7):
             raise SweepError(
-                f"RandomSceneSettings.coverage = {shown(self.coverage)} needs 0 < low <= high < "
-                f"0.7."
+                f"RandomSceneSettings.coverage = {shown(self.coverage)} needs 0 "
+                "< low <= high < 0.7."
             )
         if not (math.isfinite(self.clearance_margin) and self.clearance_margin > 1.0):
             raise SweepError(
                 f"RandomSceneSettings.clearance_margin = {shown(self.clearance_margin)} must be > "
-                f"1 "
-                "(start and goal need a clearance of at least Ro)."
+                "1 (start and goal need a clearance of at least Ro)."
             )
 
 
@@ -529,8 +528,8 @@ def parse_spec(
                 )
             if int(count) > MAX_RANDOM_SCENES:
                 raise SweepError(
-                    f"sweep spec item {shown(item)}: at most random:{MAX_RANDOM_SCENES} in one "
-                    f"sweep "
+                    f"sweep spec item {shown(item)}: at most "
+                    f"random:{MAX_RANDOM_SCENES} in one sweep "
                     f"(a typo? {int(count):,} scenes would take years); split a larger study "
                     "into sweeps with different --seed values."
                 )

@@ -231,15 +231,14 @@ class NavigationSettings:
             )
         if not 0.0 < self.bubble_min_fraction <= 1.0:
             raise InvalidParameterError(
-                f"NavigationSettings.bubble_min_fraction = {shown(self.bubble_min_fraction)} must "
-                f"be "
+                "NavigationSettings.bubble_min_fraction = "
+                f"{shown(self.bubble_min_fraction)} must be "
                 "in (0, 1]: the smallest adaptive bubble's free radius as a fraction of Ro - Ri."
             )
         if not 0.0 <= self.bubble_preference <= 1.0:
             raise InvalidParameterError(
                 f"NavigationSettings.bubble_preference = {shown(self.bubble_preference)} must be "
-                f"in "
-                "[0, 1]."
+                "in [0, 1]."
             )
         for name, allowed in (
             ("plan_for", ("bubble", "robot")),
@@ -255,8 +254,7 @@ class NavigationSettings:
         if not 0.0 < self.kp_fraction < 1.0:
             raise InvalidParameterError(
                 f"NavigationSettings.kp_fraction = {shown(self.kp_fraction)} must be in (0, 1): "
-                f"the "
-                "ends of the Kp interval are excluded by (2.24) and (2.46)."
+                "the ends of the Kp interval are excluded by (2.24) and (2.46)."
             )
         ratio = self.decision_period / self.dt
         if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:

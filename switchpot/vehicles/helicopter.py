@@ -177,8 +177,8 @@ def hover_trim(
     worst = float(np.abs(fun(x)[0]).max()) if np.all(np.isfinite(x)) else math.inf
     if not worst <= tol:
         raise TrimError(
-            f"hover trim of {shown(compiled.name)} at yaw = {shown(yaw)} rad did not converge: "
-            f"largest "
+            f"hover trim of {shown(compiled.name)} at yaw = {shown(yaw)} rad did "
+            "not converge: largest "
             f"residual {worst:.3g} > tol = {tol:.3g} ({sol.message}). Check the parameters "
             "(can the rotors carry m g and balance the torques?) or loosen tol."
         )

@@ -251,8 +251,7 @@ class CrossingSettings:
         if self.decision_period < self.dt:
             raise InvalidParameterError(
                 f"CrossingSettings.decision_period = {shown(self.decision_period)} s is shorter "
-                f"than "
-                f"the RK4 step dt = {shown(self.dt)} s."
+                f"than the RK4 step dt = {shown(self.dt)} s."
             )
         if not isinstance(self.centre_path, bool):
             raise InvalidParameterError(
