@@ -268,15 +268,13 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
     from switchpot import nmpc
     from switchpot.outputs import write_atomically
 
-    misplaced = (
-        [name for name, value in (("SCENARIO", args.scenario),) if value is not None]
+    # arguments of the other action: given (not None), they would be silently ignored
+    other = (
+        {"SCENARIO": args.scenario}
         if args.action == "iwp"
-        else [
-            option
-            for option, value in (("--goal", args.goal), ("--check-points", args.check_points))
-            if value is not None
-        ]
+        else {"--goal": args.goal, "--check-points": args.check_points}
     )
+    misplaced = [name for name, value in other.items() if value is not None]
     if misplaced:
         raise SwitchpotError(
             f"{' and '.join(misplaced)} do(es) not apply to `nmpc {args.action}`: SCENARIO is for "
