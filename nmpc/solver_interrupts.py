@@ -33,6 +33,12 @@ def signals_after_solve() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    # a signal that came before, and whose exception compiled code lost (CasADi's SWIG overload
+    # resolution clears errors), ends the run here rather than after the whole loop: the command
+    # line's handler shows what it received (switchpot.interrupts.signals_as_exceptions)
+    lost = getattr(signal.getsignal(signal.SIGINT), "received", None)
+    if lost:
+        _deliver(lost[0], signal.getsignal(lost[0]))
     caught: list[int] = []
 
     def note(signum: int, frame: object) -> None:
@@ -44,6 +50,10 @@ def signals_after_solve() -> Iterator[None]:
         yield
     except _SolveInterrupted:
         pass  # the signal came between CasADi's checks, in Python code of the block
+    except Exception:
+        if not caught:
+            raise
+        # CasADi turned the interrupt into an error of its own: the interrupt is what happened
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)

@@ -656,6 +656,7 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
         with interrupts.signals_as_exceptions() as received:
             try:
                 code = args.run(args)
+                interrupts.raise_if_pending()  # a signal whose exception compiled code lost
             except Exception as exc:
                 if received:  # compiled code wrapped the interrupt in an error of its own
                     raise interrupts.interrupt_for(received[0]) from exc
@@ -688,7 +689,9 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
 
 def console() -> None:
     """The ``switchpot`` console script: :func:`main`, then exit with its code."""
-    sys.exit(main(restore_signals=False))
+    code = main(restore_signals=False)
+    interrupts.ignore_further()  # its outputs are complete: a signal now must not kill it by -15
+    sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -47,6 +47,9 @@ def signals_as_exceptions() -> Iterator[list[int]]:
         received.append(signum)
         raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
+    # the handler shows what it got, so that code that cannot import this module (the NMPC
+    # solver's own signal guard) can tell a lost interrupt too: see raise_if_pending
+    handler.received = received  # type: ignore[attr-defined]
     previous = current_handlers()
     for s in SIGNALS:
         signal.signal(s, handler)
@@ -54,6 +57,29 @@ def signals_as_exceptions() -> Iterator[list[int]]:
         yield received
     finally:
         restore(previous)
+
+
+def raise_if_pending() -> None:
+    """Raise the interrupt of a signal that arrived but whose exception was swallowed.
+
+    The exception a signal handler raises can be lost: CasADi's SWIG wrappers try overload
+    after overload and clear the error of each failed try, so a SIGTERM that lands in
+    ``2.0 * casadi.SX`` vanishes and the run would go on and claim success. Writers of outputs
+    that claim completion (:func:`switchpot.outputs.write_atomically`), loops of many steps and
+    the command line call this; it costs one list look-up.
+
+    Within :func:`deferred` (a cleanup that must finish, such as a sweep's tables) nothing is
+    raised.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        :class:`Terminated` for SIGTERM, if the SIGINT handler in place is that of a
+        :func:`signals_as_exceptions` block and has received a signal.
+    """
+    received = getattr(signal.getsignal(signal.SIGINT), "received", None)
+    if received:
+        raise interrupt_for(received[0])
 
 
 def interrupt_for(signum: int) -> KeyboardInterrupt:

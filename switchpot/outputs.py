@@ -1,8 +1,9 @@
 """Outputs written safely: output folders checked before any work, atomic file writes, figures
 saved as PNG.
 
-The ground floor of the package: it imports nothing of the project but the error base, so every
-module that writes a file can use it without importing the runners above it.
+The ground floor of the package: it imports nothing of the project but the error base and the
+interrupt policy, so every module that writes a file can use it without importing the runners
+above it.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from switchpot import interrupts
 from switchpot.models.errors import SwitchpotError
 
 
@@ -68,7 +70,12 @@ def check_output_folder(folder: str | os.PathLike, *, option: str = "--out") -> 
 
 
 def write_atomically(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
+
+    Nothing is written once the run has been interrupted, even if the interrupt's exception was
+    lost on the way (:func:`switchpot.interrupts.raise_if_pending`): a file written must not
+    claim a run that did not finish.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", dir=path.parent)
     try:
@@ -78,6 +85,7 @@ def write_atomically(path: Path, data: bytes) -> None:
         os.chmod(tmp, 0o666 & ~umask)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+        interrupts.raise_if_pending()  # an interrupted run claims nothing, even if code lost it
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -1273,8 +1273,11 @@ def _sweep_locked(
         with open(log_path, "ab") as handle:
 
             def sink(row: dict[str, Any]) -> None:
-                _append(handle, row)
-                done[row["job_id"]] = row
+                # a row is in the log and in the tables, or in neither: a Ctrl-C between the two
+                # (the fsync takes a while) would leave a logged row out of the tables
+                with interrupts.deferred():
+                    _append(handle, row)
+                    done[row["job_id"]] = row
                 bar.update(row)
 
             if todo and client is None:
@@ -1282,11 +1285,12 @@ def _sweep_locked(
             elif todo:
                 _run_dask(client, todo, fn, sink)
     finally:
-        bar.close()
-        # also on Ctrl-C: the tables show what finished, and the log lets a rerun resume
-        rows = [done[job.job_id] for job in jobs if job.job_id in done]
-        rows.sort(key=lambda r: _natural_key(r["job_id"]))
-        with interrupts.deferred():  # a second Ctrl-C waits for the tables (a fraction of a s)
+        # also on Ctrl-C: the tables show what finished, and the log lets a rerun resume; a
+        # second Ctrl-C waits for the tables (a fraction of a second)
+        with interrupts.deferred():
+            bar.close()
+            rows = [done[job.job_id] for job in jobs if job.job_id in done]
+            rows.sort(key=lambda r: _natural_key(r["job_id"]))
             _write_tables(out, rows)
     return rows, len(todo), len(jobs) - len(todo)
 

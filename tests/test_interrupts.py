@@ -92,6 +92,55 @@ def test_ctrl_c_during_ipopt_is_an_interrupt_not_a_failed_plan():
     assert planner.plan().result.status == "Solve_Succeeded"
 
 
+def test_an_interrupt_whose_exception_was_lost_still_ends_the_run_and_claims_nothing(tmp_path):
+    """CasADi's SWIG wrappers clear the error of each overload they try, so the exception a
+    SIGTERM raises inside ``2.0 * casadi.SX`` vanishes (seen: `nmpc receding` ran on and exited 0).
+    The signal is still on record: no output is committed, the next solve does not start, and
+    the command line ends with 143."""
+    from switchpot import interrupts
+    from switchpot.nmpc.solver_interrupts import signals_after_solve
+    from switchpot.outputs import write_atomically
+
+    with interrupts.signals_as_exceptions() as received:
+        interrupts.raise_if_pending()  # nothing pending yet: no exception
+        try:
+            signal.raise_signal(signal.SIGTERM)
+        except KeyboardInterrupt:
+            pass  # lost, as in the overload resolution
+        assert received == [signal.SIGTERM]
+        with pytest.raises(interrupts.Terminated):
+            write_atomically(tmp_path / "summary.json", b"{}")
+        assert not list(tmp_path.iterdir())  # neither the file nor its temporary
+        solved = []
+        with pytest.raises(interrupts.Terminated), signals_after_solve():
+            solved.append(True)
+        assert not solved
+        with interrupts.deferred():  # a cleanup that must finish still writes
+            write_atomically(tmp_path / "results.json", b"{}")
+        assert (tmp_path / "results.json").exists()
+    interrupts.raise_if_pending()  # the block is over: its signals are no one's business now
+
+
+def test_the_command_line_exits_143_after_a_lost_sigterm(monkeypatch, capsys):
+    from switchpot import cli
+
+    def lost_sigterm(args):
+        try:
+            signal.raise_signal(signal.SIGTERM)
+        except KeyboardInterrupt:
+            pass
+        return 0
+
+    parser = cli.build_parser()
+    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+    args = parser.parse_args(["examples"])
+    monkeypatch.setattr(parser, "parse_args", lambda argv: args)
+    monkeypatch.setattr(args, "run", lost_sigterm)
+    assert cli.main(["examples"]) == 143
+    assert "terminated (SIGTERM)" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored for this process
+
+
 # -- one command ---------------------------------------------------------------------------------
 @pytest.mark.parametrize(
     "sent, code, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")]

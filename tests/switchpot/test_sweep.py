@@ -13,6 +13,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import socket
 from pathlib import Path
 
@@ -425,3 +426,24 @@ def test_an_unusable_model_cache_is_refused_before_the_pool_starts(tmp_path, mon
     err = capsys.readouterr().err
     assert "model cache" in err and "SWITCHPOT_CACHE_DIR" in err
     assert not (out / "results.jsonl").exists()
+
+
+def test_a_ctrl_c_while_a_row_is_being_logged_leaves_it_in_log_and_tables(tmp_path, monkeypatch):
+    """The row's fsync takes a while; a Ctrl-C during it used to leave the logged row out of
+    results.json (seen in CI: 1 row in the log, 0 in the table)."""
+    from switchpot import sweep
+
+    logged = sweep._append
+
+    def append_then_ctrl_c(handle, row):
+        logged(handle, row)
+        signal.raise_signal(signal.SIGINT)
+
+    monkeypatch.setattr(sweep, "_append", append_then_ctrl_c)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(parse_spec(["random:3"]), tmp_path, workers=1, progress=False)
+    rows = read_results(tmp_path)
+    assert len(rows) == 1
+    table = json.loads((tmp_path / "results.json").read_text())
+    assert [r["job_id"] for r in table["rows"]] == list(rows)
+    assert len(_csv_rows(tmp_path / "results.csv")) == 1
