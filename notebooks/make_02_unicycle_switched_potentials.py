@@ -36,7 +36,7 @@ cells = [
     md("## Navigating the default maze (Alg. 3.5.1)\nThe robot lives in a bubble of radius "
        "`Ro = 2 Ri`, switched every 0.15 s when the next one is dynamically feasible; the closed "
        "loop between decisions is one compiled CasADi call."),
-    code("from switchpot.runner import navigate\nfrom switchpot.scenario import default_scenario\n\n"
+    code("from switchpot.kinds.navigation import navigate\nfrom switchpot.scenario import default_scenario\n\n"
          "scenario = default_scenario()\nresult = navigate(scenario)\n"
          "print(f'real-time factor: {result.real_time_factor:.0f}')\n"
          "result.certificate.as_dict()"),

@@ -30,7 +30,6 @@ from typing import TYPE_CHECKING, Literal
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import optimize
 
 from switchpot.errors import InfeasibleGainError
 from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
@@ -386,6 +385,8 @@ def maximise(
     def negative(zk: np.ndarray) -> tuple[float, np.ndarray]:
         f, g = value_and_grad(zk)
         return -float(f), -np.asarray(g, dtype=float).ravel()
+
+    from scipy import optimize  # 0.3 s to import: only when a bound is computed
 
     order = np.argsort(values)[::-1][: max(1, int(starts))]
     best_value, best_z = float(values[order[0]]), Z[:, order[0]].copy()

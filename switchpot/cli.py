@@ -33,6 +33,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from switchpot import __version__, codegen, interrupts, models
+from switchpot.kinds import KINDS, builtins
+from switchpot.kinds.navigation import default_scenario
 from switchpot.models.errors import SwitchpotError
 from switchpot.outputs import check_output_folder
 
@@ -114,7 +116,7 @@ def _print_certificate(info: dict) -> bool:
 
 
 def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool) -> int:
-    from switchpot.runner import run_unicycle_scenario
+    from switchpot.kinds.navigation import run_unicycle_scenario
 
     out_dir = check_output_folder(out if out else Path("out") / scenario.name)
     print(f"switchpot run {scenario.name} ({scenario.source}) -> {out_dir}")
@@ -122,21 +124,6 @@ def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool
     holds = _print_certificate(info)
     print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
     return 0 if holds else 3
-
-
-#: Built-in scenarios of the other vehicles: name -> (module, function). Each function takes
-#: ``(name, out_dir, gif=..., [sampled=...])`` and returns a JSON-able summary whose
-#: ``certificate`` (when present) has a ``holds`` flag.
-OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
-    "heli-bubble": ("switchpot.vehicles.helicopter_jobs", "run_heli_scenario"),
-    "heli-path": ("switchpot.vehicles.helicopter_jobs", "run_heli_scenario"),
-    "iwp-velocity": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
-    "iwp-position": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
-    "iwp-maze": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
-    "experiment": ("switchpot.experiment_jobs", "run_experiment_scenario"),
-    "multi-robot": ("switchpot.experiment_jobs", "run_experiment_scenario"),
-    "kinematic": ("switchpot.experiment_jobs", "run_experiment_scenario"),
-}
 
 
 def _holds(info: dict) -> bool:
@@ -155,17 +142,14 @@ def _holds(info: dict) -> bool:
     return all(flags)
 
 
-def _run_other(name: str, out: str | None, gif: bool, sampled: bool) -> int:
-    import importlib
+def _run_builtin(name: str, out: str | None, gif: bool, sampled: bool) -> int:
+    """A built-in scenario that runs on its own (:attr:`switchpot.kinds.Builtin.run`)."""
+    from switchpot import kinds
 
-    module, function = OTHER_SCENARIOS[name]
-    run = getattr(importlib.import_module(module), function)
+    _, entry = kinds.builtin(name)
     out_dir = check_output_folder(out if out else Path("out") / name)
     print(f"switchpot run {name} -> {out_dir}")
-    options = {"gif": gif}
-    if sampled:
-        options["sampled"] = True
-    return _report(run(name, out_dir, **options), out_dir)
+    return _report(entry.run(out_dir, gif=gif, sampled=sampled), out_dir)
 
 
 def _run_file(scenario: AnyScenario, out: str | None, gif: bool, sampled: bool) -> int:
@@ -213,42 +197,44 @@ def _report(info: dict, out_dir: Path) -> int:
     return 0 if holds else 3
 
 
-#: What draws no animation, so that --gif would be silently ignored: scenario-file kinds and
-#: built-ins.
-NO_ANIMATION_KINDS = ("kinematic", "nmpc")
-NO_ANIMATION_BUILTINS = ("iwp-velocity", "iwp-position", "kinematic")
-
-
 def _refuse_gif(what: str) -> None:
     raise SwitchpotError(
-        f"--gif: {what} draws no animation; leave --gif out (navigation, experiment, "
-        "wheeled_pendulum and helicopter runs animate)."
+        f"--gif: {what} draws no animation; leave --gif out ("
+        + ", ".join(k.name for k in KINDS.values() if k.animates)
+        + " runs animate)."
     )
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from switchpot import kinds
     from switchpot.scenario import resolve_any_scenario
 
-    if args.gif and args.scenario in NO_ANIMATION_BUILTINS:
-        _refuse_gif(f"the built-in {args.scenario}")
-    if args.scenario in OTHER_SCENARIOS:
-        if args.sampled and not args.scenario.startswith("heli-"):
-            print("switchpot run: --sampled applies to the helicopter scenarios only",
-                  file=sys.stderr)  # fmt: skip
+    found = kinds.builtin(args.scenario) if args.scenario else None
+    if found:
+        kind, entry = found
+        if args.gif and not entry.animates:
+            _refuse_gif(f"the built-in {args.scenario}")
+        if args.sampled and not entry.sampled:
+            print(_SAMPLED_ONLY, file=sys.stderr)
             return 2
-        return _run_other(args.scenario, args.out, args.gif, args.sampled)
+        if entry.run:
+            return _run_builtin(args.scenario, args.out, args.gif, args.sampled)
     # a bad file raises before anything is run
-    scenario = resolve_any_scenario(args.scenario, others=OTHER_SCENARIOS)
+    scenario = resolve_any_scenario(args.scenario)
     if scenario.source != "built-in":
         args.source = scenario.source  # errors found from here on name the file
-    if args.gif and scenario.kind in NO_ANIMATION_KINDS:
+    kind = kinds.kind_of(scenario)
+    if args.gif and not kind.animates:
         _refuse_gif(f"a kind = {scenario.kind!r} scenario")
-    if args.sampled and scenario.kind != "helicopter":
-        print("switchpot run: --sampled applies to the helicopter scenarios only", file=sys.stderr)
+    if args.sampled and not kind.sampled:
+        print(_SAMPLED_ONLY, file=sys.stderr)
         return 2
-    if scenario.kind == "navigation":
+    if scenario.kind == "navigation":  # the unicycle's own, fuller certificate report
         return _run_unicycle(scenario, args.out, args.gif, not args.no_progress)
     return _run_file(scenario, args.out, args.gif, args.sampled)
+
+
+_SAMPLED_ONLY = "switchpot run: --sampled applies to the helicopter scenarios only"
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -494,7 +480,10 @@ def build_parser() -> argparse.ArgumentParser:
         description=_fill(
             _RUN_DESCRIPTION.format(
                 builtins=textwrap.fill(
-                    ", ".join(["maze (the default)", *OTHER_SCENARIOS]),
+                    ", ".join(
+                        f"{name} (the default)" if entry.scenario is default_scenario else name
+                        for name, (_, entry) in builtins().items()
+                    ),
                     92,
                     initial_indent="  ",
                     subsequent_indent="  ",

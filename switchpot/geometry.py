@@ -25,7 +25,6 @@ from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial import cKDTree
 
 from switchpot.errors import GeometryError
 from switchpot.models.errors import shown
@@ -294,6 +293,8 @@ class _Pruner:
     """
 
     def __init__(self, refs: FloatArray, bound: float) -> None:
+        from scipy.spatial import cKDTree  # 0.6 s to import: only for large scenes
+
         self.tree = cKDTree(refs)
         self.bound = float(bound)
 

@@ -147,38 +147,27 @@ two_rooms``, ``switchpot examples``). :func:`load_scenario_file` reads any kind;
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import tomllib
+import typing
 from collections.abc import Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any
 
-import numpy as np
-
+from switchpot import kinds
 from switchpot import scenario_fields as check
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
-from switchpot.geometry import Scene
-from switchpot.maps import default_maze
-from switchpot.models.errors import SwitchpotError, shown
-from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
+from switchpot.kinds.experiment import ExperimentScenario
+from switchpot.kinds.helicopter import HelicopterScenario
+from switchpot.kinds.kinematic import KinematicScenario
+from switchpot.kinds.navigation import Scenario, default_scenario
+from switchpot.kinds.nmpc import NmpcScenario
+from switchpot.kinds.wheeled_pendulum import PendulumScenario
+from switchpot.models.errors import shown
 from switchpot.scenario_fields import ScenarioError
-from switchpot.switching import NavigationSettings
-
-if TYPE_CHECKING:
-    from switchpot.experiment import ExperimentSettings, RobotTask
-    from switchpot.kinematic import KinematicSettings
-    from switchpot.models.helicopter import HelicopterParameters
-    from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
-    from switchpot.nmpc.jobs import PlanJobSettings
-    from switchpot.nmpc.problems import IWPPlanParameters
-    from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
-    from switchpot.vehicles.wheeled_pendulum import PositionGains
-    from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
 
 __all__ = [
     "BUILTIN",
     "KINDS",
+    "AnyScenario",
     "ExperimentScenario",
     "HelicopterScenario",
     "KinematicScenario",
@@ -194,567 +183,15 @@ __all__ = [
     "scenario_kind",
 ]
 
-#: The values of a scenario file's ``kind``.
-KINDS = ("navigation", "kinematic", "experiment", "wheeled_pendulum", "helicopter", "nmpc")
-
-
-# -- the scenarios ---------------------------------------------------------------------------------
-@dataclasses.dataclass(frozen=True)
-class Scenario:
-    """A unicycle navigation problem (``kind = "navigation"``).
-
-    Attributes
-    ----------
-    name : str
-    scene : Scene
-    start, goal : numpy.ndarray
-        ``[x, y, theta]`` [m, m, rad], shape ``(3,)``.
-    vehicle : UnicycleParameters
-    control : UnicycleControlParameters
-    settings : NavigationSettings
-    source : str
-        File path or ``"built-in"``.
-    """
-
-    name: str
-    scene: Scene
-    start: np.ndarray
-    goal: np.ndarray
-    vehicle: UnicycleParameters = UNICYCLE_TABLE_3_1
-    control: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1
-    settings: NavigationSettings = NavigationSettings()
-    source: str = "built-in"
-    kind: ClassVar[str] = "navigation"
-
-
-@dataclasses.dataclass(frozen=True)
-class KinematicScenario:
-    """The kinematic unicycle switched on geometric feasibility (``kind = "kinematic"``).
-
-    Attributes
-    ----------
-    name : str
-    scene : Scene
-    start, goal : numpy.ndarray
-        ``[x, y, theta]`` [m, m, rad], shape ``(3,)``.
-    vehicle : UnicycleParameters
-    control : UnicycleControlParameters
-    settings : NavigationSettings
-        With fixed bubbles.
-    limits : KinematicSettings
-        The speed limits (3.29).
-    source : str
-    """
-
-    name: str
-    scene: Scene
-    start: np.ndarray
-    goal: np.ndarray
-    vehicle: UnicycleParameters
-    control: UnicycleControlParameters
-    settings: NavigationSettings
-    limits: KinematicSettings
-    source: str = "built-in"
-    kind: ClassVar[str] = "kinematic"
-
-
-@dataclasses.dataclass(frozen=True)
-class ExperimentScenario:
-    """The Sec. 3.6 loop for one or several robots (``kind = "experiment"``).
-
-    Attributes
-    ----------
-    name : str
-    known : Scene
-        The map the planners know.
-    unknown : Scene or None
-        Obstacles only the sensors see.
-    tasks : tuple of RobotTask
-    vehicle : UnicycleParameters
-        The controller's model.
-    control : UnicycleControlParameters
-    settings : ExperimentSettings
-        With its ``sensor`` and ``faults``.
-    source : str
-    """
-
-    name: str
-    known: Scene
-    unknown: Scene | None
-    tasks: tuple[RobotTask, ...]
-    vehicle: UnicycleParameters
-    control: UnicycleControlParameters
-    settings: ExperimentSettings
-    source: str = "built-in"
-    kind: ClassVar[str] = "experiment"
-
-
-@dataclasses.dataclass(frozen=True)
-class PendulumScenario:
-    """The wheeled pendulum crossing a 2-D map along bubbles (``kind = "wheeled_pendulum"``).
-
-    Attributes
-    ----------
-    name : str
-    scene : Scene
-    start, goal : numpy.ndarray
-        ``[x, y]`` [m], shape ``(2,)``.
-    settings : CrossingSettings
-    gains : PositionGains
-    vehicle : WheeledPendulumParameters
-        The controller's model.
-    plant : tuple of (str, float)
-        The physical pendulum's parameters that differ from ``vehicle`` (model mismatch).
-    source : str
-    """
-
-    name: str
-    scene: Scene
-    start: np.ndarray
-    goal: np.ndarray
-    settings: CrossingSettings
-    gains: PositionGains
-    vehicle: WheeledPendulumParameters
-    plant: tuple[tuple[str, float], ...] = ()
-    source: str = "built-in"
-    kind: ClassVar[str] = "wheeled_pendulum"
-
-
-@dataclasses.dataclass(frozen=True)
-class HelicopterScenario:
-    """The helicopter flying a 3-D path (``kind = "helicopter"``).
-
-    Attributes
-    ----------
-    name : str
-    scene : Scene
-        3-D, z up.
-    start, goal : numpy.ndarray
-        ``[x, y, z]`` map coordinates [m], shape ``(3,)``.
-    sampled : bool
-        Sampled LLC/HLC instead of continuous.
-    settings : HeliPathSettings
-    control : HeliControlParameters
-    vehicle : HelicopterParameters
-    source : str
-    """
-
-    name: str
-    scene: Scene
-    start: np.ndarray
-    goal: np.ndarray
-    sampled: bool
-    settings: HeliPathSettings
-    control: HeliControlParameters
-    vehicle: HelicopterParameters
-    source: str = "built-in"
-    kind: ClassVar[str] = "helicopter"
-
-
-@dataclasses.dataclass(frozen=True)
-class NmpcScenario:
-    """One sinc-collocation plan of the wheeled pendulum, tracked (``kind = "nmpc"``).
-
-    Attributes
-    ----------
-    name : str
-    plan : IWPPlanParameters
-        With the file's ``goal`` [m].
-    job : PlanJobSettings
-    source : str
-    """
-
-    name: str
-    plan: IWPPlanParameters
-    job: PlanJobSettings
-    source: str = "built-in"
-    kind: ClassVar[str] = "nmpc"
-
-
-#: Any scenario :func:`load_scenario_file` returns.
-AnyScenario = (
-    Scenario
-    | KinematicScenario
-    | ExperimentScenario
-    | PendulumScenario
-    | HelicopterScenario
-    | NmpcScenario
-)
-
-
-def default_scenario() -> Scenario:
-    """The built-in maze (like Fig. 3.6) with Table 3.1; the goal heading is +y."""
-    problem = default_maze()
-    return Scenario(
-        name="maze",
-        scene=problem.scene,
-        start=np.array([*problem.start, 0.0]),
-        goal=np.array([*problem.goal, math.pi / 2]),
-    )
-
-
-BUILTIN = {"maze": default_scenario}
-
-
-# -- maps ------------------------------------------------------------------------------------------
-def _bounds(source: str, key: str, value: Any, dim: int) -> tuple[np.ndarray, np.ndarray]:
-    b = check.rows(source, key, value, dim)
-    if b.shape != (2, dim) or not (b[0] < b[1]).all():
-        lo, hi = (", ".join(f"{axis}{end}" for axis in "xyz"[:dim]) for end in ("min", "max"))
-        raise check.fail(source, key, f"must be [[{lo}], [{hi}]] with min < max.")
-    return b[0], b[1]
-
-
-def _map_2d(source: str, key: str, raw: Any, *, bounds: bool = True) -> Scene | None:
-    """A 2-D scene from ``[map]`` (or ``[unknown]``: no bounds, may be empty -> ``None``)."""
-    allowed = {"circles", "segments"} | ({"bounds"} if bounds else set())
-    if not isinstance(raw, dict):
-        raise check.fail(source, key, f"must be a table with {' / '.join(sorted(allowed))}.")
-    for k in raw:
-        if k not in allowed:
-            raise check.fail(
-                source, f"{key}.{k}", f"is unknown; known keys: {', '.join(sorted(allowed))}."
-            )
-    circles = check.rows(source, f"{key}.circles", raw.get("circles", []), 3)
-    segments = check.rows(source, f"{key}.segments", raw.get("segments", []), 4)
-    box = _bounds(source, f"{key}.bounds", raw["bounds"], 2) if "bounds" in raw else None
-    for i, (_, _, r) in enumerate(circles):
-        if r <= 0:
-            raise check.fail(source, f"{key}.circles[{i}]", f"radius must be > 0, got {shown(r)}.")
-    for i, (x1, y1, x2, y2) in enumerate(segments):
-        if x1 == x2 and y1 == y2:
-            # a wall of zero length is almost surely a typo (a post is a small circle)
-            raise check.fail(
-                source, f"{key}.segments[{i}]", "has zero length; give two distinct end points."
-            )
-    if not len(circles) and not len(segments) and box is None:
-        if not bounds:
-            return None
-        raise check.fail(source, key, "has no obstacles and no bounds; give at least one.")
-    try:
-        return Scene(
-            2,
-            ball_centres=circles[:, :2] if len(circles) else None,
-            ball_radii=circles[:, 2] if len(circles) else None,
-            segments=segments.reshape(-1, 2, 2) if len(segments) else None,
-            bounds=box,
-        )
-    except SwitchpotError as exc:
-        raise ScenarioError(f"{source}: [{key}] {exc}") from exc
-
-
-#: ``[map.terrain]`` keys: (default, is whole, check, what the check says).
-_TERRAIN = {
-    "cells": (8, True, lambda v: 1 <= v <= 64, "in [1, 64]"),
-    "size": (10.0, False, lambda v: v > 0, "> 0 [m]"),
-    "amplitude": (1.0, False, lambda v: v >= 0, ">= 0 [m]"),
-    "seed": (0, True, lambda v: v >= 0, ">= 0"),
-    "base": (0.0, False, lambda v: True, "finite [m]"),
-    "bumps": (5, True, lambda v: 1 <= v <= 100, "in [1, 100]"),
-}
-
-
-def _terrain(source: str, key: str, raw: Any) -> np.ndarray:
-    from switchpot.maps import terrain_mesh
-
-    if not isinstance(raw, dict):
-        raise check.fail(source, key, f"must be a table with {', '.join(_TERRAIN)}.")
-    values = {}
-    for k, v in raw.items():
-        if k not in _TERRAIN:
-            raise check.fail(source, f"{key}.{k}", f"is unknown; known keys: {sorted(_TERRAIN)}.")
-        _, integral, ok, what = _TERRAIN[k]
-        read = check.whole if integral else check.number
-        values[k] = read(source, f"{key}.{k}", v)
-        if not ok(values[k]):
-            raise check.fail(source, f"{key}.{k}", f"must be {what}, got {shown(v)}.")
-    p = {k: values.get(k, default) for k, (default, *_) in _TERRAIN.items()}
-    try:
-        return terrain_mesh(
-            p["cells"], p["size"], p["amplitude"], p["seed"], base=p["base"], bumps=p["bumps"]
-        )
-    except SwitchpotError as exc:
-        raise ScenarioError(f"{source}: [{key}] {exc}") from exc
-
-
-def _map_3d(source: str, key: str, raw: Any) -> Scene:
-    """A 3-D scene (z up) from the helicopter's ``[map]``."""
-    allowed = {"spheres", "segments", "triangles", "bounds", "terrain"}
-    if not isinstance(raw, dict):
-        raise check.fail(source, key, f"must be a table with {' / '.join(sorted(allowed))}.")
-    for k in raw:
-        if k not in allowed:
-            raise check.fail(
-                source, f"{key}.{k}", f"is unknown; known keys: {', '.join(sorted(allowed))}."
-            )
-    spheres = check.rows(source, f"{key}.spheres", raw.get("spheres", []), 4)
-    segments = check.rows(source, f"{key}.segments", raw.get("segments", []), 6).reshape(-1, 2, 3)
-    triangles = check.rows(source, f"{key}.triangles", raw.get("triangles", []), 9).reshape(
-        -1, 3, 3
-    )
-    box = _bounds(source, f"{key}.bounds", raw["bounds"], 3) if "bounds" in raw else None
-    for i, r in enumerate(spheres[:, 3]):
-        if r <= 0:
-            raise check.fail(source, f"{key}.spheres[{i}]", f"radius must be > 0, got {shown(r)}.")
-    for i, (a, b) in enumerate(segments):
-        if (a == b).all():
-            raise check.fail(
-                source, f"{key}.segments[{i}]", "has zero length; give two distinct end points."
-            )
-    for i, (a, b, c) in enumerate(triangles):
-        e1, e2 = b - a, c - a
-        scale = max(float(e1 @ e1), float(e2 @ e2), np.finfo(float).tiny)
-        if float(np.linalg.norm(np.cross(e1, e2))) <= 1e-12 * scale:  # as the Scene's own test
-            raise check.fail(source, f"{key}.triangles[{i}]", "is degenerate (zero area).")
-    if "terrain" in raw:
-        triangles = np.concatenate([triangles, _terrain(source, f"{key}.terrain", raw["terrain"])])
-    if not len(spheres) and not len(segments) and not len(triangles) and box is None:
-        raise check.fail(source, key, "has no obstacles and no bounds; give at least one.")
-    try:
-        return Scene(
-            3,
-            ball_centres=spheres[:, :3] if len(spheres) else None,
-            ball_radii=spheres[:, 3] if len(spheres) else None,
-            segments=segments if len(segments) else None,
-            triangles=triangles if len(triangles) else None,
-            bounds=box,
-        )
-    except SwitchpotError as exc:
-        raise ScenarioError(f"{source}: [{key}] {exc}") from exc
-
-
-# -- the kinds -------------------------------------------------------------------------------------
-def _unicycle(source: str, data: dict) -> tuple[UnicycleParameters, UnicycleControlParameters]:
-    """``[vehicle]`` and ``[control]`` of the unicycle kinds; ``control.Ri`` defaults to the
-    vehicle's."""
-    vehicle = check.table(
-        source, "vehicle", data.get("vehicle", {}), UnicycleParameters, UNICYCLE_TABLE_3_1
-    )
-    raw = data.get("control", {})
-    extra = {} if isinstance(raw, dict) and "Ri" in raw else {"Ri": vehicle.Ri}
-    control = check.table(
-        source, "control", raw, UnicycleControlParameters, UNICYCLE_CONTROL_TABLE_3_1, extra=extra
-    )
-    return vehicle, control
-
-
-def _unicycle_run(
-    source: str, data: dict, extra_keys: set[str], base: NavigationSettings, **simulation: Any
-) -> tuple[Scene, np.ndarray, np.ndarray, UnicycleParameters, UnicycleControlParameters, Any]:
-    """What navigation and kinematic files share: ``start``, ``goal``, ``[map]``,
-    ``[vehicle]``, ``[control]`` and ``[simulation]`` (over ``base``, with ``simulation`` as
-    :func:`check.table`'s keywords), in the field order of both scenario classes."""
-    check.keys(
-        source,
-        "",
-        data,
-        {"kind", "name", "start", "goal", "map", "vehicle", "control", "simulation", *extra_keys},
-        ("start", "goal", "map"),
-    )
-    start = check.vector(source, "start", data["start"], 3)
-    goal = check.vector(source, "goal", data["goal"], 3)
-    scene = _map_2d(source, "map", data["map"])
-    vehicle, control = _unicycle(source, data)
-    settings = check.table(
-        source, "simulation", data.get("simulation", {}), NavigationSettings, base, **simulation
-    )
-    return scene, start, goal, vehicle, control, settings
-
-
-def _navigation(source: str, data: dict, name: str) -> Scenario:
-    return Scenario(name, *_unicycle_run(source, data, set(), NavigationSettings()), source)
-
-
-def _kinematic(source: str, data: dict, name: str) -> KinematicScenario:
-    from switchpot.kinematic import KinematicSettings
-
-    common = _unicycle_run(
-        source,
-        data,
-        {"kinematic"},
-        NavigationSettings(bubble_size="fixed"),
-        # its speed suprema (3.29) are computed per bubble radius; adaptive sizes are untried
-        exclude={"bubble_size": "the kinematic navigator uses fixed bubbles"},
-        extra={"bubble_size": "fixed"},
-    )
-    limits = check.table(
-        source, "kinematic", data.get("kinematic", {}), KinematicSettings, KinematicSettings()
-    )
-    return KinematicScenario(name, *common, limits, source)
-
-
-def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
-    from switchpot.experiment import RobotTask
-
-    if not isinstance(raw, list) or not raw or not all(isinstance(r, dict) for r in raw):
-        raise check.fail(
-            source,
-            "robots",
-            f"must be an array of tables ([[robots]] with start, goal and an optional name), "
-            f"at least one; got {shown(raw)}.",
-        )
-    tasks: list[RobotTask] = []
-    for i, robot in enumerate(raw):
-        key = f"robots[{i}]"
-        check.keys(source, f"{key}.", robot, {"name", "start", "goal"}, ("start", "goal"))
-        name = check.name(source, f"{key}.name", robot.get("name", f"robot {i + 1}"))
-        if any(t.name == name for t in tasks):
-            raise check.fail(
-                source, f"{key}.name", f"repeats {shown(name)}; give each robot its own name."
-            )
-        start = check.vector(source, f"{key}.start", robot["start"], 3)
-        goal = check.vector(source, f"{key}.goal", robot["goal"], 3)
-        tasks.append(RobotTask(name, tuple(start.tolist()), tuple(goal.tolist())))
-    return tuple(tasks)
-
-
-def _experiment(source: str, data: dict, name: str) -> ExperimentScenario:
-    from switchpot.experiment import ExperimentSettings, Faults, SensorRing
-
-    check.keys(
-        source,
-        "",
-        data,
-        {
-            "kind",
-            "name",
-            "map",
-            "unknown",
-            "robots",
-            "experiment",
-            "sensor",
-            "faults",
-            "vehicle",
-            "control",
-        },
-        ("map", "robots"),
-    )
-    known = _map_2d(source, "map", data["map"])
-    unknown = (
-        _map_2d(source, "unknown", data["unknown"], bounds=False) if "unknown" in data else None
-    )
-    tasks = _robots(source, data["robots"])
-    vehicle, control = _unicycle(source, data)
-    sensor = check.table(source, "sensor", data.get("sensor", {}), SensorRing, SensorRing())
-    faults = check.table(source, "faults", data.get("faults", {}), Faults, Faults())
-    parameters = [f.name for f in dataclasses.fields(UnicycleParameters)]
-    for k, _ in faults.plant_parameters:
-        if k not in parameters:
-            raise check.fail(
-                source,
-                f"faults.plant_parameters.{k}",
-                f"is unknown; known keys: {sorted(parameters)}.",
-            )
-    if faults.obstacle is not None and faults.obstacle.robot >= len(tasks):
-        raise check.fail(
-            source,
-            "faults.obstacle.robot",
-            f"must be the index of a robot, < {len(tasks)} (the number of [[robots]]), "
-            f"got {faults.obstacle.robot}.",
-        )
-    settings = check.table(
-        source,
-        "experiment",
-        data.get("experiment", {}),
-        ExperimentSettings,
-        ExperimentSettings(),
-        exclude={
-            "sensor": "give the top-level table [sensor]",
-            "faults": "give the top-level table [faults]",
-        },
-        extra={"sensor": sensor, "faults": faults},
-    )
-    return ExperimentScenario(name, known, unknown, tasks, vehicle, control, settings, source)
-
-
-def _pendulum(source: str, data: dict, name: str) -> PendulumScenario:
-    from switchpot.models.wheeled_pendulum import (
-        WHEELED_PENDULUM_TABLE_4_1,
-        WheeledPendulumParameters,
-    )
-    from switchpot.vehicles.wheeled_pendulum import BUBBLE_GAINS, PositionGains
-    from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
-
-    check.keys(
-        source,
-        "",
-        data,
-        {"kind", "name", "start", "goal", "map", "pendulum", "gains", "vehicle", "plant"},
-        ("start", "goal", "map"),
-    )
-    start = check.vector(source, "start", data["start"], 2)
-    goal = check.vector(source, "goal", data["goal"], 2)
-    scene = _map_2d(source, "map", data["map"])
-    settings = check.table(
-        source, "pendulum", data.get("pendulum", {}), CrossingSettings, CrossingSettings()
-    )
-    gains = check.table(source, "gains", data.get("gains", {}), PositionGains, BUBBLE_GAINS)
-    vehicle = check.table(
-        source,
-        "vehicle",
-        data.get("vehicle", {}),
-        WheeledPendulumParameters,
-        WHEELED_PENDULUM_TABLE_4_1,
-    )
-    raw_plant = data.get("plant", {})
-    plant = check.table(source, "plant", raw_plant, WheeledPendulumParameters, vehicle)
-    differs = tuple(sorted((k, float(getattr(plant, k))) for k in raw_plant))
-    return PendulumScenario(name, scene, start, goal, settings, gains, vehicle, differs, source)
-
-
-def _helicopter(source: str, data: dict, name: str) -> HelicopterScenario:
-    from switchpot.models.helicopter import HELICOPTER_TABLE_5_1, HelicopterParameters
-    from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
-
-    check.keys(
-        source,
-        "",
-        data,
-        {"kind", "name", "start", "goal", "sampled", "map", "helicopter", "control", "vehicle"},
-        ("start", "goal", "map"),
-    )
-    start = check.vector(source, "start", data["start"], 3)
-    goal = check.vector(source, "goal", data["goal"], 3)
-    sampled = check.convert(source, "sampled", data.get("sampled", False), bool)
-    scene = _map_3d(source, "map", data["map"])
-    settings = check.table(
-        source, "helicopter", data.get("helicopter", {}), HeliPathSettings, HeliPathSettings()
-    )
-    control = check.table(
-        source, "control", data.get("control", {}), HeliControlParameters, HeliControlParameters()
-    )
-    vehicle = check.table(
-        source, "vehicle", data.get("vehicle", {}), HelicopterParameters, HELICOPTER_TABLE_5_1
-    )
-    return HelicopterScenario(name, scene, start, goal, sampled, settings, control, vehicle, source)
-
-
-def _nmpc(source: str, data: dict, name: str) -> NmpcScenario:
-    from switchpot.nmpc.jobs import PlanJobSettings
-    from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
-
-    check.keys(source, "", data, {"kind", "name", "goal", "plan", "job"}, ("goal",))
-    goal = check.vector(source, "goal", data["goal"], 2)
-    plan = check.table(
-        source,
-        "plan",
-        data.get("plan", {}),
-        IWPPlanParameters,
-        IWP_PLAN_TABLE_6_1,
-        exclude={"goal": "give the top-level goal = [x, y]"},
-        extra={"goal": (float(goal[0]), float(goal[1]))},
-    )
-    job = check.table(source, "job", data.get("job", {}), PlanJobSettings, PlanJobSettings())
-    return NmpcScenario(name, plan, job, source)
-
-
-_LOADERS = {
-    "navigation": _navigation,
-    "kinematic": _kinematic,
-    "experiment": _experiment,
-    "wheeled_pendulum": _pendulum,
-    "helicopter": _helicopter,
-    "nmpc": _nmpc,
+#: The values of a scenario file's ``kind`` (the table :data:`switchpot.kinds.KINDS`).
+KINDS = tuple(kinds.KINDS)
+
+#: Any scenario :func:`load_scenario_file` returns: the scenario type of every kind.
+AnyScenario = typing.Union[tuple(kind.scenario_type for kind in kinds.KINDS.values())]  # noqa: UP007
+
+#: The built-in scenarios that are scenarios of their kind (run like a file): name -> factory.
+BUILTIN = {
+    name: entry.scenario for name, (_, entry) in kinds.builtins().items() if entry.scenario
 }
 
 
@@ -811,7 +248,7 @@ def load_scenario_file(path: str | Path) -> AnyScenario:
     """
     source, data, kind = _read(path)
     name = check.name(source, "name", data.get("name", Path(path).stem))
-    return _LOADERS[kind](source, data, name)
+    return kinds.KINDS[kind].read(source, data, name)
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -839,7 +276,8 @@ def load_scenario(path: str | Path) -> Scenario:
             f"is {shown(kind)}: only navigation scenarios are read here (and swept); run it with "
             "`switchpot run` (switchpot.scenario.load_scenario_file reads every kind).",
         )
-    return _navigation(source, data, check.name(source, "name", data.get("name", Path(path).stem)))
+    name = check.name(source, "name", data.get("name", Path(path).stem))
+    return kinds.KINDS["navigation"].read(source, data, name)
 
 
 def _resolve(spec: str | None, load, others: Iterable[str] = ()) -> Any:
@@ -875,7 +313,10 @@ def resolve_scenario(spec: str | None) -> Scenario:
     return _resolve(spec, load_scenario)
 
 
-def resolve_any_scenario(spec: str | None, *, others: Iterable[str] = ()) -> AnyScenario:
+def resolve_any_scenario(spec: str | None, *, others: Iterable[str] | None = None) -> AnyScenario:
     """As :func:`resolve_scenario`, but a file may be of any ``kind``; ``others`` are built-in
-    names the caller handles itself (listed when ``spec`` is unknown)."""
+    names the caller handles itself (listed when ``spec`` is unknown; default the built-ins
+    that run on their own, :attr:`switchpot.kinds.Builtin.run`)."""
+    if others is None:
+        others = [name for name, (_, entry) in kinds.builtins().items() if entry.run]
     return _resolve(spec, load_scenario_file, others)

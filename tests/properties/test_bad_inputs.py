@@ -544,7 +544,7 @@ def test_a_failure_while_writing_outputs_leaves_nothing_behind(tmp_path, monkeyp
     """Outputs are rendered before anything is written: a plotting failure after the map was
     drawn used to leave map.png without limits.png and summary.json."""
     from switchpot import plots
-    from switchpot.runner import run_unicycle_scenario
+    from switchpot.kinds.navigation import run_unicycle_scenario
     from switchpot.scenario import default_scenario
 
     scenario = dataclasses.replace(default_scenario(), settings=NavigationSettings(t_max=1.5))

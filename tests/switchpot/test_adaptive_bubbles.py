@@ -342,7 +342,7 @@ def test_an_adaptive_sweep_runs_in_the_pool_as_it_runs_here(tmp_path):
     and the rows hold the certificates of in-process adaptive runs, bit for bit; a rerun with
     the option resumes, one with ``bubble_size="fixed"`` does not take the adaptive rows for
     fixed ones."""
-    from switchpot.runner import navigate
+    from switchpot.kinds.navigation import navigate
     from switchpot.sweep import CERTIFICATE_COLUMNS, parse_spec, run_sweep
 
     jobs = parse_spec(["random:2"], seed=2005, bubble_size="adaptive")

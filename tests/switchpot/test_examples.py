@@ -10,7 +10,8 @@ import pytest
 
 import switchpot
 from switchpot import examples
-from switchpot.cli import OTHER_SCENARIOS, main
+from switchpot.cli import main
+from switchpot.kinds import builtins
 from switchpot.scenario import (
     BUILTIN,
     Scenario,
@@ -43,7 +44,7 @@ def test_every_example_loads_as_the_kind_it_is_listed_with():
 
 
 def test_example_names_never_hide_a_built_in():
-    assert not set(examples.names()) & (set(BUILTIN) | set(OTHER_SCENARIOS))
+    assert not set(examples.names()) & (set(BUILTIN) | set(builtins()))
 
 
 def test_an_example_runs_by_name_and_a_path_still_works(tmp_path, monkeypatch):

@@ -23,7 +23,7 @@ import pytest
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.codegen import CacheError
 from switchpot.errors import NoPathError
-from switchpot.runner import navigate
+from switchpot.kinds.navigation import navigate
 from switchpot.scenario import load_scenario
 from switchpot.sweep import (
     CERTIFICATE_COLUMNS,

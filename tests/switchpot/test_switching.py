@@ -154,8 +154,8 @@ def test_a_robot_that_makes_no_progress_is_stopped_and_reported_as_stalled():
     random room has a gap the robot's bubble cannot pass: the run ends early (not at t_max),
     safely inside the bubble, and says it stalled. Planned for the fixed bubble the same room is
     refused up front; with the default adaptive bubbles the robot passes the gap and arrives."""
+    from switchpot.kinds.navigation import navigate
     from switchpot.planner import NoPathError
-    from switchpot.runner import navigate
     from switchpot.sweep import random_scenario, scene_seed
 
     scenario = random_scenario(scene_seed(2005, 0))

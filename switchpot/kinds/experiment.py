@@ -1,0 +1,206 @@
+"""``kind = "experiment"``: the Sec. 3.6 loop (range sensors, unknown obstacles, faults) for one
+or several unicycles; the built-ins ``experiment`` (Fig. 3.8) and ``multi-robot`` (Figs. 3.9,
+3.10).
+
+Its file format is in :mod:`switchpot.scenario`; the run is
+:func:`switchpot.experiment_jobs.run_experiment_problem`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from switchpot import scenario_fields as check
+from switchpot.bounds import UnicycleControlParameters
+from switchpot.geometry import Scene
+from switchpot.kinds import tables
+from switchpot.kinds.kind import Builtin, Kind
+from switchpot.models.errors import shown
+from switchpot.models.unicycle import UnicycleParameters
+
+if TYPE_CHECKING:
+    from switchpot.experiment import ExperimentSettings, RobotTask
+
+__all__ = ["KIND", "ExperimentScenario"]
+
+
+@dataclasses.dataclass(frozen=True)
+class ExperimentScenario:
+    """The Sec. 3.6 loop for one or several robots (``kind = "experiment"``).
+
+    Attributes
+    ----------
+    name : str
+    known : Scene
+        The map the planners know.
+    unknown : Scene or None
+        Obstacles only the sensors see.
+    tasks : tuple of RobotTask
+    vehicle : UnicycleParameters
+        The controller's model.
+    control : UnicycleControlParameters
+    settings : ExperimentSettings
+        With its ``sensor`` and ``faults``.
+    source : str
+    """
+
+    name: str
+    known: Scene
+    unknown: Scene | None
+    tasks: tuple[RobotTask, ...]
+    vehicle: UnicycleParameters
+    control: UnicycleControlParameters
+    settings: ExperimentSettings
+    source: str = "built-in"
+    kind: ClassVar[str] = "experiment"
+
+
+def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
+    from switchpot.experiment import RobotTask
+
+    if not isinstance(raw, list) or not raw or not all(isinstance(r, dict) for r in raw):
+        raise check.fail(
+            source,
+            "robots",
+            f"must be an array of tables ([[robots]] with start, goal and an optional name), "
+            f"at least one; got {shown(raw)}.",
+        )
+    tasks: list[RobotTask] = []
+    for i, robot in enumerate(raw):
+        key = f"robots[{i}]"
+        check.keys(source, f"{key}.", robot, {"name", "start", "goal"}, ("start", "goal"))
+        name = check.name(source, f"{key}.name", robot.get("name", f"robot {i + 1}"))
+        if any(t.name == name for t in tasks):
+            raise check.fail(
+                source, f"{key}.name", f"repeats {shown(name)}; give each robot its own name."
+            )
+        start = check.vector(source, f"{key}.start", robot["start"], 3)
+        goal = check.vector(source, f"{key}.goal", robot["goal"], 3)
+        tasks.append(RobotTask(name, tuple(start.tolist()), tuple(goal.tolist())))
+    return tuple(tasks)
+
+
+def read(source: str, data: dict, name: str) -> ExperimentScenario:
+    """An experiment file's table (see :mod:`switchpot.scenario`) as an
+    :class:`ExperimentScenario`."""
+    from switchpot.experiment import ExperimentSettings, Faults, SensorRing
+
+    check.keys(
+        source,
+        "",
+        data,
+        {
+            "kind",
+            "name",
+            "map",
+            "unknown",
+            "robots",
+            "experiment",
+            "sensor",
+            "faults",
+            "vehicle",
+            "control",
+        },
+        ("map", "robots"),
+    )
+    known = tables.map_2d(source, "map", data["map"])
+    unknown = None
+    if "unknown" in data:
+        unknown = tables.map_2d(source, "unknown", data["unknown"], bounds=False)
+    tasks = _robots(source, data["robots"])
+    vehicle, control = tables.unicycle_tables(source, data)
+    sensor = check.table(source, "sensor", data.get("sensor", {}), SensorRing, SensorRing())
+    faults = check.table(source, "faults", data.get("faults", {}), Faults, Faults())
+    parameters = [f.name for f in dataclasses.fields(UnicycleParameters)]
+    for k, _ in faults.plant_parameters:
+        if k not in parameters:
+            raise check.fail(
+                source,
+                f"faults.plant_parameters.{k}",
+                f"is unknown; known keys: {sorted(parameters)}.",
+            )
+    if faults.obstacle is not None and faults.obstacle.robot >= len(tasks):
+        raise check.fail(
+            source,
+            "faults.obstacle.robot",
+            f"must be the index of a robot, < {len(tasks)} (the number of [[robots]]), "
+            f"got {faults.obstacle.robot}.",
+        )
+    settings = check.table(
+        source,
+        "experiment",
+        data.get("experiment", {}),
+        ExperimentSettings,
+        ExperimentSettings(),
+        exclude={
+            "sensor": "give the top-level table [sensor]",
+            "faults": "give the top-level table [faults]",
+        },
+        extra={"sensor": sensor, "faults": faults},
+    )
+    return ExperimentScenario(name, known, unknown, tasks, vehicle, control, settings, source)
+
+
+def _run(
+    scenario: ExperimentScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
+) -> dict[str, Any]:
+    from switchpot import codegen, models
+    from switchpot.experiment_jobs import run_experiment_problem
+
+    model = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
+    return run_experiment_problem(
+        scenario.name,
+        scenario.known,
+        scenario.unknown,
+        scenario.tasks,
+        out,
+        parameters=scenario.control,
+        settings=scenario.settings,
+        model=model,
+        gif=gif,
+        source=scenario.source,
+    )
+
+
+def _builtin(name: str):
+    def run(out: Path, *, gif: bool = False, sampled: bool = False) -> dict[str, Any]:
+        from switchpot.experiment_jobs import run_experiment_scenario
+
+        return run_experiment_scenario(name, out, gif=gif)
+
+    return run
+
+
+def _figures(name: str):
+    def run(out: Path) -> dict[str, Any]:
+        from switchpot.experiment_jobs import run_experiment_scenario
+
+        return run_experiment_scenario(name, out / f"fig3_8-10_{name}")
+
+    return run
+
+
+KIND = Kind(
+    name="experiment",
+    scenario_type=ExperimentScenario,
+    read=read,
+    run=_run,
+    builtins=(
+        Builtin(
+            "experiment",
+            "Fig. 3.8: one robot, the maze and three obstacles only its sensors see",
+            run=_builtin("experiment"),
+        ),
+        Builtin(
+            "multi-robot",
+            "Figs. 3.9, 3.10: three robots on crossing routes avoid each other by sensing",
+            run=_builtin("multi-robot"),
+        ),
+    ),
+    figure_sets={
+        "fig3_8_experiment": _figures("experiment"),
+        "fig3_9_10_multi_robot": _figures("multi-robot"),
+    },
+)

@@ -1,0 +1,129 @@
+"""``kind = "kinematic"``: the kinematic unicycle of the end of Sec. 3.5.1, controller (3.26)
+switched on geometric feasibility with the speed suprema (3.29); the built-in ``kinematic`` (the
+default maze).
+
+Its file format is in :mod:`switchpot.scenario`; the run is
+:func:`switchpot.experiment_jobs.run_kinematic_problem`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from switchpot import scenario_fields as check
+from switchpot.bounds import UnicycleControlParameters
+from switchpot.geometry import Scene
+from switchpot.kinds import tables
+from switchpot.kinds.kind import Builtin, Kind
+from switchpot.models.unicycle import UnicycleParameters
+from switchpot.switching import NavigationSettings
+
+if TYPE_CHECKING:
+    from switchpot.kinematic import KinematicSettings
+
+__all__ = ["KIND", "KinematicScenario"]
+
+
+@dataclasses.dataclass(frozen=True)
+class KinematicScenario:
+    """The kinematic unicycle switched on geometric feasibility (``kind = "kinematic"``).
+
+    Attributes
+    ----------
+    name : str
+    scene : Scene
+    start, goal : numpy.ndarray
+        ``[x, y, theta]`` [m, m, rad], shape ``(3,)``.
+    vehicle : UnicycleParameters
+    control : UnicycleControlParameters
+    settings : NavigationSettings
+        With fixed bubbles.
+    limits : KinematicSettings
+        The speed limits (3.29).
+    source : str
+    """
+
+    name: str
+    scene: Scene
+    start: np.ndarray
+    goal: np.ndarray
+    vehicle: UnicycleParameters
+    control: UnicycleControlParameters
+    settings: NavigationSettings
+    limits: KinematicSettings
+    source: str = "built-in"
+    kind: ClassVar[str] = "kinematic"
+
+
+def read(source: str, data: dict, name: str) -> KinematicScenario:
+    """A kinematic file's table (see :mod:`switchpot.scenario`) as a :class:`KinematicScenario`."""
+    from switchpot.kinematic import KinematicSettings
+
+    common = tables.unicycle_run(
+        source,
+        data,
+        {"kinematic"},
+        NavigationSettings(bubble_size="fixed"),
+        # its speed suprema (3.29) are computed per bubble radius; adaptive sizes are untried
+        exclude={"bubble_size": "the kinematic navigator uses fixed bubbles"},
+        extra={"bubble_size": "fixed"},
+    )
+    limits = check.table(
+        source, "kinematic", data.get("kinematic", {}), KinematicSettings, KinematicSettings()
+    )
+    return KinematicScenario(name, *common, limits, source)
+
+
+def _run(
+    scenario: KinematicScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
+) -> dict[str, Any]:
+    from switchpot import codegen, models
+    from switchpot.experiment_jobs import run_kinematic_problem
+
+    return run_kinematic_problem(
+        scenario.name,
+        scenario.scene,
+        scenario.start,
+        scenario.goal,
+        out,
+        parameters=scenario.control,
+        settings=scenario.settings,
+        limits=scenario.limits,
+        model=codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict())),
+        source=scenario.source,
+    )
+
+
+def _builtin(out: Path, *, gif: bool = False, sampled: bool = False) -> dict[str, Any]:
+    from switchpot.experiment_jobs import run_experiment_scenario
+
+    return run_experiment_scenario("kinematic", out, gif=gif)
+
+
+def _figures(out: Path) -> dict[str, Any]:
+    """Sec. 3.5.1: the kinematic unicycle in the default maze."""
+    from switchpot.experiment_jobs import run_experiment_scenario
+
+    return run_experiment_scenario("kinematic", out / "fig3_8-10_kinematic")
+
+
+KIND = Kind(
+    name="kinematic",
+    scenario_type=KinematicScenario,
+    read=read,
+    run=_run,
+    builtins=(
+        Builtin(
+            "kinematic",
+            "the kinematic unicycle (3.26) in the default maze (end of Sec. 3.5.1)",
+            run=_builtin,
+            animates=False,
+        ),
+    ),
+    figure_sets={"sec3_5_kinematic": _figures},
+    animates=False,
+)

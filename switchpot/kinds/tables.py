@@ -1,0 +1,199 @@
+"""The TOML tables that several scenario kinds share: ``[map]`` (2-D and 3-D, with
+``[map.terrain]``) and the unicycle's ``start``, ``goal``, ``[vehicle]``, ``[control]`` and
+``[simulation]``.
+
+Apart from the kinds because three of them read the same tables the same way; each function
+checks its table key by key and raises a :class:`~switchpot.scenario_fields.ScenarioError`
+naming the file and the dotted key.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from switchpot import scenario_fields as check
+from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
+from switchpot.geometry import Scene
+from switchpot.models.errors import SwitchpotError, shown
+from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
+from switchpot.scenario_fields import ScenarioError
+from switchpot.switching import NavigationSettings
+
+__all__ = [
+    "TERRAIN",
+    "box_bounds",
+    "map_2d",
+    "map_3d",
+    "terrain",
+    "unicycle_run",
+    "unicycle_tables",
+]
+
+
+# -- maps ------------------------------------------------------------------------------------------
+def box_bounds(source: str, key: str, value: Any, dim: int) -> tuple[np.ndarray, np.ndarray]:
+    b = check.rows(source, key, value, dim)
+    if b.shape != (2, dim) or not (b[0] < b[1]).all():
+        lo, hi = (", ".join(f"{axis}{end}" for axis in "xyz"[:dim]) for end in ("min", "max"))
+        raise check.fail(source, key, f"must be [[{lo}], [{hi}]] with min < max.")
+    return b[0], b[1]
+
+
+def map_2d(source: str, key: str, raw: Any, *, bounds: bool = True) -> Scene | None:
+    """A 2-D scene from ``[map]`` (or ``[unknown]``: no bounds, may be empty -> ``None``)."""
+    allowed = {"circles", "segments"} | ({"bounds"} if bounds else set())
+    if not isinstance(raw, dict):
+        raise check.fail(source, key, f"must be a table with {' / '.join(sorted(allowed))}.")
+    for k in raw:
+        if k not in allowed:
+            raise check.fail(
+                source, f"{key}.{k}", f"is unknown; known keys: {', '.join(sorted(allowed))}."
+            )
+    circles = check.rows(source, f"{key}.circles", raw.get("circles", []), 3)
+    segments = check.rows(source, f"{key}.segments", raw.get("segments", []), 4)
+    box = box_bounds(source, f"{key}.bounds", raw["bounds"], 2) if "bounds" in raw else None
+    for i, (_, _, r) in enumerate(circles):
+        if r <= 0:
+            raise check.fail(source, f"{key}.circles[{i}]", f"radius must be > 0, got {shown(r)}.")
+    for i, (x1, y1, x2, y2) in enumerate(segments):
+        if x1 == x2 and y1 == y2:
+            # a wall of zero length is almost surely a typo (a post is a small circle)
+            raise check.fail(
+                source, f"{key}.segments[{i}]", "has zero length; give two distinct end points."
+            )
+    if not len(circles) and not len(segments) and box is None:
+        if not bounds:
+            return None
+        raise check.fail(source, key, "has no obstacles and no bounds; give at least one.")
+    try:
+        return Scene(
+            2,
+            ball_centres=circles[:, :2] if len(circles) else None,
+            ball_radii=circles[:, 2] if len(circles) else None,
+            segments=segments.reshape(-1, 2, 2) if len(segments) else None,
+            bounds=box,
+        )
+    except SwitchpotError as exc:
+        raise ScenarioError(f"{source}: [{key}] {exc}") from exc
+
+
+#: ``[map.terrain]`` keys: (default, is whole, check, what the check says).
+TERRAIN = {
+    "cells": (8, True, lambda v: 1 <= v <= 64, "in [1, 64]"),
+    "size": (10.0, False, lambda v: v > 0, "> 0 [m]"),
+    "amplitude": (1.0, False, lambda v: v >= 0, ">= 0 [m]"),
+    "seed": (0, True, lambda v: v >= 0, ">= 0"),
+    "base": (0.0, False, lambda v: True, "finite [m]"),
+    "bumps": (5, True, lambda v: 1 <= v <= 100, "in [1, 100]"),
+}
+
+
+def terrain(source: str, key: str, raw: Any) -> np.ndarray:
+    from switchpot.maps import terrain_mesh
+
+    if not isinstance(raw, dict):
+        raise check.fail(source, key, f"must be a table with {', '.join(TERRAIN)}.")
+    values = {}
+    for k, v in raw.items():
+        if k not in TERRAIN:
+            raise check.fail(source, f"{key}.{k}", f"is unknown; known keys: {sorted(TERRAIN)}.")
+        _, integral, ok, what = TERRAIN[k]
+        read = check.whole if integral else check.number
+        values[k] = read(source, f"{key}.{k}", v)
+        if not ok(values[k]):
+            raise check.fail(source, f"{key}.{k}", f"must be {what}, got {shown(v)}.")
+    p = {k: values.get(k, default) for k, (default, *_) in TERRAIN.items()}
+    try:
+        return terrain_mesh(
+            p["cells"], p["size"], p["amplitude"], p["seed"], base=p["base"], bumps=p["bumps"]
+        )
+    except SwitchpotError as exc:
+        raise ScenarioError(f"{source}: [{key}] {exc}") from exc
+
+
+def map_3d(source: str, key: str, raw: Any) -> Scene:
+    """A 3-D scene (z up) from the helicopter's ``[map]``."""
+    allowed = {"spheres", "segments", "triangles", "bounds", "terrain"}
+    if not isinstance(raw, dict):
+        raise check.fail(source, key, f"must be a table with {' / '.join(sorted(allowed))}.")
+    for k in raw:
+        if k not in allowed:
+            raise check.fail(
+                source, f"{key}.{k}", f"is unknown; known keys: {', '.join(sorted(allowed))}."
+            )
+    spheres = check.rows(source, f"{key}.spheres", raw.get("spheres", []), 4)
+    segments = check.rows(source, f"{key}.segments", raw.get("segments", []), 6).reshape(-1, 2, 3)
+    triangles = check.rows(source, f"{key}.triangles", raw.get("triangles", []), 9).reshape(
+        -1, 3, 3
+    )
+    box = box_bounds(source, f"{key}.bounds", raw["bounds"], 3) if "bounds" in raw else None
+    for i, r in enumerate(spheres[:, 3]):
+        if r <= 0:
+            raise check.fail(source, f"{key}.spheres[{i}]", f"radius must be > 0, got {shown(r)}.")
+    for i, (a, b) in enumerate(segments):
+        if (a == b).all():
+            raise check.fail(
+                source, f"{key}.segments[{i}]", "has zero length; give two distinct end points."
+            )
+    for i, (a, b, c) in enumerate(triangles):
+        e1, e2 = b - a, c - a
+        scale = max(float(e1 @ e1), float(e2 @ e2), np.finfo(float).tiny)
+        if float(np.linalg.norm(np.cross(e1, e2))) <= 1e-12 * scale:  # as the Scene's own test
+            raise check.fail(source, f"{key}.triangles[{i}]", "is degenerate (zero area).")
+    if "terrain" in raw:
+        triangles = np.concatenate([triangles, terrain(source, f"{key}.terrain", raw["terrain"])])
+    if not len(spheres) and not len(segments) and not len(triangles) and box is None:
+        raise check.fail(source, key, "has no obstacles and no bounds; give at least one.")
+    try:
+        return Scene(
+            3,
+            ball_centres=spheres[:, :3] if len(spheres) else None,
+            ball_radii=spheres[:, 3] if len(spheres) else None,
+            segments=segments if len(segments) else None,
+            triangles=triangles if len(triangles) else None,
+            bounds=box,
+        )
+    except SwitchpotError as exc:
+        raise ScenarioError(f"{source}: [{key}] {exc}") from exc
+
+
+# -- the unicycle's tables -------------------------------------------------------------------
+def unicycle_tables(
+    source: str, data: dict
+) -> tuple[UnicycleParameters, UnicycleControlParameters]:
+    """``[vehicle]`` and ``[control]`` of the unicycle kinds; ``control.Ri`` defaults to the
+    vehicle's."""
+    vehicle = check.table(
+        source, "vehicle", data.get("vehicle", {}), UnicycleParameters, UNICYCLE_TABLE_3_1
+    )
+    raw = data.get("control", {})
+    extra = {} if isinstance(raw, dict) and "Ri" in raw else {"Ri": vehicle.Ri}
+    control = check.table(
+        source, "control", raw, UnicycleControlParameters, UNICYCLE_CONTROL_TABLE_3_1, extra=extra
+    )
+    return vehicle, control
+
+
+def unicycle_run(
+    source: str, data: dict, extra_keys: set[str], base: NavigationSettings, **simulation: Any
+) -> tuple[Scene, np.ndarray, np.ndarray, UnicycleParameters, UnicycleControlParameters, Any]:
+    """What navigation and kinematic files share: ``start``, ``goal``, ``[map]``,
+    ``[vehicle]``, ``[control]`` and ``[simulation]`` (over ``base``, with ``simulation`` as
+    :func:`check.table`'s keywords), in the field order of both scenario classes."""
+    check.keys(
+        source,
+        "",
+        data,
+        {"kind", "name", "start", "goal", "map", "vehicle", "control", "simulation", *extra_keys},
+        ("start", "goal", "map"),
+    )
+    start = check.vector(source, "start", data["start"], 3)
+    goal = check.vector(source, "goal", data["goal"], 3)
+    scene = map_2d(source, "map", data["map"])
+    vehicle, control = unicycle_tables(source, data)
+    settings = check.table(
+        source, "simulation", data.get("simulation", {}), NavigationSettings, base, **simulation
+    )
+    return scene, start, goal, vehicle, control, settings
