@@ -32,13 +32,13 @@ from scipy.spatial.transform import Rotation
 
 from benchmarks.common import best_time, header
 from switchpot import codegen, models
-from switchpot.vehicles.helicopter_control import (
-    NX_AUG,
+from switchpot.vehicles.helicopter import (
     controller_for,
     default_path_problem,
     fly_path,
     plan_heli_path,
 )
+from switchpot.vehicles.helicopter.control import NX_AUG
 
 BASELINE_SECONDS = 15.0
 TARGET_RTF = 20.0

@@ -16,8 +16,8 @@ cells = [
         "import math\n\nimport matplotlib.pyplot as plt\nimport numpy as np\n"
         "from scipy.spatial.transform import Rotation\n\n"
         "from switchpot import codegen\nfrom switchpot import models\n"
-        "from switchpot.vehicles import helicopter_plots as plots_heli\n"
-        "from switchpot.vehicles import helicopter_control as hc\n\n"
+        "from switchpot.vehicles.helicopter import plots as plots_heli\n"
+        "from switchpot.vehicles import helicopter as hc\n\n"
         "ctrl = hc.controller_for(codegen.compile(models.get('helicopter')))\n"
         "P = ctrl.params\nP"
     ),

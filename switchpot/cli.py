@@ -128,8 +128,8 @@ def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool
 #: ``(name, out_dir, gif=..., [sampled=...])`` and returns a JSON-able summary whose
 #: ``certificate`` (when present) has a ``holds`` flag.
 OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
-    "heli-bubble": ("switchpot.vehicles.helicopter_jobs", "run_heli_scenario"),
-    "heli-path": ("switchpot.vehicles.helicopter_jobs", "run_heli_scenario"),
+    "heli-bubble": ("switchpot.vehicles.helicopter.jobs", "run_heli_scenario"),
+    "heli-path": ("switchpot.vehicles.helicopter.jobs", "run_heli_scenario"),
     "iwp-velocity": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
     "iwp-position": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
     "iwp-maze": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),

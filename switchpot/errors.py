@@ -74,7 +74,7 @@ class PitchIneffectiveError(PendulumControlError):
     Secs. 4.5-4.6 cannot work."""
 
 
-# -- hover-mode helicopter control (Ch. 5): appended by switchpot.vehicles.helicopter_control ----
+# -- hover-mode helicopter control (Ch. 5): appended by switchpot.vehicles.helicopter ------------
 __all__ += [
     "FlipCommandError",
     "HeliGainError",

@@ -64,7 +64,7 @@ def _iwp(name: str) -> Callable[[Path], dict[str, Any]]:
 
 def _heli(name: str, sampled: bool) -> Callable[[Path], dict[str, Any]]:
     def run(out: Path) -> dict[str, Any]:
-        from switchpot.vehicles.helicopter_jobs import run_heli_scenario
+        from switchpot.vehicles.helicopter.jobs import run_heli_scenario
 
         folder = f"ch5_{name}" + ("_sampled" if sampled else "")
         return run_heli_scenario(name, out / folder, sampled=sampled)

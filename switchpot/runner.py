@@ -4,7 +4,7 @@
 navigation here (:func:`run_unicycle_scenario`), the other kinds through the runners of their
 built-in scenarios (:func:`switchpot.experiment_jobs.run_experiment_problem`,
 :func:`switchpot.vehicles.wheeled_pendulum_scenarios.run_crossing`,
-:func:`switchpot.vehicles.helicopter_jobs.run_heli_path`), so a file and a built-in scenario
+:func:`switchpot.vehicles.helicopter.jobs.run_heli_path`), so a file and a built-in scenario
 take the same code path.
 
 Outputs are written atomically (to a temporary name, then renamed), so an interrupted run never
@@ -202,7 +202,7 @@ def run_scenario(
             source=scenario.source,
         )
     if isinstance(scenario, HelicopterScenario):
-        from switchpot.vehicles.helicopter_jobs import run_heli_path
+        from switchpot.vehicles.helicopter.jobs import run_heli_path
 
         return run_heli_path(
             scenario.name,

@@ -131,7 +131,7 @@ Shared tables
     triangles = [[0, 0, 0, 12, 0, 0, 0, 10, 0]]  # the three vertices, 9 numbers
     [map.terrain]    # optional height field (switchpot.maps.terrain_mesh) over
                      # [0, size]^2: cells, size, amplitude, seed, base, bumps
-    [helicopter]     # switchpot.vehicles.helicopter_control.HeliPathSettings: half_length,
+    [helicopter]     # switchpot.vehicles.helicopter.HeliPathSettings: half_length,
                      # delta_offset, radius_cap, enclose, goal_yaw, initial_heading,
                      # samples, seed, t_max, goal_tolerance, speed_tolerance
     [control]        # HeliControlParameters (Table 5.1): kr, k_w, delta_sq, lambda_f, eps_f,
@@ -172,7 +172,7 @@ if TYPE_CHECKING:
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
     from switchpot.nmpc.jobs import PlanJobSettings
     from switchpot.nmpc.problems import IWPPlanParameters
-    from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
+    from switchpot.vehicles.helicopter import HeliControlParameters, HeliPathSettings
     from switchpot.vehicles.wheeled_pendulum import PositionGains
     from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
 
@@ -704,7 +704,7 @@ def _pendulum(source: str, data: dict, name: str) -> PendulumScenario:
 
 def _helicopter(source: str, data: dict, name: str) -> HelicopterScenario:
     from switchpot.models.helicopter import HELICOPTER_TABLE_5_1, HelicopterParameters
-    from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
+    from switchpot.vehicles.helicopter import HeliControlParameters, HeliPathSettings
 
     check.keys(
         source,

@@ -25,7 +25,7 @@ from switchpot.errors import (
 )
 from switchpot.geometry import Scene
 from switchpot.models.errors import InvalidParameterError, SwitchpotError
-from switchpot.vehicles.helicopter_control import (
+from switchpot.vehicles.helicopter import (
     HeliControlParameters,
     HelicopterController,
     certificate,
@@ -42,7 +42,7 @@ from switchpot.vehicles.helicopter_control import (
     tilt_limit,
     vr_of,
 )
-from switchpot.vehicles.helicopter_jobs import run_heli_scenario
+from switchpot.vehicles.helicopter.jobs import run_heli_scenario
 from tests.conftest import compiled_model
 
 P0 = HeliControlParameters()

@@ -40,7 +40,7 @@ from switchpot.scenario import (
     load_scenario_file,
     scenario_kind,
 )
-from switchpot.vehicles import helicopter_control as hc
+from switchpot.vehicles import helicopter as hc
 from switchpot.vehicles import wheeled_pendulum as iwp
 from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
 from tests.properties.test_bad_inputs import FUZZ, toml_dumps, toml_junk

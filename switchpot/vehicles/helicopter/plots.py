@@ -15,12 +15,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from switchpot.vehicles.helicopter_control import (
-    MAP_TO_NED,
-    AttitudeRun,
-    HeliPath,
-    HeliRun,
-)
+from switchpot.vehicles.helicopter.flight import HeliPath
+from switchpot.vehicles.helicopter.rotations import MAP_TO_NED
+from switchpot.vehicles.helicopter.simulation import AttitudeRun, HeliRun
 
 __all__ = [
     "animate_flight",

@@ -1,8 +1,9 @@
 """The helicopter runs that write files: the built-in scenarios ``heli-bubble``, ``heli-path`` and
 scenario files of kind ``helicopter``.
 
-Each plans and flies with :mod:`switchpot.vehicles.helicopter_control`, then draws with
-:mod:`switchpot.vehicles.helicopter_plots` and writes the figures and ``summary.json``; the
+Each plans and flies with :mod:`switchpot.vehicles.helicopter.flight`, certifies with
+:mod:`switchpot.vehicles.helicopter.certificate`, then draws with
+:mod:`switchpot.vehicles.helicopter.plots` and writes the figures and ``summary.json``; the
 controller itself writes nothing and imports no plotting.
 """
 
@@ -25,20 +26,21 @@ from switchpot.errors import (
 )
 from switchpot.geometry import Scene
 from switchpot.models.errors import shown
-from switchpot.vehicles.helicopter_control import (
-    SCENARIOS,
-    HeliControlParameters,
-    HelicopterController,
+from switchpot.vehicles.helicopter.certificate import certificate
+from switchpot.vehicles.helicopter.control import HelicopterController, controller_for
+from switchpot.vehicles.helicopter.flight import (
     HeliPath,
     HeliPathSettings,
-    HeliRun,
-    certificate,
-    controller_for,
     default_path_problem,
     fly_bubble,
     fly_path,
     plan_heli_path,
 )
+from switchpot.vehicles.helicopter.gains import HeliControlParameters
+from switchpot.vehicles.helicopter.simulation import HeliRun
+
+#: Scenario names understood by :func:`run_heli_scenario`.
+SCENARIOS = ("heli-bubble", "heli-path")
 
 
 def run_heli_path(
@@ -114,7 +116,7 @@ def _write_flight(
     """The figures and summary of a finished flight (the runs are done before anything is
     written, so a refused scenario leaves ``out`` untouched)."""
     from switchpot.outputs import save_figure, write_atomically
-    from switchpot.vehicles import helicopter_plots as plots_heli
+    from switchpot.vehicles.helicopter import plots as plots_heli
 
     def _save(fig, target: Path) -> str:
         return str(save_figure(fig, target))

@@ -8,6 +8,9 @@ The trim is the steady hover ``R f_b + m g e3 = 0``, ``tau_b = 0`` at ``v = 0``,
 Roll and pitch are Euler angles (yaw about z, then pitch about y', then roll about x'', as in
 Fig. 5.4), used only to parametrise the unknown attitude of the trim: nothing meant for control
 reads them. The controllers use :attr:`HoverTrim.R`.
+
+Apart from the controller, which only reads the trim (the warm start of its HLC), so that the
+trim can be solved and reported on its own (Table 5.1 in ``switchpot.figures``).
 """
 
 from __future__ import annotations

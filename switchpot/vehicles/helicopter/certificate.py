@@ -1,0 +1,100 @@
+"""What a helicopter flight shows (Sec. 5.3-5.4): containment, Table 5.1's input ranges, the
+tilt bound (5.42)/(5.45), ``W_path`` (5.46) dropping at every switch, the solve residuals.
+
+Apart because it reads a finished run (and its plan) and nothing else: the flights never
+consult it; the jobs write it into ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from switchpot.vehicles.helicopter.flight import HeliPath
+from switchpot.vehicles.helicopter.rotations import _tilt, heading_of
+from switchpot.vehicles.helicopter.simulation import HeliRun
+
+
+def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
+    """What the run shows, as JSON-able numbers (the bounds of Sec. 5.3-5.4).
+
+    Returns
+    -------
+    dict
+        ``reached``, ``left_bubble`` (max ``rho >= 1``), ``max_rho``, input ranges and whether
+        they lie in Table 5.1's limits, tilt maxima against ``trim + gamma_i``, ``W_path`` at
+        the switches and whether it dropped at each, the LLC/HLC solve residuals,
+        ``min_clearance_margin`` (clearance of the centre of mass minus the half length, for a
+        path) and ``holds``: all of reached, inside, no collision, inputs in range, tilt bound,
+        ``W_path`` dropping.
+    """
+    P, trim = run.params, run.trim
+    U = run.U
+    weight = run.weight
+    gamma = P.gamma_i
+    G_trim = np.array(
+        [
+            -math.sin(trim.a) * math.cos(trim.b),
+            math.sin(trim.b),
+            -math.cos(trim.a) * math.cos(trim.b),
+        ]
+    )
+    thrust_trim = float(_tilt((trim.R @ G_trim)[None])[0])
+    body_trim = float(math.acos(min(1.0, trim.R[2, 2])))
+    rho = run.rho()
+    W_switch = [(s["W_before"], s["W_after"]) for s in run.switches]
+    out: dict[str, Any] = {
+        "reached": bool(run.reached),
+        "sampled": bool(run.sampled),
+        "bubbles": int(len(run.radii)),
+        "switches": len(run.switches),
+        "max_rho": float(rho.max()),
+        "left_bubble": bool(rho.max() >= 1.0),
+        "Tm_range_N": [float(U[:, 0].min()), float(U[:, 0].max())],
+        "Tt_range_N": [float(U[:, 1].min()), float(U[:, 1].max())],
+        "a_range_deg": [float(np.degrees(U[:, 2].min())), float(np.degrees(U[:, 2].max()))],
+        "b_range_deg": [float(np.degrees(U[:, 3].min())), float(np.degrees(U[:, 3].max()))],
+        "inputs_within_limits": bool(
+            U[:, 0].min() >= 0.5 * weight
+            and U[:, 0].max() <= 2.0 * weight
+            and U[:, 1].min() >= 0.0
+            and U[:, 1].max() <= 0.5 * weight
+        ),
+        "gamma_i_deg": math.degrees(gamma),
+        "max_thrust_tilt_deg": float(np.degrees(run.thrust_tilt().max())),
+        "trim_thrust_tilt_deg": math.degrees(thrust_trim),
+        "max_force_tilt_deg": float(np.degrees(run.force_tilt().max())),
+        "max_commanded_tilt_deg": float(np.degrees(run.monitors["tilt_cmd"].max())),
+        "max_body_tilt_deg": float(np.degrees(run.body_tilt().max())),
+        "trim_body_tilt_deg": math.degrees(body_trim),
+        "tilt_within_bound": bool(run.thrust_tilt().max() <= thrust_trim + gamma),
+        "W_path_at_switches": W_switch,
+        "W_path_drops_at_switches": bool(all(b > a for b, a in W_switch)),
+        "W_path_start": float(run.monitors["W_path"][0]),
+        "W_path_end": float(run.monitors["W_path"][-1]),
+        "max_llc_residual_Nm": float(run.monitors["llc_residual"].max()),
+        "max_hlc_residual": float(run.monitors["hlc_residual"].max()),
+        "final_position_error_m": float(np.linalg.norm(run.X[-1, 0:3] - run.centres_ned[-1])),
+        "final_speed_m_s": float(np.linalg.norm(run.X[-1, 3:6])),
+        "final_heading_deg": float(np.degrees(heading_of(run.X[-1, 6:15]))),
+        "simulated_time_s": float(run.t[-1]),
+        "wall_time_s": float(run.wall_time),
+        "real_time_factor": float(run.real_time_factor),
+    }
+    if path is not None:
+        clearance = path.scene.clearance(run.position_map)
+        out["min_clearance_margin_m"] = float((clearance - path.half_length).min())
+        out["collision"] = bool(clearance.min() <= path.half_length)
+    checks = {
+        "goal": out["reached"],
+        "left_bubble": not out["left_bubble"],
+        "collision": not out.get("collision", False),
+        "inputs": out["inputs_within_limits"],
+        "tilt": out["tilt_within_bound"],
+        "W_path_drops": out["W_path_drops_at_switches"],
+    }
+    out["holds"] = bool(all(checks.values()))
+    out["violations"] = [name for name, ok in checks.items() if not ok]
+    return out
