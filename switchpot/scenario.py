@@ -131,7 +131,7 @@ Shared tables
     triangles = [[0, 0, 0, 12, 0, 0, 0, 10, 0]]  # the three vertices, 9 numbers
     [map.terrain]    # optional height field (switchpot.maps.terrain_mesh) over
                      # [0, size]^2: cells, size, amplitude, seed, base, bumps
-    [helicopter]     # switchpot.vehicles.helicopter_control.HeliPathSettings: half_length,
+    [helicopter]     # switchpot.vehicles.helicopter.HeliPathSettings: half_length,
                      # delta_offset, radius_cap, enclose, goal_yaw, initial_heading,
                      # samples, seed, t_max, goal_tolerance, speed_tolerance
     [control]        # HeliControlParameters (Table 5.1): kr, k_w, delta_sq, lambda_f, eps_f,

@@ -3,7 +3,7 @@ continuous or sampled control loops; the built-ins ``heli-bubble`` (Fig. 5.4) an
 (Figs. 5.5-5.7).
 
 Its file format is in :mod:`switchpot.scenario`; the run is
-:func:`switchpot.vehicles.helicopter_jobs.run_heli_path`.
+:func:`switchpot.vehicles.helicopter.jobs.run_heli_path`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from switchpot.kinds.kind import Builtin, Kind
 
 if TYPE_CHECKING:
     from switchpot.models.helicopter import HelicopterParameters
-    from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
+    from switchpot.vehicles.helicopter import HeliControlParameters, HeliPathSettings
 
 __all__ = ["KIND", "HelicopterScenario"]
 
@@ -62,7 +62,7 @@ def read(source: str, data: dict, name: str) -> HelicopterScenario:
     """A helicopter file's table (see :mod:`switchpot.scenario`) as a
     :class:`HelicopterScenario`."""
     from switchpot.models.helicopter import HELICOPTER_TABLE_5_1, HelicopterParameters
-    from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
+    from switchpot.vehicles.helicopter import HeliControlParameters, HeliPathSettings
 
     check.keys(
         source,
@@ -91,7 +91,7 @@ def _run(
     scenario: HelicopterScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
     from switchpot import codegen, models
-    from switchpot.vehicles.helicopter_jobs import run_heli_path
+    from switchpot.vehicles.helicopter.jobs import run_heli_path
 
     return run_heli_path(
         scenario.name,
@@ -110,7 +110,7 @@ def _run(
 
 def _builtin(name: str):
     def run(out: Path, *, gif: bool = False, sampled: bool = False) -> dict[str, Any]:
-        from switchpot.vehicles.helicopter_jobs import run_heli_scenario
+        from switchpot.vehicles.helicopter.jobs import run_heli_scenario
 
         options = {"gif": gif}
         if sampled:
@@ -122,7 +122,7 @@ def _builtin(name: str):
 
 def _figures(name: str, sampled: bool):
     def run(out: Path) -> dict[str, Any]:
-        from switchpot.vehicles.helicopter_jobs import run_heli_scenario
+        from switchpot.vehicles.helicopter.jobs import run_heli_scenario
 
         folder = f"ch5_{name}" + ("_sampled" if sampled else "")
         return run_heli_scenario(name, out / folder, sampled=sampled)
