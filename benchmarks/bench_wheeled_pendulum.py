@@ -26,6 +26,7 @@ from switchpot import models
 from switchpot.models.analysis import accessibility_report
 from switchpot.simulate import FastFunction
 from switchpot.vehicles import wheeled_pendulum as iwp
+from switchpot.vehicles.wheeled_pendulum import simulation as iwp_simulation
 
 START = [2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 ALPHA_M = math.radians(20)
@@ -87,12 +88,12 @@ def _run_with(loop_factory=None) -> iwp.PendulumRun:
     """The position run, with the compiled loop replaced by ``loop_factory`` if given."""
     if loop_factory is None:
         return iwp.simulate_position(START, (0.0, 0.0), 0.0, alpha_m=ALPHA_M)
-    original = iwp._position_loop
-    iwp._position_loop = loop_factory
+    original = iwp_simulation._position_loop
+    iwp_simulation._position_loop = loop_factory
     try:
         return iwp.simulate_position(START, (0.0, 0.0), 0.0, alpha_m=ALPHA_M)
     finally:
-        iwp._position_loop = original
+        iwp_simulation._position_loop = original
 
 
 def _factory(cls, store: list):

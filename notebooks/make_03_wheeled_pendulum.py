@@ -14,7 +14,7 @@ cells = [
         "import math\nimport time\n\nimport numpy as np\nimport matplotlib.pyplot as plt\n\n"
         "from switchpot import models\nfrom switchpot.models.analysis import accessibility_report\n"
         "from switchpot.models import wheeled_pendulum_feedback as fb\n"
-        "from switchpot.vehicles import wheeled_pendulum_plots as plots_iwp\n"
+        "from switchpot.vehicles.wheeled_pendulum import plots as plots_iwp\n"
         "from switchpot.vehicles import wheeled_pendulum as iwp\n\n"
         "DEG = math.pi / 180"
     ),

@@ -130,9 +130,9 @@ def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool
 OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
     "heli-bubble": ("switchpot.vehicles.helicopter_jobs", "run_heli_scenario"),
     "heli-path": ("switchpot.vehicles.helicopter_jobs", "run_heli_scenario"),
-    "iwp-velocity": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
-    "iwp-position": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
-    "iwp-maze": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
+    "iwp-velocity": ("switchpot.vehicles.wheeled_pendulum.jobs", "run_iwp_scenario"),
+    "iwp-position": ("switchpot.vehicles.wheeled_pendulum.jobs", "run_iwp_scenario"),
+    "iwp-maze": ("switchpot.vehicles.wheeled_pendulum.jobs", "run_iwp_scenario"),
     "experiment": ("switchpot.experiment_jobs", "run_experiment_scenario"),
     "multi-robot": ("switchpot.experiment_jobs", "run_experiment_scenario"),
     "kinematic": ("switchpot.experiment_jobs", "run_experiment_scenario"),

@@ -55,7 +55,7 @@ def _experiment(name: str) -> Callable[[Path], dict[str, Any]]:
 
 def _iwp(name: str) -> Callable[[Path], dict[str, Any]]:
     def run(out: Path) -> dict[str, Any]:
-        from switchpot.vehicles.wheeled_pendulum_scenarios import run_iwp_scenario
+        from switchpot.vehicles.wheeled_pendulum.jobs import run_iwp_scenario
 
         return run_iwp_scenario(name, out / f"ch4_{name}")
 

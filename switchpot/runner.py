@@ -3,7 +3,7 @@
 :func:`run_scenario` runs a scenario of any kind (:mod:`switchpot.scenario`): the unicycle
 navigation here (:func:`run_unicycle_scenario`), the other kinds through the runners of their
 built-in scenarios (:func:`switchpot.experiment_jobs.run_experiment_problem`,
-:func:`switchpot.vehicles.wheeled_pendulum_scenarios.run_crossing`,
+:func:`switchpot.vehicles.wheeled_pendulum.jobs.run_crossing`,
 :func:`switchpot.vehicles.helicopter_jobs.run_heli_path`), so a file and a built-in scenario
 take the same code path.
 
@@ -186,7 +186,7 @@ def run_scenario(
             source=scenario.source,
         )
     if isinstance(scenario, PendulumScenario):
-        from switchpot.vehicles.wheeled_pendulum_scenarios import run_crossing
+        from switchpot.vehicles.wheeled_pendulum.jobs import run_crossing
 
         return run_crossing(
             scenario.name,

@@ -89,7 +89,7 @@ Shared tables
     start = [0.6, 0.6]               # x [m], y [m]; the robot starts at rest
     goal = [5.4, 0.6]
     [map]            # as above
-    [pendulum]       # switchpot.vehicles.wheeled_pendulum_scenarios.CrossingSettings:
+    [pendulum]       # switchpot.vehicles.wheeled_pendulum.CrossingSettings:
                      # alpha_m, robot_radius, heading0, duration, dt, decision_period,
                      # containment, lookahead, radius_cap, spacing, tangent_window,
                      # goal_tolerance, centre_path, plan_samples, plan_seed
@@ -174,7 +174,7 @@ if TYPE_CHECKING:
     from switchpot.nmpc.problems import IWPPlanParameters
     from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
     from switchpot.vehicles.wheeled_pendulum import PositionGains
-    from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
+    from switchpot.vehicles.wheeled_pendulum.navigation import CrossingSettings
 
 __all__ = [
     "BUILTIN",
@@ -673,7 +673,7 @@ def _pendulum(source: str, data: dict, name: str) -> PendulumScenario:
         WheeledPendulumParameters,
     )
     from switchpot.vehicles.wheeled_pendulum import BUBBLE_GAINS, PositionGains
-    from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
+    from switchpot.vehicles.wheeled_pendulum.navigation import CrossingSettings
 
     check.keys(
         source,

@@ -42,7 +42,7 @@ from switchpot.scenario import (
 )
 from switchpot.vehicles import helicopter_control as hc
 from switchpot.vehicles import wheeled_pendulum as iwp
-from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
+from switchpot.vehicles.wheeled_pendulum import CrossingSettings
 from tests.properties.test_bad_inputs import FUZZ, toml_dumps, toml_junk
 
 ROOT = Path(__file__).resolve().parents[2] / "scenarios"

@@ -23,7 +23,7 @@ from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABL
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles import wheeled_pendulum as iwp
-from switchpot.vehicles import wheeled_pendulum_scenarios as iwp_scenarios
+from switchpot.vehicles.wheeled_pendulum import jobs as iwp_scenarios
 
 DEG = math.pi / 180
 ALPHA, ALPHADOT, V, THETA, THETADOT = iwp.ALPHA, iwp.ALPHADOT, iwp.V, iwp.THETA, iwp.THETADOT

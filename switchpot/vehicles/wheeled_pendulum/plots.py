@@ -26,7 +26,8 @@ from switchpot.codegen.compiled import CompiledModel
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain
 from switchpot.plots import draw_plan, draw_scene
-from switchpot.vehicles.wheeled_pendulum import ALPHA, THETA, PendulumRun, V
+from switchpot.vehicles.wheeled_pendulum.control import ALPHA, THETA, V
+from switchpot.vehicles.wheeled_pendulum.simulation import PendulumRun
 
 __all__ = [
     "animate_maze",

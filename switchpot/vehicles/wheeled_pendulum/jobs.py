@@ -18,16 +18,17 @@ per second of the compiled loop, construction excluded).
 
 ``iwp-maze`` is one instance of :func:`run_crossing` (plan a map, cross it along bubbles, certify,
 write figures and ``summary.json``), which also runs the ``kind = "wheeled_pendulum"`` scenario
-files (:mod:`switchpot.scenario`) with their own map and :class:`CrossingSettings`.
+files (:mod:`switchpot.scenario`) with their own map and :class:`CrossingSettings`
+(:mod:`.navigation`, with :data:`MAZE_ROBOT_RADIUS`). Apart from the controllers because here
+runs are drawn (:mod:`.plots`) and files written: no controller module imports this one (the
+CLI, :mod:`switchpot.runner` and :mod:`switchpot.figures` do).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import io
 import json
 import math
-import numbers
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -39,13 +40,26 @@ from numpy.typing import ArrayLike
 
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
-from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
+from switchpot.models.errors import SwitchpotError, shown
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
-from switchpot.vehicles import wheeled_pendulum as iwp
-from switchpot.vehicles import wheeled_pendulum_plots as plots_iwp
+from switchpot.vehicles.wheeled_pendulum import plots as plots_iwp
+from switchpot.vehicles.wheeled_pendulum.control import THETA, V, compiled_pendulum
+from switchpot.vehicles.wheeled_pendulum.gains import BUBBLE_GAINS, PositionGains
+from switchpot.vehicles.wheeled_pendulum.navigation import (
+    MAZE_ROBOT_RADIUS,
+    CrossingSettings,
+    simulate_bubble_chain,
+)
+from switchpot.vehicles.wheeled_pendulum.simulation import (
+    PendulumRun,
+    simulate_position,
+    simulate_velocity,
+)
 
+# MAZE_ROBOT_RADIUS and CrossingSettings are defined in .navigation (the crossing's defaults) and
+# listed here too, beside the runs they configure.
 __all__ = [
     "MAZE_ROBOT_RADIUS",
     "SCENARIOS",
@@ -54,9 +68,6 @@ __all__ = [
     "run_crossing",
     "run_iwp_scenario",
 ]
-
-#: Robot radius used to plan the maze for the pendulum [m] (see the module docstring).
-MAZE_ROBOT_RADIUS = 0.3
 
 #: Initial states of the ``iwp-position`` scenario: ``[xo, yo, theta, alpha, alphadot, v,
 #: thetadot]``; the target is the origin with heading 0.
@@ -91,11 +102,11 @@ def _seconds(value: float) -> float | None:
     return round(value, 3) if math.isfinite(value) else None
 
 
-def _done(run: iwp.PendulumRun) -> bool:
+def _done(run: PendulumRun) -> bool:
     return any(what.startswith("done") for _, what in run.events)
 
 
-def _run_summary(run: iwp.PendulumRun) -> dict:
+def _run_summary(run: PendulumRun) -> dict:
     return {
         "max_abs_alpha_deg": round(math.degrees(run.max_abs_alpha), 4),
         "alpha_m_deg": round(math.degrees(run.alpha_m), 4),
@@ -112,35 +123,35 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
     runs, summary = {}, {}
     fig43 = {}
     for label, cz in (("cz = R", 0.25), ("cz = 3R", 0.75)):
-        run = iwp.simulate_velocity(
+        run = simulate_velocity(
             [0, 0, 0, deg(10), 0, 1.0, 0], 0.0, math.pi / 6, alpha_m=deg(20), duration=25.0,
             parameters=WHEELED_PENDULUM_TABLE_4_1.replace(cz=cz),
         )
         fig43[label] = run
         s = _run_summary(run)
         s.update(
-            final_speed=round(float(run.x[-1, iwp.V]), 6),
-            final_heading_error=round(float(wrap_angle(run.x[-1, iwp.THETA] - math.pi / 6)), 6),
-            speed_settling_s_2cm=_seconds(run.settling_time(run.x[:, iwp.V], 0.02)),
+            final_speed=round(float(run.x[-1, V]), 6),
+            final_heading_error=round(float(wrap_angle(run.x[-1, THETA] - math.pi / 6)), 6),
+            speed_settling_s_2cm=_seconds(run.settling_time(run.x[:, V], 0.02)),
             heading_settling_s_1deg=_seconds(
-                run.settling_time(wrap_angle(run.x[:, iwp.THETA] - math.pi / 6), deg(1))
+                run.settling_time(wrap_angle(run.x[:, THETA] - math.pi / 6), deg(1))
             ),
         )
         summary[f"stop, {label}"] = s
     runs.update(fig43)
     fig44 = {}
     for am in (20, 45):
-        run = iwp.simulate_velocity(
+        run = simulate_velocity(
             [0, 0, 0, 0, 0, 0, 0], 7.0, math.pi / 6, alpha_m=deg(am), duration=30.0
         )
         fig44[f"alpha_m = {am} deg"] = run
         s = _run_summary(run)
         s.update(
-            final_speed=round(float(run.x[-1, iwp.V]), 6),
-            speed_settling_s_2pc=_seconds(run.settling_time(run.x[:, iwp.V] - 7.0, 0.14)),
+            final_speed=round(float(run.x[-1, V]), 6),
+            speed_settling_s_2pc=_seconds(run.settling_time(run.x[:, V] - 7.0, 0.14)),
         )
         summary[f"step to 7 m/s, alpha_m = {am} deg"] = s
-    compiled = iwp.compiled_pendulum()
+    compiled = compiled_pendulum()
     _save(plots_iwp.plot_fss_cz(compiled), out_dir, "iwp_fss_cz.png", written)
     _save(
         plots_iwp.plot_velocity_runs(
@@ -160,19 +171,19 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
 def _position(out_dir: Path, written: list[str]) -> dict:
     runs, summary = {}, {}
     for label, x0 in POSITION_STARTS.items():
-        run = iwp.simulate_position(x0, (0.0, 0.0), 0.0, alpha_m=math.radians(20), duration=90.0)
+        run = simulate_position(x0, (0.0, 0.0), 0.0, alpha_m=math.radians(20), duration=90.0)
         runs[label] = run
         s = _run_summary(run)
         e = run.x[-1]
         s.update(
             final_position_error_m=round(float(math.hypot(e[0], e[1])), 6),
-            final_heading_error_rad=round(float(wrap_angle(e[iwp.THETA])), 6),
+            final_heading_error_rad=round(float(wrap_angle(e[THETA])), 6),
             done=_done(run),
             events=len(run.events),
         )
         summary[label] = s
-    compiled = iwp.compiled_pendulum()
-    alpha_max = iwp.PositionGains().alpha_margin * math.radians(20)
+    compiled = compiled_pendulum()
+    alpha_max = PositionGains().alpha_margin * math.radians(20)
     _save(plots_iwp.plot_position_paths(runs), out_dir, "iwp_position_paths.png", written)
     _save(plots_iwp.plot_position_signals(runs), out_dir, "iwp_position_signals.png", written)
     _save(
@@ -180,113 +191,6 @@ def _position(out_dir: Path, written: list[str]) -> dict:
         out_dir, "iwp_fss_thetadot.png", written,
     )
     return summary
-
-
-@dataclasses.dataclass(frozen=True)
-class CrossingSettings:
-    """How :func:`run_crossing` plans a map and crosses it; the defaults are ``iwp-maze``'s.
-
-    Every field but the ``plan_*`` ones is the keyword argument of the same name of
-    :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain` (see there).
-
-    Attributes
-    ----------
-    alpha_m : float
-        Pitch limit [rad], in ``(0, pi/2)`` (20 deg).
-    robot_radius : float
-        Radius of the disc bounding the robot [m]: the plan is made for it and the clearance of
-        the robot's centre must stay above it (:data:`MAZE_ROBOT_RADIUS`).
-    heading0 : float or None
-        Initial heading [rad]; ``None``: the plan's initial direction.
-    duration : float
-        Maximum simulated time [s].
-    dt, decision_period : float
-        RK4 step and higher-level sample time [s].
-    containment : float
-        Fraction of each bubble's free radius used, in ``(0, 1]``.
-    lookahead, spacing, tangent_window : float
-        How far ahead along the plan a switch may go, the spacing of the candidate centres and
-        the window of the plan's direction [m].
-    radius_cap : float or None
-        Upper bound on bubble radii [m], above ``robot_radius``.
-    goal_tolerance : float
-        Distance to the goal at which the run ends, at rest [m].
-    centre_path : bool
-        Propose bubble centres along the plan pulled to the middle of the free space.
-    plan_samples : int or None
-        Boundary samples per bubble of the planner (Alg. 1.2.1); ``None``: its default.
-    plan_seed : int
-        Seed of the planner's sampling.
-    """
-
-    alpha_m: float = math.radians(20.0)
-    robot_radius: float = MAZE_ROBOT_RADIUS
-    heading0: float | None = None
-    duration: float = 300.0
-    dt: float = iwp.DEFAULT_DT
-    decision_period: float = 0.1
-    containment: float = 0.9
-    lookahead: float = 1.0
-    radius_cap: float | None = 1.0
-    spacing: float = 0.02
-    tangent_window: float = 0.3
-    goal_tolerance: float = 0.01
-    centre_path: bool = True
-    plan_samples: int | None = None
-    plan_seed: int = 0
-
-    def __post_init__(self) -> None:
-        iwp.check_pitch_limit(self.alpha_m)
-        positive = (
-            "robot_radius", "duration", "dt", "decision_period", "lookahead", "spacing",
-            "tangent_window", "goal_tolerance",
-        )  # fmt: skip
-        for name in positive:
-            _check_number(self, name, lambda v: v > 0, "> 0")
-        _check_number(self, "containment", lambda v: 0 < v <= 1, "in (0, 1]")
-        if self.heading0 is not None:
-            _check_number(self, "heading0", lambda v: True, "finite")
-        if self.radius_cap is not None:
-            _check_number(self, "radius_cap", lambda v: v > self.robot_radius, "> robot_radius [m]")
-        if self.decision_period < self.dt:
-            raise InvalidParameterError(
-                f"CrossingSettings.decision_period = {shown(self.decision_period)} s is shorter "
-                f"than the RK4 step dt = {shown(self.dt)} s."
-            )
-        if not isinstance(self.centre_path, bool):
-            raise InvalidParameterError(
-                f"CrossingSettings.centre_path = {shown(self.centre_path)}: give True or False."
-            )
-        for name, low in (("plan_samples", 3), ("plan_seed", 0)):
-            value = getattr(self, name)
-            if value is None and name == "plan_samples":
-                continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-                raise InvalidParameterError(
-                    f"CrossingSettings.{name} = {shown(value)} must be a whole number >= {low}."
-                )
-
-    def simulation(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain`.
-
-        Returns
-        -------
-        dict
-        """
-        out = dataclasses.asdict(self)
-        del out["plan_samples"], out["plan_seed"]
-        return out
-
-
-def _check_number(settings: CrossingSettings, name: str, ok, what: str) -> None:
-    value = getattr(settings, name)
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, numbers.Real)
-        or not math.isfinite(value)
-        or not ok(value)
-    ):
-        raise InvalidParameterError(f"CrossingSettings.{name} = {shown(value)} must be {what}.")
 
 
 def run_crossing(
@@ -299,7 +203,7 @@ def run_crossing(
     settings: CrossingSettings = CrossingSettings(),  # noqa: B008 (frozen, immutable)
     parameters: WheeledPendulumParameters = WHEELED_PENDULUM_TABLE_4_1,
     plant: Mapping[str, float] | None = None,
-    gains: iwp.PositionGains = iwp.BUBBLE_GAINS,
+    gains: PositionGains = BUBBLE_GAINS,
     gif: bool = False,
     source: str = "built-in",
     label: str = "crossing",
@@ -358,7 +262,7 @@ def run_crossing(
     chain = plan_bubbles(scene, start, goal, s.robot_radius, samples=s.plan_samples,
                          seed=s.plan_seed)  # fmt: skip
     plan_s = time.perf_counter() - t0
-    run = iwp.simulate_bubble_chain(
+    run = simulate_bubble_chain(
         chain, scene, gains=gains, parameters=parameters, plant=dict(plant) if plant else None,
         **s.simulation(),
     )  # fmt: skip
@@ -376,7 +280,7 @@ def run_crossing(
         min_clearance_m=round(clearance, 4),
         collision_free=bool(clearance > s.robot_radius),
         min_containment_margin_m=round(containment, 4),
-        max_speed_m_s=round(float(np.abs(run.x[:, iwp.V]).max()), 4),
+        max_speed_m_s=round(float(np.abs(run.x[:, V]).max()), 4),
     )
     certificate = {
         "goal_reached": summary["reached_goal"],
