@@ -89,7 +89,7 @@ Shared tables
     start = [0.6, 0.6]               # x [m], y [m]; the robot starts at rest
     goal = [5.4, 0.6]
     [map]            # as above
-    [pendulum]       # switchpot.vehicles.wheeled_pendulum_scenarios.CrossingSettings:
+    [pendulum]       # switchpot.vehicles.wheeled_pendulum.CrossingSettings:
                      # alpha_m, robot_radius, heading0, duration, dt, decision_period,
                      # containment, lookahead, radius_cap, spacing, tangent_window,
                      # goal_tolerance, centre_path, plan_samples, plan_seed

@@ -3,7 +3,7 @@ along bubbles; the built-ins ``iwp-velocity`` (Figs. 4.2-4.4), ``iwp-position`` 
 4.6) and ``iwp-maze``.
 
 Its file format is in :mod:`switchpot.scenario`; the run is
-:func:`switchpot.vehicles.wheeled_pendulum_scenarios.run_crossing`.
+:func:`switchpot.vehicles.wheeled_pendulum.jobs.run_crossing`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from switchpot.kinds.kind import Builtin, Kind
 if TYPE_CHECKING:
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
     from switchpot.vehicles.wheeled_pendulum import PositionGains
-    from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
+    from switchpot.vehicles.wheeled_pendulum.navigation import CrossingSettings
 
 __all__ = ["KIND", "PendulumScenario"]
 
@@ -66,7 +66,7 @@ def read(source: str, data: dict, name: str) -> PendulumScenario:
         WheeledPendulumParameters,
     )
     from switchpot.vehicles.wheeled_pendulum import BUBBLE_GAINS, PositionGains
-    from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
+    from switchpot.vehicles.wheeled_pendulum.navigation import CrossingSettings
 
     check.keys(
         source,
@@ -98,7 +98,7 @@ def read(source: str, data: dict, name: str) -> PendulumScenario:
 def _run(
     scenario: PendulumScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
-    from switchpot.vehicles.wheeled_pendulum_scenarios import run_crossing
+    from switchpot.vehicles.wheeled_pendulum.jobs import run_crossing
 
     return run_crossing(
         scenario.name,
@@ -117,7 +117,7 @@ def _run(
 
 def _builtin(name: str):
     def run(out: Path, *, gif: bool = False, sampled: bool = False) -> dict[str, Any]:
-        from switchpot.vehicles.wheeled_pendulum_scenarios import run_iwp_scenario
+        from switchpot.vehicles.wheeled_pendulum.jobs import run_iwp_scenario
 
         return run_iwp_scenario(name, out, gif=gif)
 
@@ -126,7 +126,7 @@ def _builtin(name: str):
 
 def _figures(name: str):
     def run(out: Path) -> dict[str, Any]:
-        from switchpot.vehicles.wheeled_pendulum_scenarios import run_iwp_scenario
+        from switchpot.vehicles.wheeled_pendulum.jobs import run_iwp_scenario
 
         return run_iwp_scenario(name, out / f"ch4_{name}")
 
