@@ -222,9 +222,23 @@ def plan_certificate(plan: dict[str, object], parameters: IWPPlanParameters) -> 
     )
     pitch_ok = plan["max_abs_alpha_dense"] <= plan["alpha_max_rad"] * (1 + tolerance)
     checks = {"ipopt": bool(plan["success"]), "torque": torque_ok, "pitch": pitch_ok}
+    # the certificate table every vehicle writes (switchpot.certificates, read by structure:
+    # nmpc does not import it): name, value, limit, verdict
+    tables = [
+        {"name": "ipopt", "value": plan["status"], "limit": None, "holds": checks["ipopt"],
+         "unit": "", "meaning": "IPOPT solved the plan"},
+        {"name": "torque", "value": torque,
+         "limit": None if parameters.tau_max is None else parameters.tau_max / parameters.tau_norm,
+         "holds": bool(torque_ok), "unit": "",
+         "meaning": "max |tau| / tau_norm on the whole plan, nodes and between them"},
+        {"name": "pitch", "value": plan["max_abs_alpha_dense"], "limit": plan["alpha_max_rad"],
+         "holds": bool(pitch_ok), "unit": "rad",
+         "meaning": "max |alpha| on the whole plan, nodes and between them"},
+    ]  # fmt: skip
     return {
         "holds": bool(all(checks.values())),
         "violations": [name for name, ok in checks.items() if not ok],
+        "checks": tables,
         "torque_bound_whole_plan": bool(torque_ok),
         "pitch_bound_whole_plan": bool(pitch_ok),
         "ipopt_status": plan["status"],

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from switchpot import __version__, codegen, interrupts, models
+from switchpot import __version__, certificates, codegen, interrupts, models
 from switchpot.kinds import KINDS, builtins
 from switchpot.kinds.navigation import default_scenario
 from switchpot.models.errors import SwitchpotError
@@ -126,22 +126,6 @@ def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool
     return 0 if holds else 3
 
 
-def _holds(info: dict) -> bool:
-    """A scenario's verdict: every ``certificate`` in it (top level, per robot) holds, or, for
-    summaries without certificates, every run's bound flags are true."""
-    certificates = [info["certificate"]] if "certificate" in info else []
-    certificates += [r["certificate"] for r in info.get("robots", []) if "certificate" in r]
-    if certificates:
-        return all(bool(c.get("holds", True)) for c in certificates)
-    flags = [
-        v
-        for run in info.get("runs", {}).values()
-        for k, v in run.items()
-        if isinstance(v, bool) and (k.startswith("reached") or k.endswith(("within_limit", "free")))
-    ]
-    return all(flags)
-
-
 def _run_builtin(name: str, out: str | None, gif: bool, sampled: bool) -> int:
     """A built-in scenario that runs on its own (:attr:`switchpot.kinds.Builtin.run`)."""
     from switchpot import kinds
@@ -169,9 +153,11 @@ def _report(info: dict, out_dir: Path) -> int:
 
     from switchpot.outputs import write_atomically
 
-    for key, value in info.get("certificate", {}).items():
-        if not isinstance(value, (dict, list)):
-            print(f"  {key}: {value:.6g}" if isinstance(value, float) else f"  {key}: {value}")
+    top = info.get("certificate", {})
+    if "checks" not in top:  # a certificate of measured quantities only (no named checks yet)
+        for key, value in top.items():
+            if not isinstance(value, (dict, list)):
+                print(f"  {key}: {value:.6g}" if isinstance(value, float) else f"  {key}: {value}")
     for robot in info.get("robots", []):
         c = robot.get("certificate", {})
         print(
@@ -186,13 +172,16 @@ def _report(info: dict, out_dir: Path) -> int:
             f"  {label}: "
             + ", ".join(f"{k}={v}" for k, v in values.items() if not isinstance(v, (dict, list)))
         )
+    for label, table in certificates.certificates_in(info):
+        for check in table.get("checks", []):
+            print(f"  {label + ': ' if label else ''}{certificates.describe(check)}")
     files = [str(f) for f in info.get("files", info.get("figures", []))]
     summary = out_dir / "summary.json"
     if str(summary) not in files:
         write_atomically(summary, json.dumps(info, indent=2).encode())
         files.append(str(summary))
     print("  wrote " + ", ".join(files))
-    holds = _holds(info)
+    holds = certificates.verdict(info)
     print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
     return 0 if holds else 3
 

@@ -42,6 +42,7 @@ from switchpot.bounds import (
     UnicycleControlParameters,
     gain_interval,
 )
+from switchpot.certificates import Check
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame, unicycle_controller
 from switchpot.errors import (
@@ -379,10 +380,31 @@ class Certificate:
             out["goal"] = self.final_position_error or self.final_heading_error
         return out
 
+    @property
+    def checks(self) -> tuple[Check, ...]:
+        """The parts of :attr:`holds`, as named checks (:mod:`switchpot.certificates`); their
+        names are those of :attr:`violations`."""
+        return (
+            Check("torque", self.max_torque_ratio, 1.0, self.max_torque_ratio <= 1.0, "",
+                  "max |tau|_2 / |tau|max <= 1"),
+            Check("kinetic_energy", self.max_kinetic_ratio, 1.0, self.max_kinetic_ratio <= 1.0,
+                  "", "max U_KE / U_KE_max <= 1"),
+            Check("clearance", self.min_clearance, 0.0, self.min_clearance > 0.0, "m",
+                  "the robot's disc never touched an obstacle (> 0)"),
+            Check("left_bubble", self.left_bubble, None, not self.left_bubble, "",
+                  "the robot's centre never left its active bubble"),
+            Check("lyapunov_increase", self.max_lyapunov_increase, self.lyapunov_tolerance,
+                  self.lyapunov_monotone, "",
+                  "V = Kp U_Sigma + U_KE never rose within a bubble (relative increase)"),
+            Check("goal", self.final_position_error, None, self.goal_reached, "m",
+                  "the robot settled at the goal (position error shown)"),
+        )  # fmt: skip
+
     def as_dict(self) -> dict[str, float | bool | int]:
         out = dataclasses.asdict(self)
         out["lyapunov_monotone"] = self.lyapunov_monotone
         out["holds"] = self.holds
+        out["checks"] = [check.as_dict() for check in self.checks]
         return out
 
 

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from switchpot.certificates import Check
 from switchpot.vehicles.helicopter.flight import HeliPath
 from switchpot.vehicles.helicopter.rotations import _tilt, heading_of
 from switchpot.vehicles.helicopter.simulation import HeliRun
@@ -87,14 +88,23 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
         clearance = path.scene.clearance(run.position_map)
         out["min_clearance_margin_m"] = float((clearance - path.half_length).min())
         out["collision"] = bool(clearance.min() <= path.half_length)
-    checks = {
-        "goal": out["reached"],
-        "left_bubble": not out["left_bubble"],
-        "collision": not out.get("collision", False),
-        "inputs": out["inputs_within_limits"],
-        "tilt": out["tilt_within_bound"],
-        "W_path_drops": out["W_path_drops_at_switches"],
-    }
-    out["holds"] = bool(all(checks.values()))
-    out["violations"] = [name for name, ok in checks.items() if not ok]
+    checks = (
+        Check("goal", out["final_position_error_m"], None, out["reached"], "m",
+              "the helicopter reached the last bubble's centre (position error shown)"),
+        Check("left_bubble", out["max_rho"], 1.0, not out["left_bubble"], "",
+              "max rho / R < 1: it never left its active bubble"),
+        Check("collision", out.get("min_clearance_margin_m"), 0.0,
+              not out.get("collision", False), "m",
+              "the body (half length) never touched an obstacle (a path's margin shown)"),
+        Check("inputs", out["inputs_within_limits"], None, out["inputs_within_limits"], "",
+              "Tm in [0.5, 2] mg and Tt in [0, 0.5] mg (Table 5.1)"),
+        Check("tilt", out["max_thrust_tilt_deg"],
+              out["trim_thrust_tilt_deg"] + out["gamma_i_deg"], out["tilt_within_bound"], "deg",
+              "thrust tilt <= trim + gamma_i (5.42), (5.45)"),
+        Check("W_path_drops", out["W_path_drops_at_switches"], None,
+              out["W_path_drops_at_switches"], "", "W_path (5.46) dropped at every switch"),
+    )  # fmt: skip
+    out["holds"] = bool(all(c.holds for c in checks))
+    out["violations"] = [c.name for c in checks if not c.holds]
+    out["checks"] = [c.as_dict() for c in checks]
     return out

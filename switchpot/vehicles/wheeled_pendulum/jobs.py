@@ -38,6 +38,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
+from switchpot.certificates import Check, as_table
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
 from switchpot.models.errors import SwitchpotError, shown
@@ -106,6 +107,17 @@ def _done(run: PendulumRun) -> bool:
     return any(what.startswith("done") for _, what in run.events)
 
 
+def _pitch_check(run: PendulumRun) -> Check:
+    return Check(
+        "pitch",
+        round(math.degrees(run.max_abs_alpha), 4),
+        round(math.degrees(run.alpha_m), 4),
+        bool(run.max_abs_alpha <= run.alpha_m),
+        "deg",
+        "max |alpha| <= alpha_m: the pitch bound held",
+    )
+
+
 def _run_summary(run: PendulumRun) -> dict:
     return {
         "max_abs_alpha_deg": round(math.degrees(run.max_abs_alpha), 4),
@@ -115,6 +127,8 @@ def _run_summary(run: PendulumRun) -> dict:
         "simulated_s": round(run.duration, 3),
         "wall_s": round(run.wall_time_s, 4),
         "real_time_factor": round(run.real_time_factor, 1),
+        # a gain study's run certifies its pitch bound (the bubble containment is the crossing's)
+        "certificate": as_table([_pitch_check(run)]),
     }
 
 
@@ -282,17 +296,25 @@ def run_crossing(
         min_containment_margin_m=round(containment, 4),
         max_speed_m_s=round(float(np.abs(run.x[:, V]).max()), 4),
     )
-    certificate = {
-        "goal_reached": summary["reached_goal"],
-        "alpha_within_limit": summary["alpha_within_limit"],
-        "collision_free": summary["collision_free"],
+    summary.pop("certificate")  # the crossing's certificate below has the pitch check too
+    checks = (
+        Check("goal", summary["final_goal_error_m"], None, summary["reached_goal"], "m",
+              "the pendulum settled at the goal (position error shown)"),
+        _pitch_check(run),
+        Check("collision", summary["min_clearance_m"], s.robot_radius,
+              summary["collision_free"], "m",
+              "the robot's disc never touched an obstacle (centre clearance > radius)"),
         # the robot's centre stayed in its active bubble at every sample
-        "contained": bool(containment >= 0.0),
-    }
-    names = {"goal_reached": "goal", "alpha_within_limit": "pitch", "collision_free": "collision",
-             "contained": "left_bubble"}  # fmt: skip
-    certificate["violations"] = [names[name] for name, ok in certificate.items() if not ok]
-    certificate["holds"] = not certificate["violations"]
+        Check("left_bubble", summary["min_containment_margin_m"], 0.0, bool(containment >= 0.0),
+              "m", "the centre never left its active bubble (margin >= 0)"),
+    )  # fmt: skip
+    certificate = as_table(
+        checks,
+        goal_reached=summary["reached_goal"],
+        alpha_within_limit=summary["alpha_within_limit"],
+        collision_free=summary["collision_free"],
+        contained=bool(containment >= 0.0),
+    )
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     _save(
