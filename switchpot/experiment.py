@@ -1372,8 +1372,6 @@ class Experiment:
             )
         else:
             self.plant = speed_loop_plant(s.sample_period, s.plant_steps, s.speed_time_constant)
-        # the navigator's compiled Lyapunov functions (one set of fast calls for both)
-        self._energy = self.navigator._energies
         # S^T M S = diag(m, Iz) is configuration-independent for the unicycle
         self._STMS = np.asarray(model.STMS(np.zeros(3)), dtype=float)
 
@@ -1430,7 +1428,8 @@ class Experiment:
         return 0.5 * np.einsum("ni,ij,nj->n", nu, self._STMS, nu)
 
     def _level(self, kind: str, x: FloatArray, seg: Segment) -> float:
-        V, _, _ = self._energy[kind](x, self.navigator.controllers[kind].params(seg.Kp, seg.bubble))
+        nav = self.navigator
+        V, _, _ = nav.energies(kind, x, nav.controllers[kind].params(seg.Kp, seg.bubble))
         return float(V[0, 0]) / seg.Kp
 
     def _measure(self, robot: _Robot, rng: np.random.Generator | None) -> FloatArray:
@@ -1496,7 +1495,7 @@ class Experiment:
         b = np.array([bubble.x, bubble.y])
         # the bubble decide() would propose from what the robot knows now: the target of the
         # current bubble, FindFreeBubble on the known map plus the remembered hits
-        target = self.navigator._target(robot.plan, b)
+        target = self.navigator.target(robot.plan, b)
         c = self.navigator.find_free_bubble(measured[:2], target, scene=self._memory_scene(robot))
         step = float(np.hypot(*(c - b))) if c is not None else 0.0
         if step > 1e-9:

@@ -467,7 +467,7 @@ class UnicycleNavigator:
         # controller and R: compute them once, not at every decision
         self._B_norm = self.controllers["B"].B_norm
         self._chi_m: dict[tuple[str, float], float] = {}
-        self._energies = {k: FastFunction(c.lyapunov) for k, c in self.controllers.items()}
+        self._lyapunov = {k: FastFunction(c.lyapunov) for k, c in self.controllers.items()}
         self._loops: dict[str, ClosedLoop] = {}
         self._radii = self._bubble_radii()
         self._steps = tuple(self.step_limit(R) for R in self._radii)
@@ -539,6 +539,25 @@ class UnicycleNavigator:
                 ("tau_norm", "U_KE", "V"),
             )
         return self._loops[kind]
+
+    def energies(self, kind: str, x: np.ndarray, params: np.ndarray) -> list[np.ndarray]:
+        """Controller ``kind``'s Lyapunov function and its parts at state ``x``, by a fast call of
+        its compiled :attr:`~switchpot.control.UnicycleController.lyapunov`.
+
+        Parameters
+        ----------
+        kind : {"A", "B"}
+        x : numpy.ndarray, shape (5,)
+            ``[xc, yc, theta, v, thetadot]`` [m, m, rad, m/s, rad/s].
+        params : numpy.ndarray
+            The controller's parameters, ``controllers[kind].params(Kp, bubble)``.
+
+        Returns
+        -------
+        list of numpy.ndarray, each shape (1, 1)
+            ``V`` [J], ``U_Sigma`` and ``U_KE`` [J].
+        """
+        return self._lyapunov[kind](x, params)
 
     # -- Alg. 3.5.1 procedures ----------------------------------------------------------------
     @property
@@ -769,7 +788,7 @@ class UnicycleNavigator:
         key = (kind, bubble.R)
         if key not in self._chi_m:
             self._chi_m[key] = controller.chi_m(bubble.R)
-        _, U_sigma, U_KE = self._energies[kind](x, controller.params(0.0, bubble))
+        _, U_sigma, U_KE = self.energies(kind, x, controller.params(0.0, bubble))
         p = self.parameters
         interval = gain_interval(
             float(U_sigma[0, 0]) + margin,
@@ -790,7 +809,24 @@ class UnicycleNavigator:
         angle = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else fallback_angle
         return BubbleFrame(float(centre[0]), float(centre[1]), float(wrap_angle(angle)), float(R))
 
-    def _target(self, plan: BubbleChain, centre: np.ndarray) -> np.ndarray:
+    def target(self, plan: BubbleChain, centre: np.ndarray) -> np.ndarray:
+        """The switching target of Fig. 3.5 for a bubble centred at ``centre``: the centre of the
+        parent (towards the goal) of the plan bubble nearest the goal that encloses ``centre``
+        (:meth:`~switchpot.planner.BubbleChain.enclosing`).
+
+        Parameters
+        ----------
+        plan : BubbleChain
+        centre : numpy.ndarray, shape (2,)
+            The current bubble's centre [m].
+
+        Returns
+        -------
+        numpy.ndarray, shape (2,)
+            [m]. The goal bubble's own centre when that is the enclosing one; when ``centre``
+            left the plan's union (a detour around a sensed obstacle), the parent of the plan
+            bubble whose centre is nearest to it.
+        """
         i = plan.enclosing(centre)
         if i is None:
             # the current bubble's centre left the plan's union (a detour around a sensed
@@ -826,7 +862,7 @@ class UnicycleNavigator:
         """
         feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
         centre = np.asarray(x[:2], dtype=float).copy()
-        target = self._target(plan, centre)
+        target = self.target(plan, centre)
         R = self.parameters.R
         if self.settings.bubble_size == "adaptive":
             R = self.largest_free_radius(centre)
@@ -897,7 +933,7 @@ class UnicycleNavigator:
         kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
         switched = False
         if mode == "run":
-            target = self._target(plan, np.array([bubble.x, bubble.y]))
+            target = self.target(plan, np.array([bubble.x, bubble.y]))
             found = self.find_sized_bubble(x[:2], target, scene=scene)
             if found is not None:
                 candidate, R_new = found
@@ -1128,7 +1164,7 @@ class UnicycleNavigator:
         active = segments[last]
         theta = self.controllers[active.kind].params(active.Kp, active.bubble)
         tau_end = np.asarray(self.controllers[active.kind].law(x, theta)).ravel()
-        V_end, _, U_KE_end = self._energies[active.kind](x, theta)
+        V_end, _, U_KE_end = self.energies(active.kind, x, theta)
         X = np.vstack(chunks_x + [x[None, :]])
         TAU = np.vstack(chunks_tau + [tau_end[None, :]])
         end = np.array([[np.linalg.norm(tau_end), U_KE_end[0, 0], V_end[0, 0]]])
