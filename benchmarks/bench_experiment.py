@@ -19,7 +19,7 @@ from benchmarks.common import header
 
 
 def _experiment(model, repeat: int = 3):
-    from switchpot.experiment import Experiment, experiment_problem
+    from switchpot.vehicles.unicycle.experiment import Experiment, experiment_problem
 
     known, unknown, task = experiment_problem()
     experiment = Experiment(model, known, unknown)
@@ -28,7 +28,11 @@ def _experiment(model, repeat: int = 3):
 
 
 def _multi(model, repeat: int = 3, **settings):
-    from switchpot.experiment import Experiment, ExperimentSettings, multi_robot_problem
+    from switchpot.vehicles.unicycle.experiment import (
+        Experiment,
+        ExperimentSettings,
+        multi_robot_problem,
+    )
 
     known, tasks = multi_robot_problem()
     experiment = Experiment(model, known, settings=ExperimentSettings(**settings))
@@ -65,7 +69,7 @@ def _line(label: str, results) -> None:
 
 def main() -> None:
     from switchpot import codegen, models
-    from switchpot.kinematic import KinematicNavigator, kinematic_problem
+    from switchpot.vehicles.unicycle.kinematic import KinematicNavigator, kinematic_problem
 
     header("switchpot: Sec. 3.6 experiment loop (set-points, sensors, several robots)")
     model = codegen.compile(models.get("unicycle"))

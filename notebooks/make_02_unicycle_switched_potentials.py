@@ -48,8 +48,8 @@ cells = [
        "so). With `reserve_bubbles=True` they share their active bubbles and switch only to "
        "bubbles that stay `reservation_margin` off the others': each stays in its own, so no "
        "contact is possible."),
-    code("import math\nfrom switchpot import plots_experiment\n"
-         "from switchpot.experiment import Experiment, ExperimentSettings, Faults, "
+    code("import math\nfrom switchpot.vehicles.unicycle import experiment_plots\n"
+         "from switchpot.vehicles.unicycle.experiment import Experiment, ExperimentSettings, Faults, "
          "multi_robot_problem\nfrom switchpot import codegen, models\n\n"
          "unicycle = codegen.compile(models.get('unicycle'))\n"
          "known, tasks = multi_robot_problem()\n"
@@ -60,7 +60,7 @@ cells = [
          "    print(f'reserve_bubbles={reserve}: closest approach '\n"
          "          f'{100 * runs[reserve].min_robot_distance():.1f} cm (contact below {200 * P.Ri:.1f} cm)')\n"
          "assert runs[True].min_robot_distance() > 2 * P.Ri\n"
-         "plots_experiment.plot_robot_separation(runs[True]);"),
+         "experiment_plots.plot_robot_separation(runs[True]);"),
 ]
 notebook = nbf.v4.new_notebook(cells=cells, metadata={"kernelspec": {
     "name": "python3", "display_name": "Python 3", "language": "python"}})

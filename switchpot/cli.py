@@ -133,9 +133,9 @@ OTHER_SCENARIOS: dict[str, tuple[str, str]] = {
     "iwp-velocity": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
     "iwp-position": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
     "iwp-maze": ("switchpot.vehicles.wheeled_pendulum_scenarios", "run_iwp_scenario"),
-    "experiment": ("switchpot.experiment_jobs", "run_experiment_scenario"),
-    "multi-robot": ("switchpot.experiment_jobs", "run_experiment_scenario"),
-    "kinematic": ("switchpot.experiment_jobs", "run_experiment_scenario"),
+    "experiment": ("switchpot.vehicles.unicycle.jobs", "run_experiment_scenario"),
+    "multi-robot": ("switchpot.vehicles.unicycle.jobs", "run_experiment_scenario"),
+    "kinematic": ("switchpot.vehicles.unicycle.jobs", "run_experiment_scenario"),
 }
 
 

@@ -46,7 +46,7 @@ def _maze(out: Path) -> dict[str, Any]:
 
 def _experiment(name: str) -> Callable[[Path], dict[str, Any]]:
     def run(out: Path) -> dict[str, Any]:
-        from switchpot.experiment_jobs import run_experiment_scenario
+        from switchpot.vehicles.unicycle.jobs import run_experiment_scenario
 
         return run_experiment_scenario(name, out / f"fig3_8-10_{name}")
 

@@ -2,7 +2,7 @@
 
 :func:`run_scenario` runs a scenario of any kind (:mod:`switchpot.scenario`): the unicycle
 navigation here (:func:`run_unicycle_scenario`), the other kinds through the runners of their
-built-in scenarios (:func:`switchpot.experiment_jobs.run_experiment_problem`,
+built-in scenarios (:func:`switchpot.vehicles.unicycle.jobs.run_experiment_problem`,
 :func:`switchpot.vehicles.wheeled_pendulum_scenarios.run_crossing`,
 :func:`switchpot.vehicles.helicopter_jobs.run_heli_path`), so a file and a built-in scenario
 take the same code path.
@@ -155,7 +155,7 @@ def run_scenario(
     if isinstance(scenario, Scenario):
         return run_unicycle_scenario(scenario, out, gif=gif, progress=progress)
     if isinstance(scenario, KinematicScenario):
-        from switchpot.experiment_jobs import run_kinematic_problem
+        from switchpot.vehicles.unicycle.jobs import run_kinematic_problem
 
         return run_kinematic_problem(
             scenario.name,
@@ -170,7 +170,7 @@ def run_scenario(
             source=scenario.source,
         )
     if isinstance(scenario, ExperimentScenario):
-        from switchpot.experiment_jobs import run_experiment_problem
+        from switchpot.vehicles.unicycle.jobs import run_experiment_problem
 
         model = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
         return run_experiment_problem(

@@ -51,7 +51,8 @@ Shared tables
     start = [0.8, 0.8, 0.0]          # x [m], y [m], theta [rad]
     goal = [5.2, 3.2, 1.5708]
     [map]            # as above
-    [kinematic]      # switchpot.kinematic.KinematicSettings: v_max, w_max, eps_max
+    [kinematic]      # switchpot.vehicles.unicycle.kinematic.KinematicSettings: v_max, w_max,
+                     # eps_max
     [vehicle]        # as for navigation
     [control]        # as for navigation
     [simulation]     # as for navigation, but the bubbles are fixed (no bubble_size here)
@@ -67,17 +68,19 @@ Shared tables
     name = "robot 1" # optional; default "robot <i + 1>", unique
     start = [0.6, 0.6, 0.785]
     goal = [3.4, 3.4, 0.785]
-    [experiment]     # switchpot.experiment.ExperimentSettings: sample_period, decision_period,
-                     # dt, plant_steps, speed_time_constant, t_max, hit_radius,
-                     # explained_tolerance, join_distance, memory, kp_fraction, directions,
-                     # radial_steps, settle_speed, settle_heading, bubble_axis,
-                     # containment_margin, reserve_bubbles, reservation_margin, stall_time
-    [sensor]         # switchpot.experiment.SensorRing: rays, range
-    [faults]         # switchpot.experiment.Faults: position_noise, heading_noise, seed,
-                     # torque_limit, setpoint_limits = [v_lim, w_lim], setpoint_delay
+    [experiment]     # switchpot.vehicles.unicycle.experiment.ExperimentSettings:
+                     # sample_period, decision_period, dt, plant_steps, speed_time_constant,
+                     # t_max, hit_radius, explained_tolerance, join_distance, memory,
+                     # kp_fraction, directions, radial_steps, settle_speed, settle_heading,
+                     # bubble_axis, containment_margin, reserve_bubbles, reservation_margin,
+                     # stall_time
+    [sensor]         # switchpot.vehicles.unicycle.experiment.SensorRing: rays, range
+    [faults]         # switchpot.vehicles.unicycle.experiment.Faults: position_noise,
+                     # heading_noise, seed, torque_limit, setpoint_limits = [v_lim, w_lim],
+                     # setpoint_delay
     [faults.plant_parameters]   # the physical robot's m, Iz, rw, bw, Ri where they differ
-    [faults.obstacle]           # switchpot.experiment.InjectedObstacle: time (required),
-                                # radius, robot (an index into [[robots]])
+    [faults.obstacle]           # switchpot.vehicles.unicycle.experiment.InjectedObstacle:
+                                # time (required), radius, robot (an index into [[robots]])
     [vehicle]        # as for navigation (the controller's model)
     [control]        # as for navigation
 
@@ -166,13 +169,13 @@ from switchpot.scenario_fields import ScenarioError
 from switchpot.switching import NavigationSettings
 
 if TYPE_CHECKING:
-    from switchpot.experiment import ExperimentSettings, RobotTask
-    from switchpot.kinematic import KinematicSettings
     from switchpot.models.helicopter import HelicopterParameters
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
     from switchpot.nmpc.jobs import PlanJobSettings
     from switchpot.nmpc.problems import IWPPlanParameters
     from switchpot.vehicles.helicopter_control import HeliControlParameters, HeliPathSettings
+    from switchpot.vehicles.unicycle.experiment import ExperimentSettings, RobotTask
+    from switchpot.vehicles.unicycle.kinematic import KinematicSettings
     from switchpot.vehicles.wheeled_pendulum import PositionGains
     from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
 
@@ -566,7 +569,7 @@ def _navigation(source: str, data: dict, name: str) -> Scenario:
 
 
 def _kinematic(source: str, data: dict, name: str) -> KinematicScenario:
-    from switchpot.kinematic import KinematicSettings
+    from switchpot.vehicles.unicycle.kinematic import KinematicSettings
 
     common = _unicycle_run(
         source,
@@ -584,7 +587,7 @@ def _kinematic(source: str, data: dict, name: str) -> KinematicScenario:
 
 
 def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
-    from switchpot.experiment import RobotTask
+    from switchpot.vehicles.unicycle.experiment import RobotTask
 
     if not isinstance(raw, list) or not raw or not all(isinstance(r, dict) for r in raw):
         raise check.fail(
@@ -609,7 +612,7 @@ def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
 
 
 def _experiment(source: str, data: dict, name: str) -> ExperimentScenario:
-    from switchpot.experiment import ExperimentSettings, Faults, SensorRing
+    from switchpot.vehicles.unicycle.experiment import ExperimentSettings, Faults, SensorRing
 
     check.keys(
         source,

@@ -580,8 +580,8 @@ class UnicycleNavigator:
             Target bubble centre [m].
         scene : Scene, optional
             Obstacles the bubble must not intersect; default the navigator's known scene. The
-            experiment loop (:mod:`switchpot.experiment`) passes the known scene extended with
-            the obstacles its range sensors see.
+            experiment loop (:mod:`switchpot.vehicles.unicycle.experiment`) passes the known
+            scene extended with the obstacles its range sensors see.
 
         Returns
         -------
@@ -776,8 +776,8 @@ class UnicycleNavigator:
         kind : {"A", "B"}
         margin : float, optional
             Test the state as if its ``U_Sigma(q0)`` were ``margin`` higher (room for the jumps
-            of ``V`` of a sampled loop, see :meth:`switchpot.experiment.Experiment.
-            check_feasibility`); 0 is exactly (2.24), (2.34), (2.46).
+            of ``V`` of a sampled loop, see :meth:`switchpot.vehicles.unicycle.experiment.
+            Experiment.check_feasibility`); 0 is exactly (2.24), (2.34), (2.46).
 
         Returns
         -------

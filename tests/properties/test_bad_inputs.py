@@ -28,7 +28,14 @@ from switchpot import models
 from switchpot.bounds import UnicycleControlParameters
 from switchpot.cli import main
 from switchpot.errors import GeometryError, NoPathError, PlannerError
-from switchpot.experiment import (
+from switchpot.geometry import Scene
+from switchpot.maps import default_maze
+from switchpot.models.errors import SwitchpotError
+from switchpot.models.unicycle import UnicycleParameters
+from switchpot.planner import plan_bubbles
+from switchpot.scenario import Scenario, ScenarioError, load_scenario
+from switchpot.switching import NavigationError, NavigationSettings, UnicycleNavigator
+from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentSettings,
     Faults,
@@ -37,13 +44,6 @@ from switchpot.experiment import (
     SensorRing,
     experiment_problem,
 )
-from switchpot.geometry import Scene
-from switchpot.maps import default_maze
-from switchpot.models.errors import SwitchpotError
-from switchpot.models.unicycle import UnicycleParameters
-from switchpot.planner import plan_bubbles
-from switchpot.scenario import Scenario, ScenarioError, load_scenario
-from switchpot.switching import NavigationError, NavigationSettings, UnicycleNavigator
 from tests.conftest import compiled_model
 from tests.properties.conftest import record
 

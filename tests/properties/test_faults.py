@@ -21,7 +21,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, kinetic_energy_speed_limits
-from switchpot.experiment import (
+from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,
     ExperimentSettings,

@@ -20,7 +20,9 @@ from switchpot.bounds import (
     unicycle_speed_suprema,
 )
 from switchpot.control import BubbleFrame
-from switchpot.experiment import (
+from switchpot.geometry import Scene
+from switchpot.switching import NavigationError, UnicycleNavigator
+from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentSettings,
     RobotTask,
@@ -31,10 +33,12 @@ from switchpot.experiment import (
     multi_robot_problem,
     sensed_obstacles,
 )
-from switchpot.experiment_jobs import run_experiment_scenario
-from switchpot.geometry import Scene
-from switchpot.kinematic import KinematicNavigator, KinematicSettings, kinematic_problem
-from switchpot.switching import NavigationError, UnicycleNavigator
+from switchpot.vehicles.unicycle.jobs import run_experiment_scenario
+from switchpot.vehicles.unicycle.kinematic import (
+    KinematicNavigator,
+    KinematicSettings,
+    kinematic_problem,
+)
 from tests.conftest import compiled_model
 from tests.properties.test_faults import reserved_gaps
 
@@ -524,7 +528,7 @@ def test_experiment_figures(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from switchpot import plots_experiment as plots
+    from switchpot.vehicles.unicycle import experiment_plots as plots
 
     for result in (experiment_run(), multi_run()):
         figures = [plots.plot_experiment_map(result), plots.plot_experiment_speeds(result)]

@@ -24,8 +24,6 @@ from hypothesis import strategies as st
 
 from switchpot import scenario_fields
 from switchpot.cli import main
-from switchpot.experiment import ExperimentSettings, Faults, InjectedObstacle, SensorRing
-from switchpot.kinematic import KinematicSettings
 from switchpot.models.errors import SwitchpotError
 from switchpot.nmpc.jobs import PlanJobSettings
 from switchpot.nmpc.problems import IWPPlanParameters
@@ -42,6 +40,13 @@ from switchpot.scenario import (
 )
 from switchpot.vehicles import helicopter_control as hc
 from switchpot.vehicles import wheeled_pendulum as iwp
+from switchpot.vehicles.unicycle.experiment import (
+    ExperimentSettings,
+    Faults,
+    InjectedObstacle,
+    SensorRing,
+)
+from switchpot.vehicles.unicycle.kinematic import KinematicSettings
 from switchpot.vehicles.wheeled_pendulum_scenarios import CrossingSettings
 from tests.properties.test_bad_inputs import FUZZ, toml_dumps, toml_junk
 

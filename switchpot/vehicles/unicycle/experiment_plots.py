@@ -1,6 +1,9 @@
 """Figures of the Sec. 3.6 experiment loop, the multi-robot runs (Figs. 3.8-3.10 style) and the
 kinematic switching: one function per figure, each returns the :class:`matplotlib.figure.Figure`
-(:func:`animate_experiment` writes a GIF)."""
+(:func:`animate_experiment` writes a GIF).
+
+Apart from what they draw: the simulation modules never import their plots; the runs that draw
+and write files (:mod:`switchpot.vehicles.unicycle.jobs`) import both."""
 
 from __future__ import annotations
 
@@ -12,10 +15,10 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from switchpot.experiment import ExperimentResult, RobotRun
 from switchpot.geometry import Scene
-from switchpot.kinematic import KinematicResult
 from switchpot.plots import draw_plan, draw_run, draw_scene
+from switchpot.vehicles.unicycle.experiment import ExperimentResult, RobotRun
+from switchpot.vehicles.unicycle.kinematic import KinematicResult
 
 __all__ = [
     "animate_experiment",
@@ -62,7 +65,7 @@ def plot_experiment_map(result: ExperimentResult) -> Figure:
 
     Parameters
     ----------
-    result : switchpot.experiment.ExperimentResult
+    result : switchpot.vehicles.unicycle.experiment.ExperimentResult
 
     Returns
     -------
@@ -113,7 +116,7 @@ def plot_experiment_speeds(result: ExperimentResult) -> Figure:
 
     Parameters
     ----------
-    result : switchpot.experiment.ExperimentResult
+    result : switchpot.vehicles.unicycle.experiment.ExperimentResult
 
     Returns
     -------
@@ -162,7 +165,7 @@ def plot_robot_separation(result: ExperimentResult) -> Figure:
 
     Parameters
     ----------
-    result : switchpot.experiment.ExperimentResult
+    result : switchpot.vehicles.unicycle.experiment.ExperimentResult
 
     Returns
     -------
@@ -194,7 +197,7 @@ def plot_kinematic_map(scene: Scene, result: KinematicResult) -> Figure:
     Parameters
     ----------
     scene : Scene
-    result : switchpot.kinematic.KinematicResult
+    result : switchpot.vehicles.unicycle.kinematic.KinematicResult
 
     Returns
     -------
@@ -224,7 +227,7 @@ def plot_kinematic_speeds(result: KinematicResult) -> Figure:
 
     Parameters
     ----------
-    result : switchpot.kinematic.KinematicResult
+    result : switchpot.vehicles.unicycle.kinematic.KinematicResult
 
     Returns
     -------
@@ -254,7 +257,7 @@ def animate_experiment(result: ExperimentResult, path: str | Path, *, frames: in
 
     Parameters
     ----------
-    result : switchpot.experiment.ExperimentResult
+    result : switchpot.vehicles.unicycle.experiment.ExperimentResult
     path : path
         Output ``.gif``.
     frames : int, optional

@@ -1,9 +1,10 @@
 """The Sec. 3.6 runs that write files: the built-in scenarios ``experiment``, ``multi-robot``,
 ``kinematic`` and the scenario files of kinds ``experiment`` and ``kinematic``.
 
-Each plans and simulates with :mod:`switchpot.experiment` (or :mod:`switchpot.kinematic`), then
-draws with :mod:`switchpot.plots_experiment` and writes the figures and ``summary.json``; the
-simulation modules themselves write nothing and import no plotting.
+Each plans and simulates with :mod:`switchpot.vehicles.unicycle.experiment` (or
+:mod:`switchpot.vehicles.unicycle.kinematic`), then draws with
+:mod:`switchpot.vehicles.unicycle.experiment_plots` and writes the figures and ``summary.json``;
+the simulation modules themselves write nothing and import no plotting.
 """
 
 from __future__ import annotations
@@ -22,18 +23,18 @@ from switchpot.bounds import (
     UnicycleControlParameters,
 )
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.experiment import (
+from switchpot.geometry import Scene
+from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.switching import NavigationSettings
+from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,
     ExperimentSettings,
-    FloatArray,
     RobotTask,
     experiment_problem,
     multi_robot_problem,
 )
-from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
-from switchpot.switching import NavigationSettings
+from switchpot.vehicles.unicycle.experiment.results import FloatArray
 
 
 def _summary(result: ExperimentResult) -> dict[str, Any]:
@@ -118,8 +119,8 @@ def run_experiment_problem(
         :meth:`RobotCertificate.as_dict`), timings, ``faults``, ``settings``, ``files``.
     """
     from switchpot import codegen, models
-    from switchpot import plots_experiment as plots
     from switchpot.outputs import save_figure, write_atomically
+    from switchpot.vehicles.unicycle import experiment_plots as plots
 
     out = Path(out_dir)
     model = model or codegen.compile(models.get("unicycle"))
@@ -184,7 +185,7 @@ def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> d
     if name == "multi-robot":
         known, tasks = multi_robot_problem()
         return run_experiment_problem(name, known, None, tasks, out, model=model, gif=gif)
-    from switchpot.kinematic import kinematic_problem
+    from switchpot.vehicles.unicycle.kinematic import kinematic_problem
 
     scene, start, goal = kinematic_problem()
     return run_kinematic_problem(name, scene, start, goal, out, model=model)
@@ -221,7 +222,8 @@ def run_kinematic_problem(
         Nothing is written before the run has finished.
     parameters : UnicycleControlParameters, optional
     settings : NavigationSettings, optional
-        Fixed bubbles (the default of :class:`~switchpot.kinematic.KinematicNavigator`).
+        Fixed bubbles (the default of
+        :class:`~switchpot.vehicles.unicycle.kinematic.KinematicNavigator`).
     limits : KinematicSettings, optional
         The speed limits (3.29).
     model : CompiledModel, optional
@@ -235,9 +237,9 @@ def run_kinematic_problem(
         JSON-able summary (also in ``summary.json``), with ``certificate`` and ``files``.
     """
     from switchpot import codegen, models
-    from switchpot import plots_experiment as plots
-    from switchpot.kinematic import KinematicNavigator
     from switchpot.outputs import save_figure, write_atomically
+    from switchpot.vehicles.unicycle import experiment_plots as plots
+    from switchpot.vehicles.unicycle.kinematic import KinematicNavigator
 
     out = Path(out_dir)
     model = model or codegen.compile(models.get("unicycle"))
