@@ -3,7 +3,7 @@ or several unicycles; the built-ins ``experiment`` (Fig. 3.8) and ``multi-robot`
 3.10).
 
 Its file format is in :mod:`switchpot.scenario`; the run is
-:func:`switchpot.experiment_jobs.run_experiment_problem`.
+:func:`switchpot.vehicles.unicycle.jobs.run_experiment_problem`.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from switchpot.models.errors import shown
 from switchpot.models.unicycle import UnicycleParameters
 
 if TYPE_CHECKING:
-    from switchpot.experiment import ExperimentSettings, RobotTask
+    from switchpot.vehicles.unicycle.experiment import ExperimentSettings, RobotTask
 
 __all__ = ["KIND", "ExperimentScenario"]
 
@@ -58,7 +58,7 @@ class ExperimentScenario:
 
 
 def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
-    from switchpot.experiment import RobotTask
+    from switchpot.vehicles.unicycle.experiment import RobotTask
 
     if not isinstance(raw, list) or not raw or not all(isinstance(r, dict) for r in raw):
         raise check.fail(
@@ -85,7 +85,7 @@ def _robots(source: str, raw: Any) -> tuple[RobotTask, ...]:
 def read(source: str, data: dict, name: str) -> ExperimentScenario:
     """An experiment file's table (see :mod:`switchpot.scenario`) as an
     :class:`ExperimentScenario`."""
-    from switchpot.experiment import ExperimentSettings, Faults, SensorRing
+    from switchpot.vehicles.unicycle.experiment import ExperimentSettings, Faults, SensorRing
 
     check.keys(
         source,
@@ -147,7 +147,7 @@ def _run(
     scenario: ExperimentScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
     from switchpot import codegen, models
-    from switchpot.experiment_jobs import run_experiment_problem
+    from switchpot.vehicles.unicycle.jobs import run_experiment_problem
 
     model = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
     return run_experiment_problem(
@@ -166,7 +166,7 @@ def _run(
 
 def _builtin(name: str):
     def run(out: Path, *, gif: bool = False, sampled: bool = False) -> dict[str, Any]:
-        from switchpot.experiment_jobs import run_experiment_scenario
+        from switchpot.vehicles.unicycle.jobs import run_experiment_scenario
 
         return run_experiment_scenario(name, out, gif=gif)
 
@@ -175,7 +175,7 @@ def _builtin(name: str):
 
 def _figures(name: str):
     def run(out: Path) -> dict[str, Any]:
-        from switchpot.experiment_jobs import run_experiment_scenario
+        from switchpot.vehicles.unicycle.jobs import run_experiment_scenario
 
         return run_experiment_scenario(name, out / f"fig3_8-10_{name}")
 

@@ -3,7 +3,7 @@ switched on geometric feasibility with the speed suprema (3.29); the built-in ``
 default maze).
 
 Its file format is in :mod:`switchpot.scenario`; the run is
-:func:`switchpot.experiment_jobs.run_kinematic_problem`.
+:func:`switchpot.vehicles.unicycle.jobs.run_kinematic_problem`.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from switchpot.models.unicycle import UnicycleParameters
 from switchpot.switching import NavigationSettings
 
 if TYPE_CHECKING:
-    from switchpot.kinematic import KinematicSettings
+    from switchpot.vehicles.unicycle.kinematic import KinematicSettings
 
 __all__ = ["KIND", "KinematicScenario"]
 
@@ -61,7 +61,7 @@ class KinematicScenario:
 
 def read(source: str, data: dict, name: str) -> KinematicScenario:
     """A kinematic file's table (see :mod:`switchpot.scenario`) as a :class:`KinematicScenario`."""
-    from switchpot.kinematic import KinematicSettings
+    from switchpot.vehicles.unicycle.kinematic import KinematicSettings
 
     common = tables.unicycle_run(
         source,
@@ -82,7 +82,7 @@ def _run(
     scenario: KinematicScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
     from switchpot import codegen, models
-    from switchpot.experiment_jobs import run_kinematic_problem
+    from switchpot.vehicles.unicycle.jobs import run_kinematic_problem
 
     return run_kinematic_problem(
         scenario.name,
@@ -99,14 +99,14 @@ def _run(
 
 
 def _builtin(out: Path, *, gif: bool = False, sampled: bool = False) -> dict[str, Any]:
-    from switchpot.experiment_jobs import run_experiment_scenario
+    from switchpot.vehicles.unicycle.jobs import run_experiment_scenario
 
     return run_experiment_scenario("kinematic", out, gif=gif)
 
 
 def _figures(out: Path) -> dict[str, Any]:
     """Sec. 3.5.1: the kinematic unicycle in the default maze."""
-    from switchpot.experiment_jobs import run_experiment_scenario
+    from switchpot.vehicles.unicycle.jobs import run_experiment_scenario
 
     return run_experiment_scenario("kinematic", out / "fig3_8-10_kinematic")
 
