@@ -329,7 +329,7 @@ def test_unreachable_dask_scheduler_is_exit_code_2(tmp_path, capsys):
 
 
 def test_one_sweep_per_output_folder(tmp_path):
-    from switchpot.sweep import _Lock
+    from switchpot.sweep.run import _Lock
 
     with _Lock(tmp_path), pytest.raises(SweepError, match="another sweep is writing"):
         run_sweep(parse_spec(["random:1"]), tmp_path, workers=1, progress=False)
@@ -431,15 +431,15 @@ def test_an_unusable_model_cache_is_refused_before_the_pool_starts(tmp_path, mon
 def test_a_ctrl_c_while_a_row_is_being_logged_leaves_it_in_log_and_tables(tmp_path, monkeypatch):
     """The row's fsync takes a while; a Ctrl-C during it used to leave the logged row out of
     results.json (seen in CI: 1 row in the log, 0 in the table)."""
-    from switchpot import sweep
+    from switchpot.sweep import run as sweep_run
 
-    logged = sweep._append
+    logged = sweep_run._append
 
     def append_then_ctrl_c(handle, row):
         logged(handle, row)
         signal.raise_signal(signal.SIGINT)
 
-    monkeypatch.setattr(sweep, "_append", append_then_ctrl_c)
+    monkeypatch.setattr(sweep_run, "_append", append_then_ctrl_c)
     with pytest.raises(KeyboardInterrupt):
         run_sweep(parse_spec(["random:3"]), tmp_path, workers=1, progress=False)
     rows = read_results(tmp_path)
