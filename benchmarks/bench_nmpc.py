@@ -19,7 +19,8 @@ import casadi as ca
 import numpy as np
 
 from benchmarks.common import best_time, header
-from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
+from switchpot.nmpc.planners import WheeledPendulumPlanner
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1
 from switchpot.nmpc.receding import SCENARIOS, run_receding
 
 GOAL = IWP_PLAN_TABLE_6_1.goal

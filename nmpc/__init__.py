@@ -1,9 +1,14 @@
 """Sinc-collocation NMPC (dissertation Ch. 6, SPEC section 7).
 
 - :mod:`switchpot.nmpc.sinc`: band-limited interpolation, exact integration/derivative weights.
-- :mod:`switchpot.nmpc.transcription`: generic NLP of (6.7) on the sinc grid, solved with IPOPT.
+- :mod:`switchpot.nmpc.ocp`: an optimal-control problem as data (signals, dynamics, cost,
+  constraints, bounds).
+- :mod:`switchpot.nmpc.collocation`: its sinc collocation into the NLP of (6.7).
+- :mod:`switchpot.nmpc.transcription`: that NLP solved with IPOPT (solves, warm starts, samples).
 - :mod:`switchpot.nmpc.problems`: the wheeled-pendulum plan of Sec. 6.3 and a kinematic unicycle
-  plan.
+  plan as data (parameters, bound back-off, model maps).
+- :mod:`switchpot.nmpc.planners`: the planners posing those problems on the transcription.
+- :mod:`switchpot.nmpc.plan`: a solved wheeled-pendulum plan, evaluated between the nodes.
 - :mod:`switchpot.nmpc.tracking`: the lower-level controller following a plan (Remark 6.1).
 - :mod:`switchpot.nmpc.receding`: receding horizon with computation delay (Sec. 6.4).
 - :mod:`switchpot.nmpc.plots`: Figs. 6.2-6.8.

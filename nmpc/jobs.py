@@ -14,12 +14,9 @@ import numpy as np
 from switchpot.models.errors import shown
 from switchpot.nmpc import plots
 from switchpot.nmpc.errors import ProblemDefinitionError, ScenarioError
-from switchpot.nmpc.problems import (
-    IWP_PLAN_TABLE_6_1,
-    IWPPlan,
-    IWPPlanParameters,
-    WheeledPendulumPlanner,
-)
+from switchpot.nmpc.plan import IWPPlan
+from switchpot.nmpc.planners import WheeledPendulumPlanner
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
 from switchpot.nmpc.receding import SCENARIOS, RecedingOptions, scenario
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, track_plan
 

@@ -11,11 +11,11 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from switchpot.nmpc.problems import IWPPlan
+from switchpot.nmpc.ocp import check_times
+from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.receding import RecedingResult
 from switchpot.nmpc.sinc import interpolate, lagrange_interpolation_matrix
 from switchpot.nmpc.tracking import TrackingResult
-from switchpot.nmpc.transcription import check_times
 
 
 def runge(x: np.ndarray) -> np.ndarray:

@@ -33,13 +33,9 @@ import numpy as np
 
 from switchpot.models.errors import shown
 from switchpot.nmpc.errors import ScenarioError
-from switchpot.nmpc.problems import (
-    IWP_PLAN_TABLE_6_1,
-    IWP_STATE,
-    IWPPlan,
-    IWPPlanParameters,
-    WheeledPendulumPlanner,
-)
+from switchpot.nmpc.plan import IWPPlan
+from switchpot.nmpc.planners import WheeledPendulumPlanner
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWP_STATE, IWPPlanParameters
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, Trajectory, hold_reference
 
 _FAST = [IWP_STATE.index(n) for n in ("theta", "alpha", "alphadot", "thetadot")]
@@ -80,7 +76,7 @@ class RecedingOptions:
     guess : {"continuation", "heuristic"}
         Initial guess of each plan: the running plan continued (shifted in time, then the
         turn-then-drive manoeuvre to the new goal; see
-        :meth:`~switchpot.nmpc.problems.WheeledPendulumPlanner.continuation_guess`), or the
+        :meth:`~switchpot.nmpc.planners.WheeledPendulumPlanner.continuation_guess`), or the
         planner's
         turn-then-drive guess from the estimated start.
     warm_multipliers : bool

@@ -28,12 +28,8 @@ import numpy as np
 
 from switchpot import codegen
 from switchpot.nmpc.errors import ProblemDefinitionError
-from switchpot.nmpc.problems import (
-    IWP_STATE,
-    IWPPlan,
-    WheeledPendulumMaps,
-    default_wheeled_pendulum,
-)
+from switchpot.nmpc.plan import IWPPlan
+from switchpot.nmpc.problems import IWP_STATE, WheeledPendulumMaps, default_wheeled_pendulum
 
 #: Reference rows handed to the controller, per stage time.
 REFERENCE = ("theta", "thetadot", "thetaddot", "alpha", "alphadot", "alphaddot")
@@ -179,7 +175,7 @@ class TrackingSimulator:
             Initial state (7,).
         reference : callable
             ``times (m,) -> {name: (m,)}`` with the :data:`REFERENCE` names, e.g.
-            :meth:`~switchpot.nmpc.problems.IWPPlan.dense`.
+            :meth:`~switchpot.nmpc.plan.IWPPlan.dense`.
         t0 : float
             Start time [s].
         duration : float

@@ -15,7 +15,7 @@ cells = [
     ),
     nbf.v4.new_code_cell(
         "%matplotlib inline\nimport numpy as np\nfrom IPython.display import display\n\n"
-        "from switchpot.nmpc import plots\nfrom switchpot.nmpc.problems import WheeledPendulumPlanner\n"
+        "from switchpot.nmpc import plots\nfrom switchpot.nmpc.planners import WheeledPendulumPlanner\n"
         "from switchpot.nmpc.receding import scenario\nfrom switchpot.nmpc.tracking import TrackingGains, "
         "TrackingSimulator, track_plan"
     ),

@@ -74,7 +74,7 @@ def _first_line(process: subprocess.Popen) -> str:
 
 # -- IPOPT --------------------------------------------------------------------------------------
 def test_ctrl_c_during_ipopt_is_an_interrupt_not_a_failed_plan():
-    from switchpot.nmpc.problems import WheeledPendulumPlanner
+    from switchpot.nmpc.planners import WheeledPendulumPlanner
 
     planner = WheeledPendulumPlanner()
     planner.plan()

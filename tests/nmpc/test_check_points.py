@@ -12,15 +12,11 @@ import pytest
 
 from switchpot.nmpc.errors import NmpcError, ProblemDefinitionError
 from switchpot.nmpc.jobs import _plan_summary
-from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner, auto_bound_margin
+from switchpot.nmpc.ocp import MAX_CHECK_POINTS, Constraint, OptimalControlProblem, check_times
+from switchpot.nmpc.planners import WheeledPendulumPlanner
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, auto_bound_margin
 from switchpot.nmpc.sinc import SincGrid
-from switchpot.nmpc.transcription import (
-    MAX_CHECK_POINTS,
-    Constraint,
-    OptimalControlProblem,
-    Transcription,
-    check_times,
-)
+from switchpot.nmpc.transcription import Transcription
 from tests.conftest import compiled_model
 
 TAU_M = IWP_PLAN_TABLE_6_1.tau_max

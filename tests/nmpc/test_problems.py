@@ -15,12 +15,12 @@ from switchpot.nmpc.errors import (
     ProblemDefinitionError,
 )
 from switchpot.nmpc.jobs import path_deviation
+from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import (
     IWP_PLAN_TABLE_6_1,
     IWP_STATE,
     IWPPlanParameters,
     WheeledPendulumMaps,
-    WheeledPendulumPlanner,
 )
 from tests.conftest import compiled_model
 

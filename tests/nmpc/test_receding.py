@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from switchpot.nmpc.errors import ScenarioError
-from switchpot.nmpc.problems import WheeledPendulumPlanner
+from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.receding import (
     SCENARIOS,
     RecedingOptions,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from switchpot.nmpc.errors import ProblemDefinitionError
-from switchpot.nmpc.problems import WheeledPendulumPlanner
+from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, hold_reference, track_plan
 from tests.conftest import compiled_model
 

@@ -8,9 +8,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
-from switchpot.nmpc.problems import UnicyclePlanner, UnicyclePlanParameters
+from switchpot.nmpc.ocp import Constraint, OptimalControlProblem
+from switchpot.nmpc.planners import UnicyclePlanner
+from switchpot.nmpc.problems import UnicyclePlanParameters
 from switchpot.nmpc.sinc import SincGrid, interpolate
-from switchpot.nmpc.transcription import Constraint, OptimalControlProblem, Transcription
+from switchpot.nmpc.transcription import Transcription
 from tests.conftest import compiled_model
 
 
@@ -77,7 +79,8 @@ def test_derivatives_handed_to_ipopt_are_exact(formulation, check_points):
     check-point values."""
     import dataclasses
 
-    from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, WheeledPendulumPlanner
+    from switchpot.nmpc.planners import WheeledPendulumPlanner
+    from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1
 
     pp = dataclasses.replace(IWP_PLAN_TABLE_6_1, formulation=formulation, check_points=check_points)
     tr = WheeledPendulumPlanner(pp, compiled_model("wheeled_pendulum")).transcription
