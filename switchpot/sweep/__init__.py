@@ -10,7 +10,8 @@ A *sweep spec* is a list of items, each one of
   :func:`scene_seed` ``(master_seed, k)``, so any one of them can be rebuilt alone.
 
 Each job plans and navigates its scenario (no figures: :func:`navigate_prepared`, which is
-:func:`switchpot.runner.navigate` bit for bit but reuses the worker's prepared navigator) and
+:func:`switchpot.kinds.navigation.navigate` bit for bit but reuses the worker's prepared
+navigator) and
 yields one *row*: the job id, the seed, the bubble size it ran with
 (``NavigationSettings.bubble_size``), a status (``ok``, ``certificate_failed``, ``no_path``,
 ``infeasible`` or ``error: <type>``), every :class:`~switchpot.switching.Certificate` field, the

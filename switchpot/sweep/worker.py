@@ -113,18 +113,19 @@ def _prepared_navigator(scenario: Scenario) -> UnicycleNavigator:
         cache[key] = navigator
     # The navigator keeps no per-run state: its compiled loops and chi_m depend on the vehicle,
     # the limits and the settings only, so a shallow copy with another scene runs that scene
-    # exactly as a fresh one would (checked bit for bit against runner.navigate in the tests).
+    # exactly as a fresh one would (checked bit for bit against kinds.navigation.navigate in the
+    # tests).
     run = copy.copy(navigator)
     run.scene = scenario.scene
     return run
 
 
 def navigate_prepared(scenario: Scenario) -> NavigationResult:
-    """:func:`switchpot.runner.navigate`, reusing this thread's prepared navigator.
+    """:func:`switchpot.kinds.navigation.navigate`, reusing this thread's prepared navigator.
 
     Preparing a navigator (compiling both closed loops, ``chi_m``) takes about 0.4 s, more than
     most random scenes take to navigate; a worker does it once per (vehicle, limits, settings).
-    The result is bit-identical to ``runner.navigate(scenario)``.
+    The result is bit-identical to ``kinds.navigation.navigate(scenario)``.
 
     Parameters
     ----------
