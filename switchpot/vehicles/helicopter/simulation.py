@@ -11,11 +11,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from switchpot.errors import HelicopterControlError, HeliGainError
+from switchpot.results import SimulationResult
 from switchpot.vehicles.helicopter.control import MONITOR_NAMES, HelicopterController
 from switchpot.vehicles.helicopter.gains import HeliControlParameters
 from switchpot.vehicles.helicopter.rotations import (
@@ -31,7 +33,7 @@ from switchpot.vehicles.helicopter.trim import HoverTrim
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class AttitudeRun:
+class AttitudeRun(SimulationResult):
     """LLC alone about a fixed reference.
 
     Attributes
@@ -40,8 +42,8 @@ class AttitudeRun:
         Times [s].
     X : ndarray, shape (n, 18)
         States.
-    U : ndarray, shape (n, 4)
-        Inputs ``[Tm, Tt, a, b]``.
+    U : ndarray, shape (n - 1, 4)
+        Inputs ``[Tm, Tt, a, b]``, one row per step.
     Vr, Wf, residual, angle : ndarray, shape (n,)
         ``Vr``, ``Wf = kr Vr + Vk`` [J], torque-inversion residual [N m], attitude error [rad].
     start : dict
@@ -49,6 +51,14 @@ class AttitudeRun:
     wall_time : float
         Seconds spent in the compiled loop.
     """
+
+    # the common result face (switchpot.results): the plant's 18 states
+    STATE_NAMES: ClassVar[tuple[str, ...]] = (
+        "px", "py", "pz", "vx", "vy", "vz", "R11", "R21", "R31", "R12", "R22", "R32",
+        "R13", "R23", "R33", "wx", "wy", "wz",
+    )  # fmt: skip
+    INPUT_NAMES: ClassVar[tuple[str, ...]] = ("Tm", "Tt", "a", "b")
+    STATE_FIELD: ClassVar[str] = "X"
 
     t: FloatArray
     X: FloatArray
@@ -59,6 +69,16 @@ class AttitudeRun:
     angle: FloatArray
     start: dict
     wall_time: float
+
+    @property
+    def inputs(self) -> FloatArray:
+        """``U`` at every sample time: ``U`` holds one row per step, the last one is held."""
+        return np.vstack([self.U, self.U[-1:]])
+
+    @property
+    def monitors(self) -> dict[str, FloatArray]:
+        """``Vr``, ``Wf`` and the attitude error ``angle`` (the residual is per step)."""
+        return {"Vr": self.Vr, "Wf": self.Wf, "angle": self.angle}
 
     def decay_rate(self, lo: float = 1e-6, hi_fraction: float = 0.5) -> tuple[float, float]:
         """Least-squares fit ``log Vr ~ c - lambda t`` where ``lo < Vr < hi_fraction Vr(0)``.
@@ -148,7 +168,7 @@ def simulate_attitude(
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class HeliRun:
+class HeliRun(SimulationResult):
     """A bubble or path flight.
 
     Attributes
@@ -178,6 +198,15 @@ class HeliRun:
     weight : float
         ``m g`` [N], for the input limits of Table 5.1.
     """
+
+    # the common result face (switchpot.results): the plant's 18 states and the yaw reference
+    STATE_NAMES: ClassVar[tuple[str, ...]] = (
+        "px", "py", "pz", "vx", "vy", "vz", "R11", "R21", "R31", "R12", "R22", "R32",
+        "R13", "R23", "R33", "wx", "wy", "wz", "phi_r",
+    )  # fmt: skip
+    INPUT_NAMES: ClassVar[tuple[str, ...]] = ("Tm", "Tt", "a", "b")
+    STATE_FIELD: ClassVar[str] = "X"
+    INPUT_FIELD: ClassVar[str] = "U"
 
     t: FloatArray
     X: FloatArray

@@ -27,7 +27,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -50,6 +50,7 @@ from switchpot.geometry import Scene
 from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
+from switchpot.results import SimulationResult
 from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
 from switchpot.switching import NavigationError, NavigationSettings, Segment, UnicycleNavigator
 
@@ -182,7 +183,7 @@ class KinematicCertificate:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class KinematicResult:
+class KinematicResult(SimulationResult):
     """A kinematic navigation run.
 
     Attributes
@@ -209,6 +210,17 @@ class KinematicResult:
         [s], planning and compilation excluded.
     parameters : UnicycleControlParameters
     """
+
+    # the common result face (switchpot.results): the kinematic unicycle's pose and speeds
+    STATE_NAMES: ClassVar[tuple[str, ...]] = ("xc", "yc", "theta")
+    INPUT_NAMES: ClassVar[tuple[str, ...]] = ("v", "thetadot")
+    STATE_FIELD: ClassVar[str] = "q"
+    INPUT_FIELD: ClassVar[str] = "nu"
+
+    @property
+    def monitors(self) -> dict[str, FloatArray]:
+        """``potential`` (``U_Sigma``) and ``rho_ratio`` in the active bubble."""
+        return {"potential": self.potential, "rho_ratio": self.rho_ratio}
 
     t: FloatArray
     q: FloatArray

@@ -15,6 +15,7 @@ import dataclasses
 import functools
 import math
 import time
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -23,6 +24,7 @@ from switchpot.codegen.compiled import CompiledModel
 from switchpot.errors import PendulumControlError, PitchIneffectiveError, PitchLimitError
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.potentials import wrap_angle
+from switchpot.results import SimulationResult
 from switchpot.simulate import closed_loop
 from switchpot.vehicles.wheeled_pendulum.control import (
     ALPHA,
@@ -60,7 +62,7 @@ DEFAULT_DT = 0.005
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class PendulumRun:
+class PendulumRun(SimulationResult):
     """A simulated closed-loop run.
 
     Attributes
@@ -82,6 +84,15 @@ class PendulumRun:
     events : tuple of (float, str)
         Decisions taken: (time [s], what).
     """
+
+    # the common result face (switchpot.results): x is the model's 7 states and the pitch
+    # reference alpha_r the controller integrates
+    STATE_NAMES: ClassVar[tuple[str, ...]] = (
+        "xo", "yo", "theta", "alpha", "alphadot", "v", "thetadot", "alpha_r"
+    )  # fmt: skip
+    INPUT_NAMES: ClassVar[tuple[str, ...]] = ("tau_r", "tau_l")
+    WALL_TIME_FIELD: ClassVar[str] = "wall_time_s"
+    MONITOR_FIELD: ClassVar[str] = "monitor"
 
     t: np.ndarray
     x: np.ndarray

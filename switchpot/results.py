@@ -1,0 +1,176 @@
+"""One face for every simulation result: times, states, inputs and their names, monitors, wall
+time, real-time factor, ``to_dict()``, array export and ``plot()``.
+
+Each vehicle keeps its own result dataclass with the fields its chapter talks about
+(:class:`~switchpot.switching.NavigationResult` has ``t, x, tau``; the helicopter's ``HeliRun``
+has ``t, X, U, monitors``...), and inherits :class:`SimulationResult`, which reads those fields
+through four class variables and gives every result the same vocabulary. A result saved with
+:meth:`SimulationResult.save` (``.npz`` or ``.csv``) can be re-plotted or compared without the
+Python objects that made it.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+__all__ = ["SimulationResult"]
+
+
+class SimulationResult:
+    """The common face of the simulation results (a mixin for their frozen dataclasses).
+
+    A subclass names its fields in :attr:`TIME_FIELD`, :attr:`STATE_FIELD`, :attr:`INPUT_FIELD`,
+    :attr:`WALL_TIME_FIELD` and :attr:`MONITOR_FIELD`, the columns of its states and inputs in
+    :attr:`STATE_NAMES` and :attr:`INPUT_NAMES`, or defines ``monitors`` itself.
+    """
+
+    TIME_FIELD: ClassVar[str] = "t"
+    STATE_FIELD: ClassVar[str] = "x"
+    INPUT_FIELD: ClassVar[str] = "tau"
+    WALL_TIME_FIELD: ClassVar[str] = "wall_time"
+    #: The columns of :attr:`states` (the compiled model's state names, plus any augmented
+    #: controller states).
+    STATE_NAMES: ClassVar[tuple[str, ...]] = ()
+    #: The columns of :attr:`inputs`.
+    INPUT_NAMES: ClassVar[tuple[str, ...]] = ()
+
+    #: The field that holds the monitors (a mapping name -> array), if any.
+    MONITOR_FIELD: ClassVar[str] = ""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        # The common names are installed as properties on each result class, except where the
+        # class has a field of that name already (HeliRun.monitors, PendulumRun.wall_time_s):
+        # a property inherited under a field's name would block the frozen dataclass __init__.
+        super().__init_subclass__(**kwargs)
+        own = set(cls.__dict__.get("__annotations__", {})) | set(cls.__dict__)
+        for name, face in _FACES.items():
+            if name not in own:
+                setattr(cls, name, face)
+
+    # the faces, documented here; _FACES installs them
+    times: np.ndarray  #: Sample times [s], shape ``(N,)``.
+    states: np.ndarray  #: States at the sample times, shape ``(N, len(STATE_NAMES))``.
+    inputs: np.ndarray  #: Inputs at the sample times, shape ``(N, len(INPUT_NAMES))``.
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    monitors: Mapping[str, np.ndarray]  #: Further signals, name -> shape ``(N,)``.
+    wall_time_s: float  #: Wall-clock time of the simulation [s].
+    simulated_time_s: float  #: Simulated time [s].
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Every signal as one column, shape ``(N,)`` each: ``t``, the states and the inputs by
+        name, then the monitors (those sampled at the same times)."""
+        t, states, inputs = self.times, self.states, self.inputs
+        if states.shape != (t.size, len(self.state_names)):
+            raise ValueError(
+                f"{type(self).__name__}: states of shape {states.shape} for {t.size} times and "
+                f"the state names {self.state_names}"
+            )
+        if inputs.shape != (t.size, len(self.input_names)):
+            raise ValueError(
+                f"{type(self).__name__}: inputs of shape {inputs.shape} for {t.size} times and "
+                f"the input names {self.input_names}"
+            )
+        out = {"t": t}
+        out.update({name: states[:, i] for i, name in enumerate(self.state_names)})
+        out.update({name: inputs[:, i] for i, name in enumerate(self.input_names)})
+        for name, values in self.monitors.items():
+            values = np.asarray(values, dtype=float)
+            if values.shape == t.shape and name not in out:
+                out[name] = values
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able: the names, every column as a list, wall time and real-time factor."""
+        return {
+            "kind": type(self).__name__,
+            "state_names": list(self.state_names),
+            "input_names": list(self.input_names),
+            "columns": {name: values.tolist() for name, values in self.columns().items()},
+            "simulated_time_s": self.simulated_time_s,
+            "wall_time_s": self.wall_time_s,
+            "real_time_factor": self.simulated_time_s / max(self.wall_time_s, 1e-12),
+        }
+
+    def save(self, path: str | Path) -> Path:
+        """Write every column to ``path``: ``.npz`` (NumPy, one array per column) or ``.csv``
+        (one column per signal, a header of names), atomically.
+
+        Raises
+        ------
+        ValueError
+            Another suffix.
+        """
+        from switchpot.outputs import write_atomically
+
+        path = Path(path)
+        columns = self.columns()
+        if path.suffix == ".npz":
+            buffer = io.BytesIO()
+            np.savez(buffer, **columns)
+            data = buffer.getvalue()
+        elif path.suffix == ".csv":
+            text = io.StringIO()
+            writer = csv.writer(text)
+            writer.writerow(columns)
+            writer.writerows(zip(*(v.tolist() for v in columns.values()), strict=True))
+            data = text.getvalue().encode()
+        else:
+            raise ValueError(f"save {path}: give a .npz or .csv file name")
+        write_atomically(path, data)
+        return path
+
+    def plot(self):
+        """States, inputs and monitors against time, one panel each; returns the figure."""
+        import matplotlib.pyplot as plt
+
+        columns = self.columns()
+        t = columns.pop("t")
+        groups = [
+            ("states", [n for n in self.state_names]),
+            ("inputs", [n for n in self.input_names]),
+            ("monitors", [n for n in columns if n not in (*self.state_names, *self.input_names)]),
+        ]
+        groups = [(title, names) for title, names in groups if names]
+        fig, axes = plt.subplots(len(groups), 1, figsize=(8, 2.6 * len(groups)), sharex=True)
+        for ax, (title, names) in zip(np.atleast_1d(axes), groups, strict=True):
+            for name in names:
+                ax.plot(t, columns[name], label=name, lw=1)
+            ax.set_ylabel(title)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, ncol=min(len(names), 6), loc="upper right")
+        np.atleast_1d(axes)[-1].set_xlabel("t [s]")
+        fig.suptitle(type(self).__name__)
+        fig.tight_layout()
+        return fig
+
+
+def _field(name: str) -> Any:
+    return lambda self: getattr(self, getattr(self, name))
+
+
+def _monitors(self: SimulationResult) -> Mapping[str, np.ndarray]:
+    return getattr(self, self.MONITOR_FIELD) if self.MONITOR_FIELD else {}
+
+
+def _simulated(self: SimulationResult) -> float:
+    t = np.asarray(self.times, dtype=float)
+    return float(t[-1] - t[0]) if t.size else 0.0
+
+
+_FACES = {
+    "times": property(lambda self: np.asarray(getattr(self, self.TIME_FIELD), dtype=float)),
+    "states": property(lambda self: np.asarray(getattr(self, self.STATE_FIELD), dtype=float)),
+    "inputs": property(lambda self: np.asarray(getattr(self, self.INPUT_FIELD), dtype=float)),
+    "state_names": property(lambda self: self.STATE_NAMES),
+    "input_names": property(lambda self: self.INPUT_NAMES),
+    "monitors": property(_monitors),
+    "wall_time_s": property(lambda self: float(getattr(self, self.WALL_TIME_FIELD))),
+    "simulated_time_s": property(_simulated),
+}

@@ -1,0 +1,124 @@
+"""One face for every simulation result: the names are the compiled models' own, every column
+survives a save and a load exactly, and a result whose arrays do not fit its names is refused."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import functools
+import json
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from switchpot.results import SimulationResult  # noqa: E402
+from tests.conftest import compiled_model  # noqa: E402
+
+
+@functools.cache
+def pendulum_run():
+    from switchpot.vehicles.wheeled_pendulum import simulate_velocity
+
+    return simulate_velocity(
+        [0, 0, 0, 0, 0, 0, 0], 1.0, 0.3, alpha_m=math.radians(20), duration=2.0
+    )
+
+
+@functools.cache
+def helicopter_runs():
+    from switchpot.vehicles.helicopter import controller_for, fly_bubble, simulate_attitude
+
+    controller = controller_for(compiled_model("helicopter"))
+    flight = fly_bubble(controller, duration=1.0)
+    attitude = simulate_attitude(controller, np.eye(3), [0.2, -0.1, 0.1], duration=0.2)
+    return flight, attitude
+
+
+def _results():
+    flight, attitude = helicopter_runs()
+    return {"pendulum": pendulum_run(), "helicopter": flight, "attitude": attitude}
+
+
+@pytest.mark.parametrize("name", ["pendulum", "helicopter", "attitude"])
+def test_every_result_has_the_common_face_with_the_models_names(name):
+    result = _results()[name]
+    assert isinstance(result, SimulationResult)
+    model = compiled_model("wheeled_pendulum" if name == "pendulum" else "helicopter")
+    # the state columns start with the compiled model's states, in its order
+    assert result.state_names[: len(model.state_names)] == tuple(model.state_names)
+    assert result.input_names == tuple(model.input_names)
+    n = result.times.size
+    assert result.states.shape == (n, len(result.state_names))
+    assert result.inputs.shape == (n, len(result.input_names))
+    assert np.all(np.diff(result.times) > 0)
+    assert result.simulated_time_s == pytest.approx(result.times[-1] - result.times[0])
+    assert result.wall_time_s > 0
+    columns = result.columns()
+    assert list(columns)[: 1 + len(result.state_names)] == ["t", *result.state_names]
+    assert all(v.shape == (n,) for v in columns.values())
+    for monitor, values in result.monitors.items():
+        if np.shape(values) == (n,):
+            np.testing.assert_array_equal(columns[monitor], values)
+    table = json.loads(json.dumps(result.to_dict()))  # JSON-able
+    assert table["real_time_factor"] == pytest.approx(result.simulated_time_s / result.wall_time_s)
+    np.testing.assert_array_equal(np.array(table["columns"]["t"]), result.times)
+
+
+def test_the_face_reads_the_vehicles_own_fields():
+    run = pendulum_run()
+    np.testing.assert_array_equal(run.states, run.x)
+    np.testing.assert_array_equal(run.inputs, run.tau)
+    assert run.monitors is run.monitor and run.wall_time_s == run.wall_time_s
+    flight, attitude = helicopter_runs()
+    np.testing.assert_array_equal(flight.states, flight.X)
+    np.testing.assert_array_equal(flight.inputs, flight.U)
+    assert flight.monitors is flight.monitors and flight.wall_time_s == flight.wall_time
+    # the attitude loop records one input per step: the last one is held at the last sample
+    np.testing.assert_array_equal(attitude.inputs[:-1], attitude.U)
+    np.testing.assert_array_equal(attitude.inputs[-1], attitude.U[-1])
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".csv"])
+def test_a_saved_result_loads_back_exactly(tmp_path, suffix):
+    flight, _ = helicopter_runs()
+    path = flight.save(tmp_path / f"flight{suffix}")
+    columns = flight.columns()
+    if suffix == ".npz":
+        with np.load(path) as loaded:
+            assert list(loaded) == list(columns)
+            for name, values in columns.items():
+                np.testing.assert_array_equal(loaded[name], values)
+    else:
+        with open(path, newline="") as handle:
+            rows = list(csv.reader(handle))
+        assert rows[0] == list(columns)
+        loaded = np.array(rows[1:], dtype=float)
+        np.testing.assert_array_equal(loaded, np.column_stack(list(columns.values())))
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # written atomically, no leftovers
+    with pytest.raises(ValueError, match=r"\.npz or \.csv"):
+        flight.save(tmp_path / "flight.txt")
+
+
+def test_a_result_whose_arrays_do_not_fit_its_names_is_refused():
+    run = pendulum_run()
+    with pytest.raises(ValueError, match="states of shape"):
+        dataclasses.replace(run, x=run.x[:, :7]).columns()
+    with pytest.raises(ValueError, match="inputs of shape"):
+        dataclasses.replace(run, tau=run.tau[:-1]).columns()
+
+
+def test_plot_draws_states_inputs_and_monitors():
+    run = pendulum_run()
+    fig = run.plot()
+    try:
+        assert [ax.get_ylabel() for ax in fig.axes] == ["states", "inputs", "monitors"]
+        assert len(fig.axes[0].get_lines()) == len(run.state_names)
+        assert len(fig.axes[1].get_lines()) == len(run.input_names)
+    finally:
+        plt.close(fig)
