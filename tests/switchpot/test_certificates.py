@@ -4,6 +4,7 @@ table for every vehicle and for NMPC plans, and a command-line verdict that neve
 from __future__ import annotations
 
 import itertools
+import math
 
 import pytest
 
@@ -120,3 +121,78 @@ def test_an_nmpc_plan_writes_the_same_table_with_its_bounds_at_the_edge():
         table = plan_certificate(plan, p)
         assert not table["holds"] and table["violations"] == failed
         assert [c["name"] for c in table["checks"] if not c["holds"]] == failed
+
+
+ROBOT_NAMES = (
+    "torque", "kinetic_energy", "plant_kinetic_energy", "lyapunov_level", "lyapunov_increase",
+    "containment", "clearance", "robot_distance", "goal",
+)  # fmt: skip
+
+
+def _robot(fail: set[str]):
+    from switchpot.vehicles.unicycle.experiment import RobotCertificate
+
+    past, ri, tol = 1e-12, 0.2, 1e-6
+    return RobotCertificate(
+        max_torque_ratio=1.0 + past if "torque" in fail else 1.0,
+        max_kinetic_ratio=1.0 + past if "kinetic_energy" in fail else 1.0,
+        max_plant_kinetic_ratio=1.0 + past if "plant_kinetic_energy" in fail else 1.0,
+        max_lyapunov_level=1.0 if "lyapunov_level" in fail else 1.0 - past,
+        max_lyapunov_increase=tol + past if "lyapunov_increase" in fail else tol,
+        max_reset_increase=0.0,
+        max_rho_ratio=1.0 if "containment" in fail else 1.0 - past,
+        left_bubble="containment" in fail,
+        min_clearance=0.0 if "clearance" in fail else past,
+        min_unknown_clearance=math.inf,
+        min_robot_distance=2 * ri if "robot_distance" in fail else 2 * ri + past,
+        unsafe_bubbles=0,
+        goal_reached="goal" not in fail,
+        final_position_error=0.0,
+        final_heading_error=0.0,
+        switches=1,
+        time=5.0,
+        robot_radius=ri,
+        lyapunov_tolerance=tol,
+    )
+
+
+@pytest.mark.parametrize(
+    "failing", [set(c) for n in range(3) for c in itertools.combinations(ROBOT_NAMES, n)]
+)
+def test_robot_checks_are_exactly_holds_and_violations_at_the_edges(failing):
+    c = _robot(failing)
+    assert [check.name for check in c.checks] == list(ROBOT_NAMES)
+    assert c.holds == all(check.holds for check in c.checks) == (not failing)
+    assert {check.name for check in c.checks if not check.holds} == failing
+    assert set(c.violations) == failing - {"goal"}  # violations are the bounds, not the goal
+    assert verdict({"robots": [{"name": "r", "certificate": c.as_dict()}]}) == (not failing)
+
+
+KINEMATIC_NAMES = ("speed", "turn_rate", "left_bubble", "potential_increase", "clearance", "goal")
+
+
+@pytest.mark.parametrize(
+    "failing", [set(c) for n in range(3) for c in itertools.combinations(KINEMATIC_NAMES, n)]
+)
+def test_kinematic_checks_are_exactly_holds_and_violations_at_the_edges(failing):
+    from switchpot.vehicles.unicycle.kinematic import KinematicCertificate
+
+    past, tol = 1e-12, 1e-9
+    c = KinematicCertificate(
+        max_speed_ratio=1.0 + past if "speed" in failing else 1.0,
+        max_turn_ratio=1.0 + past if "turn_rate" in failing else 1.0,
+        max_rho_ratio=1.0 if "left_bubble" in failing else 1.0 - past,
+        left_bubble="left_bubble" in failing,
+        max_potential_increase=tol + 1e-15 if "potential_increase" in failing else tol,
+        min_clearance=0.0 if "clearance" in failing else past,
+        goal_reached="goal" not in failing,
+        final_position_error=0.0,
+        final_heading_error=0.0,
+        switches=1,
+        time=5.0,
+        potential_tolerance=tol,
+    )
+    table = c.as_dict()
+    assert c.holds == all(check.holds for check in c.checks) == (not failing)
+    assert set(table["violations"]) == failing
+    assert [check["name"] for check in table["checks"]] == list(KINEMATIC_NAMES)

@@ -39,6 +39,7 @@ from switchpot.bounds import (
     kinematic_gains,
     unicycle_speed_suprema,
 )
+from switchpot.certificates import Check
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import (
     BubbleFrame,
@@ -167,19 +168,28 @@ class KinematicCertificate:
         """
         out: dict[str, Any] = dataclasses.asdict(self)
         out["holds"] = self.holds
-        out["violations"] = [
-            name
-            for name, ok in (
-                ("speed", self.max_speed_ratio <= 1.0),
-                ("turn_rate", self.max_turn_ratio <= 1.0),
-                ("left_bubble", not self.left_bubble),
-                ("potential_increase", self.max_potential_increase <= self.potential_tolerance),
-                ("clearance", self.min_clearance > 0.0),
-                ("goal", self.goal_reached),
-            )
-            if not ok
-        ]
+        out["violations"] = [check.name for check in self.checks if not check.holds]
+        out["checks"] = [check.as_dict() for check in self.checks]
         return out
+
+    @property
+    def checks(self) -> tuple[Check, ...]:
+        """The parts of :attr:`holds` as named checks (:mod:`switchpot.certificates`)."""
+        return (
+            Check("speed", self.max_speed_ratio, 1.0, self.max_speed_ratio <= 1.0, "",
+                  "max |v| / v_m <= 1 (3.29)"),
+            Check("turn_rate", self.max_turn_ratio, 1.0, self.max_turn_ratio <= 1.0, "",
+                  "max |thetadot| / w_m <= 1 (3.29)"),
+            Check("left_bubble", self.max_rho_ratio, 1.0, not self.left_bubble, "",
+                  "max rho / R < 1: it never left its bubble"),
+            Check("potential_increase", self.max_potential_increase, self.potential_tolerance,
+                  self.max_potential_increase <= self.potential_tolerance, "",
+                  "U_Sigma never rose within a bubble"),
+            Check("clearance", self.min_clearance, 0.0, self.min_clearance > 0.0, "m",
+                  "the robot's disc never touched an obstacle (> 0)"),
+            Check("goal", self.final_position_error, None, self.goal_reached, "m",
+                  "the robot settled at the goal (position error shown)"),
+        )  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

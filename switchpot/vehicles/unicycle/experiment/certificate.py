@@ -11,6 +11,8 @@ import dataclasses
 import math
 from typing import Any
 
+from switchpot.certificates import Check
+
 __all__ = ["RobotCertificate"]
 
 #: Relative rise of ``V`` within one onboard integration still counted as integration error
@@ -196,6 +198,35 @@ class RobotCertificate:
         """Every bound held and the goal was reached (so never for a stalled robot)."""
         return self.bounds_hold and self.goal_reached and not self.stalled
 
+    @property
+    def checks(self) -> tuple[Check, ...]:
+        """The parts of :attr:`holds` as named checks (:mod:`switchpot.certificates`): those of
+        :attr:`violations` (same names), then ``goal`` (reached, and not stalled)."""
+        two_ri = 2 * self.robot_radius
+        return (
+            Check("torque", self.max_torque_ratio, 1.0, self.max_torque_ratio <= 1.0, "",
+                  "onboard max |tau|_2 / |tau|max <= 1"),
+            Check("kinetic_energy", self.max_kinetic_ratio, 1.0, self.max_kinetic_ratio <= 1.0,
+                  "", "onboard max U_KE / U_KE_max <= 1"),
+            Check("plant_kinetic_energy", self.max_plant_kinetic_ratio, 1.0,
+                  self.max_plant_kinetic_ratio <= 1.0, "", "the plant's max U_KE / U_KE_max <= 1"),
+            Check("lyapunov_level", self.max_lyapunov_level, 1.0, self.max_lyapunov_level < 1.0,
+                  "", "max V / Kp < 1: containment proven"),
+            Check("lyapunov_increase", self.max_lyapunov_increase, self.lyapunov_tolerance,
+                  self.max_lyapunov_increase <= self.lyapunov_tolerance, "",
+                  "V never rose within one onboard integration (relative increase)"),
+            Check("containment", self.max_rho_ratio, 1.0, not self.left_bubble, "",
+                  "the plant's max rho / R < 1: it never left its bubble"),
+            Check("clearance", self.min_clearance, 0.0, self.min_clearance > 0.0, "m",
+                  "the robot's disc never touched a static obstacle (> 0)"),
+            Check("robot_distance", self.min_robot_distance, two_ri,
+                  self.min_robot_distance > two_ri, "m",
+                  "no other robot's centre came within 2 Ri"),
+            Check("goal", self.final_position_error, None,
+                  self.goal_reached and not self.stalled, "m",
+                  "the robot settled at the goal, not stalled (position error shown)"),
+        )  # fmt: skip
+
     def as_dict(self) -> dict[str, float | bool | int | None]:
         """The fields and the derived verdicts.
 
@@ -214,5 +245,6 @@ class RobotCertificate:
             bounds_hold=self.bounds_hold,
             holds=self.holds,
             violations={k: (v if math.isfinite(v) else None) for k, v in self.violations.items()},
+            checks=[check.as_dict() for check in self.checks],
         )
         return out
