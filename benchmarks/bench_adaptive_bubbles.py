@@ -90,7 +90,7 @@ def _row(label: str, fixed: Any, adaptive: Any, fmt: str = "d", ratio: bool = Tr
 
 def main(scenes: int | None = None) -> None:
     scenes = scenes or int(os.environ.get("SWITCHPOT_BENCH_ADAPTIVE_SCENES", "1000"))
-    from switchpot.switching import NavigationSettings
+    from switchpot.vehicles.unicycle import NavigationSettings
 
     s = NavigationSettings(bubble_size="adaptive")
     header(

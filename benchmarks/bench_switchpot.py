@@ -15,7 +15,7 @@ from benchmarks.common import header
 from switchpot.maps import default_maze
 from switchpot.scenario import default_scenario
 from switchpot.simulate import FastFunction
-from switchpot.switching import UnicycleNavigator
+from switchpot.vehicles.unicycle import UnicycleNavigator
 
 
 class SteppedLoop:

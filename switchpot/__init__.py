@@ -5,9 +5,12 @@ One import namespace for the whole toolkit:
 - ``switchpot.models``: symbolic vehicle models (sympy) and the nonholonomic reduction;
 - ``switchpot.codegen``: sympy -> CasADi compilation, the on-disk cache, C code generation;
 - ``switchpot.nmpc``: sinc interpolation and quadrature, collocation NLPs, receding horizon;
-- ``switchpot.planner``, ``switchpot.potentials``, ``switchpot.bounds``, ``switchpot.switching``
-  and the other modules of this folder: bubbles, bounded potentials, gain bounds, switching,
-  closed-loop simulation, scenario files and the command line;
+- ``switchpot.planner``, ``switchpot.potentials``, ``switchpot.bounds``, ``switchpot.control``
+  and the other modules of this folder: bubbles, bounded potentials, gain bounds, the general
+  law, closed-loop simulation, scenario files and the command line;
+- ``switchpot.vehicles``: one wing per vehicle (``switchpot.vehicles.unicycle``: its potentials,
+  controllers A and B and the switching navigation of Ch. 3; the wheeled pendulum, the
+  helicopter);
 - ``switchpot.scenarios``: the example scenario files (package data, see ``switchpot.examples``).
 
 Importing ``switchpot`` itself loads nothing heavy: import the part you use.

@@ -14,239 +14,44 @@ Maximisations are numerical (:func:`maximise`): the objective is a ``casadi.Func
 variable ``z``, evaluated on a grid in one vectorised call (``Function.map``), then refined by
 ``scipy.optimize.minimize`` (L-BFGS-B, exact CasADi gradient) from the best grid points.
 
-:class:`UnicycleControlParameters` holds the control entries of Table 3.1;
-:func:`unicycle_chi_m` and :func:`unicycle_speed_suprema` reproduce Fig. 3.2 and Table 3.2.
+Everything here takes a compiled model and a potential and knows no vehicle. The unicycle's
+control entries of Table 3.1, its ``chi_m`` (Fig. 3.2) and its speed suprema (Table 3.2) are in
+:mod:`switchpot.vehicles.unicycle.gains`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
-import numbers
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
 from switchpot.errors import InfeasibleGainError
-from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
-from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
-from switchpot.potentials import (
-    analytical_switch,
-    analytical_switch_slope,
-    potential_a,
-    potential_b,
-)
+from switchpot.models.errors import SwitchpotError
+from switchpot.potentials import analytical_switch, analytical_switch_slope
 
 if TYPE_CHECKING:
     from switchpot.codegen.compiled import CompiledModel
 
 __all__ = [
-    "UNICYCLE_CONTROL_TABLE_3_1",
     "GainInterval",
     "Maximum",
-    "SpeedSuprema",
-    "UnicycleControlParameters",
     "B_norm_m",
     "chi_function",
     "chi_m",
     "damping_gain",
     "gain_interval",
-    "kinematic_gains",
     "kinematic_speed_suprema",
     "kinetic_energy_feasible",
     "kinetic_energy_speed_limits",
     "maximise",
     "mu",
     "torque_feasible",
-    "unicycle_chi_m",
-    "unicycle_speed_suprema",
 ]
-
-
-# -- parameters (Table 3.1) -------------------------------------------------------------------
-@dataclasses.dataclass(frozen=True)
-class UnicycleControlParameters:
-    """Control entries of Table 3.1 (SI units).
-
-    Attributes
-    ----------
-    gamma : float
-        Orientation weight of the potentials (3.15), (3.19) [dimensionless].
-    lam : float
-        Analytical-switch constant (2.30) [dimensionless].
-    tau_max : float
-        Bound on the 2-norm of the wheel-torque vector ``|tau|_2`` [N m].
-    U_KE_max : float
-        Bound on the kinetic energy [J].
-    sigma_s : float
-        Fraction of the free radius a new bubble may move, ``xi_m = sigma_s (sigma_o - 1) Ri``.
-    sigma_o : float
-        Bubble size ``Ro = sigma_o Ri`` (> 1).
-    delta : float
-        Final tolerance: controller A runs until ``rho < delta Ri``, then controller B in a
-        bubble of radius ``(1 + delta) Ri``, i.e. ``R = delta Ri`` (``0 < delta < 1``).
-    alpha_hat_A : tuple of float
-        Damping schedule of controller A, ``(a0, a1, k)``:
-        ``alpha_hat = a0 + a1 exp(-k eps^2)`` (Table 3.1: ``0.1 + 9.9 exp(-50 eps^2)``).
-    alpha_hat_m_A : float
-        Its bound ``alpha_hat_m`` used in ``chi_m`` (Table 3.1: 10).
-    alpha_hat_B : tuple of float
-        Damping schedule of controller B, ``(a0, a1, k)``:
-        ``alpha_hat = a0 + a1 exp(-k (cos^2 phi + sin^2 theta))`` (Table 3.1: 0.5, 9.6, 100).
-    alpha_hat_m_B : float
-        Its bound (Table 3.1: 10.1).
-    Ri : float
-        Robot radius [m] (default ``switchpot.models.unicycle.UNICYCLE_TABLE_3_1.Ri``).
-    """
-
-    gamma: float = 10.0
-    lam: float = 1.0
-    tau_max: float = 0.7
-    U_KE_max: float = 0.13644
-    sigma_s: float = 0.7
-    sigma_o: float = 2.0
-    delta: float = 0.125
-    alpha_hat_A: tuple[float, float, float] = (0.1, 9.9, 50.0)
-    alpha_hat_m_A: float = 10.0
-    alpha_hat_B: tuple[float, float, float] = (0.5, 9.6, 100.0)
-    alpha_hat_m_B: float = 10.1
-    Ri: float = UNICYCLE_TABLE_3_1.Ri
-
-    def __post_init__(self) -> None:
-        scalars = (
-            "gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "sigma_o", "delta",
-            "alpha_hat_m_A", "alpha_hat_m_B", "Ri",
-        )  # fmt: skip
-        for name in scalars:
-            value = getattr(self, name)
-            # math.isfinite would raise a bare TypeError on a string or None
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {shown(value)} is not a number."
-                )
-            if not math.isfinite(value):
-                raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {shown(value)} must be finite."
-                )
-        positive = ("gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "Ri")
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {shown(value)} must be finite and > 0."
-                )
-        if not self.sigma_o > 1:
-            raise InvalidParameterError(
-                f"sigma_o = {shown(self.sigma_o)} must be > 1 (the bubble must be larger than the "
-                "robot)."
-            )
-        if not 0 < self.delta < 1:
-            raise InvalidParameterError(f"delta = {shown(self.delta)} must lie in (0, 1).")
-        for kind in ("A", "B"):
-            schedule = getattr(self, f"alpha_hat_{kind}")
-            try:
-                values = tuple(float(v) for v in schedule)
-            except (TypeError, ValueError):
-                values = ()
-            if len(values) != 3 or not all(math.isfinite(v) for v in values):
-                raise InvalidParameterError(
-                    f"alpha_hat_{kind} = {shown(schedule)} must be three finite "
-                    "numbers (a0, a1, k)."
-                )
-            # a tuple of floats whatever was given (a list would make the frozen dataclass
-            # unhashable)
-            object.__setattr__(self, f"alpha_hat_{kind}", values)
-            a0, a1, k = values
-            m = getattr(self, f"alpha_hat_m_{kind}")
-            # alpha_hat > 0 keeps Vdot < 0; alpha_hat <= alpha_hat_m keeps the torque bound valid.
-            if not (a0 > 0 and a1 >= 0 and k >= 0 and a0 + a1 <= m * (1 + 1e-12)):
-                raise InvalidParameterError(
-                    f"controller {kind}: the damping schedule {a0} + {a1} exp(-{k} ...) must be "
-                    f"positive and at most alpha_hat_m_{kind} = {m} (its maximum is {a0 + a1})."
-                )
-
-    @property
-    def Ro(self) -> float:
-        """Bubble radius ``sigma_o Ri`` [m]."""
-        return self.sigma_o * self.Ri
-
-    @property
-    def R(self) -> float:
-        """Free radius of the travelling bubbles ``Ro - Ri`` [m]."""
-        return self.Ro - self.Ri
-
-    @property
-    def R_last(self) -> float:
-        """Free radius of the last bubble (radius ``(1 + delta) Ri``), ``delta Ri`` [m]."""
-        return self.delta * self.Ri
-
-    @property
-    def xi_m(self) -> float:
-        """Largest move of a new bubble's centre, ``sigma_s (sigma_o - 1) Ri`` [m]."""
-        return self.sigma_s * (self.sigma_o - 1) * self.Ri
-
-    def alpha_hat_m(self, kind: Literal["A", "B"]) -> float:
-        """Damping bound ``alpha_hat_m`` of controller ``kind``.
-
-        Parameters
-        ----------
-        kind : {"A", "B"}
-
-        Returns
-        -------
-        float
-        """
-        return float(getattr(self, f"alpha_hat_m_{_kind(kind)}"))
-
-    def alpha_hat(self, kind: Literal["A", "B"], c: ca.SX, R: float | ca.SX) -> ca.SX:
-        """State-dependent damping schedule ``alpha_hat`` of Table 3.1.
-
-        Parameters
-        ----------
-        kind : {"A", "B"}
-        c : casadi.SX
-            Cartesian bubble coordinates ``[X, Y, theta]`` (theta wrapped), shape ``(3, 1)``.
-        R : float or casadi.SX
-            Free radius [m].
-
-        Returns
-        -------
-        casadi.SX
-            ``alpha_hat`` in ``(0, alpha_hat_m]``, scalar.
-
-        Notes
-        -----
-        B's schedule uses ``cos^2 phi = X^2 / rho^2``, undefined at the centre; there it takes
-        the value at ``phi = 0`` (the ``atan2(0, 0) = 0`` convention), through a guard whose
-        derivative is finite. Damping need not be continuous for ``Vdot = -Kd |nu|^2 <= 0``.
-        """
-        a0, a1, k = getattr(self, f"alpha_hat_{_kind(kind)}")
-        X, Y, th = c[0], c[1], c[2]
-        if kind == "A":
-            shape = (X**2 + Y**2) / R**2
-        else:
-            r2 = X**2 + Y**2
-            positive = r2 > 0
-            cos2_phi = ca.if_else(positive, X**2 / ca.if_else(positive, r2, 1.0), 1.0)
-            shape = cos2_phi + ca.sin(th) ** 2
-        return a0 + a1 * ca.exp(-k * shape)
-
-
-#: Table 3.1's control entries (``Ri`` from :data:`switchpot.models.unicycle.UNICYCLE_TABLE_3_1`).
-UNICYCLE_CONTROL_TABLE_3_1 = UnicycleControlParameters()
-
-
-def _kind(kind: str) -> str:
-    if kind not in ("A", "B"):
-        raise SwitchpotError(
-            f"unknown unicycle controller {shown(kind)}; choose 'A' (to the "
-            "centre) or 'B' (heading)."
-        )
-    return kind
 
 
 # -- inertia and input-matrix bounds ----------------------------------------------------------
@@ -567,176 +372,6 @@ def kinematic_speed_suprema(
     return tuple(out)
 
 
-# -- the unicycle (Fig. 3.2, Table 3.2) --------------------------------------------------------
-@functools.cache
-def _unicycle_model() -> CompiledModel:
-    from switchpot import codegen, models
-    return codegen.compile(models.get("unicycle"))
-
-
-def _unicycle_setup(
-    kind: str,
-    parameters: UnicycleControlParameters,
-    R: float | None,
-    eps_max: float,
-    model: CompiledModel | None,
-) -> tuple[CompiledModel, ca.Function, ca.Function, float]:
-    _kind(kind)
-    R = parameters.R if R is None else float(R)
-    if not (R > 0 and 0 < eps_max < 1):
-        raise SwitchpotError(f"need R > 0 and 0 < eps_max < 1; got R = {R}, eps_max = {eps_max}.")
-    build = potential_a if kind == "A" else potential_b
-    q, Rs = ca.SX.sym("q", 3), ca.SX.sym("R")
-    potential = ca.Function(f"U_{kind}", [q, Rs], [build(q, Rs, parameters.gamma)])
-    z = ca.SX.sym("z", 3)  # [eps, phi, theta]
-    polar = ca.Function(
-        "polar", [z], [ca.vertcat(R * z[0] * ca.cos(z[1]), R * z[0] * ca.sin(z[1]), z[2])]
-    )
-    return (_unicycle_model() if model is None else model), potential, polar, R
-
-
-@functools.cache
-def unicycle_chi_m(
-    kind: Literal["A", "B"],
-    parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
-    *,
-    R: float | None = None,
-    eps_max: float = 0.99,
-    grid: tuple[int, int, int] = (45, 49, 49),
-    model: CompiledModel | None = None,
-) -> Maximum:
-    """``chi_m`` of controller A or B (Fig. 3.2), maximised over ``eps in [0, eps_max]``,
-    ``phi, theta in [-pi, pi]``, with ``mu`` and ``|B|_m`` of the Table 3.1 unicycle.
-
-    Cached: each (kind, parameters, R) is maximised once per process.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-    parameters : UnicycleControlParameters, optional
-        Default Table 3.1.
-    R : float, optional
-        Free radius [m]; default ``parameters.R`` (``Ro - Ri``); the last bubble has
-        ``parameters.R_last``.
-    eps_max : float, optional
-        Upper end of ``eps`` (the dissertation used 0.99; the maximum is interior, so any value
-        close to 1 gives the same ``chi_m``).
-    grid : tuple of int, optional
-        Grid points in ``(eps, phi, theta)``.
-    model : CompiledModel, optional
-        The compiled unicycle (its ``S``, ``S^T M S``); default Table 3.1's.
-
-    Returns
-    -------
-    Maximum
-        ``value = chi_m`` [1/m]; ``argmax = [eps, phi, theta]``.
-    """
-    model, potential, polar, R = _unicycle_setup(kind, parameters, R, eps_max, model)
-    samples = np.array([[0.0, 0.0, th] for th in np.linspace(-np.pi, np.pi, 9)])
-    return chi_m(
-        model,
-        potential,
-        lam=parameters.lam,
-        alpha_hat_m=parameters.alpha_hat_m(kind),
-        mu=mu(model, samples),
-        parametrisation=polar,
-        lower=(0.0, -np.pi, -np.pi),
-        upper=(eps_max, np.pi, np.pi),
-        potential_parameters=[R],
-        grid=grid,
-    )
-
-
-@dataclasses.dataclass(frozen=True, eq=False)  # holds arrays: compare fields
-class SpeedSuprema:
-    """Suprema of the kinematic law's speeds at ``kv = kw = 1`` (Table 3.2).
-
-    Attributes
-    ----------
-    v_s : float
-        Supremum of ``|v|`` [m/s].
-    w_s : float
-        Supremum of ``|thetadot|`` [rad/s].
-    v_argmax, w_argmax : numpy.ndarray
-        Where they are attained, ``[eps, phi, theta]``.
-    """
-
-    v_s: float
-    w_s: float
-    v_argmax: np.ndarray
-    w_argmax: np.ndarray
-
-
-@functools.cache
-def unicycle_speed_suprema(
-    kind: Literal["A", "B"],
-    parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
-    *,
-    R: float | None = None,
-    eps_max: float = 0.99,
-    grid: tuple[int, int, int] = (45, 49, 49),
-    model: CompiledModel | None = None,
-) -> SpeedSuprema:
-    """``v_s, w_s`` of the kinematic controller (3.26)-(3.29) with potential A or B (Table 3.2).
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-    parameters : UnicycleControlParameters, optional
-        Uses ``gamma``, ``lam``, ``R``.
-    R : float, optional
-        Free radius [m]; default ``parameters.R``.
-    eps_max : float, optional
-        Upper end of ``eps``: 0.99 reproduces Table 3.2; values closer to 1 approach the true
-        suprema over the open bubble (B's ``v_s -> 2/R``, not attained).
-    grid : tuple of int, optional
-        Grid points in ``(eps, phi, theta)``.
-    model : CompiledModel, optional
-        The compiled unicycle (its ``S``); default Table 3.1's.
-
-    Returns
-    -------
-    SpeedSuprema
-    """
-    model, potential, polar, R = _unicycle_setup(kind, parameters, R, eps_max, model)
-    v, w = kinematic_speed_suprema(
-        model,
-        potential,
-        lam=parameters.lam,
-        parametrisation=polar,
-        lower=(0.0, -np.pi, -np.pi),
-        upper=(eps_max, np.pi, np.pi),
-        potential_parameters=[R],
-        grid=grid,
-    )
-    return SpeedSuprema(v.value, w.value, v.argmax, w.argmax)
-
-
-def kinematic_gains(v_m: float, w_m: float, v_s: float, w_s: float) -> tuple[float, float]:
-    """Gains of the kinematic law from speed limits (3.29): ``kv = v_m / v_s``, ``kw = w_m / w_s``.
-
-    Parameters
-    ----------
-    v_m : float
-        Forward-speed limit [m/s].
-    w_m : float
-        Turning-speed limit [rad/s].
-    v_s, w_s : float
-        Suprema at unit gains [m/s], [rad/s] (:func:`unicycle_speed_suprema`).
-
-    Returns
-    -------
-    tuple of float
-        ``(kv, kw)`` [dimensionless].
-    """
-    if not all(x > 0 for x in (v_m, w_m, v_s, w_s)):
-        raise SwitchpotError(
-            f"speed limits and suprema must be > 0; got v_m={v_m}, w_m={w_m}, v_s={v_s}, "
-            f"w_s={w_s}."
-        )
-    return v_m / v_s, w_m / w_s
-
-
 def kinetic_energy_speed_limits(U_KE_max: float, STMS: ArrayLike) -> np.ndarray:
     """Largest value of each reduced speed allowed by ``U_KE = 1/2 nu^T S^T M S nu <= U_KE_max``.
 
@@ -888,7 +523,7 @@ def gain_interval(
     B_norm : float
         ``|B|_m`` (:func:`B_norm_m`).
     chi_m : float
-        (2.45) (:func:`chi_m`, :func:`unicycle_chi_m`).
+        (2.45) (:func:`chi_m`, :func:`switchpot.vehicles.unicycle.gains.unicycle_chi_m`).
 
     Returns
     -------

@@ -1,5 +1,5 @@
-"""The potential-based law (2.22)/(2.35) for any fully actuated reduced model, and the unicycle's
-controllers A and B (SPEC sections 2 and 3, dissertation Sec. 2.3 and Ch. 3).
+"""The potential-based law (2.22)/(2.35) for any fully actuated reduced model, and the bubble
+frame of planar vehicles with a heading (SPEC sections 2 and 3, dissertation Sec. 2.3 and 3.2).
 
 General law. For a compiled model with ``m = n - k`` inputs (so ``B = (S^T E)^{-1}`` exists) and a
 potential ``U_inf(q, theta_p)`` given as a ``casadi.Function`` of the model's coordinates,
@@ -12,14 +12,11 @@ with ``Kd = alpha_hat sqrt(Kp)``. :func:`potential_law` returns it as a ``casadi
 potential's own parameters (e.g. the bubble), so one compiled loop serves every bubble.
 :func:`lyapunov_function` gives ``V = Kp U_Sigma + U_KE`` with ``Vdot = -Kd |nu|^2``.
 
-Unicycle. The bubble frame is ``[x0, y0, angle]`` in the world; :func:`world_to_bubble` and
+Bubble frame. The bubble frame is ``[x0, y0, angle]`` in the world; :func:`world_to_bubble` and
 :func:`world_to_bubble_polar` map ``q = [xc, yc, theta]`` to the bubble's Cartesian ``c`` and
 polar ``p = [rho, phi, theta]`` (heading measured from the bubble's X axis, wrapped to
-``(-pi, pi]``). The controllers A (3.15) and B (3.19) are the general law with the potentials of
-:mod:`switchpot.potentials` composed with that map. Dissertation (3.12) writes the law with the
-polar ``S(p)^T dU/dp``; that equals ``S(q)^T dU/dq`` of the world frame (both are ``U``'s
-derivatives along "drive forward" and "turn"), so the law is evaluated in Cartesian form, which
-is also defined at the bubble centre where the polar ``S(p)`` is singular.
+``(-pi, pi]``). The unicycle's controllers A (3.15) and B (3.19), the general law with its
+potentials composed with that map, are in :mod:`switchpot.vehicles.unicycle.control`.
 """
 
 from __future__ import annotations
@@ -27,27 +24,16 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from switchpot.bounds import (
-    UNICYCLE_CONTROL_TABLE_3_1,
-    B_norm_m,
-    GainInterval,
-    UnicycleControlParameters,
-    gain_interval,
-    mu,
-    unicycle_chi_m,
-)
 from switchpot.models.errors import SingularInputMatrixError, SwitchpotError, shown
 from switchpot.potentials import (
     analytical_switch,
     analytical_switch_slope,
-    potential_a,
-    potential_b,
     safe_norm,
     wrap_angle,
 )
@@ -57,7 +43,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "BubbleFrame",
-    "UnicycleController",
     "bounded_potential_function",
     "bubble_to_world",
     "closed_loop_dynamics",
@@ -65,10 +50,6 @@ __all__ = [
     "lyapunov_function",
     "potential_law",
     "reduced_gradient",
-    "unicycle_bubble_potential",
-    "unicycle_controller",
-    "unicycle_damping",
-    "unicycle_kinematic_law",
     "world_to_bubble",
     "world_to_bubble_polar",
 ]
@@ -250,7 +231,8 @@ def kinematic_law(
     -------
     casadi.Function
         ``(q[n], params[m+n_theta]) -> nu[m]`` with ``params = [k_1..k_m, theta_p...]``
-        (unicycle: ``[kv, kw, ...]``, set by :func:`switchpot.bounds.kinematic_gains`).
+        (unicycle: ``[kv, kw, ...]``, set by
+        :func:`switchpot.vehicles.unicycle.gains.kinematic_gains`).
     """
     lay = _layout(model, potential, need_B=False)
     q, params = ca.SX.sym("q", lay.n), ca.SX.sym("params", lay.m + lay.n_theta)
@@ -418,202 +400,3 @@ def bubble_to_world(
         ``[xc, yc, theta]`` with ``theta`` wrapped to ``(-pi, pi]``, shape ``(3,)``.
     """
     return _apply(_frame_functions()[2], p, frame)
-
-
-# -- unicycle controllers A and B --------------------------------------------------------------
-def unicycle_bubble_potential(kind: Literal["A", "B"], gamma: float = 10.0) -> ca.Function:
-    """Potential A (3.15) or B (3.19) as a function of the world configuration.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-    gamma : float, optional
-        Orientation weight (Table 3.1: 10).
-
-    Returns
-    -------
-    casadi.Function
-        ``(q[3], bubble[4]) -> U_inf`` with ``bubble = [x0, y0, angle, R]`` (see
-        :class:`BubbleFrame`); gradient finite at the bubble centre.
-    """
-    if kind not in ("A", "B"):
-        raise SwitchpotError(f"unknown unicycle controller {shown(kind)}; choose 'A' or 'B'.")
-    build = potential_a if kind == "A" else potential_b
-    q, b = ca.SX.sym("q", 3), ca.SX.sym("bubble", 4)
-    U = build(_world_to_bubble_sx(q, b), b[3], gamma)
-    return ca.Function(f"U_{kind}", [q, b], [U], ["q", "bubble"], ["U_inf"])
-
-
-def unicycle_damping(
-    kind: Literal["A", "B"], parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1
-) -> ca.Function:
-    """Table 3.1's damping schedule ``alpha_hat`` as a function of the world configuration.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-    parameters : UnicycleControlParameters, optional
-
-    Returns
-    -------
-    casadi.Function
-        ``(q[3], bubble[4]) -> alpha_hat`` in ``(0, alpha_hat_m]``.
-    """
-    q, b = ca.SX.sym("q", 3), ca.SX.sym("bubble", 4)
-    alpha = parameters.alpha_hat(kind, _world_to_bubble_sx(q, b), b[3])
-    return ca.Function(f"alpha_hat_{kind}", [q, b], [alpha], ["q", "bubble"], ["alpha_hat"])
-
-
-@dataclasses.dataclass(frozen=True, eq=False)
-class UnicycleController:
-    """Controller A or B of Ch. 3: the general law with a unicycle bubble potential.
-
-    Attributes
-    ----------
-    kind : str
-        ``"A"`` (3.15) or ``"B"`` (3.19).
-    parameters : UnicycleControlParameters
-    model : CompiledModel
-        The unicycle, state ``x = [xc, yc, theta, v, thetadot]``, input ``[tau_r, tau_l]``.
-    potential : casadi.Function
-        ``(q, bubble[4]) -> U_inf``.
-    damping : casadi.Function
-        ``(q, bubble[4]) -> alpha_hat``.
-    law : casadi.Function
-        ``(x[5], params[5]) -> tau[2]`` [N m], ``params = [Kp, x0, y0, angle, R]``.
-    lyapunov : casadi.Function
-        ``(x, params) -> (V, U_Sigma, U_KE)``.
-    """
-
-    kind: str
-    parameters: UnicycleControlParameters
-    model: CompiledModel
-    potential: ca.Function
-    damping: ca.Function
-    law: ca.Function
-    lyapunov: ca.Function
-
-    def params(self, Kp: float, bubble: BubbleFrame) -> np.ndarray:
-        """The law's parameter vector ``[Kp, x0, y0, angle, R]``.
-
-        Parameters
-        ----------
-        Kp : float
-            Proportional gain [J], inside :meth:`gain_interval`.
-        bubble : BubbleFrame
-
-        Returns
-        -------
-        numpy.ndarray
-            Shape ``(5,)``.
-        """
-        return np.concatenate([[float(Kp)], bubble.vector()])
-
-    @property
-    def B_norm(self) -> float:
-        """``|B|_m`` (constant for the unicycle: ``max(rw/sqrt2, rw/(sqrt2 bw))``)."""
-        return B_norm_m(self.model, np.zeros(3))
-
-    @property
-    def mu(self) -> float:
-        """Half the smallest eigenvalue of ``S^T M S = diag(m, Iz)``: ``min(m, Iz)/2``."""
-        return mu(self.model, np.zeros(3))
-
-    def chi_m(self, R: float) -> float:
-        """``chi_m`` (2.45) of this controller in a bubble of free radius ``R`` [m] (cached)."""
-        return unicycle_chi_m(self.kind, self.parameters, R=float(R), model=self.model).value
-
-    def gain_interval(self, x: ArrayLike, bubble: BubbleFrame) -> GainInterval:
-        """The ``Kp`` interval for state ``x`` in ``bubble`` ((2.24), (2.33), (2.45)).
-
-        Parameters
-        ----------
-        x : array_like
-            ``[xc, yc, theta, v, thetadot]`` in the world.
-        bubble : BubbleFrame
-
-        Returns
-        -------
-        GainInterval
-            Call ``.pick()`` for a gain, ``.require()`` to raise
-            :class:`switchpot.errors.InfeasibleGainError` when it is empty.
-        """
-        x = np.asarray(x, dtype=float).ravel()
-        _, U_sigma, U_KE = self.lyapunov(x, self.params(0.0, bubble))
-        return gain_interval(
-            float(U_sigma),
-            float(U_KE),
-            U_KE_max=self.parameters.U_KE_max,
-            tau_max=self.parameters.tau_max,
-            B_norm=self.B_norm,
-            chi_m=self.chi_m(bubble.R),
-        )
-
-
-def _default_unicycle() -> CompiledModel:
-    from switchpot import codegen, models
-    return codegen.compile(models.get("unicycle"))
-
-
-def unicycle_controller(
-    kind: Literal["A", "B"],
-    parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
-    model: CompiledModel | None = None,
-) -> UnicycleController:
-    """Build controller A or B of Ch. 3 on the general law.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-    parameters : UnicycleControlParameters, optional
-        Default Table 3.1.
-    model : CompiledModel, optional
-        The compiled unicycle; default ``switchpot.codegen.compile(models.get("unicycle"))``.
-
-    Returns
-    -------
-    UnicycleController
-    """
-    model = _default_unicycle() if model is None else model
-    potential = unicycle_bubble_potential(kind, parameters.gamma)
-    damping = unicycle_damping(kind, parameters)
-    return UnicycleController(
-        kind=kind,
-        parameters=parameters,
-        model=model,
-        potential=potential,
-        damping=damping,
-        law=potential_law(
-            model, potential, lam=parameters.lam, alpha_hat=damping, name=f"controller_{kind}"
-        ),
-        lyapunov=lyapunov_function(model, potential, lam=parameters.lam),
-    )
-
-
-def unicycle_kinematic_law(
-    kind: Literal["A", "B"],
-    parameters: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
-    model: CompiledModel | None = None,
-) -> ca.Function:
-    """Kinematic controller (3.26) with potential A or B.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-    parameters : UnicycleControlParameters, optional
-        Uses ``gamma``, ``lam``.
-    model : CompiledModel, optional
-        The compiled unicycle (for ``S(q)``).
-
-    Returns
-    -------
-    casadi.Function
-        ``(q[3], params[6]) -> [v, thetadot]`` [m/s, rad/s] with
-        ``params = [kv, kw, x0, y0, angle, R]``; ``kv, kw`` from
-        :func:`switchpot.bounds.kinematic_gains` and :func:`switchpot.bounds.unicycle_speed_suprema`
-        keep ``|v| <= v_m``, ``|thetadot| <= w_m`` in the bubble (3.29).
-    """
-    model = _default_unicycle() if model is None else model
-    return kinematic_law(
-        model, unicycle_bubble_potential(kind, parameters.gamma), lam=parameters.lam
-    )

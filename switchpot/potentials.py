@@ -1,4 +1,4 @@
-"""Bounded potentials inside a bubble (SPEC section 2, dissertation Sec. 2.3 and Ch. 3).
+"""Bounded potentials inside a bubble (SPEC section 2, dissertation Sec. 2.3).
 
 A potential ``U_inf`` maps the bubble interior onto ``[0, inf)`` and blows up at the boundary; the
 analytical switch (2.30) squashes it to ``U_Sigma = h_lam(U_inf)`` in ``[0, 1)``, with the same
@@ -6,71 +6,34 @@ zeros and critical points (2.31). Everything here builds CasADi SX expressions (
 ``casadi.Function``\\ s of them), so the potentials can be differentiated and embedded in compiled
 closed loops; nothing runs sympy or Python per control step.
 
-Coordinates
------------
-A bubble has a frame: its centre and the angle of its X axis in the world. In that frame
-
-- ``c = [X, Y, theta]`` are the *Cartesian bubble coordinates* (robot centre and heading, with
-  ``theta`` measured from the bubble's X axis and wrapped to ``(-pi, pi]``);
-- ``p = [rho, phi, theta]`` are the *polar bubble coordinates* of Sec. 3.2,
-  ``X = rho cos(phi)``, ``Y = rho sin(phi)``;
-- ``R = Ro - Ri`` is the radius free for the robot's centre and ``eps = rho / R``.
-
-Finite gradients at the centre
-------------------------------
-Controller A is built to converge to ``rho = 0``, so its gradient must be finite (in fact zero
-in the position part) there. In polar form the term ``gamma eps^2 sin^2((th - phi)/2)`` is fine
-analytically but ``phi = atan2(Y, X)`` and ``(1/rho) dU/dphi`` are ``0/0`` numerically at the
-centre. So every potential here is written in the Cartesian bubble coordinates, using
-
-- ``rho^2 = X^2 + Y^2`` (smooth),
-- ``rho cos(th - phi) = X cos(th) + Y sin(th)`` (smooth),
-- ``rho^2 sin^2((th - phi)/2) = (rho^2 - rho (X cos th + Y sin th)) / 2``,
-
-and the only non-smooth factor left, ``rho`` itself, is :func:`safe_norm`: ``sqrt`` evaluated on
-a guarded argument, so automatic differentiation never forms ``1/sqrt(0)`` (the gradient of
-``rho * (linear in X, Y)`` tends to zero at the centre, and that is the value it gets there).
-The polar-coordinate functions map ``p -> c`` first (``rho cos(phi)`` is smooth) and the
-polar reduced gradient ``S(p)^T dU/dp`` is evaluated as ``S(c)^T dU/dc``: both are the
-derivatives of ``U`` along the robot's two motion directions (forward, turning), so they are
-equal wherever the polar form is defined (``rho > 0``), and the Cartesian one is also defined at
-``rho = 0``.
+This module knows no vehicle: the analytical switch, the radial barrier ``eps^2 / (1 - eps^2)``
+of any vehicle whose position lies among its coordinates, and the helpers the vehicles' own
+potentials are written with (:func:`wrap_angle`, :func:`safe_norm`, a norm whose derivative is
+finite at the origin). The unicycle's potentials A (3.15) and B (3.19), which weigh its heading,
+are in :mod:`switchpot.vehicles.unicycle.potentials`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from typing import Literal, TypeVar
+from collections.abc import Sequence
+from typing import TypeVar
 
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.models.errors import SwitchpotError
 
 __all__ = [
-    "POTENTIAL_KINDS",
     "analytical_switch",
     "analytical_switch_slope",
-    "bubble_cartesian_from_polar",
-    "polar_null_space",
-    "polar_reduced_gradient",
-    "potential_a",
-    "potential_b",
     "radial_bubble_potential",
     "radial_potential",
     "safe_norm",
-    "unicycle_potential",
-    "unicycle_potential_cartesian",
-    "unicycle_reduced_gradient",
     "wrap_angle",
 ]
 
 Number = TypeVar("Number", float, np.ndarray, ca.SX, ca.MX, ca.DM)
-
-#: Names of the unicycle bubble potentials: ``"A"`` (3.15, converges to the centre) and ``"B"``
-#: (3.19, converges to heading 0 on the bubble's Y axis).
-POTENTIAL_KINDS: tuple[str, ...] = ("A", "B")
 
 
 # -- the analytical switch (2.30)-(2.31) ------------------------------------------------------
@@ -158,45 +121,6 @@ def safe_norm(x: ca.SX, y: ca.SX) -> ca.SX:
     return ca.if_else(positive, ca.sqrt(ca.if_else(positive, r2, 1.0)), 0.0)
 
 
-def bubble_cartesian_from_polar(p: ca.SX) -> ca.SX:
-    """Polar bubble coordinates ``p = [rho, phi, theta]`` to ``c = [X, Y, theta]``.
-
-    Parameters
-    ----------
-    p : casadi.SX
-        ``[rho [m], phi [rad], theta [rad]]``, shape ``(3, 1)``.
-
-    Returns
-    -------
-    casadi.SX
-        ``[rho cos(phi), rho sin(phi), theta]``, shape ``(3, 1)``.
-    """
-    return ca.vertcat(p[0] * ca.cos(p[1]), p[0] * ca.sin(p[1]), p[2])
-
-
-def polar_null_space(p: ca.SX) -> ca.SX:
-    """The unicycle's null-space matrix in polar bubble coordinates, ``S(p)`` (3.3).
-
-    ``pdot = S(p) [v, thetadot]`` with
-    ``S(p) = [[cos(th - phi), 0], [sin(th - phi)/rho, 0], [0, 1]]``: singular at ``rho = 0``
-    (use :func:`polar_reduced_gradient` for gradients). Kept for checks and documentation.
-
-    Parameters
-    ----------
-    p : casadi.SX
-        ``[rho, phi, theta]``, shape ``(3, 1)``, ``rho > 0``.
-
-    Returns
-    -------
-    casadi.SX
-        Shape ``(3, 2)``.
-    """
-    psi = p[2] - p[1]
-    return ca.vertcat(
-        ca.horzcat(ca.cos(psi), 0), ca.horzcat(ca.sin(psi) / p[0], 0), ca.horzcat(0, 1)
-    )
-
-
 # -- the potentials ---------------------------------------------------------------------------
 def radial_potential(offset: ca.SX, R: float | ca.SX) -> ca.SX:
     """Radial barrier ``eps^2 / (1 - eps^2)``, ``eps = |offset| / R``: the generic bubble potential.
@@ -219,186 +143,6 @@ def radial_potential(offset: ca.SX, R: float | ca.SX) -> ca.SX:
     """
     eps2 = ca.sumsqr(offset) / R**2
     return eps2 / (1 - eps2)
-
-
-def potential_a(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
-    """Controller A's potential (3.15) in Cartesian bubble coordinates.
-
-    ``U_inf = eps^2 / (1 - eps^2) + gamma eps^2 sin^2((theta - phi)/2)``, written as
-    ``eps^2/(1 - eps^2) + gamma (rho^2 - rho (X cos th + Y sin th)) / (2 R^2)`` so that its
-    gradient is finite at ``rho = 0`` (see the module docstring). ``2 pi``-periodic in ``theta``.
-
-    Parameters
-    ----------
-    c : casadi.SX
-        ``[X [m], Y [m], theta [rad]]`` in the bubble frame, shape ``(3, 1)``.
-    R : float or casadi.SX
-        Free radius ``Ro - Ri`` [m].
-    gamma : float, optional
-        Orientation weight ``gamma > 0`` (Table 3.1: 10).
-
-    Returns
-    -------
-    casadi.SX
-        ``U_inf`` [dimensionless], scalar, in ``[0, inf)`` for ``rho < R``.
-    """
-    X, Y, th = c[0], c[1], c[2]
-    rho = safe_norm(X, Y)
-    along = X * ca.cos(th) + Y * ca.sin(th)  # rho cos(th - phi), smooth
-    half_angle = (X**2 + Y**2 - rho * along) / 2  # rho^2 sin^2((th - phi)/2)
-    return radial_potential(ca.vertcat(X, Y), R) + gamma * half_angle / R**2
-
-
-def potential_b(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
-    """Controller B's potential (3.19) in Cartesian bubble coordinates.
-
-    ``U_inf = eps^2 / (1 - eps^2) + gamma sin^2(theta/4)``. Smooth in ``X, Y`` (no ``phi``).
-    ``sin^2(theta/4)`` has period ``4 pi``, not ``2 pi``, so ``theta`` is wrapped to
-    ``(-pi, pi]`` first (idempotent if the caller already did): the potential is then continuous
-    in the heading with a kink at ``theta = +-pi``, where its gradient pushes away from ``pi``.
-
-    Parameters
-    ----------
-    c : casadi.SX
-        ``[X [m], Y [m], theta [rad]]`` in the bubble frame, shape ``(3, 1)``.
-    R : float or casadi.SX
-        Free radius ``Ro - Ri`` [m].
-    gamma : float, optional
-        Orientation weight ``gamma > 0`` (Table 3.1: 10).
-
-    Returns
-    -------
-    casadi.SX
-        ``U_inf`` [dimensionless], scalar.
-    """
-    th = wrap_angle(c[2])
-    return radial_potential(ca.vertcat(c[0], c[1]), R) + gamma * ca.sin(th / 4) ** 2
-
-
-_POTENTIALS: dict[str, Callable[[ca.SX, float | ca.SX, float], ca.SX]] = {
-    "A": potential_a,
-    "B": potential_b,
-}
-
-
-def _check_kind(kind: str) -> Callable[[ca.SX, float | ca.SX, float], ca.SX]:
-    try:
-        return _POTENTIALS[kind]
-    except KeyError:
-        raise SwitchpotError(
-            f"unknown unicycle potential {shown(kind)}; choose 'A' (3.15, to the bubble centre) or "
-            "'B' (3.19, to heading 0 on the bubble's Y axis)."
-        ) from None
-
-
-def unicycle_reduced_gradient(U: ca.SX, c: ca.SX) -> ca.SX:
-    """``S(c)^T dU/dc`` for the unicycle, ``S(c) = [[cos th, 0], [sin th, 0], [0, 1]]``.
-
-    Equal to the polar ``S(p)^T dU/dp`` (Sec. 3.2) and to the world-frame ``S(q)^T dU/dq``: all
-    three are the derivatives of ``U`` along "drive forward" and "turn".
-
-    Parameters
-    ----------
-    U : casadi.SX
-        Scalar expression of ``c``.
-    c : casadi.SX
-        Symbol ``[X, Y, theta]``, shape ``(3, 1)``.
-
-    Returns
-    -------
-    casadi.SX
-        ``[dU/dX cos th + dU/dY sin th, dU/dth]`` [1/m, 1/rad], shape ``(2, 1)``.
-    """
-    g = ca.gradient(U, c)
-    return ca.vertcat(g[0] * ca.cos(c[2]) + g[1] * ca.sin(c[2]), g[2])
-
-
-def unicycle_potential_cartesian(
-    kind: Literal["A", "B"], gamma: float = 10.0, lam: float = 1.0
-) -> ca.Function:
-    """Controller A or B's potential as a function of the Cartesian bubble coordinates.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-        (3.15) or (3.19).
-    gamma : float, optional
-        Orientation weight (Table 3.1: 10).
-    lam : float, optional
-        Switch constant (Table 3.1: 1).
-
-    Returns
-    -------
-    casadi.Function
-        ``(c[3], R) -> (U_inf, U_Sigma, reduced_gradient[2])``: ``c = [X, Y, theta]``,
-        ``R`` [m], ``reduced_gradient = S(c)^T dU_inf/dc`` (finite at the centre).
-    """
-    build = _check_kind(kind)
-    c, R = ca.SX.sym("c", 3), ca.SX.sym("R")
-    U = build(c, R, gamma)
-    return ca.Function(
-        f"U_{kind}_cartesian",
-        [c, R],
-        [U, analytical_switch(U, lam), unicycle_reduced_gradient(U, c)],
-        ["c", "R"],
-        ["U_inf", "U_Sigma", "reduced_gradient"],
-    )
-
-
-def unicycle_potential(
-    kind: Literal["A", "B"], gamma: float = 10.0, lam: float = 1.0
-) -> ca.Function:
-    """Controller A or B's potential as a function of the polar bubble coordinates.
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-        (3.15) or (3.19).
-    gamma : float, optional
-        Orientation weight (Table 3.1: 10).
-    lam : float, optional
-        Switch constant (Table 3.1: 1).
-
-    Returns
-    -------
-    casadi.Function
-        ``(p[3], R) -> (U_inf, U_Sigma)`` with ``p = [rho [m], phi [rad], theta [rad]]`` and
-        ``R`` [m]. Its ``p``-gradient is finite everywhere in the bubble, ``rho = 0`` included.
-    """
-    build = _check_kind(kind)
-    p, R = ca.SX.sym("p", 3), ca.SX.sym("R")
-    U = build(bubble_cartesian_from_polar(p), R, gamma)
-    return ca.Function(
-        f"U_{kind}", [p, R], [U, analytical_switch(U, lam)], ["p", "R"], ["U_inf", "U_Sigma"]
-    )
-
-
-def polar_reduced_gradient(kind: Literal["A", "B"], gamma: float = 10.0) -> ca.Function:
-    """``S(p)^T dU_inf/dp`` of controller A or B, finite at ``rho = 0``.
-
-    Evaluated as ``S(c)^T dU_inf/dc`` at ``c = [rho cos phi, rho sin phi, theta]`` (equal where
-    the polar form exists; see the module docstring).
-
-    Parameters
-    ----------
-    kind : {"A", "B"}
-        (3.15) or (3.19).
-    gamma : float, optional
-        Orientation weight.
-
-    Returns
-    -------
-    casadi.Function
-        ``(p[3], R) -> reduced_gradient[2]``: ``[cos(th-phi) dU/drho + sin(th-phi)/rho dU/dphi,
-        dU/dtheta]`` [1/m, 1/rad].
-    """
-    build = _check_kind(kind)
-    p, R, c = ca.SX.sym("p", 3), ca.SX.sym("R"), ca.SX.sym("c", 3)
-    g = unicycle_reduced_gradient(build(c, R, gamma), c)
-    g_of_p = ca.substitute(g, c, bubble_cartesian_from_polar(p))
-    return ca.Function(
-        f"reduced_gradient_{kind}", [p, R], [g_of_p], ["p", "R"], ["reduced_gradient"]
-    )
 
 
 def radial_bubble_potential(

@@ -34,14 +34,16 @@ Shared tables
     segments = [[2.0, 0.0, 2.0, 2.8]]
 
     [vehicle]        # models.unicycle.UnicycleParameters: m, Iz, rw, bw, Ri
-    [control]        # switchpot.bounds.UnicycleControlParameters: gamma, lam, tau_max,
-                     # U_KE_max, sigma_s, sigma_o, delta, alpha_hat_A = [a0, a1, k],
-                     # alpha_hat_m_A, alpha_hat_B, alpha_hat_m_B, Ri (default vehicle.Ri)
-    [simulation]     # switchpot.switching.NavigationSettings: dt, decision_period, t_max,
-                     # kp_fraction, directions, radial_steps, settle_speed, settle_heading,
-                     # stall_time, plan_for = "bubble" | "robot", bubble_axis = "step" | "target",
-                     # bubble_size = "fixed" | "adaptive", bubble_min_fraction, bubble_levels,
-                     # bubble_preference, goal_bubble = "fixed" | "shrink"
+    [control]        # switchpot.vehicles.unicycle.gains.UnicycleControlParameters: gamma,
+                     # lam, tau_max, U_KE_max, sigma_s, sigma_o, delta,
+                     # alpha_hat_A = [a0, a1, k], alpha_hat_m_A, alpha_hat_B, alpha_hat_m_B,
+                     # Ri (default vehicle.Ri)
+    [simulation]     # switchpot.vehicles.unicycle.settings.NavigationSettings: dt,
+                     # decision_period, t_max, kp_fraction, directions, radial_steps,
+                     # settle_speed, settle_heading, stall_time, plan_for = "bubble" | "robot",
+                     # bubble_axis = "step" | "target", bubble_size = "fixed" | "adaptive",
+                     # bubble_min_fraction, bubble_levels, bubble_preference,
+                     # goal_bubble = "fixed" | "shrink"
 
 ``kind = "kinematic"`` (:class:`KinematicScenario`; the kinematic unicycle, end of Sec. 3.5.1)
 ---------------------------------------------------------------------------------------------

@@ -72,7 +72,7 @@ from switchpot.models.errors import SwitchpotError, shown
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
-    from switchpot.switching import NavigationResult, UnicycleNavigator
+    from switchpot.vehicles.unicycle import NavigationResult, UnicycleNavigator
 
 __all__ = [
     "CERTIFICATE_COLUMNS",
@@ -272,10 +272,10 @@ def random_scenario(
         ``source = "random_scenario(seed=<seed>)"``. A path need not exist (the run is then a
         ``no_path`` row).
     """
-    from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
     from switchpot.geometry import Scene
     from switchpot.maps import random_circles
     from switchpot.scenario import Scenario
+    from switchpot.vehicles.unicycle import UNICYCLE_CONTROL_TABLE_3_1
 
     rng = np.random.default_rng(int(seed))
     size = float(rng.uniform(*settings.size))
@@ -374,7 +374,7 @@ class Job:
         """
         if self.bubble_size is not None:
             return self.bubble_size
-        from switchpot.switching import NavigationSettings
+        from switchpot.vehicles.unicycle import NavigationSettings
 
         own = self.scenario.settings if self.scenario is not None else NavigationSettings()
         return own.bubble_size
@@ -589,7 +589,7 @@ def _compiled_unicycle(vehicle: Any) -> Any:
 
 
 def _prepared_navigator(scenario: Scenario) -> UnicycleNavigator:
-    from switchpot.switching import NavigationError, UnicycleNavigator
+    from switchpot.vehicles.unicycle import NavigationError, UnicycleNavigator
 
     if scenario.scene.dim != 2:
         raise NavigationError(

@@ -13,12 +13,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 from switchpot import scenario_fields as check
-from switchpot.bounds import UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
 from switchpot.kinds.kind import Builtin, Kind
 from switchpot.models.errors import shown
 from switchpot.models.unicycle import UnicycleParameters
+from switchpot.vehicles.unicycle import UnicycleControlParameters
 
 if TYPE_CHECKING:
     from switchpot.vehicles.unicycle.experiment import ExperimentSettings, RobotTask

@@ -15,12 +15,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from switchpot import scenario_fields as check
-from switchpot.bounds import UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
 from switchpot.kinds.kind import Builtin, Kind
 from switchpot.models.unicycle import UnicycleParameters
-from switchpot.switching import NavigationSettings
+from switchpot.vehicles.unicycle import NavigationSettings, UnicycleControlParameters
 
 if TYPE_CHECKING:
     from switchpot.vehicles.unicycle.kinematic import KinematicSettings

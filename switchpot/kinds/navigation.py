@@ -22,14 +22,19 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
 from switchpot.kinds.kind import Builtin, Kind
 from switchpot.maps import default_maze
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.outputs import figure_png, remove_stale_staging, staging_prefix
-from switchpot.switching import NavigationResult, NavigationSettings, UnicycleNavigator
+from switchpot.vehicles.unicycle import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    NavigationResult,
+    NavigationSettings,
+    UnicycleControlParameters,
+    UnicycleNavigator,
+)
 
 __all__ = ["KIND", "Scenario", "default_scenario", "navigate", "run_unicycle_scenario", "summary"]
 
@@ -121,7 +126,7 @@ def run_unicycle_scenario(
     dict
         The summary written to ``summary.json`` plus the list of files.
     """
-    from switchpot import plots
+    from switchpot.vehicles.unicycle import plots
 
     out = Path(out_dir)
     start = time.perf_counter()
@@ -166,9 +171,8 @@ def _run(
 
 def _chi_figures(out: Path) -> dict[str, Any]:
     """Figs. 3.2 and 3.3 and Table 3.2: chi of controllers A and B, the kinematic speeds."""
-    from switchpot import plots
-    from switchpot.bounds import unicycle_chi_m, unicycle_speed_suprema
     from switchpot.outputs import save_figure
+    from switchpot.vehicles.unicycle import plots, unicycle_chi_m, unicycle_speed_suprema
 
     P = UNICYCLE_CONTROL_TABLE_3_1
     save_figure(plots.plot_chi("A"), out / "fig3_2a_chi_A.png")

@@ -14,12 +14,15 @@ from typing import Any
 import numpy as np
 
 from switchpot import scenario_fields as check
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.models.errors import SwitchpotError, shown
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.scenario_fields import ScenarioError
-from switchpot.switching import NavigationSettings
+from switchpot.vehicles.unicycle import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    NavigationSettings,
+    UnicycleControlParameters,
+)
 
 __all__ = [
     "TERRAIN",

@@ -25,7 +25,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from switchpot import models
-from switchpot.bounds import UnicycleControlParameters
 from switchpot.cli import main
 from switchpot.errors import GeometryError, NoPathError, PlannerError
 from switchpot.geometry import Scene
@@ -34,7 +33,12 @@ from switchpot.models.errors import SwitchpotError
 from switchpot.models.unicycle import UnicycleParameters
 from switchpot.planner import plan_bubbles
 from switchpot.scenario import Scenario, ScenarioError, load_scenario
-from switchpot.switching import NavigationError, NavigationSettings, UnicycleNavigator
+from switchpot.vehicles.unicycle import (
+    NavigationError,
+    NavigationSettings,
+    UnicycleControlParameters,
+    UnicycleNavigator,
+)
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentSettings,
@@ -543,9 +547,9 @@ def test_cli_exits_2_and_writes_nothing_when_the_run_fails(tmp_path, capsys, cha
 def test_a_failure_while_writing_outputs_leaves_nothing_behind(tmp_path, monkeypatch):
     """Outputs are rendered before anything is written: a plotting failure after the map was
     drawn used to leave map.png without limits.png and summary.json."""
-    from switchpot import plots
     from switchpot.kinds.navigation import run_unicycle_scenario
     from switchpot.scenario import default_scenario
+    from switchpot.vehicles.unicycle import plots
 
     scenario = dataclasses.replace(default_scenario(), settings=NavigationSettings(t_max=1.5))
 
@@ -598,7 +602,7 @@ def test_faulty_experiment_settings_are_our_errors():
 
 def test_numpy_values_read_as_plain_numbers_in_messages():
     from switchpot.models.errors import InvalidParameterError, shown
-    from switchpot.switching import NavigationSettings
+    from switchpot.vehicles.unicycle import NavigationSettings
 
     with pytest.raises(InvalidParameterError) as error:
         NavigationSettings(kp_fraction=np.float64(-0.25))

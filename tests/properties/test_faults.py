@@ -20,7 +20,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, kinetic_energy_speed_limits
+from switchpot.bounds import kinetic_energy_speed_limits
+from switchpot.vehicles.unicycle import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,

@@ -31,12 +31,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.errors import NoPathError
 from switchpot.geometry import Scene
 from switchpot.maps import random_circles
 from switchpot.planner import BubbleChain, plan_bubbles
-from switchpot.switching import NavigationResult, NavigationSettings, UnicycleNavigator
+from switchpot.vehicles.unicycle import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    NavigationResult,
+    NavigationSettings,
+    UnicycleNavigator,
+)
 from tests.conftest import compiled_model
 from tests.properties.conftest import record
 

@@ -14,11 +14,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.errors import NoPathError
 from switchpot.geometry import Scene
 from switchpot.models.errors import InvalidParameterError
-from switchpot.switching import NavigationResult, NavigationSettings, UnicycleNavigator
+from switchpot.vehicles.unicycle import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    NavigationResult,
+    NavigationSettings,
+    UnicycleNavigator,
+)
 from tests.conftest import compiled_model
 
 P = UNICYCLE_CONTROL_TABLE_3_1
@@ -219,7 +223,7 @@ def test_adaptive_settings_are_validated():
 
 
 def test_start_too_close_for_the_smallest_bubble_is_refused():
-    from switchpot.switching import NavigationError
+    from switchpot.vehicles.unicycle import NavigationError
 
     # 0.21 m from the wall: more than Ri (0.203 m), less than the smallest bubble (0.223 m)
     with pytest.raises(NavigationError, match="smallest adaptive bubble.*bubble_min_fraction"):
@@ -233,7 +237,7 @@ def test_start_too_close_for_the_smallest_bubble_is_refused():
 def test_goal_too_close_for_the_final_bubble_is_refused():
     """The final bubble (free radius delta Ri = 2.5 cm) is larger than the smallest adaptive
     one (2.0 cm) and is not searched for: a goal between the two clearances is refused."""
-    from switchpot.switching import NavigationError
+    from switchpot.vehicles.unicycle import NavigationError
 
     nav = navigator(NARROW)
     clearance = 0.5 * (nav.min_bubble_radius + P.Ri + P.R_last)

@@ -15,9 +15,11 @@ from switchpot import bounds, potentials
 from switchpot.errors import InfeasibleGainError
 from switchpot.models.errors import InvalidParameterError, SwitchpotError
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
+from switchpot.vehicles.unicycle import gains
+from switchpot.vehicles.unicycle import potentials as unicycle_potentials
 from tests.conftest import compiled_model
 
-TABLE = bounds.UNICYCLE_CONTROL_TABLE_3_1
+TABLE = gains.UNICYCLE_CONTROL_TABLE_3_1
 UNI = UNICYCLE_TABLE_3_1
 
 
@@ -57,7 +59,7 @@ def _literal_polar(kind: str, p: np.ndarray, R: float, gamma: float) -> float:
 
 @pytest.mark.parametrize("kind", ["A", "B"])
 def test_cartesian_potentials_equal_the_printed_polar_ones(kind, rng):
-    U = potentials.unicycle_potential(kind, gamma=10.0, lam=1.0)
+    U = unicycle_potentials.unicycle_potential(kind, gamma=10.0, lam=1.0)
     R = TABLE.R
     for _ in range(50):
         p = np.array([rng.uniform(0, 0.99 * R), rng.uniform(-np.pi, np.pi),
@@ -71,9 +73,11 @@ def test_cartesian_potentials_equal_the_printed_polar_ones(kind, rng):
 def test_polar_reduced_gradient_matches_s_of_p(kind, rng):
     """S(p)^T dU/dp with the polar S(p) of (3.3) (rho > 0) equals the Cartesian evaluation."""
     p, R = ca.SX.sym("p", 3), ca.SX.sym("R")
-    U = potentials.unicycle_potential(kind)(p, R)[0]
-    literal = ca.Function("lit", [p, R], [potentials.polar_null_space(p).T @ ca.gradient(U, p)])
-    safe = potentials.polar_reduced_gradient(kind)
+    U = unicycle_potentials.unicycle_potential(kind)(p, R)[0]
+    literal = ca.Function(
+        "lit", [p, R], [unicycle_potentials.polar_null_space(p).T @ ca.gradient(U, p)]
+    )
+    safe = unicycle_potentials.polar_reduced_gradient(kind)
     for _ in range(50):
         pk = np.array([rng.uniform(0.01, 0.99) * TABLE.R, rng.uniform(-np.pi, np.pi),
                        rng.uniform(-np.pi, np.pi)])
@@ -85,12 +89,12 @@ def test_polar_reduced_gradient_matches_s_of_p(kind, rng):
 def test_gradients_finite_at_the_bubble_centre(kind):
     """Controller A is built for rho = 0: its gradient (and B's) must be finite there."""
     c, R = ca.SX.sym("c", 3), ca.SX.sym("R")
-    f = potentials.unicycle_potential_cartesian(kind)
+    f = unicycle_potentials.unicycle_potential_cartesian(kind)
     grad = ca.Function("g", [c, R], [ca.gradient(f(c, R)[0], c), f(c, R)[2]])
     p = ca.SX.sym("p", 3)
-    polar = potentials.unicycle_potential(kind)
+    polar = unicycle_potentials.unicycle_potential(kind)
     pgrad = ca.Function("pg", [p, R], [ca.gradient(polar(p, R)[0], p)])
-    rg = potentials.polar_reduced_gradient(kind)
+    rg = unicycle_potentials.polar_reduced_gradient(kind)
     for theta in np.linspace(-np.pi, np.pi, 13):
         g, red = (np.array(v).ravel() for v in grad([0, 0, theta], TABLE.R))
         assert np.all(np.isfinite(g)) and np.all(np.isfinite(red))
@@ -117,7 +121,7 @@ def test_radial_bubble_potential():
 
 def test_unknown_potential_kind():
     with pytest.raises(SwitchpotError, match="'A'"):
-        potentials.unicycle_potential("C")
+        unicycle_potentials.unicycle_potential("C")
 
 
 # -- parameters -------------------------------------------------------------------------------
@@ -138,9 +142,9 @@ def test_table_3_1_parameters():
     with pytest.raises(dataclasses.FrozenInstanceError):
         TABLE.gamma = 3.0  # type: ignore[misc]
     with pytest.raises(InvalidParameterError, match="alpha_hat_m_A"):
-        bounds.UnicycleControlParameters(alpha_hat_m_A=5.0)
+        gains.UnicycleControlParameters(alpha_hat_m_A=5.0)
     with pytest.raises(InvalidParameterError, match="sigma_o"):
-        bounds.UnicycleControlParameters(sigma_o=1.0)
+        gains.UnicycleControlParameters(sigma_o=1.0)
 
 
 def test_mu_and_B_norm_of_the_unicycle():
@@ -158,11 +162,11 @@ CHI_M_CASES = [("A", None, 30.74), ("B", None, 24.80), ("B", "last", 82.04)]
 @pytest.mark.parametrize(("kind", "bubble", "expected"), CHI_M_CASES)
 def test_chi_m_fig_3_2(kind, bubble, expected):
     R = TABLE.R_last if bubble == "last" else TABLE.R
-    result = bounds.unicycle_chi_m(kind, R=R)
+    result = gains.unicycle_chi_m(kind, R=R)
     assert result.value == pytest.approx(expected, abs=0.05)
     assert result.grid_value <= result.value + 1e-12
     # the maximum is interior: the closed bubble (eps -> 1) gives the same chi_m
-    assert bounds.unicycle_chi_m(kind, R=R, eps_max=1 - 1e-9).value == pytest.approx(
+    assert gains.unicycle_chi_m(kind, R=R, eps_max=1 - 1e-9).value == pytest.approx(
         result.value, rel=1e-9)
 
 
@@ -177,8 +181,8 @@ def test_chi_m_by_brute_force_controller_a():
          - gamma * e * np.sin(psi) ** 2 / 2) / R
     b = gamma * e**2 * np.sin(psi) / 2
     chi = np.hypot(a, b) / (1 + U) ** 2 + 10 * np.sqrt(1 - U / (1 + U)) / math.sqrt(mu_)
-    assert chi.max() <= bounds.unicycle_chi_m("A").value + 1e-9
-    assert chi.max() == pytest.approx(bounds.unicycle_chi_m("A").value, abs=1e-3)
+    assert chi.max() <= gains.unicycle_chi_m("A").value + 1e-9
+    assert chi.max() == pytest.approx(gains.unicycle_chi_m("A").value, abs=1e-3)
 
 
 def test_maximise_rejects_non_finite_objective():
@@ -192,7 +196,7 @@ def test_maximise_rejects_non_finite_objective():
     ("kind", "v_s", "w_s"), [("A", 10.65178, 0.306647), ("B", 9.75369, 0.504752)]
 )
 def test_speed_suprema_table_3_2(kind, v_s, w_s):
-    result = bounds.unicycle_speed_suprema(kind)
+    result = gains.unicycle_speed_suprema(kind)
     assert result.v_s == pytest.approx(v_s, rel=1e-3)
     assert result.w_s == pytest.approx(w_s, rel=1e-3)
 
@@ -201,12 +205,12 @@ def test_true_speed_suprema_over_the_open_bubble():
     """B's v_s is 2 eps_max / R, so its supremum over eps < 1 is 2/R (not attained); the other
     three are interior maxima and do not move."""
     R = TABLE.R
-    b99 = bounds.unicycle_speed_suprema("B")
+    b99 = gains.unicycle_speed_suprema("B")
     assert b99.v_s == pytest.approx(2 * 0.99 / R, rel=1e-9)
-    b1 = bounds.unicycle_speed_suprema("B", eps_max=1 - 1e-9)
+    b1 = gains.unicycle_speed_suprema("B", eps_max=1 - 1e-9)
     assert b1.v_s == pytest.approx(2 / R, rel=1e-8) and b1.v_s < 2 / R
     assert b1.w_s == pytest.approx(b99.w_s, rel=1e-9)
-    a99, a1 = bounds.unicycle_speed_suprema("A"), bounds.unicycle_speed_suprema(
+    a99, a1 = gains.unicycle_speed_suprema("A"), gains.unicycle_speed_suprema(
         "A", eps_max=1 - 1e-9)
     assert a1.v_s == pytest.approx(a99.v_s, rel=1e-9)
     assert a1.w_s == pytest.approx(a99.w_s, rel=1e-9)
@@ -216,10 +220,10 @@ def test_true_speed_suprema_over_the_open_bubble():
 
 
 def test_kinematic_gains():
-    kv, kw = bounds.kinematic_gains(0.2, 0.5, 10.0, 0.25)
+    kv, kw = gains.kinematic_gains(0.2, 0.5, 10.0, 0.25)
     assert (kv, kw) == pytest.approx((0.02, 2.0))
     with pytest.raises(SwitchpotError):
-        bounds.kinematic_gains(0.2, 0.0, 10.0, 0.25)
+        gains.kinematic_gains(0.2, 0.0, 10.0, 0.25)
 
 
 def test_kinetic_energy_speed_limits():
@@ -236,7 +240,7 @@ def _interval(
     model = compiled_model("unicycle")
     return bounds.gain_interval(
         U_sigma0, U_KE0, U_KE_max=U_KE_max, tau_max=TABLE.tau_max,
-        B_norm=bounds.B_norm_m(model, np.zeros(3)), chi_m=bounds.unicycle_chi_m(kind).value,
+        B_norm=bounds.B_norm_m(model, np.zeros(3)), chi_m=gains.unicycle_chi_m(kind).value,
     )
 
 

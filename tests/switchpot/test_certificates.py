@@ -11,7 +11,7 @@ from switchpot import certificates
 from switchpot.certificates import CertificateMissingError, Check, as_table, verdict
 from switchpot.nmpc.jobs import plan_certificate
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1
-from switchpot.switching import Certificate
+from switchpot.vehicles.unicycle import Certificate
 
 KEYS = {"name", "value", "limit", "holds", "unit", "meaning"}
 

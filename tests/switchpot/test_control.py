@@ -19,9 +19,12 @@ from switchpot import bounds, control, potentials
 from switchpot.errors import InfeasibleGainError
 from switchpot.models.errors import SingularInputMatrixError, SwitchpotError
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
+from switchpot.vehicles.unicycle import control as unicycle_control
+from switchpot.vehicles.unicycle import gains
+from switchpot.vehicles.unicycle import potentials as unicycle_potentials
 from tests.conftest import compiled_model
 
-TABLE = bounds.UNICYCLE_CONTROL_TABLE_3_1
+TABLE = gains.UNICYCLE_CONTROL_TABLE_3_1
 UNI = UNICYCLE_TABLE_3_1
 DT, STEPS = 0.01, 400  # 4 s of closed loop
 
@@ -41,8 +44,8 @@ def _rollout(model, law: ca.Function, dt: float, steps: int) -> ca.Function:
 
 
 @functools.cache
-def _controller(kind: str) -> control.UnicycleController:
-    return control.unicycle_controller(kind, TABLE, compiled_model("unicycle"))
+def _controller(kind: str) -> unicycle_control.UnicycleController:
+    return unicycle_control.unicycle_controller(kind, TABLE, compiled_model("unicycle"))
 
 
 @functools.cache
@@ -77,7 +80,7 @@ def _certify(
 
 
 def _unicycle_state(
-    ctl: control.UnicycleController,
+    ctl: unicycle_control.UnicycleController,
     bubble: control.BubbleFrame,
     p: np.ndarray,
     direction: float,
@@ -122,8 +125,8 @@ def test_law_matches_printed_polar_form(kind, rng):
     """(3.12): tau = -B (Kp lam/(lam+U)^2 S(p)^T dU/dp + Kd nu), B = rw/2 [[1, 1/bw], [1, -1/bw]],
     with the polar S(p)^T dU/dp; the general law (Cartesian, via compiled B and S) agrees."""
     ctl = _controller(kind)
-    polar_grad = potentials.polar_reduced_gradient(kind, TABLE.gamma)
-    U_polar = potentials.unicycle_potential(kind, TABLE.gamma, TABLE.lam)
+    polar_grad = unicycle_potentials.polar_reduced_gradient(kind, TABLE.gamma)
+    U_polar = unicycle_potentials.unicycle_potential(kind, TABLE.gamma, TABLE.lam)
     B = UNI.rw / 2 * np.array([[1, 1 / UNI.bw], [1, -1 / UNI.bw]])
     for _ in range(30):
         bubble = control.BubbleFrame(*rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi), TABLE.R)
@@ -144,7 +147,7 @@ def test_lyapunov_derivative_is_minus_kd_nu_squared(name, rng):
     model = compiled_model(name)
     n = model.S.size1_in(0)
     if name == "unicycle":
-        potential, alpha = control.unicycle_bubble_potential("A"), 0.7
+        potential, alpha = unicycle_control.unicycle_bubble_potential("A"), 0.7
         theta_p = np.array([0.3, -0.2, 0.4, TABLE.R])
     else:
         potential, alpha = potentials.radial_bubble_potential(n), 0.05
@@ -185,14 +188,14 @@ def test_potential_law_errors():
     no_B = dataclasses.replace(
         model, functions={k: v for k, v in model.functions.items() if k != "B"}
     )
-    potential = control.unicycle_bubble_potential("A")
+    potential = unicycle_control.unicycle_bubble_potential("A")
     with pytest.raises(SingularInputMatrixError, match="underactuated"):
         control.potential_law(no_B, potential)
     q = ca.SX.sym("q", 2)
     with pytest.raises(SwitchpotError, match="q\\[3\\]"):
         control.potential_law(model, ca.Function("U", [q], [ca.sumsqr(q)]))
     with pytest.raises(SwitchpotError, match="'A' or 'B'"):
-        control.unicycle_bubble_potential("Z")
+        unicycle_control.unicycle_bubble_potential("Z")
 
 
 # -- closed loops: unicycle --------------------------------------------------------------------
@@ -282,13 +285,13 @@ def test_infeasible_request_names_the_binding_constraint():
 @pytest.mark.parametrize("kind", ["A", "B"])
 def test_kinematic_controller_speed_limits(kind, rng):
     model = compiled_model("unicycle")
-    law = control.unicycle_kinematic_law(kind, TABLE, model)
-    sup = bounds.unicycle_speed_suprema(kind)
+    law = unicycle_control.unicycle_kinematic_law(kind, TABLE, model)
+    sup = gains.unicycle_speed_suprema(kind)
     v_m, w_m = 0.1, 0.5
-    kv, kw = bounds.kinematic_gains(v_m, w_m, sup.v_s, sup.w_s)
+    kv, kw = gains.kinematic_gains(v_m, w_m, sup.v_s, sup.w_s)
     q, p = ca.SX.sym("q", 3), ca.SX.sym("p", 6)
     U_sigma = ca.Function("Us", [q, p], [potentials.analytical_switch(
-        control.unicycle_bubble_potential(kind)(q, p[2:]), TABLE.lam)])
+        unicycle_control.unicycle_bubble_potential(kind)(q, p[2:]), TABLE.lam)])
     qdot = ca.Function("f", [q, p], [model.S(q) @ law(q, p)])
     dt = 0.02
     k1 = qdot(q, p)

@@ -14,14 +14,15 @@ import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
-from switchpot.bounds import (
+from switchpot.control import BubbleFrame
+from switchpot.geometry import Scene
+from switchpot.vehicles.unicycle import (
     UNICYCLE_CONTROL_TABLE_3_1,
+    NavigationError,
+    UnicycleNavigator,
     kinematic_gains,
     unicycle_speed_suprema,
 )
-from switchpot.control import BubbleFrame
-from switchpot.geometry import Scene
-from switchpot.switching import NavigationError, UnicycleNavigator
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentSettings,

@@ -39,8 +39,8 @@ def test_reproduced_numbers_of_fig3_2_table3_2_and_table5_1(tmp_path):
 @pytest.mark.parametrize("kind", ["A", "B"])
 def test_fig3_3_grid_peaks_at_the_table_3_2_suprema(kind):
     """The plotted speeds never exceed the suprema and come within 3 % of them."""
-    from switchpot.bounds import unicycle_speed_suprema
-    from switchpot.plots import kinematic_speed_grid
+    from switchpot.vehicles.unicycle import unicycle_speed_suprema
+    from switchpot.vehicles.unicycle.plots import kinematic_speed_grid
 
     _, _, speeds = kinematic_speed_grid(kind)
     sup = unicycle_speed_suprema(kind)

@@ -461,11 +461,10 @@ def test_the_module_docstring_lists_every_key():
     """switchpot/scenario.py documents the format key by key; a field added to one of these
     dataclasses is read at once, and this test asks for its line in the docstring."""
     import switchpot.scenario as module
-    from switchpot.bounds import UnicycleControlParameters
     from switchpot.models.helicopter import HelicopterParameters
     from switchpot.models.unicycle import UnicycleParameters
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
-    from switchpot.switching import NavigationSettings
+    from switchpot.vehicles.unicycle import NavigationSettings, UnicycleControlParameters
 
     text = module.__doc__
     classes = (

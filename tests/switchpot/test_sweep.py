@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.codegen import CacheError
 from switchpot.errors import NoPathError
 from switchpot.kinds.navigation import navigate
@@ -41,7 +40,7 @@ from switchpot.sweep import (
     run_sweep,
     scene_seed,
 )
-from switchpot.switching import NavigationError
+from switchpot.vehicles.unicycle import UNICYCLE_CONTROL_TABLE_3_1, NavigationError
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "scenarios" / "two_rooms.toml"
@@ -243,7 +242,7 @@ def test_a_failing_or_crashing_job_is_a_row_not_the_end(tmp_path):
 def test_rows_have_every_certificate_field():
     import dataclasses
 
-    from switchpot.switching import Certificate
+    from switchpot.vehicles.unicycle import Certificate
 
     dummy = Certificate(**{f.name: 0 for f in dataclasses.fields(Certificate)})
     assert tuple(dummy.as_dict()) == CERTIFICATE_COLUMNS

@@ -10,11 +10,16 @@ import math
 import numpy as np
 import pytest
 
-from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
 from switchpot.scenario import default_scenario
-from switchpot.switching import Certificate, NavigationError, NavigationSettings, UnicycleNavigator
+from switchpot.vehicles.unicycle import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    Certificate,
+    NavigationError,
+    NavigationSettings,
+    UnicycleNavigator,
+)
 from tests.conftest import compiled_model
 
 P = UNICYCLE_CONTROL_TABLE_3_1

@@ -16,9 +16,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from switchpot.geometry import Scene
-from switchpot.plots import draw_plan, draw_run, draw_scene
+from switchpot.plots import draw_plan, draw_scene
 from switchpot.vehicles.unicycle.experiment import ExperimentResult, RobotRun
 from switchpot.vehicles.unicycle.kinematic import KinematicResult
+from switchpot.vehicles.unicycle.plots import draw_run
 
 __all__ = [
     "animate_experiment",

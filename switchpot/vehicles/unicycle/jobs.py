@@ -18,14 +18,9 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
-from switchpot.bounds import (
-    UNICYCLE_CONTROL_TABLE_3_1,
-    UnicycleControlParameters,
-)
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.geometry import Scene
 from switchpot.models.errors import InvalidParameterError, shown
-from switchpot.switching import NavigationSettings
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,
@@ -35,6 +30,8 @@ from switchpot.vehicles.unicycle.experiment import (
     multi_robot_problem,
 )
 from switchpot.vehicles.unicycle.experiment.results import FloatArray
+from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
+from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 
 def _summary(result: ExperimentResult) -> dict[str, Any]:

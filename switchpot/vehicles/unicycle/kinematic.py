@@ -2,19 +2,21 @@
 
 The kinematic unicycle ``qdot = S(q) nu``, ``q = [xc, yc, theta]``, ``nu = [v, thetadot]``, is
 driven by the kinematic controller (3.26) ``nu = -diag(kv, kw) S^T dU_Sigma/dq`` with potential A
-or B (:func:`switchpot.control.unicycle_kinematic_law`). Its Lyapunov function is ``V = U_Sigma``
-itself, non-increasing, so the robot never leaves the sublevel set of ``U_Sigma`` it started in;
-there is no kinetic energy to shed before a switch. Switching is therefore "far simpler than the
-dynamic case, as it needs to consider only the geometric feasibility of a new bubble": the same
-Alg. 3.5.1 decision (:meth:`switchpot.switching.UnicycleNavigator.decide`), with the dynamic
-check replaced by :meth:`KinematicNavigator.check_geometric_feasibility`.
+or B (:func:`switchpot.vehicles.unicycle.control.unicycle_kinematic_law`). Its Lyapunov function
+is ``V = U_Sigma`` itself, non-increasing, so the robot never leaves the sublevel set of
+``U_Sigma`` it started in; there is no kinetic energy to shed before a switch. Switching is
+therefore "far simpler than the dynamic case, as it needs to consider only the geometric
+feasibility of a new bubble": the same Alg. 3.5.1 decision
+(:meth:`switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`), with the dynamic check
+replaced by :meth:`KinematicNavigator.check_geometric_feasibility`.
 
 Speed limits (3.29). ``kv = v_m / v_s`` and ``kw = w_m / w_s``, with ``v_s, w_s`` the suprema of
-``|v|, |thetadot|`` at unit gains (:func:`switchpot.bounds.unicycle_speed_suprema`, Table 3.2),
-taken over ``eps = rho / R <= eps_max = 0.99`` as in the dissertation. A bubble is geometrically
-feasible when the whole sublevel set ``{U_Sigma <= U_Sigma(q0)}`` lies in ``eps <= eps_max``:
-both potentials satisfy ``U_inf >= eps^2 / (1 - eps^2)``, so ``U_inf(q0) <= eps_max^2 / (1 -
-eps_max^2)`` is enough. Then ``|v| <= v_m`` and ``|thetadot| <= w_m`` for the whole stay in the
+``|v|, |thetadot|`` at unit gains
+(:func:`switchpot.vehicles.unicycle.gains.unicycle_speed_suprema`, Table 3.2), taken over ``eps =
+rho / R <= eps_max = 0.99`` as in the dissertation. A bubble is geometrically feasible when the
+whole sublevel set ``{U_Sigma <= U_Sigma(q0)}`` lies in ``eps <= eps_max``: both potentials
+satisfy ``U_inf >= eps^2 / (1 - eps^2)``, so ``U_inf(q0) <= eps_max^2 / (1 - eps_max^2)`` is
+enough. Then ``|v| <= v_m`` and ``|thetadot| <= w_m`` for the whole stay in the
 bubble, and the robot never reaches its boundary.
 
 Between decisions the loop "kinematic law -> kinematics -> RK4" runs inside one compiled CasADi
@@ -33,25 +35,24 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from switchpot.bounds import (
-    UNICYCLE_CONTROL_TABLE_3_1,
-    UnicycleControlParameters,
-    kinematic_gains,
-    unicycle_speed_suprema,
-)
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.control import (
-    BubbleFrame,
-    bounded_potential_function,
-    unicycle_bubble_potential,
-    unicycle_kinematic_law,
-)
+from switchpot.control import BubbleFrame, bounded_potential_function
 from switchpot.geometry import Scene
 from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, closed_loop
-from switchpot.switching import NavigationError, NavigationSettings, Segment, UnicycleNavigator
+from switchpot.vehicles.unicycle.control import unicycle_bubble_potential, unicycle_kinematic_law
+from switchpot.vehicles.unicycle.gains import (
+    UNICYCLE_CONTROL_TABLE_3_1,
+    UnicycleControlParameters,
+    kinematic_gains,
+    unicycle_speed_suprema,
+)
+from switchpot.vehicles.unicycle.navigation import UnicycleNavigator
+from switchpot.vehicles.unicycle.planning import NavigationError
+from switchpot.vehicles.unicycle.results import Segment
+from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 __all__ = [
     "KinematicCertificate",
@@ -270,10 +271,10 @@ class KinematicNavigator:
 
     Notes
     -----
-    It composes a :class:`~switchpot.switching.UnicycleNavigator` for the plan and for the
-    decision logic of Alg. 3.5.1 (``FindFreeBubble``, the target of Fig. 3.5, the goal and final
-    bubbles), passing its own feasibility test; the dynamic controllers of that navigator are
-    never run.
+    It composes a :class:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator` for the
+    plan and for the decision logic of Alg. 3.5.1 (``FindFreeBubble``, the target of Fig. 3.5,
+    the goal and final bubbles), passing its own feasibility test; the dynamic controllers of
+    that navigator are never run.
     """
 
     def __init__(

@@ -5,8 +5,9 @@ robot therefore runs, every sample period ``Ts = 0.075 s``, the *dynamic* closed
 model + controller B or A of its active bubble, Sec. 3.3) from its measured state over one
 period by fixed-step RK4 (one compiled CasADi call), and sends the speeds at the end of that
 integration as the set-points for the interval that starts now. A slower process, every
-``0.15 s``, runs one decision of Alg. 3.5.1 (:meth:`switchpot.switching.UnicycleNavigator.decide`)
-and so creates new feasible bubbles.
+``0.15 s``, runs one decision of Alg. 3.5.1
+(:meth:`switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`) and so creates new
+feasible bubbles.
 
 The *physical* robot (the plant) is the same unicycle driven by a wheel-speed loop. Both wheels
 have the same first-order loop, so ``v`` and ``thetadot`` (linear combinations of the wheel
@@ -39,9 +40,9 @@ each such hit of the last few seconds (the sparse ring sweeps over an object as 
 so a short memory fills in its outline) and segments joining neighbouring hits, so a new bubble
 never intersects what the sensors saw. New travelling bubbles point their X axis along the step
 from the robot to their centre (``bubble_axis="step"`` of
-:meth:`~switchpot.switching.UnicycleNavigator.decide`, the direction ``v`` of Fig. 3.4): with
-the X axis at the target, a detour step sideways leaves a slow robot on controller B's
-equilibrium line and it stalls in front of the obstacle.
+:meth:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`, the direction ``v`` of
+Fig. 3.4): with the X axis at the target, a detour step sideways leaves a slow robot on
+controller B's equilibrium line and it stalls in front of the obstacle.
 
 Several robots (Sec. 3.6.1, Figs. 3.9, 3.10) each have their own plan (made on the known map
 only), their own bubble and scan; they are stepped in lock-step by sample periods and see each

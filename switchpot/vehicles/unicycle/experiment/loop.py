@@ -17,17 +17,12 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from switchpot.bounds import (
-    UNICYCLE_CONTROL_TABLE_3_1,
-    UnicycleControlParameters,
-    kinetic_energy_speed_limits,
-)
+from switchpot.bounds import kinetic_energy_speed_limits
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
 from switchpot.geometry import Scene
 from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
-from switchpot.switching import NavigationError, Segment, UnicycleNavigator
 from switchpot.vehicles.unicycle.experiment.certificate import _LYAPUNOV_TOLERANCE
 from switchpot.vehicles.unicycle.experiment.plant import (
     dynamic_speed_loop_plant,
@@ -42,6 +37,10 @@ from switchpot.vehicles.unicycle.experiment.records import (
 from switchpot.vehicles.unicycle.experiment.results import ExperimentResult
 from switchpot.vehicles.unicycle.experiment.sensing import sensed_obstacles
 from switchpot.vehicles.unicycle.experiment.settings import ExperimentSettings, RobotTask
+from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
+from switchpot.vehicles.unicycle.navigation import UnicycleNavigator
+from switchpot.vehicles.unicycle.planning import NavigationError
+from switchpot.vehicles.unicycle.results import Segment
 
 __all__ = ["Experiment"]
 
@@ -76,10 +75,10 @@ class Experiment:
 
     Notes
     -----
-    The :class:`~switchpot.switching.UnicycleNavigator` holds no per-run state (each robot's
-    active bubble, gain and mode live in its own :class:`~switchpot.switching.Segment`), so one
-    instance, and its compiled loops, serves every robot; each robot has its own plan, bubble
-    and scan.
+    The :class:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator` holds no per-run
+    state (each robot's active bubble, gain and mode live in its own
+    :class:`~switchpot.vehicles.unicycle.results.Segment`), so one instance, and its compiled
+    loops, serves every robot; each robot has its own plan, bubble and scan.
     """
 
     def __init__(

@@ -14,12 +14,12 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from switchpot.bounds import UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain
-from switchpot.switching import Segment
 from switchpot.vehicles.unicycle.experiment.certificate import RobotCertificate
 from switchpot.vehicles.unicycle.experiment.settings import ExperimentSettings, RobotTask
+from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
+from switchpot.vehicles.unicycle.results import Segment
 
 __all__ = ["ExperimentResult", "RobotRun"]
 

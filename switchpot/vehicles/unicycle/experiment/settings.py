@@ -18,8 +18,8 @@ from typing import Literal
 import numpy as np
 
 from switchpot.models.errors import InvalidParameterError, shown
-from switchpot.switching import NavigationSettings
 from switchpot.vehicles.unicycle.experiment.sensing import SensorRing, _whole
+from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 __all__ = ["ExperimentSettings", "Faults", "InjectedObstacle", "RobotTask"]
 
@@ -232,9 +232,10 @@ class ExperimentSettings:
         ``CheckDynamicFeasibility`` keeps ``V0 <= (1 - margin) Kp`` (see
         :meth:`Experiment.check_feasibility`), room for the jumps of ``V`` at the samples.
     bubble_axis : {"target", "step"}
-        X axis of new travelling bubbles, see :meth:`switchpot.switching.UnicycleNavigator.decide`.
+        X axis of new travelling bubbles, see
+        :meth:`switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`.
     kp_fraction, directions, radial_steps, settle_speed, settle_heading
-        As in :class:`switchpot.switching.NavigationSettings`.
+        As in :class:`switchpot.vehicles.unicycle.settings.NavigationSettings`.
     reserve_bubbles : bool
         Robots share their active bubbles (say by radio) and a robot switches only to a bubble
         whose disc (radius ``R + Ri`` [m], the room its body may use) stays at least
@@ -253,8 +254,9 @@ class ExperimentSettings:
         ``Ri`` over the last ``stall_time`` seconds [s] is stopped as *stalled*: parked where
         it is (zero set-points) in the bubble it has, which it keeps (it stays an obstacle, and
         with ``reserve_bubbles`` a reservation, for the others); the other robots carry on.
-        Like :attr:`switchpot.switching.NavigationSettings.stall_time`: a deadlock of reserved
-        bubbles, or a robot held by what it senses, then ends instead of running to ``t_max``.
+        Like :attr:`switchpot.vehicles.unicycle.settings.NavigationSettings.stall_time`: a
+        deadlock of reserved bubbles, or a robot held by what it senses, then ends instead of
+        running to ``t_max``.
         Finite and > 0; ``t_max`` or more never stops a robot early.
     faults : Faults
         Injected faults (default none).

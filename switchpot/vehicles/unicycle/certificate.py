@@ -1,0 +1,134 @@
+"""The certificate of a unicycle navigation run (Alg. 3.5.1): :class:`Certificate`.
+
+Every bound the switching navigation guarantees (torque, kinetic energy, clearance, containment
+in the active bubble, the Lyapunov function never rising inside a bubble) and the goal, measured
+on the simulated trajectory, with the named checks of :mod:`switchpot.certificates`. Apart from
+the navigator because summaries, the sweep and the tests read certificates without running one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from switchpot.certificates import Check
+
+__all__ = ["Certificate"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Certificate:
+    """Every bound of the run, measured on the simulated trajectory.
+
+    Attributes
+    ----------
+    max_torque_ratio : float
+        ``max |tau|_2 / |tau|max`` (must be <= 1).
+    max_kinetic_ratio : float
+        ``max U_KE / U_KE_max`` (must be <= 1).
+    min_clearance : float
+        Smallest distance between the robot's disc (radius ``Ri``) and any obstacle [m] (> 0: no
+        collision).
+    left_bubble : bool
+        Whether ``rho >= R`` ever held in the active bubble (``R`` that bubble's own free
+        radius: adaptive bubbles differ in size).
+    max_lyapunov_increase : float
+        Largest increase of ``V = Kp U_Sigma + U_KE`` between consecutive steps inside one bubble,
+        relative to ``V`` (<= ``lyapunov_tolerance``: integration error only).
+    lyapunov_tolerance : float
+        The tolerance used for ``lyapunov_monotone``.
+    goal_reached : bool
+        The robot's centre ended within ``delta Ri`` of the goal, heading within
+        ``settle_heading`` of the goal heading.
+    final_position_error : float
+        [m].
+    final_heading_error : float
+        [rad], wrapped.
+    switches : int
+        Bubble switches.
+    time : float
+        Simulated time [s].
+    stalled : bool
+        The run ended early because the robot made no progress (it stayed safely inside its
+        bubble; ``goal_reached`` is then False).
+    """
+
+    max_torque_ratio: float
+    max_kinetic_ratio: float
+    min_clearance: float
+    left_bubble: bool
+    max_lyapunov_increase: float
+    lyapunov_tolerance: float
+    goal_reached: bool
+    final_position_error: float
+    final_heading_error: float
+    switches: int
+    time: float
+    stalled: bool = False
+
+    @property
+    def lyapunov_monotone(self) -> bool:
+        return self.max_lyapunov_increase <= self.lyapunov_tolerance
+
+    @property
+    def holds(self) -> bool:
+        """All bounds held and the goal was reached."""
+        return (
+            self.max_torque_ratio <= 1.0
+            and self.max_kinetic_ratio <= 1.0
+            and self.min_clearance > 0.0
+            and not self.left_bubble
+            and self.lyapunov_monotone
+            and self.goal_reached
+        )
+
+    @property
+    def violations(self) -> dict[str, float | None]:
+        """Every part of :attr:`holds` that failed, with the size of the failure.
+
+        Empty exactly when :attr:`holds` is true. ``torque``, ``kinetic_energy``: ratio - 1
+        (relative excess); ``clearance``: penetration into an obstacle [m]; ``left_bubble``:
+        ``None`` (the run records that it left, not by how much); ``lyapunov_increase``: the
+        largest increase minus its tolerance; ``goal``: the final position error [m] (or the
+        heading error [rad] when the position was reached).
+        """
+        out: dict[str, float | None] = {}
+        if not self.max_torque_ratio <= 1.0:
+            out["torque"] = self.max_torque_ratio - 1.0
+        if not self.max_kinetic_ratio <= 1.0:
+            out["kinetic_energy"] = self.max_kinetic_ratio - 1.0
+        if not self.min_clearance > 0.0:
+            out["clearance"] = -self.min_clearance
+        if self.left_bubble:
+            out["left_bubble"] = None
+        if not self.lyapunov_monotone:
+            out["lyapunov_increase"] = self.max_lyapunov_increase - self.lyapunov_tolerance
+        if not self.goal_reached:
+            out["goal"] = self.final_position_error or self.final_heading_error
+        return out
+
+    @property
+    def checks(self) -> tuple[Check, ...]:
+        """The parts of :attr:`holds`, as named checks (:mod:`switchpot.certificates`); their
+        names are those of :attr:`violations`."""
+        return (
+            Check("torque", self.max_torque_ratio, 1.0, self.max_torque_ratio <= 1.0, "",
+                  "max |tau|_2 / |tau|max <= 1"),
+            Check("kinetic_energy", self.max_kinetic_ratio, 1.0, self.max_kinetic_ratio <= 1.0,
+                  "", "max U_KE / U_KE_max <= 1"),
+            Check("clearance", self.min_clearance, 0.0, self.min_clearance > 0.0, "m",
+                  "the robot's disc never touched an obstacle (> 0)"),
+            Check("left_bubble", self.left_bubble, None, not self.left_bubble, "",
+                  "the robot's centre never left its active bubble"),
+            Check("lyapunov_increase", self.max_lyapunov_increase, self.lyapunov_tolerance,
+                  self.lyapunov_monotone, "",
+                  "V = Kp U_Sigma + U_KE never rose within a bubble (relative increase)"),
+            Check("goal", self.final_position_error, None, self.goal_reached, "m",
+                  "the robot settled at the goal (position error shown)"),
+        )  # fmt: skip
+
+    def as_dict(self) -> dict[str, float | bool | int]:
+        out = dataclasses.asdict(self)
+        out["lyapunov_monotone"] = self.lyapunov_monotone
+        out["holds"] = self.holds
+        out["checks"] = [check.as_dict() for check in self.checks]
+        return out

@@ -1,0 +1,311 @@
+"""Figures of the unicycle navigation (Figs. 3.2, 3.3 and 3.6 style): one function per figure,
+each returns the :class:`matplotlib.figure.Figure`; the CLI saves them. Also the GIF of a run
+and :func:`draw_run`, a robot's run on a map (shared with :mod:`.experiment_plots`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+from switchpot.geometry import Scene
+from switchpot.plots import draw_plan, draw_scene
+
+__all__ = [
+    "animate_navigation",
+    "draw_run",
+    "kinematic_speed_grid",
+    "plot_chi",
+    "plot_kinematic_speeds",
+    "plot_limits",
+    "plot_navigation_map",
+]
+
+
+def draw_run(ax, q: np.ndarray, segments, Ri: float, *, count: int = 60) -> None:
+    """A robot's run on ``ax``: its bubble at (up to ``count``) switches, the path of its centre,
+    start and end markers and its disc at the end.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    q : numpy.ndarray
+        Poses (or states) with ``x, y`` in the first two columns, shape ``(N, >= 2)`` [m].
+    segments : sequence of switchpot.vehicles.unicycle.results.Segment
+    Ri : float
+        Robot radius [m].
+    count : int, optional
+    """
+    switched = [s for s in segments if s.switched]
+    for s in switched[:: max(1, len(switched) // count)]:
+        ax.add_patch(
+            Circle(
+                (s.bubble.x, s.bubble.y),
+                s.bubble.R + Ri,
+                fill=False,
+                lw=0.5,
+                color="tab:orange",
+                alpha=0.5,
+            )
+        )
+    ax.plot(q[:, 0], q[:, 1], color="tab:red", lw=1.5, label="robot centre")
+    ax.plot(*q[0, :2], "go", label="start")
+    ax.plot(*q[-1, :2], "k*", ms=10, label="end")
+    ax.add_patch(Circle(q[-1, :2], Ri, fill=False, color="k"))
+
+
+def plot_navigation_map(scene: Scene, result) -> Figure:
+    """Fig. 3.6(a): map, planned bubbles, the robot's bubbles at each switch and its path.
+
+    Parameters
+    ----------
+    scene : Scene
+    result : switchpot.vehicles.unicycle.results.NavigationResult
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = plt.subplots(figsize=(7, 5))
+    draw_scene(ax, scene)
+    draw_plan(ax, result.plan)
+    draw_run(ax, result.x, result.segments, result.parameters.Ri)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    c = result.certificate
+    ax.set_title(
+        f"switched potentials: {c.switches} switches, {c.time:.0f} s, "
+        f"min clearance {100 * c.min_clearance:.1f} cm"
+    )
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_limits(result) -> Figure:
+    """Fig. 3.6(b): ``|tau| / |tau|max`` and ``U_KE / U_KE_max`` over time, with the three
+    regions (controller B running, A in the goal bubble, B in the final bubble) marked.
+
+    Parameters
+    ----------
+    result : switchpot.vehicles.unicycle.results.NavigationResult
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    p = result.parameters
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(
+        result.t, np.linalg.norm(result.tau, axis=1) / p.tau_max, label=r"$|\tau|/|\tau|_{max}$"
+    )
+    ax.plot(result.t, result.kinetic_energy / p.U_KE_max, label=r"$U_{KE}/U_{KE,max}$")
+    for mode, t0 in result.mode_times().items():
+        if mode != "run":
+            ax.axvline(t0, color="k", lw=0.8, ls="--")
+            ax.text(t0, 1.02, mode, fontsize=8)
+    ax.set_ylim(0, 1.1)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("fraction of limit")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 120) -> Path:
+    """Write a GIF of the run (robot disc, heading and active bubble) to ``path``.
+
+    Parameters
+    ----------
+    scene : Scene
+    result : switchpot.vehicles.unicycle.results.NavigationResult
+    path : path
+        Output ``.gif``.
+    frames : int, optional
+        Number of frames (sampled evenly over the run).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    draw_scene(ax, scene)
+    draw_plan(ax, result.plan)
+    ax.set_aspect("equal")
+    Ri = result.parameters.Ri
+    robot = Circle(result.x[0, :2], Ri, fill=False, color="tab:red", lw=1.5)
+    bubble = Circle(result.x[0, :2], Ri, fill=False, color="tab:orange", lw=1)
+    ax.add_patch(robot)
+    ax.add_patch(bubble)
+    (trail,) = ax.plot([], [], color="tab:red", lw=1)
+    (heading,) = ax.plot([], [], color="k", lw=1.5)
+    index = np.linspace(0, len(result.t) - 1, frames).astype(int)
+
+    def update(k):
+        i = index[k]
+        x = result.x[i]
+        robot.center = x[:2]
+        seg = result.segments[result.segment_index[i]]
+        bubble.center, bubble.radius = (seg.bubble.x, seg.bubble.y), seg.bubble.R + Ri
+        trail.set_data(result.x[: i + 1, 0], result.x[: i + 1, 1])
+        heading.set_data([x[0], x[0] + Ri * np.cos(x[2])], [x[1], x[1] + Ri * np.sin(x[2])])
+        return robot, bubble, trail, heading
+
+    animation = FuncAnimation(fig, update, frames=frames, blit=True)
+    path = Path(path)
+    animation.save(path, writer=PillowWriter(fps=12))
+    plt.close(fig)
+    return path
+
+
+def plot_chi(
+    kind: str, parameters=None, *, R: float | None = None, resolution: int = 121
+) -> Figure:
+    """Fig. 3.2: ``chi(p) = chi1 + alpha_hat_m chi2bar / sqrt(mu)`` over the bubble, as a polar map
+    with radius ``eps = rho / R`` and angle ``(theta - phi)/2`` (controller A, which depends on
+    nothing else) or ``theta/4`` (controller B, maximised over ``phi``), with ``chi_m`` marked.
+
+    Parameters
+    ----------
+    kind : {"A", "B"}
+    parameters : UnicycleControlParameters, optional
+        Default Table 3.1.
+    R : float, optional
+        Free radius [m]; default ``Ro - Ri``.
+    resolution : int, optional
+        Grid points per axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import casadi as ca
+
+    from switchpot.bounds import chi_function, mu
+    from switchpot.vehicles.unicycle.gains import (
+        UNICYCLE_CONTROL_TABLE_3_1,
+        default_unicycle,
+        unicycle_chi_m,
+    )
+    from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    R = p.R if R is None else R
+    model = default_unicycle()
+    q, Rs = ca.SX.sym("q", 3), ca.SX.sym("R")
+    build = potential_a if kind == "A" else potential_b
+    potential = ca.Function("U", [q, Rs], [build(q, Rs, p.gamma)])
+    chi = chi_function(
+        model, potential, lam=p.lam, alpha_hat_m=p.alpha_hat_m(kind), mu=mu(model, np.zeros((1, 3)))
+    )
+    eps = np.linspace(0.0, 0.99, resolution)
+    # the plotted angle covers theta - phi (A) or theta (B) in [-pi, pi] exactly once
+    half_width = np.pi / 2 if kind == "A" else np.pi / 4
+    angle = np.linspace(-half_width, half_width, resolution)
+    E, W = np.meshgrid(eps, angle, indexing="ij")
+    if kind == "A":  # phi = 0, theta = 2 w: chi depends on eps and theta - phi only
+        pts = np.stack([R * E.ravel(), 0 * E.ravel(), 2 * W.ravel()])
+        values = np.array(chi.map(pts.shape[1])(pts, R)[0]).reshape(E.shape)
+    else:  # theta = 4 w, maximise over phi
+        values = np.full(E.shape, -np.inf)
+        for phi in np.linspace(-np.pi, np.pi, 25):
+            pts = np.stack(
+                [R * E.ravel() * np.cos(phi), R * E.ravel() * np.sin(phi), 4 * W.ravel()]
+            )
+            values = np.maximum(values, np.array(chi.map(pts.shape[1])(pts, R)[0]).reshape(E.shape))
+    best = unicycle_chi_m(kind, p, R=R, model=model).value
+    fig = plt.figure(figsize=(5, 4.5))
+    ax = fig.add_subplot(projection="polar")
+    mesh = ax.pcolormesh(W, E, values, shading="auto", cmap="viridis")
+    ax.set_thetamin(-np.degrees(half_width))
+    ax.set_thetamax(np.degrees(half_width))
+    fig.colorbar(mesh, ax=ax, pad=0.1, label=r"$\chi(p)$ [1/m]")
+    label = r"$(\theta-\phi)/2$" if kind == "A" else r"$\theta/4$ (max over $\phi$)"
+    ax.set_title(
+        f"controller {kind}, R = {R:.4f} m: $\\chi_m$ = {best:.2f}\nangle: {label}, "
+        r"radius: $\epsilon$",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    return fig
+
+
+def kinematic_speed_grid(kind: str, parameters=None, *, resolution: int = 81):
+    """``|v|`` and ``|thetadot|`` of the kinematic controller (3.26) at ``kv = kw = 1`` on the
+    polar grid of Fig. 3.3 (see :func:`plot_kinematic_speeds`).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(eps, angle, speeds)``, shapes ``(n, n)``, ``(n, n)``, ``(2, n, n)`` [-, rad, (m/s,
+        rad/s)].
+    """
+    from switchpot.vehicles.unicycle.control import unicycle_kinematic_law
+    from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1, default_unicycle
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    law = unicycle_kinematic_law(kind, p, default_unicycle())
+    half_width = np.pi / 2 if kind == "A" else np.pi / 4
+    E, W = np.meshgrid(
+        np.linspace(0.0, 0.99, resolution),
+        np.linspace(-half_width, half_width, resolution),
+        indexing="ij",
+    )
+    params = np.array([1.0, 1.0, 0.0, 0.0, 0.0, p.R])  # kv, kw, bubble at the origin, axis +x
+    phis = [0.0] if kind == "A" else np.linspace(-np.pi, np.pi, 25)
+    speeds = np.zeros((2, *E.shape))
+    for phi in phis:
+        theta = 2 * W + phi if kind == "A" else 4 * W  # A: theta - phi = 2 w
+        q = np.stack([p.R * E.ravel() * np.cos(phi), p.R * E.ravel() * np.sin(phi), theta.ravel()])
+        nu = np.abs(np.array(law.map(q.shape[1])(q, params)))
+        speeds = np.maximum(speeds, nu.reshape(2, *E.shape))
+    return E, W, speeds
+
+
+def plot_kinematic_speeds(kind: str, parameters=None, *, resolution: int = 81) -> Figure:
+    """Fig. 3.3: ``|v|`` and ``|thetadot|`` of the kinematic controller (3.26) at
+    ``kv = kw = 1`` over the bubble, polar maps with radius ``eps`` and angle ``(theta - phi)/2``
+    (controller A) or ``theta/4`` (controller B, maximised over ``phi``), with the suprema of
+    Table 3.2 in the titles.
+
+    Parameters
+    ----------
+    kind : {"A", "B"}
+    parameters : UnicycleControlParameters, optional
+        Default Table 3.1.
+    resolution : int, optional
+        Grid points per axis.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from switchpot.vehicles.unicycle.gains import (
+        UNICYCLE_CONTROL_TABLE_3_1,
+        default_unicycle,
+        unicycle_speed_suprema,
+    )
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    E, W, speeds = kinematic_speed_grid(kind, p, resolution=resolution)
+    half_width = np.pi / 2 if kind == "A" else np.pi / 4
+    suprema = unicycle_speed_suprema(kind, p, model=default_unicycle())
+    fig = plt.figure(figsize=(9, 4))
+    for i, (label, sup) in enumerate(
+        ((r"$|v|$ [m/s]", suprema.v_s), (r"$|\dot\theta|$ [rad/s]", suprema.w_s))
+    ):
+        ax = fig.add_subplot(1, 2, i + 1, projection="polar")
+        mesh = ax.pcolormesh(W, E, speeds[i], shading="auto", cmap="magma")
+        ax.set_thetamin(-np.degrees(half_width))
+        ax.set_thetamax(np.degrees(half_width))
+        fig.colorbar(mesh, ax=ax, pad=0.12, label=label)
+        ax.set_title(f"controller {kind}: sup = {sup:.6g}", fontsize=9)
+    fig.tight_layout()
+    return fig

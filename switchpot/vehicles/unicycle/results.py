@@ -1,0 +1,82 @@
+"""What a unicycle navigation run (Alg. 3.5.1) returns: :class:`NavigationResult` and its
+:class:`Segment`\\ s (one per decision period).
+
+Result types only, apart from the navigator (:mod:`~switchpot.vehicles.unicycle.navigation`, whose
+``run`` is the closed loop that fills them) because the plots, the summaries, the sweep and the
+experiment loop read them without running one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+import numpy as np
+
+from switchpot.control import BubbleFrame
+from switchpot.planner import BubbleChain
+from switchpot.vehicles.unicycle.certificate import Certificate
+from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
+
+__all__ = ["NavigationResult", "Segment"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Segment:
+    """One decision period: which bubble and controller ran, and from when."""
+
+    t0: float
+    kind: str
+    bubble: BubbleFrame
+    Kp: float
+    mode: Literal["run", "goal", "final"]
+    switched: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class NavigationResult:
+    """A navigation run.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times [s], shape ``(N,)``.
+    x : numpy.ndarray
+        States ``[xc, yc, theta, v, thetadot]``, shape ``(N, 5)``.
+    tau : numpy.ndarray
+        Wheel torques [N m], shape ``(N, 2)``.
+    kinetic_energy, lyapunov, rho_ratio : numpy.ndarray
+        ``U_KE`` [J], ``V`` and ``rho / R`` in the active bubble, shape ``(N,)``.
+    segment_index : numpy.ndarray
+        Index into ``segments`` of the segment active at each sample, shape ``(N,)``.
+    segments : list of Segment
+    plan : BubbleChain
+    certificate : Certificate
+    wall_time : float
+        Wall-clock time of the simulation (planning excluded) [s].
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    tau: np.ndarray
+    kinetic_energy: np.ndarray
+    lyapunov: np.ndarray
+    rho_ratio: np.ndarray
+    segment_index: np.ndarray
+    segments: list[Segment]
+    plan: BubbleChain
+    certificate: Certificate
+    wall_time: float
+    parameters: UnicycleControlParameters
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return float(self.t[-1] - self.t[0]) / max(self.wall_time, 1e-12)
+
+    def mode_times(self) -> dict[str, float]:
+        """Start time of each mode (``run``, ``goal``, ``final``) [s] (Fig. 3.6b's regions)."""
+        out: dict[str, float] = {}
+        for s in self.segments:
+            out.setdefault(s.mode, s.t0)
+        return out
