@@ -9,9 +9,10 @@ cells = [
        "`chi_m` of Fig. 3.2, and the switching navigation of Alg. 3.5.1 through the default maze "
        "with a certificate of every bound."),
     code("%matplotlib inline\nimport numpy as np\nimport matplotlib.pyplot as plt\n"
-         "import casadi as ca\n\nfrom switchpot import plots\n"
-         "from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1 as P\n"
-         "from switchpot.potentials import potential_a, potential_b, analytical_switch"),
+         "import casadi as ca\n\nfrom switchpot.vehicles.unicycle import plots\n"
+         "from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1 as P\n"
+         "from switchpot.potentials import analytical_switch\n"
+         "from switchpot.vehicles.unicycle.potentials import potential_a, potential_b"),
     md("## The potentials\n`U_Sigma = h_lam(U_inf)` with `h_lam(x) = x/(lam + x)` stays below 1 "
        "inside the bubble and tends to 1 at its rim; shown at heading `theta = 0`."),
     code("q, R = ca.SX.sym('q', 3), ca.SX.sym('R')\n"
@@ -28,7 +29,7 @@ cells = [
     md("## Fig. 3.2: the torque bound `chi_m`\nThe dissertation reports 30.74 (A) and 24.80 (B); "
        "in the last bubble of radius `(1 + delta) Ri`, 82.04."),
     code("fig_a = plots.plot_chi('A'); fig_b = plots.plot_chi('B')\n"
-         "from switchpot.bounds import unicycle_chi_m\n"
+         "from switchpot.vehicles.unicycle.gains import unicycle_chi_m\n"
          "values = {'A': unicycle_chi_m('A').value, 'B': unicycle_chi_m('B').value,\n"
          "          'B last': unicycle_chi_m('B', R=P.R_last).value}\n"
          "print({k: round(v, 4) for k, v in values.items()})\n"
