@@ -2,11 +2,11 @@
 time, real-time factor, ``to_dict()``, array export and ``plot()``.
 
 Each vehicle keeps its own result dataclass with the fields its chapter talks about
-(:class:`~switchpot.switching.NavigationResult` has ``t, x, tau``; the helicopter's ``HeliRun``
-has ``t, X, U, monitors``...), and inherits :class:`SimulationResult`, which reads those fields
-through four class variables and gives every result the same vocabulary. A result saved with
-:meth:`SimulationResult.save` (``.npz`` or ``.csv``) can be re-plotted or compared without the
-Python objects that made it.
+(:class:`~switchpot.vehicles.unicycle.NavigationResult` has ``t, x, tau``; the helicopter's
+``HeliRun`` has ``t, X, U, monitors``...), and inherits :class:`SimulationResult`, which reads
+those fields through four class variables and gives every result the same vocabulary. A result
+saved with :meth:`SimulationResult.save` (``.npz`` or ``.csv``) can be re-plotted or compared
+without the Python objects that made it.
 """
 
 from __future__ import annotations

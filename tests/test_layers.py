@@ -4,8 +4,8 @@ floor to a higher one (module-level or lazy alike).
     0 ground    errors, interrupts, outputs, certificates, results, examples, the package face
     1 models    symbolic vehicle definitions
     2 codegen   sympy -> CasADi, the model cache
-    3 core      bounds, potentials, control, planner, geometry, maps, simulate, switching,
-                scenario_fields, plots; and nmpc beside it (which imports only floors 0-2)
+    3 core      bounds, potentials, control, planner, geometry, maps, simulate,
+                scenario_fields, plots: no vehicle; and nmpc beside it (floors 0-2 only)
     4 vehicles  one wing per vehicle
     5 kinds     one plug-in per scenario kind
     6 apps      the TOML reader, the runner, the sweep, the reproduction report
@@ -39,7 +39,6 @@ FLOORS: dict[str, int] = {
     "switchpot.geometry": 3,
     "switchpot.maps": 3,
     "switchpot.simulate": 3,
-    "switchpot.switching": 3,
     "switchpot.scenario_fields": 3,
     "switchpot.plots": 3,
     "switchpot.nmpc": 3,

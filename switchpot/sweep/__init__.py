@@ -11,14 +11,13 @@ A *sweep spec* is a list of items, each one of
 
 Each job plans and navigates its scenario (no figures: :func:`navigate_prepared`, which is
 :func:`switchpot.kinds.navigation.navigate` bit for bit but reuses the worker's prepared
-navigator) and
-yields one *row*: the job id, the seed, the bubble size it ran with
+navigator) and yields one *row*: the job id, the seed, the bubble size it ran with
 (``NavigationSettings.bubble_size``), a status (``ok``, ``certificate_failed``, ``no_path``,
-``infeasible`` or ``error: <type>``), every :class:`~switchpot.switching.Certificate` field, the
-simulated time, the wall times, the real-time factor and the plan's size. A run that raises one
-of our :class:`~switchpot.models.errors.SwitchpotError` is a row with that status; anything else is
-a row
-with status ``error: <type>``, its message and traceback: one bad job never stops a sweep.
+``infeasible`` or ``error: <type>``), every :class:`~switchpot.vehicles.unicycle.Certificate`
+field, the simulated time, the wall times, the real-time factor and the plan's size. A run that
+raises one of our :class:`~switchpot.models.errors.SwitchpotError` is a row with that status;
+anything else is a row with status ``error: <type>``, its message and traceback: one bad job
+never stops a sweep.
 
 Rows are appended, as they finish, to ``results.jsonl`` in the output folder (one JSON object a
 line, flushed and fsync'd, so a killed sweep loses at most the line being written). At the end

@@ -25,7 +25,7 @@ from switchpot.sweep.worker import run_job, warm_up
 
 if TYPE_CHECKING:
     from switchpot.scenario import Scenario
-    from switchpot.switching import NavigationResult
+    from switchpot.vehicles.unicycle import NavigationResult
 
 RowSink = Callable[[dict[str, Any]], None]
 

@@ -151,10 +151,10 @@ def random_scenario(
         ``source = "random_scenario(seed=<seed>)"``. A path need not exist (the run is then a
         ``no_path`` row).
     """
-    from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
     from switchpot.geometry import Scene
     from switchpot.maps import random_circles
     from switchpot.scenario import Scenario
+    from switchpot.vehicles.unicycle import UNICYCLE_CONTROL_TABLE_3_1
 
     rng = np.random.default_rng(int(seed))
     size = float(rng.uniform(*settings.size))
@@ -253,7 +253,7 @@ class Job:
         """
         if self.bubble_size is not None:
             return self.bubble_size
-        from switchpot.switching import NavigationSettings
+        from switchpot.vehicles.unicycle import NavigationSettings
 
         own = self.scenario.settings if self.scenario is not None else NavigationSettings()
         return own.bubble_size

@@ -39,7 +39,7 @@ from switchpot.sweep.worker import ENVIRONMENT_STATUS, run_job
 
 if TYPE_CHECKING:
     from switchpot.scenario import Scenario
-    from switchpot.switching import NavigationResult
+    from switchpot.vehicles.unicycle import NavigationResult
 
 
 @dataclasses.dataclass

@@ -23,28 +23,15 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from switchpot.models.errors import SwitchpotError
 from switchpot.sweep.jobs import Job
+from switchpot.vehicles.unicycle.certificate import CERTIFICATE_COLUMNS as _CERTIFICATE_COLUMNS
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
-    from switchpot.switching import NavigationResult, UnicycleNavigator
+    from switchpot.vehicles.unicycle import NavigationResult, UnicycleNavigator
 
-#: The :class:`~switchpot.switching.Certificate` fields (``as_dict`` order), one column each.
-CERTIFICATE_COLUMNS = (
-    "max_torque_ratio",
-    "max_kinetic_ratio",
-    "min_clearance",
-    "left_bubble",
-    "max_lyapunov_increase",
-    "lyapunov_tolerance",
-    "goal_reached",
-    "final_position_error",
-    "final_heading_error",
-    "switches",
-    "time",
-    "stalled",
-    "lyapunov_monotone",
-    "holds",
-)
+#: The navigation certificate's scalar entries (``as_dict`` order), one column each: derived
+#: from the class (:data:`switchpot.vehicles.unicycle.certificate.CERTIFICATE_COLUMNS`).
+CERTIFICATE_COLUMNS = _CERTIFICATE_COLUMNS
 
 #: Columns that measure the machine, not the run: they differ between two sweeps of one spec.
 TIMING_COLUMNS = ("wall_time_s", "job_time_s", "real_time_factor", "worker", "finished_at")
@@ -91,7 +78,7 @@ def _compiled_unicycle(vehicle: Any) -> Any:
 
 
 def _prepared_navigator(scenario: Scenario) -> UnicycleNavigator:
-    from switchpot.switching import NavigationError, UnicycleNavigator
+    from switchpot.vehicles.unicycle import NavigationError, UnicycleNavigator
 
     if scenario.scene.dim != 2:
         raise NavigationError(

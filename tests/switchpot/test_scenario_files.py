@@ -165,6 +165,7 @@ def test_pendulum_file_crosses_the_corridor_within_its_pitch_limit(tmp_path, cap
     code, info = run_cli(PENDULUM, tmp_path)
     assert code == 0, capsys.readouterr().out
     run = info["runs"]["crossing"]
+    checks = info["certificate"].pop("checks")  # the named checks (switchpot.certificates)
     assert info["certificate"] == {
         "goal_reached": True,
         "alpha_within_limit": True,
@@ -173,6 +174,9 @@ def test_pendulum_file_crosses_the_corridor_within_its_pitch_limit(tmp_path, cap
         "violations": [],
         "holds": True,
     }
+    assert [c["name"] for c in checks if c["holds"]] == [
+        "goal", "pitch", "collision", "left_bubble"
+    ]  # fmt: skip
     assert run["max_abs_alpha_deg"] <= run["alpha_m_deg"] == pytest.approx(20.0, abs=0.01)
     assert run["min_clearance_m"] > run["robot_radius_m"] == 0.3
     assert run["min_containment_margin_m"] >= 0 and run["final_goal_error_m"] <= 0.011
@@ -461,11 +465,10 @@ def test_the_module_docstring_lists_every_key():
     """switchpot/scenario.py documents the format key by key; a field added to one of these
     dataclasses is read at once, and this test asks for its line in the docstring."""
     import switchpot.scenario as module
-    from switchpot.bounds import UnicycleControlParameters
     from switchpot.models.helicopter import HelicopterParameters
     from switchpot.models.unicycle import UnicycleParameters
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
-    from switchpot.switching import NavigationSettings
+    from switchpot.vehicles.unicycle import NavigationSettings, UnicycleControlParameters
 
     text = module.__doc__
     classes = (
