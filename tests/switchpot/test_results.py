@@ -122,3 +122,17 @@ def test_plot_draws_states_inputs_and_monitors():
         assert len(fig.axes[1].get_lines()) == len(run.input_names)
     finally:
         plt.close(fig)
+
+
+def test_a_navigation_result_has_the_face_too():
+    from tests.switchpot.test_switching import maze_run  # the maze run the suite makes anyway
+
+    result = maze_run()
+    model = compiled_model("unicycle")
+    assert isinstance(result, SimulationResult)
+    assert result.state_names == tuple(model.state_names)
+    assert result.input_names == tuple(model.input_names)
+    columns = result.columns()
+    assert {"kinetic_energy", "lyapunov", "rho_ratio", "segment_index"} <= set(columns)
+    np.testing.assert_array_equal(columns["thetadot"], result.x[:, 4])
+    assert result.simulated_time_s == pytest.approx(float(result.t[-1]))

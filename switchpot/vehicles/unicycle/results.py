@@ -9,12 +9,13 @@ experiment loop read them without running one.
 from __future__ import annotations
 
 import dataclasses
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 
 from switchpot.control import BubbleFrame
 from switchpot.planner import BubbleChain
+from switchpot.results import SimulationResult
 from switchpot.vehicles.unicycle.certificate import Certificate
 from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
 
@@ -34,7 +35,7 @@ class Segment:
 
 
 @dataclasses.dataclass(frozen=True)
-class NavigationResult:
+class NavigationResult(SimulationResult):
     """A navigation run.
 
     Attributes
@@ -56,6 +57,10 @@ class NavigationResult:
         Wall-clock time of the simulation (planning excluded) [s].
     """
 
+    # the common result face (switchpot.results): the unicycle's states and wheel torques
+    STATE_NAMES: ClassVar[tuple[str, ...]] = ("xc", "yc", "theta", "v", "thetadot")
+    INPUT_NAMES: ClassVar[tuple[str, ...]] = ("tau_r", "tau_l")
+
     t: np.ndarray
     x: np.ndarray
     tau: np.ndarray
@@ -68,6 +73,16 @@ class NavigationResult:
     certificate: Certificate
     wall_time: float
     parameters: UnicycleControlParameters
+
+    @property
+    def monitors(self) -> dict[str, np.ndarray]:
+        """``kinetic_energy`` [J], ``lyapunov`` [J], ``rho_ratio`` and ``segment_index``."""
+        return {
+            "kinetic_energy": self.kinetic_energy,
+            "lyapunov": self.lyapunov,
+            "rho_ratio": self.rho_ratio,
+            "segment_index": self.segment_index,
+        }
 
     @property
     def real_time_factor(self) -> float:
