@@ -188,6 +188,10 @@ def test_one_verdict_per_nmpc_plan_whichever_command_made_it(tmp_path, capsys):
     for key, value in by_file.items():
         if isinstance(value, bool | str):
             assert by_cli[key] == value, key
+        elif key == "checks":  # the named checks: the same names and verdicts
+            assert [(c["name"], c["holds"]) for c in by_cli[key]] == [
+                (c["name"], c["holds"]) for c in value
+            ]
         elif key != "solve_time_ms":
             assert by_cli[key] == pytest.approx(value, rel=1e-3, abs=1e-8), key
     assert by_cli["holds"] is True and by_cli["normalised_torque_max_whole_plan"] <= 1.0 + 1e-6
