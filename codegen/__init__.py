@@ -5,10 +5,8 @@
 >>> uni.dynamics([0, 0, 0, 0.1, 0], [0.1, 0.1])  # doctest: +SKIP
 """
 
-from switchpot.codegen.cexport import CCompilerError, export_c, find_compiler
+from switchpot.codegen.cexport import export_c, find_compiler
 from switchpot.codegen.compiled import (
-    ArgumentShapeError,
-    CacheError,
     CheckedFunction,
     CompiledModel,
     cache_key,
@@ -16,7 +14,13 @@ from switchpot.codegen.compiled import (
     compile,
     default_cache_dir,
 )
-from switchpot.codegen.translate import UnsupportedExpressionError, to_casadi
+from switchpot.codegen.translate import to_casadi
+from switchpot.errors import (
+    ArgumentShapeError,
+    CacheError,
+    CCompilerError,
+    UnsupportedExpressionError,
+)
 
 __all__ = [
     "ArgumentShapeError",

@@ -16,11 +16,7 @@ from pathlib import Path
 import casadi as ca
 
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.models.errors import SwitchpotError
-
-
-class CCompilerError(SwitchpotError):
-    """No C compiler, or the generated C did not compile."""
+from switchpot.errors import CCompilerError
 
 
 def find_compiler() -> str:

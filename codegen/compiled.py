@@ -27,24 +27,17 @@ import numpy as np
 import sympy as sp
 
 from switchpot.codegen.translate import to_casadi
-from switchpot.models.core import VehicleModel
-from switchpot.models.errors import (
+from switchpot.errors import (
+    ArgumentShapeError,
+    CacheError,
     InvalidParameterError,
     ModelDefinitionError,
-    SwitchpotError,
     shown,
 )
+from switchpot.models.core import VehicleModel
 
 #: Bump when the compiled layout changes: invalidates every cache entry.
 CODEGEN_VERSION = "1"
-
-
-class CacheError(SwitchpotError):
-    """The cache directory cannot be used (not writable, corrupt entry that cannot be replaced)."""
-
-
-class ArgumentShapeError(SwitchpotError):
-    """A compiled function called with an argument of the wrong size."""
 
 
 class CheckedFunction:

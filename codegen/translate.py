@@ -23,12 +23,7 @@ from collections.abc import Mapping, Sequence
 import casadi as ca
 import sympy as sp
 
-from switchpot.models.errors import SwitchpotError
-
-
-class UnsupportedExpressionError(SwitchpotError):
-    """A sympy construct with no faithful CasADi counterpart."""
-
+from switchpot.errors import UnsupportedExpressionError
 
 _UNARY = {
     sp.sin: ca.sin,

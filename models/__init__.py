@@ -12,8 +12,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from switchpot.models.core import NonholonomicModel, VehicleModel, reduce_lagrangian
-from switchpot.models.errors import (
+from switchpot.errors import (
     InvalidParameterError,
     ModelDefinitionError,
     SingularInputMatrixError,
@@ -21,6 +20,7 @@ from switchpot.models.errors import (
     UnknownModelError,
     shown,
 )
+from switchpot.models.core import NonholonomicModel, VehicleModel, reduce_lagrangian
 
 # name -> (module, name of its default parameter set)
 _REGISTRY: dict[str, tuple[str, str]] = {

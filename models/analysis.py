@@ -33,7 +33,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import AnalysisError
 
 Matrix = sp.ImmutableMatrix
 
@@ -48,11 +48,6 @@ __all__ = [
     "lie_bracket",
     "span",
 ]
-
-
-class AnalysisError(SwitchpotError):
-    """A system that cannot be analysed: fields of the wrong shape, a non-finite value at every
-    sampled state, an unsubstituted symbol left in a vector field."""
 
 
 # ------------------------------------------------------------------------------------------------

@@ -21,7 +21,7 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from switchpot.models.errors import ModelDefinitionError, SingularInputMatrixError
+from switchpot.errors import ModelDefinitionError, SingularInputMatrixError
 from switchpot.models.parameters import PhysicalParameters
 
 Matrix = sp.ImmutableMatrix

@@ -11,7 +11,7 @@ import dataclasses
 import math
 from typing import ClassVar
 
-from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError, shown
 
 
 @dataclasses.dataclass(frozen=True)

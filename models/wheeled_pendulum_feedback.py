@@ -41,8 +41,8 @@ import functools
 
 import sympy as sp
 
+from switchpot.errors import ModelDefinitionError
 from switchpot.models.core import Matrix, NonholonomicModel
-from switchpot.models.errors import ModelDefinitionError
 from switchpot.models.wheeled_pendulum import (
     INPUTS,
     PARAMETER_SYMBOLS,

@@ -13,17 +13,18 @@
 - :mod:`switchpot.nmpc.receding`: receding horizon with computation delay (Sec. 6.4).
 - :mod:`switchpot.nmpc.plots`: Figs. 6.2-6.8.
 
-Imports ``models`` and ``codegen`` only (never ``switchpot``).
+Imports ``models``, ``codegen`` and the errors (:mod:`switchpot.errors`, the ground floor) only,
+never the rest of ``switchpot``.
 """
 
 from __future__ import annotations
 
-from switchpot.nmpc.errors import (
+from switchpot.errors import (
     GridError,
     InfeasibleProblemError,
     NmpcError,
+    NmpcScenarioError,
     ProblemDefinitionError,
-    ScenarioError,
 )
 from switchpot.nmpc.jobs import nmpc_iwp, run_nmpc_scenario
 
@@ -31,8 +32,8 @@ __all__ = [
     "GridError",
     "InfeasibleProblemError",
     "NmpcError",
+    "NmpcScenarioError",
     "ProblemDefinitionError",
-    "ScenarioError",
     "nmpc_iwp",
     "run_nmpc_scenario",
 ]

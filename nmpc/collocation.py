@@ -46,8 +46,7 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import shown
-from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.errors import InfeasibleProblemError, ProblemDefinitionError, shown
 from switchpot.nmpc.ocp import NodeVariables, check_times
 from switchpot.nmpc.sinc import local_lagrange_matrix
 

@@ -11,9 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from switchpot.models.errors import shown
+from switchpot.errors import NmpcScenarioError, ProblemDefinitionError, shown
 from switchpot.nmpc import plots
-from switchpot.nmpc.errors import ProblemDefinitionError, ScenarioError
 from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
@@ -309,15 +308,15 @@ def run_nmpc_scenario(
 
     Raises
     ------
-    ScenarioError
+    NmpcScenarioError
         Unknown scenario or option.
     """
     if name not in SCENARIOS:
-        raise ScenarioError(f"unknown scenario {shown(name)}; known: {sorted(SCENARIOS)}.")
+        raise NmpcScenarioError(f"unknown scenario {shown(name)}; known: {sorted(SCENARIOS)}.")
     fields = {f.name for f in dataclasses.fields(RecedingOptions)}
     unknown = sorted(set(options) - fields)
     if unknown:
-        raise ScenarioError(f"unknown option(s) {unknown}; known: {sorted(fields)}.")
+        raise NmpcScenarioError(f"unknown option(s) {unknown}; known: {sorted(fields)}.")
     kwargs = dict(options)
     if waypoints is not None:
         kwargs["waypoints"] = waypoints

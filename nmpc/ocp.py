@@ -39,8 +39,7 @@ from collections.abc import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import shown
-from switchpot.nmpc.errors import ProblemDefinitionError
+from switchpot.errors import ProblemDefinitionError, shown
 from switchpot.nmpc.sinc import SincGrid
 
 #: Most check points per node interval: beyond this the NLP grows for no measurable gain (the

@@ -13,8 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from switchpot.models.errors import shown
-from switchpot.nmpc.errors import ProblemDefinitionError
+from switchpot.errors import ProblemDefinitionError, shown
 from switchpot.nmpc.problems import IWP_STATE, WheeledPendulumMaps
 from switchpot.nmpc.sinc import SincGrid
 from switchpot.nmpc.transcription import SolveResult

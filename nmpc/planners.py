@@ -18,8 +18,7 @@ import casadi as ca
 import numpy as np
 
 from switchpot import codegen, models
-from switchpot.models.errors import shown
-from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.errors import InfeasibleProblemError, ProblemDefinitionError, shown
 from switchpot.nmpc.ocp import Constraint, NodeVariables, OptimalControlProblem
 from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.problems import (

@@ -62,9 +62,8 @@ import math
 import casadi as ca
 
 from switchpot import codegen, models
-from switchpot.models.errors import shown
+from switchpot.errors import InfeasibleProblemError, ProblemDefinitionError, shown
 from switchpot.nmpc.collocation import FORMULATIONS
-from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.ocp import check_check_points
 from switchpot.nmpc.sinc import SincGrid
 

@@ -31,8 +31,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from switchpot.models.errors import shown
-from switchpot.nmpc.errors import ScenarioError
+from switchpot.errors import NmpcScenarioError, shown
 from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWP_STATE, IWPPlanParameters
@@ -104,19 +103,23 @@ class RecedingOptions:
 
     def __post_init__(self) -> None:
         if self.mode not in ("fixed", "realtime"):
-            raise ScenarioError(f"mode {shown(self.mode)}: use 'fixed' or 'realtime'.")
+            raise NmpcScenarioError(f"mode {shown(self.mode)}: use 'fixed' or 'realtime'.")
         if not self.Tc > 0:
-            raise ScenarioError(f"Tc = {self.Tc} s must be positive.")
+            raise NmpcScenarioError(f"Tc = {self.Tc} s must be positive.")
         if self.period is not None and not self.period > 0:
-            raise ScenarioError(f"period = {self.period} s must be positive.")
+            raise NmpcScenarioError(f"period = {self.period} s must be positive.")
         if not self.delay_margin >= 1.0:
-            raise ScenarioError("delay_margin must be >= 1 (Tc cannot undercut the solve time).")
+            raise NmpcScenarioError(
+                "delay_margin must be >= 1 (Tc cannot undercut the solve time)."
+            )
         if self.delay_window < 1:
-            raise ScenarioError("delay_window must be >= 1.")
+            raise NmpcScenarioError("delay_window must be >= 1.")
         if not self.dt > 0:
-            raise ScenarioError("dt must be positive.")
+            raise NmpcScenarioError("dt must be positive.")
         if self.guess not in ("heuristic", "continuation"):
-            raise ScenarioError(f"guess {shown(self.guess)}: use 'heuristic' or 'continuation'.")
+            raise NmpcScenarioError(
+                f"guess {shown(self.guess)}: use 'heuristic' or 'continuation'."
+            )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -297,7 +300,7 @@ def run_receding(
     planner = planner or WheeledPendulumPlanner()
     wps = np.asarray(waypoints, dtype=float)
     if wps.ndim != 2 or wps.shape[1] != 2 or len(wps) < 2 or not np.all(np.isfinite(wps)):
-        raise ScenarioError("waypoints must be at least two finite (x, y) pairs.")
+        raise NmpcScenarioError("waypoints must be at least two finite (x, y) pairs.")
     Tp, T = planner.grid.horizon, planner.grid.T
     compiled = planner.compiled
     names = compiled.parameter_names
@@ -493,17 +496,17 @@ def scenario(
 
     Raises
     ------
-    ScenarioError
+    NmpcScenarioError
         Unknown scenario or option.
     """
     if name not in SCENARIOS:
-        raise ScenarioError(f"unknown scenario {shown(name)}; known: {sorted(SCENARIOS)}.")
+        raise NmpcScenarioError(f"unknown scenario {shown(name)}; known: {sorted(SCENARIOS)}.")
     spec = SCENARIOS[name]
     waypoints = overrides.pop("waypoints", spec["waypoints"])
     options: RecedingOptions = spec["options"]  # type: ignore[assignment]
     fields = {f.name for f in dataclasses.fields(RecedingOptions)}
     unknown = sorted(set(overrides) - fields)
     if unknown:
-        raise ScenarioError(f"unknown option(s) {unknown}; known: {sorted(fields)}.")
+        raise NmpcScenarioError(f"unknown option(s) {unknown}; known: {sorted(fields)}.")
     options = dataclasses.replace(options, **overrides)
     return run_receding(waypoints, WheeledPendulumPlanner(parameters), options)

@@ -25,8 +25,7 @@ import math
 import numpy as np
 from scipy.special import comb, factorial, sici
 
-from switchpot.models.errors import shown
-from switchpot.nmpc.errors import GridError
+from switchpot.errors import GridError, shown
 
 #: Largest repeated-integration order supported (higher orders lose digits to cancellation).
 MAX_INTEGRATION_ORDER = 4

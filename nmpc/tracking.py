@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 
 from switchpot import codegen
-from switchpot.nmpc.errors import ProblemDefinitionError
+from switchpot.errors import ProblemDefinitionError
 from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.problems import IWP_STATE, WheeledPendulumMaps, default_wheeled_pendulum
 

@@ -24,9 +24,8 @@ from collections.abc import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import shown
+from switchpot.errors import ProblemDefinitionError, shown
 from switchpot.nmpc.collocation import FORMULATIONS, SincCollocation, _vector
-from switchpot.nmpc.errors import ProblemDefinitionError
 from switchpot.nmpc.ocp import OptimalControlProblem
 from switchpot.nmpc.solver_interrupts import signals_after_solve
 

@@ -20,10 +20,11 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Any, Protocol
 
+from switchpot.errors import CertificateMissingError
+
 __all__ = [
     "Certificate",
     "Check",
-    "CertificateMissingError",
     "as_table",
     "certificates_in",
     "describe",
@@ -100,11 +101,6 @@ def as_table(checks: Iterable[Check], **measured: Any) -> dict[str, Any]:
         "violations": [c.name for c in checks if not c.holds],
         "checks": [c.as_dict() for c in checks],
     }
-
-
-class CertificateMissingError(RuntimeError):
-    """A run's summary without a certificate: nothing says whether its bounds held. A bug of
-    the runner, not bad input: the command line ends with exit code 1 and a traceback."""
 
 
 def certificates_in(summary: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:

@@ -1,7 +1,7 @@
 """The ``switchpot`` command line: the one place that knows every package.
 
 Exit codes: 0 success, 2 bad input (one of our
-:class:`switchpot.models.errors.SwitchpotError`; the message says what to fix), 3 a run finished
+:class:`switchpot.errors.SwitchpotError`; the message says what to fix), 3 a run finished
 but its certificate does not hold (a bound or the goal was missed; details in summary.json),
 130 interrupted (Ctrl-C), 143 terminated (SIGTERM), 1 anything else (a bug: please report it).
 
@@ -33,9 +33,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from switchpot import __version__, certificates, codegen, interrupts, models
+from switchpot.errors import SwitchpotError
 from switchpot.kinds import KINDS, builtins
 from switchpot.kinds.navigation import default_scenario
-from switchpot.models.errors import SwitchpotError
 from switchpot.outputs import check_output_folder
 
 if TYPE_CHECKING:

@@ -1,25 +1,143 @@
-"""Errors raised by the switched-potential machinery (geometry and planner).
+"""Every error class of the toolkit, and :func:`shown` for their messages: the ground floor.
 
-All of them derive from :class:`switchpot.models.errors.SwitchpotError` (itself a
-:class:`ValueError`), so
-callers can catch one type for every bad-input condition of the toolkit. Each message names the
-problem, the numbers behind it (coordinates, clearances) and a fix.
+Every error the toolkit raises on bad input is a :class:`SwitchpotError`, itself a
+:class:`ValueError`, so callers can catch one type; each message names the problem, the numbers
+behind it and the fix. The two :class:`RuntimeError` subclasses at the end are not bad input but
+a bug (:class:`CertificateMissingError`) and a dead worker process (:class:`WorkerCrashed`).
+
+This module imports nothing of the project, so that every layer (``models``, ``codegen``,
+``nmpc``, the core of ``switchpot``, the vehicles, the scenario kinds) can import it: it sits
+below ``models``. The classes are grouped by the layer that raises them.
 """
 
 from __future__ import annotations
 
-from switchpot.models.errors import SwitchpotError
-
 __all__ = [
+    "AnalysisError",
+    "ArgumentShapeError",
+    "CCompilerError",
+    "CacheError",
+    "CertificateMissingError",
+    "ExampleError",
+    "FlipCommandError",
     "GeometryError",
     "GoalInsideObstacleError",
+    "GridError",
+    "HeliGainError",
+    "HelicopterControlError",
+    "InfeasibleGainError",
+    "InfeasibleProblemError",
+    "InvalidParameterError",
+    "ModelDefinitionError",
+    "NmpcError",
+    "NmpcScenarioError",
     "NoPathError",
+    "OutputFolderError",
+    "PendulumControlError",
+    "PitchIneffectiveError",
+    "PitchLimitError",
     "PlannerError",
+    "ProblemDefinitionError",
+    "ScenarioError",
+    "SimulationError",
+    "SingularInputMatrixError",
     "StartInsideObstacleError",
+    "SweepError",
     "SwitchpotError",
+    "TrimError",
+    "UnknownModelError",
+    "UnknownScenarioError",
+    "UnreachableGoalError",
+    "UnsupportedExpressionError",
+    "WorkerCrashed",
+    "shown",
 ]
 
 
+class SwitchpotError(ValueError):
+    """Base class of every error the toolkit raises on bad input."""
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` for an error message, with NumPy scalars and arrays as plain numbers and
+    lists (``-0.25``, not ``np.float64(-0.25)``; ``[1.0, 2.0]``, not ``array([1., 2.])``)."""
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):
+        value = value.tolist()
+    return repr(value)
+
+
+# -- symbolic models (switchpot.models) -----------------------------------------------------------
+class UnknownModelError(SwitchpotError, KeyError):
+    """A model name that is not registered."""
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class InvalidParameterError(SwitchpotError):
+    """A physical parameter outside its admissible range (e.g. a negative mass)."""
+
+
+class ModelDefinitionError(SwitchpotError):
+    """A symbolic model that is inconsistent: rank-deficient constraints, a wrong null space,
+    a Lagrangian that is not quadratic in the velocities, and so on."""
+
+
+class SingularInputMatrixError(SwitchpotError):
+    """``S^T E`` is not square or not invertible, so ``B = (S^T E)^{-1}`` does not exist."""
+
+
+class AnalysisError(SwitchpotError):
+    """A system that cannot be analysed: fields of the wrong shape, a non-finite value at every
+    sampled state, an unsubstituted symbol left in a vector field."""
+
+
+# -- compilation (switchpot.codegen) --------------------------------------------------------------
+class UnsupportedExpressionError(SwitchpotError):
+    """A sympy construct with no faithful CasADi counterpart."""
+
+
+class CacheError(SwitchpotError):
+    """The cache directory cannot be used (not writable, corrupt entry that cannot be replaced)."""
+
+
+class ArgumentShapeError(SwitchpotError):
+    """A compiled function called with an argument of the wrong size."""
+
+
+class CCompilerError(SwitchpotError):
+    """No C compiler, or the generated C did not compile."""
+
+
+# -- sinc-collocation NMPC (switchpot.nmpc) -------------------------------------------------------
+# A *solver* outcome (IPOPT infeasible, iteration cap) is not an error: it is reported in
+# switchpot.nmpc.transcription.SolveResult and handled by the receding-horizon loop (safe stop of
+# the previous plan).
+class NmpcError(SwitchpotError):
+    """Base class of the errors of :mod:`switchpot.nmpc`."""
+
+
+class GridError(NmpcError):
+    """A sinc grid that cannot exist: fewer than 2 intervals, a non-positive or non-finite
+    spacing, an integration order outside the supported range."""
+
+
+class ProblemDefinitionError(NmpcError):
+    """An optimal-control problem whose pieces do not fit together (wrong function signature,
+    mismatched bound shapes, unknown names)."""
+
+
+class InfeasibleProblemError(NmpcError):
+    """A request that violates the problem's bounds by construction (for example a start pitch
+    outside ``|alpha| <= alpha_m``), detected before calling the solver."""
+
+
+class NmpcScenarioError(NmpcError):
+    """An unknown receding-horizon scenario name or inconsistent scenario options (of
+    :mod:`switchpot.nmpc`; a scenario *file* raises :class:`ScenarioError`)."""
+
+
+# -- geometry and the bubble planner (Alg. 1.2.1) -------------------------------------------------
 class GeometryError(SwitchpotError):
     """An obstacle or scene that is malformed: a negative radius, a degenerate triangle, points of
     the wrong dimension, bounds with ``lo >= hi``."""
@@ -44,20 +162,18 @@ class GoalInsideObstacleError(PlannerError):
     at the goal."""
 
 
-# -- gain feasibility (Sec. 2.3.2): appended by the bounds/control module -------------------------
-__all__ += ["InfeasibleGainError"]  # extends the list above without editing it
-
-
+# -- gain feasibility (Sec. 2.3.2) and simulation -------------------------------------------------
 class InfeasibleGainError(SwitchpotError):
     """No proportional gain ``Kp`` satisfies the containment (2.24), kinetic-energy (2.33)/(2.34)
     and torque (2.45)/(2.46) bounds together for this state in this bubble. The message names the
     binding constraint, its numbers, and the fix (usually: brake until the speeds are lower)."""
 
 
-# -- inverted wheeled pendulum controllers (Ch. 4): appended by switchpot.vehicles.wheeled_pendulum
-__all__ += ["PendulumControlError", "PitchLimitError", "PitchIneffectiveError"]
+class SimulationError(SwitchpotError):
+    """Bad simulation settings (non-positive step, non-finite state...)."""
 
 
+# -- inverted wheeled pendulum controllers (Ch. 4) ------------------------------------------------
 class PendulumControlError(SwitchpotError):
     """Base class of the wheeled pendulum controllers' bad-input errors (Secs. 4.5-4.6)."""
 
@@ -74,15 +190,12 @@ class PitchIneffectiveError(PendulumControlError):
     Secs. 4.5-4.6 cannot work."""
 
 
-# -- hover-mode helicopter control (Ch. 5): appended by switchpot.vehicles.helicopter ------------
-__all__ += [
-    "FlipCommandError",
-    "HeliGainError",
-    "HelicopterControlError",
-    "UnreachableGoalError",
-]
+class UnknownScenarioError(SwitchpotError):
+    """A scenario name that is not one of
+    :data:`switchpot.vehicles.wheeled_pendulum.jobs.SCENARIOS`."""
 
 
+# -- hover-mode helicopter control (Ch. 5) --------------------------------------------------------
 class HelicopterControlError(SwitchpotError):
     """Base class of the helicopter controllers' errors (LLC, HLC, path switching, scenarios)."""
 
@@ -103,3 +216,36 @@ class UnreachableGoalError(HelicopterControlError, NoPathError):
     """No helicopter path: the planner found no chain of bubbles (goal enclosed or inside an
     obstacle, passages too narrow for the vehicle's half length), or the shrunk bubbles are too
     small. Also a :class:`NoPathError`, so planner-level handlers catch it too."""
+
+
+class TrimError(SwitchpotError):
+    """The hover-trim equations could not be solved (or only by an inverted attitude)."""
+
+
+# -- scenario files, examples, outputs, sweeps ----------------------------------------------------
+class ScenarioError(SwitchpotError):
+    """A malformed scenario file or an unknown built-in scenario."""
+
+
+class ExampleError(SwitchpotError):
+    """An unknown example name, or a copy that would overwrite a file of the user's."""
+
+
+class OutputFolderError(SwitchpotError):
+    """An output folder that cannot be created or written (an existing file, a dangling link, a
+    read-only or special file system)."""
+
+
+class SweepError(SwitchpotError):
+    """A sweep that cannot start: an unknown spec item, a bad option, an unreachable Dask
+    scheduler, an output folder in use by another sweep."""
+
+
+# -- not bad input ----------------------------------------------------------------------------
+class CertificateMissingError(RuntimeError):
+    """A run's summary without a certificate: nothing says whether its bounds held. A bug of
+    the runner, not bad input: the command line ends with exit code 1 and a traceback."""
+
+
+class WorkerCrashed(RuntimeError):
+    """The worker process running a job died (recorded as status ``error: WorkerCrashed``)."""

@@ -19,14 +19,10 @@ from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.errors import ExampleError, shown
 from switchpot.outputs import write_atomically
 
 PACKAGE = "switchpot.scenarios"
-
-
-class ExampleError(SwitchpotError):
-    """An unknown example name, or a copy that would overwrite a file of the user's."""
 
 
 @dataclass(frozen=True)

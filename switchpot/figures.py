@@ -42,7 +42,7 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
         ``name -> {"summary": ..., "seconds": ...}`` (``{"error": message}`` for a producer that
         failed: the others still run).
     """
-    from switchpot.models.errors import SwitchpotError
+    from switchpot.errors import SwitchpotError
 
     out = Path(out_dir)
     names = list(PRODUCERS) if not only else only

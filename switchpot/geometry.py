@@ -26,8 +26,7 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from switchpot.errors import GeometryError
-from switchpot.models.errors import shown
+from switchpot.errors import GeometryError, shown
 
 __all__ = [
     "Circle",

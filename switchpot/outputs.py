@@ -13,12 +13,7 @@ import tempfile
 from pathlib import Path
 
 from switchpot import interrupts
-from switchpot.models.errors import SwitchpotError
-
-
-class OutputFolderError(SwitchpotError):
-    """An output folder that cannot be created or written (an existing file, a dangling link, a
-    read-only or special file system)."""
+from switchpot.errors import OutputFolderError
 
 
 def check_output_folder(folder: str | os.PathLike, *, option: str = "--out") -> Path:

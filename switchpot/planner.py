@@ -33,12 +33,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from switchpot.errors import (
     GoalInsideObstacleError,
+    InvalidParameterError,
     NoPathError,
     PlannerError,
     StartInsideObstacleError,
+    shown,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 
 __all__ = [
     "Bubble",

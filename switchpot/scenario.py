@@ -158,14 +158,13 @@ from typing import Any
 
 from switchpot import kinds
 from switchpot import scenario_fields as check
+from switchpot.errors import ScenarioError, shown
 from switchpot.kinds.experiment import ExperimentScenario
 from switchpot.kinds.helicopter import HelicopterScenario
 from switchpot.kinds.kinematic import KinematicScenario
 from switchpot.kinds.navigation import Scenario, default_scenario
 from switchpot.kinds.nmpc import NmpcScenario
 from switchpot.kinds.wheeled_pendulum import PendulumScenario
-from switchpot.models.errors import shown
-from switchpot.scenario_fields import ScenarioError
 
 __all__ = [
     "BUILTIN",

@@ -7,7 +7,7 @@ from its annotation (:func:`convert`): a ``float`` takes a finite number (not ``
 an ``X`` (TOML has no null). A field added to a dataclass is therefore read without any change
 here. Every failure is a :class:`ScenarioError` naming the file and the dotted key
 (``faults.obstacle.radius``, ``robots[1].start``) and what was expected; a value the dataclass
-itself refuses (its ``__post_init__``, one of our :class:`~switchpot.models.errors.SwitchpotError`)
+itself refuses (its ``__post_init__``, one of our :class:`~switchpot.errors.SwitchpotError`)
 is
 re-raised as a :class:`ScenarioError` prefixed with the file and the table.
 """
@@ -23,10 +23,9 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.errors import ScenarioError, SwitchpotError, shown
 
 __all__ = [
-    "ScenarioError",
     "keys",
     "convert",
     "fail",
@@ -38,10 +37,6 @@ __all__ = [
     "vector",
     "whole",
 ]
-
-
-class ScenarioError(SwitchpotError):
-    """A malformed scenario file or an unknown built-in scenario."""
 
 
 def fail(source: str, key: str, message: str) -> ScenarioError:

@@ -15,12 +15,8 @@ import functools
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import SimulationError
 from switchpot.potentials import wrap_angle  # noqa: F401  (re-exported: one wrap for all)
-
-
-class SimulationError(SwitchpotError):
-    """Bad simulation settings (non-positive step, non-finite state...)."""
 
 
 class FastFunction:

@@ -1,5 +1,6 @@
 """The import structure: no module imports itself back through others (module-level or lazy
-imports alike), and ``switchpot.nmpc`` never imports the core of ``switchpot``."""
+imports alike), ``switchpot.nmpc`` never imports the core of ``switchpot``, and the ground floor
+(the errors) imports nothing of the project."""
 
 from __future__ import annotations
 
@@ -38,6 +39,20 @@ def _imports(path: Path, modules: dict[str, Path]) -> set[str]:
     return found
 
 
+#: Modules below ``models`` that every layer may import; they import nothing of the project.
+GROUND_FLOOR = ("switchpot.errors",)
+
+#: TRANSITIONAL (issue 12): the core modules another branch is splitting still import
+#: ``switchpot.models.errors``; after the merge their imports move to ``switchpot.errors`` and
+#: that module is deleted. No other module may import it.
+OLD_ERRORS_IMPORTERS = {
+    "switchpot.bounds",
+    "switchpot.control",
+    "switchpot.potentials",
+    "switchpot.switching",
+}
+
+
 def _graph() -> dict[str, set[str]]:
     modules = _modules()
     return {name: _imports(path, modules) - {name} for name, path in modules.items()}
@@ -68,7 +83,7 @@ def test_no_import_cycle():
 
 def test_nmpc_imports_only_models_codegen_and_itself():
     graph = _graph()
-    allowed = ("switchpot.models", "switchpot.codegen", "switchpot.nmpc")
+    allowed = ("switchpot.models", "switchpot.codegen", "switchpot.nmpc", *GROUND_FLOOR)
     wrong = {
         (name, target)
         for name, targets in graph.items()
@@ -77,3 +92,14 @@ def test_nmpc_imports_only_models_codegen_and_itself():
         if not target.startswith(allowed)
     }
     assert not wrong
+
+
+def test_the_ground_floor_imports_nothing_of_the_project():
+    graph = _graph()
+    assert {name: graph[name] for name in GROUND_FLOOR} == {name: set() for name in GROUND_FLOOR}
+
+
+def test_only_the_modules_being_split_still_import_the_old_errors_module():
+    graph = _graph()
+    importers = {name for name, targets in graph.items() if "switchpot.models.errors" in targets}
+    assert importers <= OLD_ERRORS_IMPORTERS

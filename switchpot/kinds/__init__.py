@@ -55,7 +55,7 @@ def kind_of(scenario: Any) -> Kind:
     """
     kind = KINDS.get(getattr(scenario, "kind", None))  # type: ignore[arg-type]
     if kind is None or not isinstance(scenario, kind.scenario_type):
-        from switchpot.models.errors import shown
+        from switchpot.errors import shown
 
         raise TypeError(f"not a scenario: {shown(scenario)}")
     return kind

@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 from switchpot import scenario_fields as check
 from switchpot.bounds import UnicycleControlParameters
+from switchpot.errors import shown
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
 from switchpot.kinds.kind import Builtin, Kind
-from switchpot.models.errors import shown
 from switchpot.models.unicycle import UnicycleParameters
 
 if TYPE_CHECKING:

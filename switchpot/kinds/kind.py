@@ -59,7 +59,7 @@ class Kind:
         Its scenario dataclass (with ``kind`` as a class variable equal to ``name``).
     read : callable
         ``(source: str, data: dict, name: str) -> scenario``: the file's TOML table, checked
-        key by key (a :class:`~switchpot.scenario_fields.ScenarioError` naming the key).
+        key by key (a :class:`~switchpot.errors.ScenarioError` naming the key).
     run : callable
         ``(scenario, out_dir: Path, *, gif: bool, progress: bool, sampled: bool | None) ->
         dict``: plan, simulate, certify, write the outputs; returns the summary (with

@@ -3,7 +3,7 @@
 ``[simulation]``.
 
 Apart from the kinds because three of them read the same tables the same way; each function
-checks its table key by key and raises a :class:`~switchpot.scenario_fields.ScenarioError`
+checks its table key by key and raises a :class:`~switchpot.errors.ScenarioError`
 naming the file and the dotted key.
 """
 
@@ -15,10 +15,9 @@ import numpy as np
 
 from switchpot import scenario_fields as check
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
+from switchpot.errors import ScenarioError, SwitchpotError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import SwitchpotError, shown
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
-from switchpot.scenario_fields import ScenarioError
 from switchpot.switching import NavigationSettings
 
 __all__ = [

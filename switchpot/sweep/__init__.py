@@ -16,7 +16,7 @@ yields one *row*: the job id, the seed, the bubble size it ran with
 (``NavigationSettings.bubble_size``), a status (``ok``, ``certificate_failed``, ``no_path``,
 ``infeasible`` or ``error: <type>``), every :class:`~switchpot.switching.Certificate` field, the
 simulated time, the wall times, the real-time factor and the plan's size. A run that raises one
-of our :class:`~switchpot.models.errors.SwitchpotError` is a row with that status; anything else is
+of our :class:`~switchpot.errors.SwitchpotError` is a row with that status; anything else is
 a row
 with status ``error: <type>``, its message and traceback: one bad job never stops a sweep.
 
@@ -42,15 +42,14 @@ Examples
 
 from __future__ import annotations
 
+from switchpot.errors import SweepError, WorkerCrashed
 from switchpot.sweep.cli import SWEEP_DESCRIPTION, add_sweep_subcommand, main
-from switchpot.sweep.executors import WorkerCrashed
 from switchpot.sweep.jobs import (
     BUBBLE_SIZES,
     MAX_RANDOM_SCENES,
     RANDOM_GENERATOR_VERSION,
     Job,
     RandomSceneSettings,
-    SweepError,
     parse_spec,
     random_scenario,
     scene_seed,

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from switchpot import interrupts
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import SwitchpotError
 from switchpot.sweep.jobs import BUBBLE_SIZES, parse_spec
 from switchpot.sweep.results import LOG_NAME, read_results
 from switchpot.sweep.run import run_sweep
@@ -182,7 +182,7 @@ def add_sweep_subcommand(subparsers: argparse._SubParsersAction) -> argparse.Arg
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m switchpot.sweep ...``: the ``sweep`` subcommand alone; returns the exit code
-    (2 on a :class:`~switchpot.models.errors.SwitchpotError`, like ``switchpot``)."""
+    (2 on a :class:`~switchpot.errors.SwitchpotError`, like ``switchpot``)."""
     parser = argparse.ArgumentParser(prog="switchpot")
     add_sweep_subcommand(parser.add_subparsers(dest="command", required=True, metavar="COMMAND"))
     args = parser.parse_args(["sweep", *(sys.argv[1:] if argv is None else argv)])

@@ -19,8 +19,8 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, Literal
 
-from switchpot.models.errors import shown
-from switchpot.sweep.jobs import Job, SweepError
+from switchpot.errors import SweepError, WorkerCrashed, shown
+from switchpot.sweep.jobs import Job
 from switchpot.sweep.worker import run_job, warm_up
 
 if TYPE_CHECKING:
@@ -82,10 +82,6 @@ def _crashed_row(job: Job) -> dict[str, Any]:
     """The row of a job whose worker process died while running it (alone, so it is the cause:
     a segfault, ``os._exit``, the out-of-memory killer)."""
     return run_job(job, functools.partial(_reraise, WorkerCrashed(_CRASH_MESSAGE)))
-
-
-class WorkerCrashed(RuntimeError):
-    """The worker process running a job died (recorded as status ``error: WorkerCrashed``)."""
 
 
 _CRASH_MESSAGE = (

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.errors import SweepError, shown
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
@@ -33,11 +33,6 @@ RANDOM_GENERATOR_VERSION = 1
 
 #: Values of ``--bubble-size`` (``NavigationSettings.bubble_size``).
 BUBBLE_SIZES = ("fixed", "adaptive")
-
-
-class SweepError(SwitchpotError):
-    """A sweep that cannot start: an unknown spec item, a bad option, an unreachable Dask
-    scheduler, an output folder in use by another sweep."""
 
 
 # -- random scenes -------------------------------------------------------------------------------

@@ -21,9 +21,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from switchpot import interrupts
-from switchpot.models.errors import shown
+from switchpot.errors import SweepError, shown
 from switchpot.sweep.executors import _connect_dask, _normalise_address, _run_dask, _run_pool
-from switchpot.sweep.jobs import Job, SweepError
+from switchpot.sweep.jobs import Job
 from switchpot.sweep.results import (
     CSV_NAME,
     JSON_NAME,

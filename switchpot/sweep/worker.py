@@ -21,7 +21,7 @@ import traceback
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Literal
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import SwitchpotError
 from switchpot.sweep.jobs import Job
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)

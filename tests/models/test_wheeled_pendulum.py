@@ -19,8 +19,8 @@ import sympy as sp
 import sympy.physics.mechanics as me
 
 from switchpot import codegen, models
+from switchpot.errors import InvalidParameterError
 from switchpot.models import wheeled_pendulum as wp
-from switchpot.models.errors import InvalidParameterError
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from tests.conftest import compiled_model, symbolic_model

@@ -10,7 +10,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from switchpot.nmpc.errors import NmpcError, ProblemDefinitionError
+from switchpot.errors import NmpcError, ProblemDefinitionError
 from switchpot.nmpc.jobs import _plan_summary
 from switchpot.nmpc.ocp import MAX_CHECK_POINTS, Constraint, OptimalControlProblem, check_times
 from switchpot.nmpc.planners import WheeledPendulumPlanner

@@ -7,8 +7,9 @@ import json
 import pytest
 from matplotlib.figure import Figure
 
+from switchpot.errors import GridError, ProblemDefinitionError
+from switchpot.errors import NmpcScenarioError as ScenarioError
 from switchpot.nmpc import nmpc_iwp, plots, run_nmpc_scenario
-from switchpot.nmpc.errors import GridError, ProblemDefinitionError, ScenarioError
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from switchpot.nmpc.errors import (
+from switchpot.errors import (
     GridError,
     InfeasibleProblemError,
     NmpcError,

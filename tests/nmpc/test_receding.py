@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from switchpot.nmpc.errors import ScenarioError
+from switchpot.errors import NmpcScenarioError as ScenarioError
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.receding import (
     SCENARIOS,

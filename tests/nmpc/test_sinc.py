@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import erf
 
-from switchpot.nmpc.errors import GridError, NmpcError
+from switchpot.errors import GridError, NmpcError
 from switchpot.nmpc.sinc import (
     SincGrid,
     derivative_matrix,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from switchpot.nmpc.errors import ProblemDefinitionError
+from switchpot.errors import ProblemDefinitionError
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, hold_reference, track_plan
 from tests.conftest import compiled_model

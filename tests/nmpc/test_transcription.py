@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from switchpot.nmpc.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.errors import InfeasibleProblemError, ProblemDefinitionError
 from switchpot.nmpc.ocp import Constraint, OptimalControlProblem
 from switchpot.nmpc.planners import UnicyclePlanner
 from switchpot.nmpc.problems import UnicyclePlanParameters

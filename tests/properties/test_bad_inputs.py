@@ -1,7 +1,7 @@
 """Bad inputs everywhere (issue 7, "Reliability"): NaN/inf states, parameters, settings and
 obstacles, empty maps, zero or negative robot radii, degenerate segments, malformed scenario
 files fuzzed with hypothesis. Each one is refused with an error of our own type
-(:class:`switchpot.models.errors.SwitchpotError`) whose message names the problem, never with a bare
+(:class:`switchpot.errors.SwitchpotError`) whose message names the problem, never with a bare
 ``TypeError`` / ``KeyError`` / ``IndexError`` / ``ZeroDivisionError`` / ``OverflowError`` or a
 CasADi ``RuntimeError``; ``switchpot run BAD.toml --out DIR`` exits with 2 and writes nothing.
 """
@@ -27,10 +27,9 @@ from hypothesis import strategies as st
 from switchpot import models
 from switchpot.bounds import UnicycleControlParameters
 from switchpot.cli import main
-from switchpot.errors import GeometryError, NoPathError, PlannerError
+from switchpot.errors import GeometryError, NoPathError, PlannerError, SwitchpotError
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
-from switchpot.models.errors import SwitchpotError
 from switchpot.models.unicycle import UnicycleParameters
 from switchpot.planner import plan_bubbles
 from switchpot.scenario import Scenario, ScenarioError, load_scenario
@@ -597,7 +596,7 @@ def test_faulty_experiment_settings_are_our_errors():
 
 
 def test_numpy_values_read_as_plain_numbers_in_messages():
-    from switchpot.models.errors import InvalidParameterError, shown
+    from switchpot.errors import InvalidParameterError, shown
     from switchpot.switching import NavigationSettings
 
     with pytest.raises(InvalidParameterError) as error:

@@ -438,7 +438,7 @@ def test_violations_name_exactly_the_failed_bounds(
 
 
 def test_faults_are_validated():
-    from switchpot.models.errors import SwitchpotError
+    from switchpot.errors import SwitchpotError
 
     for bad in (
         {"position_noise": -0.01},

@@ -15,9 +15,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1
-from switchpot.errors import NoPathError
+from switchpot.errors import InvalidParameterError, NoPathError
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
 from switchpot.switching import NavigationResult, NavigationSettings, UnicycleNavigator
 from tests.conftest import compiled_model
 

@@ -12,8 +12,7 @@ import numpy as np
 import pytest
 
 from switchpot import bounds, potentials
-from switchpot.errors import InfeasibleGainError
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
+from switchpot.errors import InfeasibleGainError, InvalidParameterError, SwitchpotError
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from tests.conftest import compiled_model
 

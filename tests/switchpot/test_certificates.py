@@ -8,7 +8,8 @@ import itertools
 import pytest
 
 from switchpot import certificates
-from switchpot.certificates import CertificateMissingError, Check, as_table, verdict
+from switchpot.certificates import Check, as_table, verdict
+from switchpot.errors import CertificateMissingError
 from switchpot.nmpc.jobs import plan_certificate
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1
 from switchpot.switching import Certificate

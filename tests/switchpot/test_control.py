@@ -16,8 +16,7 @@ from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
 from switchpot import bounds, control, potentials
-from switchpot.errors import InfeasibleGainError
-from switchpot.models.errors import SingularInputMatrixError, SwitchpotError
+from switchpot.errors import InfeasibleGainError, SingularInputMatrixError, SwitchpotError
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from tests.conftest import compiled_model
 

@@ -8,8 +8,8 @@ import json
 import pytest
 
 from switchpot.cli import main
+from switchpot.errors import SwitchpotError
 from switchpot.figures import PRODUCERS, make_figures
-from switchpot.models.errors import SwitchpotError
 
 
 def test_reproduced_numbers_of_fig3_2_table3_2_and_table5_1(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from switchpot.errors import GeometryError
+from switchpot.errors import GeometryError, SwitchpotError
 from switchpot.geometry import (
     Circle,
     Scene,
@@ -19,7 +19,6 @@ from switchpot.geometry import (
     point_segment_distance,
     point_triangle_distance,
 )
-from switchpot.models.errors import SwitchpotError
 
 # -- independent references -------------------------------------------------------------------
 

@@ -20,11 +20,12 @@ from switchpot.errors import (
     FlipCommandError,
     HelicopterControlError,
     HeliGainError,
+    InvalidParameterError,
     NoPathError,
+    SwitchpotError,
     UnreachableGoalError,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
 from switchpot.vehicles.helicopter import (
     HeliControlParameters,
     HelicopterController,

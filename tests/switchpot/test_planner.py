@@ -12,9 +12,11 @@ from hypothesis import strategies as st
 
 from switchpot.errors import (
     GoalInsideObstacleError,
+    InvalidParameterError,
     NoPathError,
     PlannerError,
     StartInsideObstacleError,
+    SwitchpotError,
 )
 from switchpot.geometry import Scene
 from switchpot.maps import (
@@ -24,7 +26,6 @@ from switchpot.maps import (
     random_spheres,
     terrain_mesh,
 )
-from switchpot.models.errors import InvalidParameterError, SwitchpotError
 from switchpot.planner import BubbleChain, densify_chain, fibonacci_sphere, plan_bubbles
 
 TOL = 1e-9

@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 
 from switchpot import scenario_fields
 from switchpot.cli import main
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import SwitchpotError
 from switchpot.nmpc.jobs import PlanJobSettings
 from switchpot.nmpc.problems import IWPPlanParameters
 from switchpot.scenario import (

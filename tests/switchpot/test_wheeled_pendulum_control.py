@@ -16,9 +16,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from switchpot.errors import PitchIneffectiveError, PitchLimitError
+from switchpot.errors import PitchIneffectiveError, PitchLimitError, SwitchpotError
 from switchpot.maps import default_maze
-from switchpot.models.errors import SwitchpotError
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1 as TABLE
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle

@@ -20,6 +20,7 @@ built-in scenarios ``heli-bubble``, ``heli-path`` and files of kind ``helicopter
 figures and ``summary.json``).
 """
 
+from switchpot.errors import TrimError
 from switchpot.vehicles.helicopter.certificate import certificate
 from switchpot.vehicles.helicopter.control import (
     MONITOR_NAMES,
@@ -43,7 +44,7 @@ from switchpot.vehicles.helicopter.rotations import (
     vr_of,
 )
 from switchpot.vehicles.helicopter.simulation import AttitudeRun, HeliRun, simulate_attitude
-from switchpot.vehicles.helicopter.trim import HoverTrim, TrimError, hover_trim
+from switchpot.vehicles.helicopter.trim import HoverTrim, hover_trim
 
 __all__ = [
     "MAP_TO_NED",

@@ -35,8 +35,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.errors import FlipCommandError, HelicopterControlError, HeliGainError
-from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.errors import (
+    FlipCommandError,
+    HelicopterControlError,
+    HeliGainError,
+    InvalidParameterError,
+    shown,
+)
 from switchpot.simulate import ClosedLoop, closed_loop
 from switchpot.vehicles.helicopter.gains import HeliControlParameters, kt_upper_bound
 from switchpot.vehicles.helicopter.rotations import (

@@ -17,9 +17,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from switchpot.errors import UnreachableGoalError
+from switchpot.errors import InvalidParameterError, SwitchpotError, UnreachableGoalError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
 from switchpot.planner import BubbleChain, densify_chain, plan_bubbles
 from switchpot.vehicles.helicopter.control import HelicopterController
 from switchpot.vehicles.helicopter.rotations import MAP_TO_NED, FloatArray, _rot_z, heading_of

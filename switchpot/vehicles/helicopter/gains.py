@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError, shown
 
 
 @dataclasses.dataclass(frozen=True)

@@ -23,9 +23,9 @@ from numpy.typing import ArrayLike
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.errors import (
     HelicopterControlError,
+    shown,
 )
 from switchpot.geometry import Scene
-from switchpot.models.errors import shown
 from switchpot.vehicles.helicopter.certificate import certificate
 from switchpot.vehicles.helicopter.control import HelicopterController, controller_for
 from switchpot.vehicles.helicopter.flight import (

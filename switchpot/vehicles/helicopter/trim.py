@@ -23,14 +23,10 @@ import numpy as np
 from scipy import optimize
 
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.errors import TrimError, shown
 
 #: Compiled functions the trim needs from the model.
 REQUIRED_FUNCTIONS = ("body_force", "body_torque")
-
-
-class TrimError(SwitchpotError):
-    """The hover-trim equations could not be solved (or only by an inverted attitude)."""
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -23,8 +23,8 @@ from switchpot.bounds import (
     UnicycleControlParameters,
 )
 from switchpot.codegen.compiled import CompiledModel
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.switching import NavigationSettings
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,

@@ -46,8 +46,8 @@ from switchpot.control import (
     unicycle_bubble_potential,
     unicycle_kinematic_law,
 )
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, closed_loop

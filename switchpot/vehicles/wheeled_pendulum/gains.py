@@ -23,8 +23,8 @@ from switchpot.errors import (
     PendulumControlError,
     PitchIneffectiveError,
     PitchLimitError,
+    shown,
 )
-from switchpot.models.errors import shown
 
 __all__ = [
     "BUBBLE_GAINS",

@@ -39,9 +39,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from switchpot.certificates import Check, as_table
+from switchpot.errors import UnknownScenarioError, shown
 from switchpot.geometry import Scene
 from switchpot.maps import default_maze
-from switchpot.models.errors import SwitchpotError, shown
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
@@ -65,7 +65,6 @@ __all__ = [
     "MAZE_ROBOT_RADIUS",
     "SCENARIOS",
     "CrossingSettings",
-    "UnknownScenarioError",
     "run_crossing",
     "run_iwp_scenario",
 ]
@@ -79,10 +78,6 @@ POSITION_STARTS = {
     "(1, 1), heading -2, v -0.5, turning": [1.0, 1.0, -2.0, 0.05, 0.0, -0.5, 0.3],
     "(5, -4), heading 0": [5.0, -4.0, 0.0, 0.0, 0.0, 0.0, 0.0],
 }
-
-
-class UnknownScenarioError(SwitchpotError):
-    """A scenario name that is not one of :data:`SCENARIOS`."""
 
 
 def _save(fig, out_dir: Path, name: str, written: list[str]) -> None:

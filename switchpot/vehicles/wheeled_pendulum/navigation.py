@@ -19,9 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from switchpot.errors import InfeasibleGainError
+from switchpot.errors import InfeasibleGainError, InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import BubbleChain
 from switchpot.vehicles.wheeled_pendulum.control import APPROACH, POSITION_MONITOR, THETA

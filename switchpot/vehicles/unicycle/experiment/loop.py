@@ -24,8 +24,8 @@ from switchpot.bounds import (
 )
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.switching import NavigationError, Segment, UnicycleNavigator
 from switchpot.vehicles.unicycle.experiment.certificate import _LYAPUNOV_TOLERANCE

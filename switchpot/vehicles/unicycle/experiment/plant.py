@@ -16,7 +16,7 @@ from collections.abc import Mapping
 import casadi as ca
 
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.simulate import ClosedLoop, closed_loop
 
 __all__ = ["dynamic_speed_loop_plant", "speed_loop_plant"]

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.potentials import wrap_angle
 
 __all__ = [

@@ -17,7 +17,7 @@ from typing import Literal
 
 import numpy as np
 
-from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.switching import NavigationSettings
 from switchpot.vehicles.unicycle.experiment.sensing import SensorRing, _whole
 
