@@ -33,49 +33,41 @@ import functools
 
 import sympy as sp
 
+from switchpot.fields import field
 from switchpot.models.core import Matrix, VehicleModel
 from switchpot.models.parameters import PhysicalParameters
+
+_INERTIA = "Principal moment of inertia about the body {} axis through the centre of mass."
+_HUB = "{} rotor hub position along body {}, relative to the centre of mass."
+_CQ = "{} rotor torque coefficient in ``|Q| = CQ |T|^1.5 + DQ``."
+_DQ = "{} rotor torque at zero thrust (profile drag), ``DQ`` of ``|Q| = CQ |T|^1.5 + DQ``."
 
 
 @dataclasses.dataclass(frozen=True)
 class HelicopterParameters(PhysicalParameters):
-    """Physical constants of the hover-mode helicopter (SI), Table 5.1.
+    """Physical constants of the hover-mode helicopter (SI), Table 5.1; each field's unit and
+    meaning are declared with it. The hub positions are in body axes (x forward, y right, z
+    down), relative to the centre of mass."""
 
-    Attributes
-    ----------
-    m : float
-        Mass [kg].
-    g : float
-        Gravitational acceleration [m s^-2].
-    Ixx, Iyy, Izz : float
-        Principal moments of inertia about the body axes through the centre of mass [kg m^2].
-    lm1, lm2, lm3 : float
-        Main-rotor hub position in body axes, relative to the centre of mass [m]
-        (x forward, y right, z down: ``lm3 < 0`` puts the hub above the centre of mass).
-    lt1, lt2, lt3 : float
-        Tail-rotor hub position in body axes, relative to the centre of mass [m].
-    CQm, CQt : float
-        Main and tail rotor torque coefficients in ``|Q| = CQ |T|^1.5 + DQ`` [m N^-1/2].
-    DQm, DQt : float
-        Main and tail rotor torques at zero thrust (profile drag) [N m].
-    """
-
-    positive = ("m", "g", "Ixx", "Iyy", "Izz", "CQm", "CQt", "DQm", "DQt")
-    m: float = 4.9
-    g: float = 9.81
-    Ixx: float = 0.142413
-    Iyy: float = 0.271256
-    Izz: float = 0.271492
-    lm1: float = 0.015
-    lm2: float = 0.0
-    lm3: float = -0.2943
-    lt1: float = -0.8715
-    lt2: float = 0.0
-    lt3: float = -0.1154
-    CQm: float = 0.004452
-    CQt: float = 0.005066
-    DQm: float = 0.6304
-    DQt: float = 0.008488
+    m: float = field(4.9, gt=0, unit="kg", doc="Mass.")
+    g: float = field(9.81, gt=0, unit="m s^-2", doc="Gravitational acceleration.")
+    Ixx: float = field(0.142413, gt=0, unit="kg m^2", doc=_INERTIA.format("x"))
+    Iyy: float = field(0.271256, gt=0, unit="kg m^2", doc=_INERTIA.format("y"))
+    Izz: float = field(0.271492, gt=0, unit="kg m^2", doc=_INERTIA.format("z"))
+    lm1: float = field(0.015, unit="m", doc=_HUB.format("Main", "x (forward)"))
+    lm2: float = field(0.0, unit="m", doc=_HUB.format("Main", "y (right)"))
+    lm3: float = field(
+        -0.2943,
+        unit="m",
+        doc=_HUB.format("Main", "z (down)") + " ``lm3 < 0`` puts the hub above the centre of mass.",
+    )
+    lt1: float = field(-0.8715, unit="m", doc=_HUB.format("Tail", "x (forward)"))
+    lt2: float = field(0.0, unit="m", doc=_HUB.format("Tail", "y (right)"))
+    lt3: float = field(-0.1154, unit="m", doc=_HUB.format("Tail", "z (down)"))
+    CQm: float = field(0.004452, gt=0, unit="m N^-1/2", doc=_CQ.format("Main"))
+    CQt: float = field(0.005066, gt=0, unit="m N^-1/2", doc=_CQ.format("Tail"))
+    DQm: float = field(0.6304, gt=0, unit="N m", doc=_DQ.format("Main"))
+    DQt: float = field(0.008488, gt=0, unit="N m", doc=_DQ.format("Tail"))
 
 
 #: Table 5.1 of the dissertation (inertial, geometric and aerodynamic rows).
@@ -326,7 +318,7 @@ def build(parameters: HelicopterParameters = HELICOPTER_TABLE_5_1) -> Helicopter
     # carry Abs or sign of a mass or an inertia through simplification.
     parameter_symbols = tuple(
         sp.Symbol(name, positive=True)
-        if name in HelicopterParameters.positive
+        if name in HelicopterParameters.positive_fields()
         else sp.Symbol(name, real=True)
         for name in parameters.as_dict()
     )

@@ -1,52 +1,54 @@
 """Frozen parameter sets shared by the vehicle models.
 
 A vehicle's parameters are a frozen dataclass whose fields are the physical constants (SI units)
-and whose named instances are the dissertation's tables (``UNICYCLE_TABLE_3_1`` ...). Validation
-happens once, on construction, so a model can never be built from a negative mass.
+and whose named instances are the dissertation's tables (``UNICYCLE_TABLE_3_1`` ...). Each field
+is declared with :func:`switchpot.fields.field`: its unit, its meaning and, for masses,
+inertias and lengths, ``gt=0``. Validation happens once, on construction, so a model can never
+be built from a negative mass.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import ClassVar
 
-from switchpot.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError
+from switchpot.fields import Constraint, check_fields, constraint_of
+
+_POSITIVE = Constraint(gt=0)
+_FINITE = Constraint()
 
 
 @dataclasses.dataclass(frozen=True)
 class PhysicalParameters:
     """Base of every vehicle parameter set.
 
-    Subclasses list in ``positive`` the fields that must be strictly positive and finite
-    (masses, inertias, radii, lengths); every other field must be finite.
+    Every field must be a finite number; a field declared with ``field(..., gt=0)`` (masses,
+    inertias, radii, lengths) must also be strictly positive. A parameter set written with plain
+    annotations may instead list its positive fields in ``positive``.
     """
 
     positive: ClassVar[tuple[str, ...]] = ()
 
     def __post_init__(self) -> None:
-        for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            try:
-                # float("18.2") and float(True) would pass: text and booleans are not numbers
-                if isinstance(value, str | bytes | bool):
-                    raise TypeError
-                number = float(value)
-            except (TypeError, ValueError, OverflowError):
-                raise InvalidParameterError(
-                    f"{type(self).__name__}.{field.name} = {shown(value)} is not a number; "
-                    "give a real value in SI units."
-                ) from None
-            if not math.isfinite(number):
-                raise InvalidParameterError(
-                    f"{type(self).__name__}.{field.name} = {shown(value)} is not finite; "
-                    "give a finite value in SI units."
-                )
-            if field.name in self.positive and number <= 0.0:
-                raise InvalidParameterError(
-                    f"{type(self).__name__}.{field.name} = {shown(value)} must be > 0 "
-                    "(a mass, inertia, radius or length); give a positive value in SI units."
-                )
+        check_fields(
+            self,
+            InvalidParameterError,
+            undeclared=lambda name: _POSITIVE if name in self.positive else _FINITE,
+        )
+
+    @classmethod
+    def positive_fields(cls) -> tuple[str, ...]:
+        """Names of the fields that must be > 0 (declared ``gt=0`` or listed in ``positive``),
+        in order: the model builders declare their symbols positive."""
+        out = []
+        for f in dataclasses.fields(cls):
+            constraint = constraint_of(f)
+            if f.name in cls.positive or (
+                constraint is not None and constraint.gt is not None and constraint.gt >= 0
+            ):
+                out.append(f.name)
+        return tuple(out)
 
     def as_dict(self) -> dict[str, float]:
         """Field name -> value, in declaration order."""

@@ -23,6 +23,7 @@ import dataclasses
 
 import sympy as sp
 
+from switchpot.fields import field
 from switchpot.models.core import NonholonomicModel, reduce_lagrangian
 from switchpot.models.parameters import PhysicalParameters
 
@@ -30,42 +31,33 @@ from switchpot.models.parameters import PhysicalParameters
 @dataclasses.dataclass(frozen=True)
 class TricycleParameters(PhysicalParameters):
     """Physical constants of the back-driven tricycle (SI); defaults: a small car-like robot.
+    Each field's unit and meaning are declared with it."""
 
-    Attributes
-    ----------
-    mp : float
-        Frame mass without the wheels [kg].
-    Ip : float
-        Frame yaw inertia about its centre of mass C [kg m^2].
-    mw : float
-        Mass of each wheel [kg].
-    Iw : float
-        Spin inertia of each wheel about its axle [kg m^2].
-    Id : float
-        Inertia of each wheel about a diameter [kg m^2].
-    r : float
-        Wheel radius [m].
-    b : float
-        Half track: distance from O to each rear wheel [m].
-    l : float
-        Wheelbase: distance from O to the steering axis S [m].
-    d : float
-        Distance from O to the frame's centre of mass C, along the heading [m].
-    Ri : float
-        Radius of the enclosing disc, centred at O [m] (for bubbles).
-    """
-
-    positive = ("mp", "Ip", "mw", "Iw", "Id", "r", "b", "l", "d", "Ri")
-    mp: float = 8.0
-    Ip: float = 0.25
-    mw: float = 0.3
-    Iw: float = 0.0004
-    Id: float = 0.0002
-    r: float = 0.05
-    b: float = 0.15
-    l: float = 0.40
-    d: float = 0.18
-    Ri: float = 0.45
+    mp: float = field(8.0, gt=0, unit="kg", doc="Frame mass without the wheels.")
+    Ip: float = field(
+        0.25, gt=0, unit="kg m^2", doc="Frame yaw inertia about its centre of mass C."
+    )
+    mw: float = field(0.3, gt=0, unit="kg", doc="Mass of each wheel.")
+    Iw: float = field(
+        0.0004, gt=0, unit="kg m^2", doc="Spin inertia of each wheel about its axle."
+    )
+    Id: float = field(
+        0.0002, gt=0, unit="kg m^2", doc="Inertia of each wheel about a diameter."
+    )
+    r: float = field(0.05, gt=0, unit="m", doc="Wheel radius.")
+    b: float = field(0.15, gt=0, unit="m", doc="Half track: distance from O to each rear wheel.")
+    l: float = field(
+        0.40, gt=0, unit="m", doc="Wheelbase: distance from O to the steering axis S."
+    )
+    d: float = field(
+        0.18,
+        gt=0,
+        unit="m",
+        doc="Distance from O to the frame's centre of mass C, along the heading.",
+    )
+    Ri: float = field(
+        0.45, gt=0, unit="m", doc="Radius of the enclosing disc, centred at O (for bubbles)."
+    )
 
 
 #: Our default tricycle (the dissertation gives no numbers for it).

@@ -12,34 +12,26 @@ import dataclasses
 
 import sympy as sp
 
+from switchpot.fields import field
 from switchpot.models.core import NonholonomicModel, reduce_lagrangian
 from switchpot.models.parameters import PhysicalParameters
 
 
 @dataclasses.dataclass(frozen=True)
 class UnicycleParameters(PhysicalParameters):
-    """Physical constants of the unicycle (SI).
+    """Physical constants of the unicycle (SI); each field's unit and meaning are declared with
+    it."""
 
-    Attributes
-    ----------
-    m : float
-        Mass [kg].
-    Iz : float
-        Yaw inertia about the axle midpoint [kg m^2].
-    rw : float
-        Wheel radius [m].
-    bw : float
-        Half the distance between the wheels [m].
-    Ri : float
-        Radius of the disc that encloses the robot [m] (used by the bubbles, not the dynamics).
-    """
-
-    positive = ("m", "Iz", "rw", "bw", "Ri")
-    m: float = 18.2
-    Iz: float = 0.39375
-    rw: float = 0.0825
-    bw: float = 0.1624
-    Ri: float = 0.203
+    m: float = field(18.2, gt=0, unit="kg", doc="Mass.")
+    Iz: float = field(0.39375, gt=0, unit="kg m^2", doc="Yaw inertia about the axle midpoint.")
+    rw: float = field(0.0825, gt=0, unit="m", doc="Wheel radius.")
+    bw: float = field(0.1624, gt=0, unit="m", doc="Half the distance between the wheels.")
+    Ri: float = field(
+        0.203,
+        gt=0,
+        unit="m",
+        doc="Radius of the disc that encloses the robot (used by the bubbles, not the dynamics).",
+    )
 
 
 #: Table 3.1 of the dissertation.

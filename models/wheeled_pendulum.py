@@ -33,6 +33,7 @@ import dataclasses
 
 import sympy as sp
 
+from switchpot.fields import field
 from switchpot.models.core import NonholonomicModel, reduce_lagrangian
 from switchpot.models.parameters import PhysicalParameters
 
@@ -65,47 +66,47 @@ STATE = (xo, yo, theta, alpha, alphadot, v, thetadot)
 
 @dataclasses.dataclass(frozen=True)
 class WheeledPendulumParameters(PhysicalParameters):
-    """Physical constants of the inverted wheeled pendulum (SI).
+    """Physical constants of the inverted wheeled pendulum (SI); each field's unit and meaning
+    are declared with it."""
 
-    Attributes
-    ----------
-    Mb : float
-        Mass of the pendulum body (everything but the wheels) [kg].
-    Mw : float
-        Mass of each wheel [kg].
-    R : float
-        Wheel radius, also the axle height [m].
-    cz : float
-        Height of the body's centre of mass above the axle, along the body ``z`` axis [m];
-        may be zero or negative (below the axle), Fig. 4.2 uses ``-0.75 R`` to ``10 R``.
-    b : float
-        Half track, distance from the axle midpoint ``O`` to each wheel centre [m].
-    Ixx : float
-        Body roll inertia about its centre of mass, body ``x`` axis [kg m^2].
-    Iyy : float
-        Body pitch inertia about its centre of mass, body ``y`` axis [kg m^2].
-    Izz : float
-        Body yaw inertia about its centre of mass, body ``z`` axis [kg m^2].
-    Iwa : float
-        Inertia of each wheel about its axle [kg m^2].
-    Iwd : float
-        Inertia of each wheel about a diameter [kg m^2].
-    g : float
-        Gravitational acceleration [m/s^2].
-    """
-
-    positive = ("Mb", "Mw", "R", "b", "Ixx", "Iyy", "Izz", "Iwa", "Iwd", "g")
-    Mb: float = 35.0
-    Mw: float = 5.0
-    R: float = 0.25
-    cz: float = 0.25
-    b: float = 0.20
-    Ixx: float = 2.1073
-    Iyy: float = 1.8229
-    Izz: float = 0.6490
-    Iwa: float = 0.1563
-    Iwd: float = 0.0781
-    g: float = 9.81
+    Mb: float = field(
+        35.0, gt=0, unit="kg", doc="Mass of the pendulum body (everything but the wheels)."
+    )
+    Mw: float = field(5.0, gt=0, unit="kg", doc="Mass of each wheel.")
+    R: float = field(0.25, gt=0, unit="m", doc="Wheel radius, also the axle height.")
+    cz: float = field(
+        0.25,
+        unit="m",
+        doc="Height of the body's centre of mass above the axle, along the body ``z`` axis; "
+        "may be zero or negative (below the axle), Fig. 4.2 uses ``-0.75 R`` to ``10 R``.",
+    )
+    b: float = field(
+        0.20,
+        gt=0,
+        unit="m",
+        doc="Half track, distance from the axle midpoint ``O`` to each wheel centre.",
+    )
+    Ixx: float = field(
+        2.1073,
+        gt=0,
+        unit="kg m^2",
+        doc="Body roll inertia about its centre of mass, body ``x`` axis.",
+    )
+    Iyy: float = field(
+        1.8229,
+        gt=0,
+        unit="kg m^2",
+        doc="Body pitch inertia about its centre of mass, body ``y`` axis.",
+    )
+    Izz: float = field(
+        0.6490,
+        gt=0,
+        unit="kg m^2",
+        doc="Body yaw inertia about its centre of mass, body ``z`` axis.",
+    )
+    Iwa: float = field(0.1563, gt=0, unit="kg m^2", doc="Inertia of each wheel about its axle.")
+    Iwd: float = field(0.0781, gt=0, unit="kg m^2", doc="Inertia of each wheel about a diameter.")
+    g: float = field(9.81, gt=0, unit="m/s^2", doc="Gravitational acceleration.")
 
 
 #: Table 4.1 of the dissertation with ``cz = R = 0.25 m`` (the table's other case is

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from switchpot.errors import NmpcScenarioError, ProblemDefinitionError, shown
+from switchpot.fields import check_fields, field
 from switchpot.nmpc import plots
 from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.planners import WheeledPendulumPlanner
@@ -32,33 +33,27 @@ _PLAN_FIELDS = {f.name for f in dataclasses.fields(IWPPlanParameters)} - {"goal"
 
 @dataclasses.dataclass(frozen=True)
 class PlanJobSettings:
-    """What :func:`nmpc_iwp` does around the plan itself.
+    """What :func:`nmpc_iwp` does around the plan itself; each field's bound and meaning are
+    declared with it."""
 
-    Attributes
-    ----------
-    early_iterations : int
-        IPOPT iteration budget of the early-stopped plan of Fig. 6.4 (>= 1).
-    perturbation : float
-        Relative error of the tracking plant's ``Iyy, Izz, cz`` against the planner's model,
-        in ``(-1, 1)`` (0: the plant is the model).
-    """
-
-    early_iterations: int = 10
-    perturbation: float = 0.0
+    early_iterations: int = field(
+        10,
+        integer=True,
+        ge=1,
+        le=100_000,
+        doc="IPOPT iteration budget of the early-stopped plan of Fig. 6.4.",
+    )
+    perturbation: float = field(
+        0.0,
+        gt=-1,
+        lt=1,
+        doc="Relative error of the tracking plant's ``Iyy, Izz, cz`` against the planner's "
+        "model (0: the plant is the model).",
+        why="a relative error",
+    )
 
     def __post_init__(self) -> None:
-        early = self.early_iterations
-        if isinstance(early, bool) or not isinstance(early, int) or not 1 <= early <= 100_000:
-            raise ProblemDefinitionError(
-                f"PlanJobSettings.early_iterations = {shown(early)} must be a whole number in "
-                "[1, 100000]."
-            )
-        value = self.perturbation
-        if isinstance(value, bool) or not isinstance(value, int | float) or not -1 < value < 1:
-            raise ProblemDefinitionError(
-                f"PlanJobSettings.perturbation = {shown(value)} must be a "
-                "relative error in (-1, 1)."
-            )
+        check_fields(self, ProblemDefinitionError)
 
 
 def path_deviation(plan: IWPPlan, samples: int = 1501) -> float:

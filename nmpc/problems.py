@@ -62,7 +62,8 @@ import math
 import casadi as ca
 
 from switchpot import codegen, models
-from switchpot.errors import InfeasibleProblemError, ProblemDefinitionError, shown
+from switchpot.errors import InfeasibleProblemError, ProblemDefinitionError
+from switchpot.fields import check_fields, field
 from switchpot.nmpc.collocation import FORMULATIONS
 from switchpot.nmpc.ocp import check_check_points
 from switchpot.nmpc.sinc import SincGrid
@@ -73,118 +74,141 @@ IWP_STATE = ("xo", "yo", "theta", "alpha", "alphadot", "v", "thetadot")
 
 @dataclasses.dataclass(frozen=True)
 class IWPPlanParameters:
-    """Planning parameters of Sec. 6.3 (Table 6.1) and the cost choices of this toolkit.
+    """Planning parameters of Sec. 6.3 (Table 6.1) and the cost choices of this toolkit. Each
+    field's unit, bound and meaning are declared with it."""
 
-    Attributes
-    ----------
-    N : int
-        Number of sinc intervals (``N + 1`` nodes).
-    T : float
-        Sample spacing [s]; horizon ``Tp = N T``.
-    goal : tuple of float
-        ``(xg, yg)`` [m], relative to the start position (the start is the origin in Sec. 6.3).
-    alpha_max : float
-        Pitch bound ``alpha_m`` [rad] (Table 6.1: ``pi/9`` or ``pi/4``).
-    tau_max : float or None
-        Torque bound ``|tau| = sqrt(tau_r^2 + tau_l^2) <= tau_max`` [N m] enforced at the
-        nodes and check points (default ``tau_m = 0.7 N m``, the normalisation of Fig. 6.5);
-        None disables it.
-    tau_norm : float
-        ``tau_m`` used to normalise ``|tau|`` in Fig. 6.5 [N m] (0.7 N m).
-    thetadot_max : float or None
-        Yaw-rate bound ``|thetadot| <= thetadot_max`` [rad/s] at the nodes. Not in Table 6.1:
-        the path-length cost does not see the heading, so without it IPOPT can end in local
-        optima that spin the vehicle on the spot (seen in receding-horizon runs); 0.5 rad/s is
-        twice the yaw rate of the Fig. 6.3 plan. None disables it.
-    kp, kv : float
-        Lower-level tracking gains of Remark 6.1 [1/s^2], [1/s] (Table 6.1).
-    terminal_weight : float
-        Weight of the terminal distance in the cost [-] (see the module docstring).
-    terminal_smoothing : float
-        ``eps`` of the smoothed terminal norm [m].
-    effort_weight : float
-        Weight of ``thetaddot^2 + alphaddot^2`` [m s^3 / rad^2] (regularisation; 0.1).
-    yaw_rate_weight : float
-        Weight of ``thetadot^2`` [m s / rad^2] (default 0, as in (6.15)); a positive value
-        discourages turning, but also bends the Fig. 6.3 path (it then turns while driving).
-    rest_inputs_at_end : bool
-        Also require ``thetaddot = alphaddot = 0`` at the last node (not only zero speeds and
-        pitch), so the plan arrives at rest with zero torque and its sinc tail is small.
-    terminal : {"equality", "weighted"}
-        End point as an equality (default) or as the weighted, smoothed terminal norm (see the
-        module docstring).
-    formulation : {"condensed", "lifted"}
-        NLP formulation of :class:`~switchpot.nmpc.transcription.Transcription`.
-    max_iter : int
-        IPOPT iteration cap.
-    check_points : int
-        Extra points per node interval where the torque, pitch and yaw-rate bounds are also
-        imposed, on the band-limited plan (sinc interpolation / exact sinc integrals of the
-        decisions, see :mod:`switchpot.nmpc.collocation`); 0 = at the nodes only, as in Sec. 6.3.
-        ``check_points = 1`` keeps ``|tau| <= tau_max`` on the whole of single plans (module
-        docstring) at about 1.3x the cold and 1.8x the warm solve time.
-    bound_margin : float or None
-        Relative back-off of the torque, pitch and yaw-rate bounds where they are enforced:
-        ``|tau| <= (1 - m) tau_max`` (likewise ``alpha_max``, ``thetadot_max``) at the nodes
-        and check points, so that between them the plan stays within the full bounds. None
-        (default) = :func:`auto_bound_margin` of ``check_points``: 0 without check points.
-    """
-
-    N: int = 30
-    T: float = 0.5
-    goal: tuple[float, float] = (0.5, 1.3)
-    alpha_max: float = math.pi / 9
-    tau_max: float | None = 0.7
-    thetadot_max: float | None = 0.5
-    tau_norm: float = 0.7
-    kp: float = 828.42
-    kv: float = 46.052
-    terminal_weight: float = 10.0
-    terminal_smoothing: float = 1e-3
-    effort_weight: float = 0.1
-    yaw_rate_weight: float = 0.0
-    rest_inputs_at_end: bool = True
-    terminal: str = "equality"
-    formulation: str = "condensed"
-    max_iter: int = 200
-    check_points: int = 0
-    bound_margin: float | None = None
+    N: int = field(
+        30,
+        integer=True,
+        doc="Number of sinc intervals (``N + 1`` nodes), ``>= 2`` (the grid's own check, "
+        ":class:`~switchpot.nmpc.sinc.SincGrid`).",
+    )
+    T: float = field(
+        0.5,
+        unit="s",
+        doc="Sample spacing, ``> 0`` (the grid's own check); horizon ``Tp = N T``.",
+    )
+    goal: tuple[float, float] = field(
+        (0.5, 1.3),
+        checked=False,
+        unit="m",
+        doc="``(xg, yg)``, two finite numbers, relative to the start position (the start is the "
+        "origin in Sec. 6.3).",
+    )
+    alpha_max: float = field(
+        math.pi / 9,
+        gt=0,
+        lt=math.pi / 2,
+        unit="rad",
+        error=InfeasibleProblemError,
+        doc="Pitch bound ``alpha_m`` (Table 6.1: ``pi/9`` or ``pi/4``).",
+        why="the pendulum cannot be planned through or beyond horizontal",
+    )
+    tau_max: float | None = field(
+        0.7,
+        gt=0,
+        finite=False,
+        optional=True,
+        unit="N m",
+        error=InfeasibleProblemError,
+        doc="Torque bound ``|tau| = sqrt(tau_r^2 + tau_l^2) <= tau_max`` enforced at the nodes "
+        "and check points (default ``tau_m = 0.7 N m``, the normalisation of Fig. 6.5); None "
+        "disables it.",
+    )
+    thetadot_max: float | None = field(
+        0.5,
+        gt=0,
+        finite=False,
+        optional=True,
+        unit="rad/s",
+        error=InfeasibleProblemError,
+        doc="Yaw-rate bound ``|thetadot| <= thetadot_max`` at the nodes. Not in Table 6.1: the "
+        "path-length cost does not see the heading, so without it IPOPT can end in local "
+        "optima that spin the vehicle on the spot (seen in receding-horizon runs); 0.5 rad/s is "
+        "twice the yaw rate of the Fig. 6.3 plan. None disables it.",
+    )
+    tau_norm: float = field(
+        0.7,
+        gt=0,
+        finite=False,
+        unit="N m",
+        doc="``tau_m`` used to normalise ``|tau|`` in Fig. 6.5 (0.7 N m).",
+    )
+    kp: float = field(
+        828.42, unit="1/s^2", doc="Lower-level tracking gain of Remark 6.1 (Table 6.1)."
+    )
+    kv: float = field(
+        46.052, unit="1/s", doc="Lower-level tracking damping of Remark 6.1 (Table 6.1)."
+    )
+    terminal_weight: float = field(
+        10.0,
+        gt=0,
+        finite=False,
+        doc="Weight of the terminal distance in the cost [-] (see the module docstring).",
+    )
+    terminal_smoothing: float = field(
+        1e-3, gt=0, finite=False, unit="m", doc="``eps`` of the smoothed terminal norm."
+    )
+    effort_weight: float = field(
+        0.1,
+        ge=0,
+        finite=False,
+        unit="m s^3 / rad^2",
+        doc="Weight of ``thetaddot^2 + alphaddot^2`` (regularisation; 0.1).",
+    )
+    yaw_rate_weight: float = field(
+        0.0,
+        ge=0,
+        finite=False,
+        unit="m s / rad^2",
+        doc="Weight of ``thetadot^2`` (default 0, as in (6.15)); a positive value discourages "
+        "turning, but also bends the Fig. 6.3 path (it then turns while driving).",
+    )
+    rest_inputs_at_end: bool = field(
+        True,
+        flag=True,
+        doc="Also require ``thetaddot = alphaddot = 0`` at the last node (not only zero speeds "
+        "and pitch), so the plan arrives at rest with zero torque and its sinc tail is small.",
+    )
+    terminal: str = field(
+        "equality",
+        choices=("weighted", "equality"),
+        doc="End point as an equality (default) or as the weighted, smoothed terminal norm (see "
+        "the module docstring).",
+    )
+    formulation: str = field(
+        "condensed",
+        choices=FORMULATIONS,
+        doc="NLP formulation of :class:`~switchpot.nmpc.transcription.Transcription`.",
+    )
+    max_iter: int = field(200, integer=True, doc="IPOPT iteration cap.")
+    check_points: int = field(
+        0,
+        integer=True,
+        doc="Extra points per node interval where the torque, pitch and yaw-rate bounds are also "
+        "imposed, on the band-limited plan (sinc interpolation / exact sinc integrals of the "
+        "decisions, see :mod:`switchpot.nmpc.collocation`); 0 = at the nodes only, as in Sec. "
+        "6.3. ``check_points = 1`` keeps ``|tau| <= tau_max`` on the whole of single plans "
+        "(module docstring) at about 1.3x the cold and 1.8x the warm solve time. In "
+        "``0..MAX_CHECK_POINTS`` (the problem's own check).",
+    )
+    bound_margin: float | None = field(
+        None,
+        ge=0,
+        lt=0.5,
+        doc="Relative back-off of the torque, pitch and yaw-rate bounds where they are enforced: "
+        "``|tau| <= (1 - m) tau_max`` (likewise ``alpha_max``, ``thetadot_max``) at the nodes "
+        "and check points, so that between them the plan stays within the full bounds. None "
+        "(default) = :func:`auto_bound_margin` of ``check_points``: 0 without check points.",
+        why="a relative back-off of the enforced bounds (None: the automatic one)",
+    )
 
     def __post_init__(self) -> None:
+        # N, T and check_points: the rules the grid and the problem apply everywhere, first
         SincGrid(self.N, self.T)  # raises GridError with a clear message
         check_check_points(self.check_points)
-        if self.bound_margin is not None and not 0.0 <= self.bound_margin < 0.5:
-            raise ProblemDefinitionError(
-                f"bound_margin = {self.bound_margin} must lie in [0, 0.5) (a relative back-off "
-                "of the enforced bounds), or None for the automatic one."
-            )
-        if not (0.0 < self.alpha_max < math.pi / 2):
-            raise InfeasibleProblemError(
-                f"alpha_max = {self.alpha_max} rad must lie in (0, pi/2): the pendulum cannot "
-                "be planned through or beyond horizontal."
-            )
-        if self.thetadot_max is not None and not self.thetadot_max > 0.0:
-            raise InfeasibleProblemError(
-                f"thetadot_max = {self.thetadot_max} rad/s must be positive (or None)."
-            )
-        if self.tau_max is not None and not self.tau_max > 0.0:
-            raise InfeasibleProblemError(
-                f"tau_max = {self.tau_max} N m must be positive (or None for no torque bound)."
-            )
-        if self.terminal not in ("weighted", "equality"):
-            raise ProblemDefinitionError(
-                f"terminal = {shown(self.terminal)}; use 'weighted' or 'equality'."
-            )
-        if self.formulation not in FORMULATIONS:
-            # caught here, with the other settings, not when the NLP is built
-            raise ProblemDefinitionError(
-                f"formulation = {shown(self.formulation)}; use one of {', '.join(FORMULATIONS)}."
-            )
-        for name in ("terminal_weight", "terminal_smoothing", "tau_norm"):
-            if not getattr(self, name) > 0.0:
-                raise ProblemDefinitionError(f"{name} = {getattr(self, name)} must be > 0.")
-        if self.effort_weight < 0.0 or self.yaw_rate_weight < 0.0:
-            raise ProblemDefinitionError("effort_weight and yaw_rate_weight must be >= 0.")
+        check_fields(self, ProblemDefinitionError)
+        # a pair of coordinates, not a bound
         if len(self.goal) != 2 or not all(math.isfinite(g) for g in self.goal):
             raise ProblemDefinitionError(f"goal = {self.goal} must be two finite numbers [m].")
 

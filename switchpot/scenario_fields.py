@@ -5,11 +5,13 @@ from its annotation (:func:`convert`): a ``float`` takes a finite number (not ``
 ``int`` a whole number, a ``bool`` only ``true``/``false``, a ``Literal`` one of its strings, a
 ``tuple`` a list of the right length, a ``Mapping`` or a nested dataclass a table, ``X | None``
 an ``X`` (TOML has no null). A field added to a dataclass is therefore read without any change
-here. Every failure is a :class:`ScenarioError` naming the file and the dotted key
-(``faults.obstacle.radius``, ``robots[1].start``) and what was expected; a value the dataclass
-itself refuses (its ``__post_init__``, one of our :class:`~switchpot.errors.SwitchpotError`)
-is
-re-raised as a :class:`ScenarioError` prefixed with the file and the table.
+here. A field declared with a constraint (:func:`switchpot.fields.field`: bounds, a whole
+number, a choice) has each value checked against it before the dataclass is built. Every failure
+is a :class:`ScenarioError` naming the file and the dotted key (``faults.obstacle.radius``,
+``robots[1].start``) and what was expected (the limit and the unit of a bound); a value the
+dataclass itself refuses (its ``__post_init__``: a rule across fields, one of our
+:class:`~switchpot.errors.SwitchpotError`) is re-raised as a :class:`ScenarioError` prefixed
+with the file and the table.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
+from switchpot import fields
 from switchpot.errors import ScenarioError, SwitchpotError, shown
 
 __all__ = [
@@ -234,7 +237,9 @@ def table(
     Raises
     ------
     ScenarioError
-        Not a table, an unknown, missing or ill-typed key, or ``cls`` refusing the values.
+        Not a table, an unknown, missing or ill-typed key, a value outside its field's
+        constraint (``"FILE: [table] Class.field = value must be > 0 [m] (`table.field`)."``),
+        or ``cls`` refusing the values.
     """
     exclude = exclude or {}
     names = {f.name: f for f in dataclasses.fields(cls) if f.init}
@@ -260,6 +265,9 @@ def table(
         else:
             current = None
         kwargs[key] = convert(source, f"{table_key}.{key}", v, hints[key], current)
+        found = fields.violation(cls, key, kwargs[key])
+        if found is not None:
+            raise ScenarioError(f"{source}: [{table_key}] {found.message(f'{table_key}.{key}')}")
     kwargs.update(extra or {})
     if base is None:
         for name, field in names.items():

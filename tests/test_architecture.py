@@ -1,6 +1,6 @@
 """The import structure: no module imports itself back through others (module-level or lazy
 imports alike), ``switchpot.nmpc`` never imports the core of ``switchpot``, and the ground floor
-(the errors) imports nothing of the project."""
+(the errors and the field constraints) imports nothing of the project above it."""
 
 from __future__ import annotations
 
@@ -39,8 +39,12 @@ def _imports(path: Path, modules: dict[str, Path]) -> set[str]:
     return found
 
 
-#: Modules below ``models`` that every layer may import; they import nothing of the project.
-GROUND_FLOOR = ("switchpot.errors",)
+#: The ground floor: modules below ``models`` that every layer may import, and the only project
+#: modules each of them imports (the errors nothing, the field constraints only the errors).
+GROUND_FLOOR: dict[str, set[str]] = {
+    "switchpot.errors": set(),
+    "switchpot.fields": {"switchpot.errors"},
+}
 
 #: TRANSITIONAL (issue 12): the core modules another branch is splitting still import
 #: ``switchpot.models.errors``; after the merge their imports move to ``switchpot.errors`` and
@@ -96,7 +100,7 @@ def test_nmpc_imports_only_models_codegen_and_itself():
 
 def test_the_ground_floor_imports_nothing_of_the_project():
     graph = _graph()
-    assert {name: graph[name] for name in GROUND_FLOOR} == {name: set() for name in GROUND_FLOOR}
+    assert {name: graph[name] for name in GROUND_FLOOR} == GROUND_FLOOR
 
 
 def test_only_the_modules_being_split_still_import_the_old_errors_module():

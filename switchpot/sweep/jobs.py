@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from switchpot.errors import SweepError, shown
+from switchpot.fields import check_fields, field
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
@@ -50,10 +51,7 @@ class RandomSceneSettings:
         Range of the fraction of the room covered by circles (see
         :func:`switchpot.maps.random_circles`).
     clearance_margin : float
-        Start and goal keep a clearance of ``clearance_margin * Ro`` from every obstacle and
-        wall, ``Ro = sigma_o Ri`` the robot's bubble radius (Table 3.1: 0.406 m). Must be
-        ``> 1``: the navigator refuses a clearance below ``Ro``, and exactly ``Ro`` from a wall
-        rounds below it.
+        Declared with its field (:func:`switchpot.fields.field`).
 
     Notes
     -----
@@ -68,9 +66,19 @@ class RandomSceneSettings:
     size: tuple[float, float] = (3.0, 5.0)
     circles: tuple[int, int] = (2, 8)
     coverage: tuple[float, float] = (0.05, 0.2)
-    clearance_margin: float = 1.05
+    clearance_margin: float = field(
+        1.05,
+        gt=1,
+        doc="Start and goal keep a clearance of ``clearance_margin * Ro`` from every obstacle and "
+        "wall, ``Ro = sigma_o Ri`` the robot's bubble radius (Table 3.1: 0.406 m). Must be "
+        "``> 1``: the navigator refuses a clearance below ``Ro``, and exactly ``Ro`` from a wall "
+        "rounds below it.",
+        why="start and goal need a clearance of at least Ro",
+    )
 
     def __post_init__(self) -> None:
+        check_fields(self, SweepError)
+        # the ranges: low <= high, across the two ends of each pair
         lo, hi = self.size
         if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
             raise SweepError(
@@ -84,11 +92,6 @@ class RandomSceneSettings:
             raise SweepError(
                 f"RandomSceneSettings.coverage = {shown(self.coverage)} needs 0 "
                 "< low <= high < 0.7."
-            )
-        if not (math.isfinite(self.clearance_margin) and self.clearance_margin > 1.0):
-            raise SweepError(
-                f"RandomSceneSettings.clearance_margin = {shown(self.clearance_margin)} must be > "
-                "1 (start and goal need a clearance of at least Ro)."
             )
 
 

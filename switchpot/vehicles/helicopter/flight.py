@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from switchpot.errors import InvalidParameterError, SwitchpotError, UnreachableGoalError, shown
+from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain, densify_chain, plan_bubbles
 from switchpot.vehicles.helicopter.control import HelicopterController
@@ -323,43 +323,36 @@ class HeliPathSettings:
     """How :func:`run_heli_path` plans and flies a path (``heli-path``: ``goal_yaw = 10 deg``).
 
     The ``plan`` fields are the keyword arguments of :func:`plan_heli_path`, the ``flight`` fields
-    those of :func:`fly_path` (see there for the details).
-
-    Attributes
-    ----------
-    half_length : float
-        Half the vehicle length [m], > 0 (plan).
-    delta_offset : float
-        Planner's minimum bubble factor, >= 0 (plan).
-    radius_cap : float or None
-        Cap on planned radii [m], > ``half_length``; ``None``: ``half_length + Rb`` (plan).
-    enclose : float
-        Depth of each centre in the next bubble, in ``(0, 1)`` (plan).
-    goal_yaw : float
-        Extra heading of the goal bubble [rad] (plan).
-    initial_heading : float
-        Heading used until the path gives one [rad] (plan).
-    samples : int or None
-        Planner samples per bubble, >= 4; ``None``: its 3-D default (plan).
-    seed : int
-        Planner seed, >= 0 (plan).
-    t_max : float
-        Give up after this simulated time [s] (flight).
-    goal_tolerance, speed_tolerance : float
-        Arrival test in the goal bubble [m], [m/s] (flight).
+    those of :func:`fly_path` (see there for the details). Each field's unit, bound and meaning
+    are declared with it.
     """
 
-    half_length: float = 1.0
-    delta_offset: float = 0.3
-    radius_cap: float | None = None
-    enclose: float = 0.5
-    goal_yaw: float = 0.0
-    initial_heading: float = 0.0
-    samples: int | None = None
-    seed: int = 0
-    t_max: float = 900.0
-    goal_tolerance: float = 0.05
-    speed_tolerance: float = 0.01
+    half_length: float = field(1.0, gt=0, unit="m", doc="Half the vehicle length (plan).")
+    delta_offset: float = field(0.3, ge=0, doc="Planner's minimum bubble factor (plan).")
+    radius_cap: float | None = field(
+        None,
+        unit="m",
+        doc="Cap on planned radii, > ``half_length``; ``None``: ``half_length + Rb`` (plan).",
+    )
+    enclose: float = field(0.5, gt=0, lt=1, doc="Depth of each centre in the next bubble (plan).")
+    goal_yaw: float = field(0.0, unit="rad", doc="Extra heading of the goal bubble (plan).")
+    initial_heading: float = field(
+        0.0, unit="rad", doc="Heading used until the path gives one (plan)."
+    )
+    samples: int | None = field(
+        None,
+        integer=True,
+        ge=4,
+        doc="Planner samples per bubble; ``None``: its 3-D default (plan).",
+    )
+    seed: int = field(0, integer=True, ge=0, doc="Planner seed (plan).")
+    t_max: float = field(900.0, gt=0, unit="s", doc="Give up after this simulated time (flight).")
+    goal_tolerance: float = field(
+        0.05, gt=0, unit="m", doc="Arrival test in the goal bubble: distance (flight)."
+    )
+    speed_tolerance: float = field(
+        0.01, gt=0, unit="m/s", doc="Arrival test in the goal bubble: speed (flight)."
+    )
 
     _PLAN = (
         "half_length", "delta_offset", "radius_cap", "enclose", "goal_yaw", "initial_heading",
@@ -367,37 +360,12 @@ class HeliPathSettings:
     )  # fmt: skip
 
     def __post_init__(self) -> None:
-        checks = {
-            "half_length": (lambda v: v > 0, "> 0 [m]"),
-            "delta_offset": (lambda v: v >= 0, ">= 0"),
-            "enclose": (lambda v: 0 < v < 1, "in (0, 1)"),
-            "goal_yaw": (lambda v: True, "finite [rad]"),
-            "initial_heading": (lambda v: True, "finite [rad]"),
-            "t_max": (lambda v: v > 0, "> 0 [s]"),
-            "goal_tolerance": (lambda v: v > 0, "> 0 [m]"),
-            "speed_tolerance": (lambda v: v > 0, "> 0 [m/s]"),
-        }
-        if self.radius_cap is not None:
-            checks["radius_cap"] = (lambda v: v > self.half_length, "> half_length [m]")
-        for name, (ok, what) in checks.items():
-            value = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, numbers.Real)
-                or not math.isfinite(value)
-                or not ok(value)
-            ):
-                raise InvalidParameterError(
-                    f"HeliPathSettings.{name} = {shown(value)} must be {what}."
-                )
-        for name, low in (("samples", 4), ("seed", 0)):
-            value = getattr(self, name)
-            if value is None and name == "samples":
-                continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-                raise InvalidParameterError(
-                    f"HeliPathSettings.{name} = {shown(value)} must be a whole number >= {low}."
-                )
+        check_fields(self, InvalidParameterError)
+        # across fields
+        if self.radius_cap is not None and not self.radius_cap > self.half_length:
+            raise InvalidParameterError(
+                f"HeliPathSettings.radius_cap = {shown(self.radius_cap)} must be > half_length [m]."
+            )
 
     def plan(self) -> dict[str, Any]:
         """Keyword arguments of :func:`plan_heli_path`."""

@@ -10,98 +10,114 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from switchpot.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError
+from switchpot.fields import check_fields, field
 
 
 @dataclasses.dataclass(frozen=True)
 class HeliControlParameters:
-    """Control gains and sample times; Table 5.1's control rows are the defaults.
+    """Control gains and sample times; Table 5.1's control rows are the defaults. Each field's
+    unit, bound and meaning are declared with it."""
 
-    Attributes
-    ----------
-    kr : float
-        Attitude stiffness of (5.12) [N m]; ``tau = -kr s_delta - ...``.
-    k_w : float
-        Normalised angular damping [1/s]: ``Kw = k_w Im`` [N m s]. Table 5.1's ``k_w = 28.087``
-        equals ``4 / Ixx`` to 5 digits; read as ``k_w I3`` it would give a roll pole of about
-        -197 1/s, which a zero-order hold at ``dTl = 0.03 s`` cannot follow (``k_w dTl / Ixx = 5.9
-        > 2``: the sampled loop diverges). As ``k_w Im`` every axis gets a damping rate of
-        28 1/s, ``k_w dTl = 0.84``, and the sampled loop of Fig. 5.7 is stable.
-    delta_sq : float
-        ``delta^2`` of Lemma B.1 / (B.10): the run starts only if ``Wf(t0) < 4 kr (1 - delta^2)``,
-        which keeps the attitude error below ``acos(2 delta^2 - 1)`` (90 deg) for all time.
-    lambda_f, eps_f : float
-        Exponential rate and cross-term weight of the LLC proof (App. B.1) [1/s, -]; the
-        attitude-test asserts the measured rate of ``Vr`` is at least ``lambda_f``.
-    Rb : float
-        Bubble radius of the single-bubble run (Fig. 5.4) [m]; also the cap on the shrunk radii
-        of a path (``radius_cap = half_length + Rb``).
-    kv : float
-        Translational damping [N/(m/s)].
-    kt : float
-        Potential gain [J]; constant across bubbles (Sec. 5.4.2), bounded by (5.42).
-    beta_h : float
-        Relative horizontal force of (5.39) [-]; tilt ``gamma_i = asin(beta_h)`` (5.45).
-    lambda_u : float
-        Shape of ``Un`` (5.20), in ``(0, 1]``.
-    lambda_s, eps_s : float
-        Exponential rate and cross-term weight of the HLC proof (App. B.2) [1/s, -].
-    dTl, dTh : float
-        LLC and HLC sample periods of the sampled run [s]; ``dTh`` is also the period at which
-        the switching logic runs in both modes.
-    k_phi : float
-        Yaw-compensator gain of (5.36) [rad/s]; not given in the text ("low enough to achieve
-        gradual change"): 0.3 gives a heading time constant of about 6.7 s, slow against the
-        LLC (0.1 s) and fast against a bubble transit (10-30 s).
-    dt : float
-        Fixed RK4 step of the plant [s]; divides ``dTl`` and ``dTh``.
-    hlc_iterations, llc_iterations : int
-        Unrolled Newton (HLC, 2 unknowns) and Levenberg-Marquardt (LLC, 4 unknowns) iterations.
-        The text reports about 6 each.
-    llc_thrust_weight : float
-        Weight [N m / N] of ``Tm - Tm_hlc`` in the LLC's least squares. Small, so the torque
-        equations win whenever they cannot be met at the HLC's ``Tm`` ("raise ``Tm`` only when
-        it must", Remark 5.5); where they can, the minimiser keeps ``Tm = Tm_hlc`` exactly.
-    llc_damping : float
-        Levenberg-Marquardt damping ``mu`` added to ``J^T J`` [(N m)^2].
-    """
-
-    kr: float = 25.0
-    k_w: float = 28.087
-    delta_sq: float = 0.5
-    lambda_f: float = 0.704
-    eps_f: float = 0.1913
-    Rb: float = 2.0
-    kv: float = 0.891
-    kt: float = 0.131
-    beta_h: float = 0.1
-    lambda_u: float = 0.8
-    lambda_s: float = 0.0808
-    eps_s: float = 0.1757
-    dTl: float = 0.03
-    dTh: float = 0.3
-    k_phi: float = 0.3
-    dt: float = 0.01
-    hlc_iterations: int = 8
-    llc_iterations: int = 10
-    llc_thrust_weight: float = 1e-3
-    llc_damping: float = 1e-9
+    kr: float = field(
+        25.0, gt=0, unit="N m", doc="Attitude stiffness of (5.12); ``tau = -kr s_delta - ...``."
+    )
+    k_w: float = field(
+        28.087,
+        gt=0,
+        unit="1/s",
+        doc="Normalised angular damping: ``Kw = k_w Im`` [N m s]. Table 5.1's ``k_w = 28.087`` "
+        "equals ``4 / Ixx`` to 5 digits; read as ``k_w I3`` it would give a roll pole of about "
+        "-197 1/s, which a zero-order hold at ``dTl = 0.03 s`` cannot follow (``k_w dTl / Ixx = "
+        "5.9 > 2``: the sampled loop diverges). As ``k_w Im`` every axis gets a damping rate of "
+        "28 1/s, ``k_w dTl = 0.84``, and the sampled loop of Fig. 5.7 is stable.",
+    )
+    delta_sq: float = field(
+        0.5,
+        gt=0,
+        le=1,
+        doc="``delta^2`` of Lemma B.1 / (B.10): the run starts only if ``Wf(t0) < 4 kr (1 - "
+        "delta^2)``, which keeps the attitude error below ``acos(2 delta^2 - 1)`` (90 deg) for "
+        "all time.",
+    )
+    lambda_f: float = field(
+        0.704,
+        unit="1/s",
+        doc="Exponential rate of the LLC proof (App. B.1); the attitude-test asserts the "
+        "measured rate of ``Vr`` is at least ``lambda_f``.",
+    )
+    eps_f: float = field(0.1913, doc="Cross-term weight of the LLC proof (App. B.1).")
+    Rb: float = field(
+        2.0,
+        gt=0,
+        unit="m",
+        doc="Bubble radius of the single-bubble run (Fig. 5.4); also the cap on the shrunk radii "
+        "of a path (``radius_cap = half_length + Rb``).",
+    )
+    kv: float = field(0.891, gt=0, unit="N/(m/s)", doc="Translational damping.")
+    kt: float = field(
+        0.131,
+        gt=0,
+        unit="J",
+        doc="Potential gain; constant across bubbles (Sec. 5.4.2), bounded by (5.42).",
+    )
+    beta_h: float = field(
+        0.1,
+        gt=0,
+        lt=1,
+        doc="Relative horizontal force of (5.39); tilt ``gamma_i = asin(beta_h)`` (5.45).",
+    )
+    lambda_u: float = field(0.8, gt=0, le=1, doc="Shape of ``Un`` (5.20).")
+    lambda_s: float = field(0.0808, unit="1/s", doc="Exponential rate of the HLC proof (App. B.2).")
+    eps_s: float = field(0.1757, doc="Cross-term weight of the HLC proof (App. B.2).")
+    dTl: float = field(
+        0.03, gt=0, unit="s", doc="LLC sample period of the sampled run; a multiple of ``dt``."
+    )
+    dTh: float = field(
+        0.3,
+        gt=0,
+        unit="s",
+        doc="HLC sample period of the sampled run, a multiple of ``dTl``; also the period at "
+        "which the switching logic runs in both modes.",
+    )
+    k_phi: float = field(
+        0.3,
+        gt=0,
+        unit="rad/s",
+        doc='Yaw-compensator gain of (5.36); not given in the text ("low enough to achieve '
+        'gradual change"): 0.3 gives a heading time constant of about 6.7 s, slow against the '
+        "LLC (0.1 s) and fast against a bubble transit (10-30 s).",
+    )
+    dt: float = field(
+        0.01, gt=0, unit="s", doc="Fixed RK4 step of the plant; divides ``dTl`` and ``dTh``."
+    )
+    hlc_iterations: int = field(
+        8,
+        integer=True,
+        ge=1,
+        doc="Unrolled Newton iterations of the HLC (2 unknowns); the text reports about 6.",
+    )
+    llc_iterations: int = field(
+        10,
+        integer=True,
+        ge=1,
+        doc="Unrolled Levenberg-Marquardt iterations of the LLC (4 unknowns); the text reports "
+        "about 6.",
+    )
+    llc_thrust_weight: float = field(
+        1e-3,
+        unit="N m / N",
+        doc="Weight of ``Tm - Tm_hlc`` in the LLC's least squares. Small, so the torque "
+        "equations win whenever they cannot be met at the HLC's ``Tm`` (\"raise ``Tm`` only when "
+        'it must", Remark 5.5); where they can, the minimiser keeps ``Tm = Tm_hlc`` exactly.',
+    )
+    llc_damping: float = field(
+        1e-9, unit="(N m)^2", doc="Levenberg-Marquardt damping ``mu`` added to ``J^T J``."
+    )
 
     def __post_init__(self) -> None:
-        positive = ("kr", "k_w", "Rb", "kv", "kt", "dTl", "dTh", "dt", "k_phi")
-        for name in positive:
-            value = float(getattr(self, name))
-            if not (math.isfinite(value) and value > 0.0):
-                raise InvalidParameterError(f"{name} must be finite and > 0, got {shown(value)}.")
-        if not 0.0 < self.lambda_u <= 1.0:
-            raise InvalidParameterError(f"lambda_u must lie in (0, 1], got {shown(self.lambda_u)}.")
-        if not 0.0 < self.beta_h < 1.0:
-            raise InvalidParameterError(f"beta_h must lie in (0, 1), got {shown(self.beta_h)}.")
-        if not 0.0 < self.delta_sq <= 1.0:
-            raise InvalidParameterError(f"delta_sq must lie in (0, 1], got {shown(self.delta_sq)}.")
-        for name in ("hlc_iterations", "llc_iterations"):
-            if int(getattr(self, name)) < 1:
-                raise InvalidParameterError(f"{name} must be >= 1.")
+        check_fields(self, InvalidParameterError)
+        # across fields: the sample periods are whole multiples of each other
         for name, period in (("dTl", self.dTl), ("dTh", self.dTh)):
             ratio = period / self.dt
             if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:

@@ -46,7 +46,8 @@ from switchpot.control import (
     unicycle_bubble_potential,
     unicycle_kinematic_law,
 )
-from switchpot.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError
+from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
@@ -66,35 +67,32 @@ FloatArray = NDArray[np.float64]
 
 @dataclasses.dataclass(frozen=True)
 class KinematicSettings:
-    """Speed limits of the kinematic unicycle (3.29).
+    """Speed limits of the kinematic unicycle (3.29); each field's unit, bound and meaning are
+    declared with it."""
 
-    Attributes
-    ----------
-    v_max : float
-        ``v_m`` [m/s]. Default 0.12 m/s, about the dynamic robot's kinetic-energy limit
-        (0.122 m/s for Table 3.1, Sec. 3.5.2).
-    w_max : float
-        ``w_m`` [rad/s]. Default 0.8 rad/s (46 deg/s; the energy limit is 48 deg/s).
-    eps_max : float
-        Largest ``rho / R`` over which the suprema ``v_s, w_s`` are taken (0.99, Table 3.2);
-        feasibility keeps the robot inside it.
-    """
-
-    v_max: float = 0.12
-    w_max: float = 0.8
-    eps_max: float = 0.99
+    v_max: float = field(
+        0.12,
+        gt=0,
+        unit="m/s",
+        doc="``v_m``. Default 0.12 m/s, about the dynamic robot's kinetic-energy limit (0.122 m/s "
+        "for Table 3.1, Sec. 3.5.2).",
+    )
+    w_max: float = field(
+        0.8,
+        gt=0,
+        unit="rad/s",
+        doc="``w_m``. Default 0.8 rad/s (46 deg/s; the energy limit is 48 deg/s).",
+    )
+    eps_max: float = field(
+        0.99,
+        gt=0,
+        lt=1,
+        doc="Largest ``rho / R`` over which the suprema ``v_s, w_s`` are taken (0.99, Table "
+        "3.2); feasibility keeps the robot inside it.",
+    )
 
     def __post_init__(self) -> None:
-        for name in ("v_max", "w_max"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(
-                    f"KinematicSettings.{name} = {shown(value)} must be > 0."
-                )
-        if not 0 < self.eps_max < 1:
-            raise InvalidParameterError(
-                f"KinematicSettings.eps_max = {shown(self.eps_max)} must lie in (0, 1)."
-            )
+        check_fields(self, InvalidParameterError)
 
     @property
     def U_cap(self) -> float:

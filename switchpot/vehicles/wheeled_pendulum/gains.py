@@ -25,6 +25,7 @@ from switchpot.errors import (
     PitchLimitError,
     shown,
 )
+from switchpot.fields import check_fields, field
 
 __all__ = [
     "BUBBLE_GAINS",
@@ -99,63 +100,29 @@ class LowerLevelGains:
     Table 4.1 is garbled (SPEC 5); ``ka = 1000`` and ``kq = 100`` are kept, the dampings are
     raised so that both loops are critically or over-damped with sub-second settling: pitch
     poles ``-20, -50`` 1/s (2 % settling in about 0.25 s), heading poles ``-10, -10`` 1/s
-    (about 0.6 s).
-
-    Attributes
-    ----------
-    kq : float
-        Heading stiffness [1/s^2].
-    kqv : float
-        Heading damping [1/s], ``>= 2 sqrt(kq)``.
-    ka : float
-        Pitch stiffness [1/s^2].
-    kav : float
-        Pitch damping [1/s], ``>= 2 sqrt(ka)`` (non-negative impulse response).
+    (about 0.6 s). Each field's unit, bound and meaning are declared with it.
     """
 
-    kq: float = 100.0
-    kqv: float = 20.0
-    ka: float = 1000.0
-    kav: float = 70.0
+    kq: float = field(100.0, gt=0, unit="1/s^2", doc="Heading stiffness.")
+    kqv: float = field(20.0, gt=0, unit="1/s", doc="Heading damping, ``>= 2 sqrt(kq)``.")
+    ka: float = field(1000.0, gt=0, unit="1/s^2", doc="Pitch stiffness.")
+    kav: float = field(
+        70.0,
+        gt=0,
+        unit="1/s",
+        doc="Pitch damping, ``>= 2 sqrt(ka)`` (non-negative impulse response).",
+    )
 
     def __post_init__(self) -> None:
-        _check_gains(self, positive=("kq", "kqv", "ka", "kav"))
-        # both loops critically or over-damped, as documented: the pitch bound of the package
-        # docstring needs the pitch loop's impulse response to be non-negative
+        check_fields(self, PendulumControlError)
+        # across fields: both loops critically or over-damped, as documented; the pitch bound of
+        # the package docstring needs the pitch loop's impulse response to be non-negative
         for damping, stiffness in (("kqv", "kq"), ("kav", "ka")):
             d, k = getattr(self, damping), getattr(self, stiffness)
             if d < 2.0 * math.sqrt(k) * (1.0 - 1e-12):
                 raise PendulumControlError(
                     f"LowerLevelGains.{damping} = {shown(d)} must be >= 2 sqrt({stiffness}) = "
                     f"{2.0 * math.sqrt(k):.6g} 1/s (critically or over-damped)."
-                )
-
-
-def _check_gains(
-    gains: object,
-    *,
-    positive: tuple[str, ...] = (),
-    nonnegative: tuple[str, ...] = (),
-    unit: tuple[str, ...] = (),
-) -> None:
-    """Raise :class:`PendulumControlError` unless each named field of ``gains`` is a finite
-    number, ``> 0`` (``positive``), ``>= 0`` (``nonnegative``) or in ``(0, 1]`` (``unit``)."""
-    name = type(gains).__name__
-    for group, ok, what in (
-        (positive, lambda v: v > 0, "> 0"),
-        (nonnegative, lambda v: v >= 0, ">= 0"),
-        (unit, lambda v: 0 < v <= 1, "in (0, 1]"),
-    ):
-        for field in group:
-            value = getattr(gains, field)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-                or not ok(value)
-            ):
-                raise PendulumControlError(
-                    f"{name}.{field} = {shown(value)} must be finite and {what}."
                 )
 
 
@@ -206,91 +173,106 @@ class VelocityGains:
 class PositionGains:
     """Gains and thresholds of the position controller (4.61)-(4.78) and its terminal phase.
 
-    Attributes
-    ----------
-    sigma : float
-        ``sigma > 1`` of (4.73).
-    zeta_v : float
-        Forward damping as a ratio: ``kv = 2 zeta_v sqrt(2 kSigma / (sigma + 1))`` [1/s]
-        (critical for the radial motion at ``xi = 1``); reduced when infeasible.
-    zeta_w : float
-        Yaw damping as a ratio: ``kw = 2 zeta_w sqrt(heading_stiffness + kSigma rho^2 /
-        (c (sigma+1)^2)) + kw_floor`` [1/s].
-    kw_floor : float
-        Minimum yaw damping [1/s].
-    yaw_weight : float
-        ``c`` of ``V = V_Sigma + v^2/2 + c thetadot^2/2`` [m^2/rad^2] (1 in the text).
-    heading_stiffness : float
-        ``gamma / c`` of the bubbles' heading term [1/s^2] (0: the text's (4.73) alone).
-    alpha_margin : float
-        ``alpha_max = alpha_margin * alpha_m`` bounds the reference pitch, in ``(0, 1]``.
-    k_sigma_max : float
-        Cap on ``kSigma`` [1/s^2]: keeps ``kv`` (and the higher level) well below the pitch zero
-        (design choice 7).
-    k_sigma_safety : float
-        ``kSigma`` is this fraction of the largest certified value, in ``(0, 1]``.
-    tracking_rate : float
-        Rate [1/s] at which ``alpha_r`` follows the higher level's solution.
-    eps : float
-        Gate width [rad/s]: the higher level acts with weight ``exp(-(alphadot/eps)^2)``.
-    terminal_radius : float
-        Start the terminal manoeuvre within this distance of the final target [m].
-    k_hold : float
-        Position hold stiffness of the terminal manoeuvre [1/s^2].
-    c_hold : float
-        Position hold damping of the terminal manoeuvre [1/s].
-    rotate_radius : float
-        Start the final rotation once ``rho`` is below this [m] ...
-    rotate_speed : float
-        ... and ``|v|`` below this [m/s] (and ``|thetadot|``, ``|alphadot|`` below 0.01).
-    turn_error_max : float
-        Smooth saturation of the heading error in terminal turns [rad]; the turn rate is then
-        at most ``kq turn_error_max / kqv``.
-    heading_tolerance : float
-        The run is done when the heading error is below this [rad] (and the speeds are small).
-    lower : LowerLevelGains
-        Lower-level gains.
+    Each field's unit, bound and meaning are declared with it.
     """
 
-    sigma: float = 2.0
-    zeta_v: float = 1.0
-    zeta_w: float = 1.0
-    kw_floor: float = 0.05
-    yaw_weight: float = 1.0
-    heading_stiffness: float = 0.0
-    alpha_margin: float = 0.8
-    k_sigma_max: float = 1.0
-    k_sigma_safety: float = 0.9
-    tracking_rate: float = 8.0
-    eps: float = 0.2
-    terminal_radius: float = 0.25
-    k_hold: float = 0.4
-    c_hold: float = 1.3
-    rotate_radius: float = 0.004
-    rotate_speed: float = 0.01
-    turn_error_max: float = 0.15
-    heading_tolerance: float = math.radians(0.5)
-    lower: LowerLevelGains = LowerLevelGains()
+    sigma: float = field(2.0, gt=1, doc="``sigma > 1`` of (4.73).", why="the potential (4.73)")
+    zeta_v: float = field(
+        1.0,
+        ge=0,
+        doc="Forward damping as a ratio: ``kv = 2 zeta_v sqrt(2 kSigma / (sigma + 1))`` [1/s] "
+        "(critical for the radial motion at ``xi = 1``); reduced when infeasible.",
+    )
+    zeta_w: float = field(
+        1.0,
+        ge=0,
+        doc="Yaw damping as a ratio: ``kw = 2 zeta_w sqrt(heading_stiffness + kSigma rho^2 / "
+        "(c (sigma+1)^2)) + kw_floor`` [1/s].",
+    )
+    kw_floor: float = field(0.05, ge=0, unit="1/s", doc="Minimum yaw damping.")
+    yaw_weight: float = field(
+        1.0,
+        gt=0,
+        unit="m^2/rad^2",
+        doc="``c`` of ``V = V_Sigma + v^2/2 + c thetadot^2/2`` (1 in the text).",
+    )
+    heading_stiffness: float = field(
+        0.0,
+        ge=0,
+        unit="1/s^2",
+        doc="``gamma / c`` of the bubbles' heading term (0: the text's (4.73) alone).",
+    )
+    alpha_margin: float = field(
+        0.8,
+        gt=0,
+        le=1,
+        doc="``alpha_max = alpha_margin * alpha_m`` bounds the reference pitch.",
+    )
+    k_sigma_max: float = field(
+        1.0,
+        gt=0,
+        unit="1/s^2",
+        doc="Cap on ``kSigma``: keeps ``kv`` (and the higher level) well below the pitch zero "
+        "(design choice 7).",
+    )
+    k_sigma_safety: float = field(
+        0.9,
+        gt=0,
+        le=1,
+        doc="``kSigma`` is this fraction of the largest certified value.",
+    )
+    tracking_rate: float = field(
+        8.0,
+        gt=0,
+        unit="1/s",
+        doc="Rate at which ``alpha_r`` follows the higher level's solution.",
+    )
+    eps: float = field(
+        0.2,
+        gt=0,
+        unit="rad/s",
+        doc="Gate width: the higher level acts with weight ``exp(-(alphadot/eps)^2)``.",
+    )
+    terminal_radius: float = field(
+        0.25,
+        gt=0,
+        unit="m",
+        doc="Start the terminal manoeuvre within this distance of the final target.",
+    )
+    k_hold: float = field(
+        0.4, gt=0, unit="1/s^2", doc="Position hold stiffness of the terminal manoeuvre."
+    )
+    c_hold: float = field(
+        1.3, gt=0, unit="1/s", doc="Position hold damping of the terminal manoeuvre."
+    )
+    rotate_radius: float = field(
+        0.004, gt=0, unit="m", doc="Start the final rotation once ``rho`` is below this ..."
+    )
+    rotate_speed: float = field(
+        0.01,
+        gt=0,
+        unit="m/s",
+        doc="... and ``|v|`` below this (and ``|thetadot|``, ``|alphadot|`` below 0.01).",
+    )
+    turn_error_max: float = field(
+        0.15,
+        gt=0,
+        unit="rad",
+        doc="Smooth saturation of the heading error in terminal turns; the turn rate is then "
+        "at most ``kq turn_error_max / kqv``.",
+    )
+    heading_tolerance: float = field(
+        math.radians(0.5),
+        gt=0,
+        unit="rad",
+        doc="The run is done when the heading error is below this (and the speeds are small).",
+    )
+    lower: LowerLevelGains = field(
+        LowerLevelGains(), kind=LowerLevelGains, doc="Lower-level gains."
+    )
 
     def __post_init__(self) -> None:
-        _check_gains(
-            self,
-            positive=(
-                "sigma", "yaw_weight", "k_sigma_max", "tracking_rate", "eps", "terminal_radius",
-                "k_hold", "c_hold", "rotate_radius", "rotate_speed", "turn_error_max",
-                "heading_tolerance",
-            ),
-            nonnegative=("zeta_v", "zeta_w", "kw_floor", "heading_stiffness"),
-            unit=("alpha_margin", "k_sigma_safety"),
-        )  # fmt: skip
-        if not self.sigma > 1.0:  # also refuses nan
-            raise PendulumControlError(
-                f"PositionGains.sigma = {shown(self.sigma)} must be > 1 (the potential (4.73))."
-            )
-        if not isinstance(self.lower, LowerLevelGains):
-            raise PendulumControlError(
-                f"PositionGains.lower = {shown(self.lower)}: give a LowerLevelGains."
-            )
+        check_fields(self, PendulumControlError)
 
     @property
     def gamma(self) -> float:

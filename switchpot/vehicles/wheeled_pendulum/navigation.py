@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 import time
 from typing import Any
 
 import numpy as np
 
-from switchpot.errors import InfeasibleGainError, InvalidParameterError, shown
+from switchpot.errors import InfeasibleGainError, InvalidParameterError, PitchLimitError, shown
+from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import BubbleChain
@@ -27,7 +27,6 @@ from switchpot.vehicles.wheeled_pendulum.control import APPROACH, POSITION_MONIT
 from switchpot.vehicles.wheeled_pendulum.gains import (
     BUBBLE_GAINS,
     PositionGains,
-    check_pitch_limit,
 )
 from switchpot.vehicles.wheeled_pendulum.simulation import (
     DEFAULT_DT,
@@ -308,84 +307,77 @@ class CrossingSettings:
     crosses it; the defaults are ``iwp-maze``'s.
 
     Every field but the ``plan_*`` ones is the keyword argument of the same name of
-    :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain` (see there).
-
-    Attributes
-    ----------
-    alpha_m : float
-        Pitch limit [rad], in ``(0, pi/2)`` (20 deg).
-    robot_radius : float
-        Radius of the disc bounding the robot [m]: the plan is made for it and the clearance of
-        the robot's centre must stay above it (:data:`MAZE_ROBOT_RADIUS`).
-    heading0 : float or None
-        Initial heading [rad]; ``None``: the plan's initial direction.
-    duration : float
-        Maximum simulated time [s].
-    dt, decision_period : float
-        RK4 step and higher-level sample time [s].
-    containment : float
-        Fraction of each bubble's free radius used, in ``(0, 1]``.
-    lookahead, spacing, tangent_window : float
-        How far ahead along the plan a switch may go, the spacing of the candidate centres and
-        the window of the plan's direction [m].
-    radius_cap : float or None
-        Upper bound on bubble radii [m], above ``robot_radius``.
-    goal_tolerance : float
-        Distance to the goal at which the run ends, at rest [m].
-    centre_path : bool
-        Propose bubble centres along the plan pulled to the middle of the free space.
-    plan_samples : int or None
-        Boundary samples per bubble of the planner (Alg. 1.2.1); ``None``: its default.
-    plan_seed : int
-        Seed of the planner's sampling.
+    :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain` (see there). Each field's
+    unit, bound and meaning are declared with it.
     """
 
-    alpha_m: float = math.radians(20.0)
-    robot_radius: float = MAZE_ROBOT_RADIUS
-    heading0: float | None = None
-    duration: float = 300.0
-    dt: float = DEFAULT_DT
-    decision_period: float = 0.1
-    containment: float = 0.9
-    lookahead: float = 1.0
-    radius_cap: float | None = 1.0
-    spacing: float = 0.02
-    tangent_window: float = 0.3
-    goal_tolerance: float = 0.01
-    centre_path: bool = True
-    plan_samples: int | None = None
-    plan_seed: int = 0
+    alpha_m: float = field(
+        math.radians(20.0),
+        gt=0,
+        lt=math.pi / 2,
+        unit="rad",
+        error=PitchLimitError,
+        doc="Pitch limit (20 deg).",
+        why="at |alpha| = pi/2 the body is horizontal and the pitch no longer controls the "
+        "acceleration",
+    )
+    robot_radius: float = field(
+        MAZE_ROBOT_RADIUS,
+        gt=0,
+        unit="m",
+        doc="Radius of the disc bounding the robot: the plan is made for it and the clearance of "
+        "the robot's centre must stay above it (:data:`MAZE_ROBOT_RADIUS`).",
+    )
+    heading0: float | None = field(
+        None, unit="rad", doc="Initial heading; ``None``: the plan's initial direction."
+    )
+    duration: float = field(300.0, gt=0, unit="s", doc="Maximum simulated time.")
+    dt: float = field(DEFAULT_DT, gt=0, unit="s", doc="RK4 step.")
+    decision_period: float = field(
+        0.1, gt=0, unit="s", doc="Higher-level sample time, ``>= dt``."
+    )
+    containment: float = field(
+        0.9, gt=0, le=1, doc="Fraction of each bubble's free radius used."
+    )
+    lookahead: float = field(
+        1.0, gt=0, unit="m", doc="How far ahead along the plan a switch may go."
+    )
+    radius_cap: float | None = field(
+        1.0, optional=True, unit="m", doc="Upper bound on bubble radii, above ``robot_radius``."
+    )
+    spacing: float = field(0.02, gt=0, unit="m", doc="Spacing of the candidate centres.")
+    tangent_window: float = field(
+        0.3, gt=0, unit="m", doc="Window of the plan's direction."
+    )
+    goal_tolerance: float = field(
+        0.01, gt=0, unit="m", doc="Distance to the goal at which the run ends, at rest."
+    )
+    centre_path: bool = field(
+        True,
+        flag=True,
+        doc="Propose bubble centres along the plan pulled to the middle of the free space.",
+    )
+    plan_samples: int | None = field(
+        None,
+        integer=True,
+        ge=3,
+        doc="Boundary samples per bubble of the planner (Alg. 1.2.1); ``None``: its default.",
+    )
+    plan_seed: int = field(0, integer=True, ge=0, doc="Seed of the planner's sampling.")
 
     def __post_init__(self) -> None:
-        check_pitch_limit(self.alpha_m)
-        positive = (
-            "robot_radius", "duration", "dt", "decision_period", "lookahead", "spacing",
-            "tangent_window", "goal_tolerance",
-        )  # fmt: skip
-        for name in positive:
-            _check_number(self, name, lambda v: v > 0, "> 0")
-        _check_number(self, "containment", lambda v: 0 < v <= 1, "in (0, 1]")
-        if self.heading0 is not None:
-            _check_number(self, "heading0", lambda v: True, "finite")
-        if self.radius_cap is not None:
-            _check_number(self, "radius_cap", lambda v: v > self.robot_radius, "> robot_radius [m]")
+        check_fields(self, InvalidParameterError)
+        # across fields
+        if self.radius_cap is not None and not self.radius_cap > self.robot_radius:
+            raise InvalidParameterError(
+                f"CrossingSettings.radius_cap = {shown(self.radius_cap)} must be > robot_radius "
+                "[m]."
+            )
         if self.decision_period < self.dt:
             raise InvalidParameterError(
                 f"CrossingSettings.decision_period = {shown(self.decision_period)} s is shorter "
                 f"than the RK4 step dt = {shown(self.dt)} s."
             )
-        if not isinstance(self.centre_path, bool):
-            raise InvalidParameterError(
-                f"CrossingSettings.centre_path = {shown(self.centre_path)}: give True or False."
-            )
-        for name, low in (("plan_samples", 3), ("plan_seed", 0)):
-            value = getattr(self, name)
-            if value is None and name == "plan_samples":
-                continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-                raise InvalidParameterError(
-                    f"CrossingSettings.{name} = {shown(value)} must be a whole number >= {low}."
-                )
 
     def simulation(self) -> dict[str, Any]:
         """Keyword arguments of :func:`~switchpot.vehicles.wheeled_pendulum.simulate_bubble_chain`.
@@ -398,13 +390,3 @@ class CrossingSettings:
         del out["plan_samples"], out["plan_seed"]
         return out
 
-
-def _check_number(settings: CrossingSettings, name: str, ok, what: str) -> None:
-    value = getattr(settings, name)
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, numbers.Real)
-        or not math.isfinite(value)
-        or not ok(value)
-    ):
-        raise InvalidParameterError(f"CrossingSettings.{name} = {shown(value)} must be {what}.")

@@ -6,21 +6,17 @@ range sensors (:class:`SensorRing`: 16 rays from the robot's rim, computed by th
 caster :func:`cast_rays` against the true scene). Hits that the known map does not explain become
 obstacles (:func:`sensed_obstacles`). Apart from the loop because it is pure geometry on a
 :class:`~switchpot.geometry.Scene`: it knows nothing of controllers, plants or bubbles.
-:func:`_whole`, the whole-number check of every settings class of the loop, lives here because
-:class:`SensorRing` is the lowest of them.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from switchpot.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError
+from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
 from switchpot.potentials import wrap_angle
 
@@ -33,26 +29,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-
-
-# -- whole numbers (the settings classes of the loop) ---------------------------------------------
-def _whole(value: Any, what: str, minimum: int, maximum: int | None = None) -> int:
-    """``value`` as an int >= ``minimum``, or an :class:`InvalidParameterError` saying so (a
-    float is accepted only when it is integral: ``int(2.5)`` would silently truncate, ``int(nan)``
-    and ``int(inf)`` would raise ``ValueError`` / ``OverflowError``)."""
-    ok = (
-        isinstance(value, numbers.Real)
-        and not isinstance(value, bool)
-        and math.isfinite(value)
-        and value == int(value)
-    )
-    if not ok or int(value) < minimum or (maximum is not None and int(value) > maximum):
-        upto = f" and <= {maximum}" if maximum is not None else ""
-        raise InvalidParameterError(
-            f"{what} = {shown(value)} must be a whole number >= {minimum}{upto}."
-        )
-    return int(value)
-
 
 
 # -- ray casting ----------------------------------------------------------------------------------
@@ -206,24 +182,26 @@ class Scan:
 class SensorRing:
     """A ring of range sensors on the robot's periphery (16 IR sensors on the Magellan Pro).
 
-    Attributes
-    ----------
-    rays : int
-        Number of sensors, equally spaced in angle from the heading.
-    range : float
-        Range from the robot's rim [m]. The default, 0.6 m, reaches 0.8 m from the centre,
-        beyond the farthest point ``xi_m + Ro = 0.55 m`` a new bubble can cover.
+    Each field's unit, bound and meaning are declared with it.
     """
 
-    rays: int = 16
-    range: float = 0.6
+    rays: int = field(
+        16,
+        integer=True,
+        ge=3,
+        le=10_000,
+        doc="Number of sensors, equally spaced in angle from the heading.",
+    )
+    range: float = field(
+        0.6,
+        gt=0,
+        unit="m",
+        doc="Range from the robot's rim. The default, 0.6 m, reaches 0.8 m from the centre, "
+        "beyond the farthest point ``xi_m + Ro = 0.55 m`` a new bubble can cover.",
+    )
 
     def __post_init__(self) -> None:
-        _whole(self.rays, "SensorRing.rays", 3, 10_000)
-        if isinstance(self.range, bool) or not isinstance(self.range, numbers.Real):
-            raise InvalidParameterError(f"SensorRing.range = {shown(self.range)} is not a number.")
-        if not (math.isfinite(self.range) and self.range > 0):
-            raise InvalidParameterError(f"SensorRing.range = {shown(self.range)} must be > 0 [m].")
+        check_fields(self, InvalidParameterError)
 
     def scan(self, pose: ArrayLike, robot_radius: float, scene: Scene) -> Scan:
         """Read the ring at ``pose`` against the true ``scene``.

@@ -3,23 +3,24 @@
 what each does is in :mod:`switchpot.vehicles.unicycle.experiment`) and one robot's job
 (:class:`RobotTask`).
 
-Frozen dataclasses that check their own fields; apart from the loop because the scenario files
-(:mod:`switchpot.scenario`) build them without compiling or running anything.
+Frozen dataclasses that check their own fields (declared with :func:`switchpot.fields.field`);
+apart from the loop because the scenario files (:mod:`switchpot.scenario`) build them without
+compiling or running anything.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections.abc import Mapping
 from typing import Literal
 
 import numpy as np
 
 from switchpot.errors import InvalidParameterError, shown
+from switchpot.fields import check_fields, field
 from switchpot.switching import NavigationSettings
-from switchpot.vehicles.unicycle.experiment.sensing import SensorRing, _whole
+from switchpot.vehicles.unicycle.experiment.sensing import SensorRing
 
 __all__ = ["ExperimentSettings", "Faults", "InjectedObstacle", "RobotTask"]
 
@@ -34,85 +35,76 @@ class InjectedObstacle:
     radius + s / 2) w`` with ``w = (c - b) / s``: it does not touch the current bubble (the robot,
     contained in it, cannot already overlap it) and reaches ``s / 2`` deep into the next one.
     With a zero step it goes ``1 cm`` beyond the current bubble along the measured heading.
-    Only the sensor ring can see it; collisions with it count from the moment it appears.
-
-    Attributes
-    ----------
-    time : float
-        Earliest appearance [s], >= 0.
-    radius : float
-        [m], > 0.
-    robot : int
-        Index (in the task list) of the robot whose next bubble it lands in.
+    Only the sensor ring can see it; collisions with it count from the moment it appears. Each
+    field's unit, bound and meaning are declared with it.
     """
 
-    time: float
-    radius: float = 0.1
-    robot: int = 0
+    time: float = field(ge=0, unit="s", doc="Earliest appearance.")
+    radius: float = field(0.1, gt=0, unit="m", doc="Radius of the circle.")
+    robot: int = field(
+        0,
+        integer=True,
+        ge=0,
+        doc="Index (in the task list) of the robot whose next bubble it lands in.",
+    )
 
     def __post_init__(self) -> None:
-        for name in ("time", "radius"):
-            value = getattr(self, name)
-            if not isinstance(value, numbers.Real) or isinstance(value, bool):
-                raise InvalidParameterError(
-                    f"InjectedObstacle.{name} = {shown(value)} is not a number."
-                )
-        if not (math.isfinite(self.time) and self.time >= 0):
-            raise InvalidParameterError(
-                f"InjectedObstacle.time = {shown(self.time)} must be >= 0 s."
-            )
-        if not (math.isfinite(self.radius) and self.radius > 0):
-            raise InvalidParameterError(
-                f"InjectedObstacle.radius = {shown(self.radius)} must be > 0 m."
-            )
-        _whole(self.robot, "InjectedObstacle.robot", 0)
+        check_fields(self, InvalidParameterError)
 
 
 @dataclasses.dataclass(frozen=True)
 class Faults:
-    """Faults injected into the Sec. 3.6 loop; the defaults inject none.
+    """Faults injected into the Sec. 3.6 loop; the defaults inject none. Each field's unit, bound
+    and meaning are declared with it."""
 
-    Attributes
-    ----------
-    position_noise : float
-        Standard deviation of the measured ``x`` and ``y`` (each) [m].
-    heading_noise : float
-        Standard deviation of the measured ``theta`` [rad].
-    seed : int
-        Seed of the noise generator (one generator per run: same seed, same noise).
-    plant_parameters : mapping of str to float
-        Parameters of the physical robot that differ from the controller's model (e.g.
-        ``{"m": 1.05 * 18.2, "Iz": 1.05 * 0.39375}``); makes the plant the dynamic unicycle of
-        :func:`dynamic_speed_loop_plant`. Stored as sorted ``(name, value)`` pairs.
-    torque_limit : float or None
-        The plant's actuators clip ``|tau|_2`` here [N m] (dynamic plant); ``None``: no limit.
-    setpoint_limits : tuple of float or None
-        ``(v_lim, w_lim)``: the plant clips ``|v_sp|`` [m/s] and ``|thetadot_sp|`` [rad/s] there.
-    setpoint_delay : int
-        Samples by which each set-point reaches the plant late (zero speeds before the first).
-    obstacle : InjectedObstacle or None
-    """
-
-    position_noise: float = 0.0
-    heading_noise: float = 0.0
-    seed: int = 0
-    plant_parameters: Mapping[str, float] | tuple[tuple[str, float], ...] = ()
-    torque_limit: float | None = None
-    setpoint_limits: tuple[float, float] | None = None
-    setpoint_delay: int = 0
-    obstacle: InjectedObstacle | None = None
+    position_noise: float = field(
+        0.0, ge=0, unit="m", doc="Standard deviation of the measured ``x`` and ``y`` (each)."
+    )
+    heading_noise: float = field(
+        0.0, ge=0, unit="rad", doc="Standard deviation of the measured ``theta``."
+    )
+    seed: int = field(
+        0,
+        integer=True,
+        ge=0,
+        doc="Seed of the noise generator (one generator per run: same seed, same noise).",
+    )
+    plant_parameters: Mapping[str, float] | tuple[tuple[str, float], ...] = field(
+        (),
+        checked=False,
+        doc="Parameters of the physical robot that differ from the controller's model (e.g. "
+        '``{"m": 1.05 * 18.2, "Iz": 1.05 * 0.39375}``), each finite and > 0; makes the '
+        "plant the dynamic unicycle of :func:`dynamic_speed_loop_plant`. Stored as sorted "
+        "``(name, value)`` pairs.",
+    )
+    torque_limit: float | None = field(
+        None,
+        gt=0,
+        unit="N m",
+        doc="The plant's actuators clip ``|tau|_2`` here (dynamic plant); ``None``: no limit.",
+    )
+    setpoint_limits: tuple[float, float] | None = field(
+        None,
+        checked=False,
+        unit="m/s, rad/s",
+        doc="``(v_lim, w_lim)``, both finite and > 0: the plant clips ``|v_sp|`` and "
+        "``|thetadot_sp|`` there.",
+    )
+    setpoint_delay: int = field(
+        0,
+        integer=True,
+        ge=0,
+        doc="Samples by which each set-point reaches the plant late (zero speeds before the "
+        "first).",
+    )
+    obstacle: InjectedObstacle | None = field(
+        None, kind=InjectedObstacle, doc="A circle that appears during the run."
+    )
 
     def __post_init__(self) -> None:
-        for name in ("position_noise", "heading_noise"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InvalidParameterError(f"Faults.{name} = {shown(value)} is not a number.")
-            if not (math.isfinite(value) and value >= 0):
-                raise InvalidParameterError(
-                    f"Faults.{name} = {shown(value)} must be finite and >= 0."
-                )
-        _whole(self.seed, "Faults.seed", 0)
-        _whole(self.setpoint_delay, "Faults.setpoint_delay", 0)
+        check_fields(self, InvalidParameterError)
+        # plant_parameters and setpoint_limits are converted (sorted pairs, a float pair), not
+        # only bounded: checked here
         raw = self.plant_parameters
         try:
             pairs = list(raw.items() if isinstance(raw, Mapping) else raw)
@@ -129,16 +121,6 @@ class Faults:
                     f"Faults.plant_parameters[{shown(k)}] = {shown(v)} must be finite and > 0."
                 )
         object.__setattr__(self, "plant_parameters", items)
-        if self.torque_limit is not None:
-            t = self.torque_limit
-            if (
-                isinstance(t, bool)
-                or not isinstance(t, numbers.Real)
-                or not (math.isfinite(t) and t > 0)
-            ):
-                raise InvalidParameterError(
-                    f"Faults.torque_limit = {shown(t)} must be finite and > 0."
-                )
         if self.setpoint_limits is not None:
             try:
                 if isinstance(self.setpoint_limits, str | bytes):
@@ -152,10 +134,6 @@ class Faults:
                     "w_lim), both finite and > 0 [m/s, rad/s]."
                 )
             object.__setattr__(self, "setpoint_limits", limits)
-        if self.obstacle is not None and not isinstance(self.obstacle, InjectedObstacle):
-            raise InvalidParameterError(
-                f"Faults.obstacle = {shown(self.obstacle)} must be an InjectedObstacle or None."
-            )
 
     @property
     def noisy(self) -> bool:
@@ -202,147 +180,131 @@ class Faults:
 
 @dataclasses.dataclass(frozen=True)
 class ExperimentSettings:
-    """Timing, plant, sensing and search settings of the Sec. 3.6 loop.
+    """Timing, plant, sensing and search settings of the Sec. 3.6 loop. Each field's unit, bound
+    and meaning are declared with it; ``dt``, ``kp_fraction``, ``directions``,
+    ``radial_steps``, ``settle_speed`` and ``settle_heading`` are bounded by
+    :class:`switchpot.switching.NavigationSettings` (:meth:`navigation`)."""
 
-    Attributes
-    ----------
-    sample_period : float
-        Set-point period [s] (0.075 s in Sec. 3.6).
-    decision_period : float
-        Bubble-creation period [s] (0.15 s), a whole number of sample periods.
-    dt : float
-        Onboard RK4 step [s]; a whole number of steps per sample.
-    plant_steps : int
-        RK4 steps of the plant per sample (also the resolution of the collision checks).
-    speed_time_constant : float
-        ``T`` of the plant's speed loop [s]; 0 is exact set-point following.
-    t_max : float
-        Give up after this much simulated time [s].
-    sensor : SensorRing
-    hit_radius : float
-        Radius of the disc put at each unexplained hit [m].
-    explained_tolerance : float
-        A hit this close to a known obstacle is that obstacle [m].
-    join_distance : float
-        Hits of neighbouring rays closer than this are joined by a segment [m] (default
-        ``0.4 m ~ 2 Ri``: a gap the robot could not pass anyway).
-    memory : float
-        Hits of the last ``memory`` seconds stay obstacles [s] (0: the current scan only).
-    containment_margin : float
-        ``CheckDynamicFeasibility`` keeps ``V0 <= (1 - margin) Kp`` (see
-        :meth:`Experiment.check_feasibility`), room for the jumps of ``V`` at the samples.
-    bubble_axis : {"target", "step"}
-        X axis of new travelling bubbles, see :meth:`switchpot.switching.UnicycleNavigator.decide`.
-    kp_fraction, directions, radial_steps, settle_speed, settle_heading
-        As in :class:`switchpot.switching.NavigationSettings`.
-    reserve_bubbles : bool
-        Robots share their active bubbles (say by radio) and a robot switches only to a bubble
-        whose disc (radius ``R + Ri`` [m], the room its body may use) stays at least
-        ``reservation_margin`` away from the disc of every other robot's active bubble. Each
-        robot stays inside its own bubble (containment), so two robots can never touch: the
-        avoidance of Sec. 3.6, by sensing alone, is reactive and not certified (under noise two
-        robots may touch; the certificate reports it). The price is waiting: a robot whose way
-        is reserved keeps its bubble, and a deadlock lasts until ``t_max`` (goal not reached, and
-        reported so) or until ``stall_time`` stops both. Default off (the dissertation's loop).
-    reservation_margin : float
-        Gap kept between reserved discs [m] (>= 0): room for a measured pose that is off (the
-        noise) or a plant that lags, which can take a robot's body a little out of its bubble.
-        Two robots each out by less than half of it still do not touch.
-    stall_time : float
-        A robot still travelling (mode ``run``) whose measured centre has moved less than
-        ``Ri`` over the last ``stall_time`` seconds [s] is stopped as *stalled*: parked where
-        it is (zero set-points) in the bubble it has, which it keeps (it stays an obstacle, and
-        with ``reserve_bubbles`` a reservation, for the others); the other robots carry on.
-        Like :attr:`switchpot.switching.NavigationSettings.stall_time`: a deadlock of reserved
-        bubbles, or a robot held by what it senses, then ends instead of running to ``t_max``.
-        Finite and > 0; ``t_max`` or more never stops a robot early.
-    faults : Faults
-        Injected faults (default none).
-    """
-
-    sample_period: float = 0.075
-    decision_period: float = 0.15
-    dt: float = 0.015
-    plant_steps: int = 10
-    speed_time_constant: float = 0.02
-    t_max: float = 600.0
-    sensor: SensorRing = SensorRing()
-    hit_radius: float = 0.05
-    explained_tolerance: float = 0.02
-    join_distance: float = 0.4
-    memory: float = 3.0
-    kp_fraction: float = 0.95
-    directions: int = 48
-    radial_steps: int = 6
-    settle_speed: float = 1e-3
-    settle_heading: float = math.radians(1.0)
-    bubble_axis: Literal["target", "step"] = "step"
-    containment_margin: float = 0.1
-    reserve_bubbles: bool = False
-    reservation_margin: float = 0.05
-    stall_time: float = 60.0
-    faults: Faults = Faults()
+    sample_period: float = field(
+        0.075, gt=0, unit="s", doc="Set-point period (0.075 s in Sec. 3.6)."
+    )
+    decision_period: float = field(
+        0.15,
+        gt=0,
+        unit="s",
+        doc="Bubble-creation period (0.15 s), a whole number of sample periods.",
+    )
+    dt: float = field(0.015, unit="s", doc="Onboard RK4 step; a whole number of steps per sample.")
+    plant_steps: int = field(
+        10,
+        integer=True,
+        ge=1,
+        le=100_000,
+        doc="RK4 steps of the plant per sample (also the resolution of the collision checks).",
+        why="one sample of the plant is compiled into one function with its whole trajectory",
+    )
+    speed_time_constant: float = field(
+        0.02,
+        ge=0,
+        unit="s",
+        doc="``T`` of the plant's speed loop; 0 is exact set-point following.",
+        why="0 is exact set-point following",
+    )
+    t_max: float = field(600.0, gt=0, unit="s", doc="Give up after this much simulated time.")
+    sensor: SensorRing = field(SensorRing(), kind=SensorRing, doc="The range sensors.")
+    hit_radius: float = field(
+        0.05, gt=0, unit="m", doc="Radius of the disc put at each unexplained hit."
+    )
+    # finite: an infinite tolerance would explain every hit away (the sensors would be off)
+    explained_tolerance: float = field(
+        0.02, ge=0, unit="m", doc="A hit this close to a known obstacle is that obstacle."
+    )
+    join_distance: float = field(
+        0.4,
+        ge=0,
+        finite=False,
+        unit="m",
+        doc="Hits of neighbouring rays closer than this are joined by a segment (default "
+        "``0.4 m ~ 2 Ri``: a gap the robot could not pass anyway; ``inf``: join every pair).",
+    )
+    memory: float = field(
+        3.0,
+        ge=0,
+        finite=False,
+        unit="s",
+        doc="Hits of the last ``memory`` seconds stay obstacles (0: the current scan only; "
+        "``inf``: every hit).",
+    )
+    kp_fraction: float = field(0.95, doc="As in :class:`switchpot.switching.NavigationSettings`.")
+    directions: int = field(
+        48, integer=True, doc="As in :class:`switchpot.switching.NavigationSettings`."
+    )
+    radial_steps: int = field(
+        6, integer=True, doc="As in :class:`switchpot.switching.NavigationSettings`."
+    )
+    settle_speed: float = field(
+        1e-3, unit="m/s", doc="As in :class:`switchpot.switching.NavigationSettings`."
+    )
+    settle_heading: float = field(
+        math.radians(1.0),
+        unit="rad",
+        doc="As in :class:`switchpot.switching.NavigationSettings`.",
+    )
+    bubble_axis: Literal["target", "step"] = field(
+        "step",
+        choices=("target", "step"),
+        doc="X axis of new travelling bubbles, see "
+        ":meth:`switchpot.switching.UnicycleNavigator.decide`.",
+    )
+    containment_margin: float = field(
+        0.1,
+        ge=0,
+        lt=1,
+        doc="``CheckDynamicFeasibility`` keeps ``V0 <= (1 - margin) Kp`` (see "
+        ":meth:`Experiment.check_feasibility`), room for the jumps of ``V`` at the samples.",
+    )
+    reserve_bubbles: bool = field(
+        False,
+        flag=True,
+        doc="Robots share their active bubbles (say by radio) and a robot switches only to a "
+        "bubble whose disc (radius ``R + Ri`` [m], the room its body may use) stays at least "
+        "``reservation_margin`` away from the disc of every other robot's active bubble. Each "
+        "robot stays inside its own bubble (containment), so two robots can never touch: the "
+        "avoidance of Sec. 3.6, by sensing alone, is reactive and not certified (under noise two "
+        "robots may touch; the certificate reports it). The price is waiting: a robot whose way "
+        "is reserved keeps its bubble, and a deadlock lasts until ``t_max`` (goal not reached, "
+        "and reported so) or until ``stall_time`` stops both. Default off (the dissertation's "
+        "loop).",
+    )
+    reservation_margin: float = field(
+        0.05,
+        ge=0,
+        unit="m",
+        doc="Gap kept between reserved discs: room for a measured pose that is off (the noise) "
+        "or a plant that lags, which can take a robot's body a little out of its bubble. Two "
+        "robots each out by less than half of it still do not touch.",
+    )
+    stall_time: float = field(
+        60.0,
+        gt=0,
+        unit="s",
+        doc="A robot still travelling (mode ``run``) whose measured centre has moved less than "
+        "``Ri`` over the last ``stall_time`` seconds is stopped as *stalled*: parked where it is "
+        "(zero set-points) in the bubble it has, which it keeps (it stays an obstacle, and with "
+        "``reserve_bubbles`` a reservation, for the others); the other robots carry on. Like "
+        ":attr:`switchpot.switching.NavigationSettings.stall_time`: a deadlock of reserved "
+        "bubbles, or a robot held by what it senses, then ends instead of running to ``t_max``. "
+        "``t_max`` or more never stops a robot early.",
+    )
+    faults: Faults = field(Faults(), kind=Faults, doc="Injected faults (default none).")
 
     def __post_init__(self) -> None:
-        numeric = (
-            "sample_period", "decision_period", "t_max", "hit_radius", "containment_margin",
-            "explained_tolerance", "join_distance", "memory", "speed_time_constant",
-            "reservation_margin", "stall_time",
-        )  # fmt: skip
-        for name in numeric:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InvalidParameterError(
-                    f"ExperimentSettings.{name} = {shown(value)} is not a number."
-                )
-        for name in ("sample_period", "decision_period", "t_max", "hit_radius", "stall_time"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(
-                    f"ExperimentSettings.{name} = {shown(value)} must be > 0."
-                )
-        if not 0 <= self.containment_margin < 1:
-            raise InvalidParameterError("ExperimentSettings.containment_margin must be in [0, 1).")
-        if not isinstance(self.reserve_bubbles, bool):
-            raise InvalidParameterError(
-                f"ExperimentSettings.reserve_bubbles = {shown(self.reserve_bubbles)}: give True or "
-                "False."
-            )
-        if not (math.isfinite(self.reservation_margin) and self.reservation_margin >= 0):
-            raise InvalidParameterError(
-                f"ExperimentSettings.reservation_margin = {shown(self.reservation_margin)} must "
-                "be a finite distance >= 0 m."
-            )
-        for name in ("explained_tolerance", "join_distance", "memory"):
-            if not getattr(self, name) >= 0:
-                raise InvalidParameterError(f"ExperimentSettings.{name} must be >= 0.")
-        if not math.isfinite(self.explained_tolerance):
-            # an infinite tolerance would explain every hit away: the sensors would be off
-            raise InvalidParameterError("ExperimentSettings.explained_tolerance must be finite.")
-        # one sample of the plant is compiled into one function with its whole trajectory
-        _whole(self.plant_steps, "ExperimentSettings.plant_steps", 1, 100_000)
-        if not isinstance(self.sensor, SensorRing):
-            raise InvalidParameterError(
-                f"ExperimentSettings.sensor = {shown(self.sensor)}: give a SensorRing."
-            )
-        if not isinstance(self.faults, Faults):
-            raise InvalidParameterError(
-                f"ExperimentSettings.faults = {shown(self.faults)}: give a Faults."
-            )
-        if not (math.isfinite(self.speed_time_constant) and self.speed_time_constant >= 0):
-            raise InvalidParameterError(
-                f"ExperimentSettings.speed_time_constant = {shown(self.speed_time_constant)} must "
-                "be >= 0 s (0: exact set-point following)."
-            )
+        check_fields(self, InvalidParameterError)
+        # across fields
         if self.faults.dynamic_plant and not self.speed_time_constant > 0:
             raise InvalidParameterError(
                 "the dynamic plant (Faults.plant_parameters / torque_limit) needs a speed loop "
                 "with ExperimentSettings.speed_time_constant > 0 s."
-            )
-        if self.bubble_axis not in ("target", "step"):
-            raise InvalidParameterError(
-                f"ExperimentSettings.bubble_axis = {shown(self.bubble_axis)}: "
-                "choose 'target' or 'step'."
             )
         ratio = self.decision_period / self.sample_period
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
