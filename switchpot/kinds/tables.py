@@ -1,6 +1,6 @@
 """The TOML tables that several scenario kinds share: ``[map]`` (2-D and 3-D, with
-``[map.terrain]``) and the unicycle's ``start``, ``goal``, ``[vehicle]``, ``[control]`` and
-``[simulation]``.
+``[map.terrain]``: :class:`Terrain`) and the unicycle's ``start``, ``goal``, ``[vehicle]``,
+``[control]`` and ``[simulation]``.
 
 Apart from the kinds because three of them read the same tables the same way; each function
 checks its table key by key and raises a :class:`~switchpot.errors.ScenarioError`
@@ -9,19 +9,21 @@ naming the file and the dotted key.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
 from switchpot import scenario_fields as check
 from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
-from switchpot.errors import ScenarioError, SwitchpotError, shown
+from switchpot.errors import InvalidParameterError, ScenarioError, SwitchpotError, shown
+from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.switching import NavigationSettings
 
 __all__ = [
-    "TERRAIN",
+    "Terrain",
     "box_bounds",
     "map_2d",
     "map_3d",
@@ -78,36 +80,44 @@ def map_2d(source: str, key: str, raw: Any, *, bounds: bool = True) -> Scene | N
         raise ScenarioError(f"{source}: [{key}] {exc}") from exc
 
 
-#: ``[map.terrain]`` keys: (default, is whole, check, what the check says).
-TERRAIN = {
-    "cells": (8, True, lambda v: 1 <= v <= 64, "in [1, 64]"),
-    "size": (10.0, False, lambda v: v > 0, "> 0 [m]"),
-    "amplitude": (1.0, False, lambda v: v >= 0, ">= 0 [m]"),
-    "seed": (0, True, lambda v: v >= 0, ">= 0"),
-    "base": (0.0, False, lambda v: True, "finite [m]"),
-    "bumps": (5, True, lambda v: 1 <= v <= 100, "in [1, 100]"),
-}
+@dataclasses.dataclass(frozen=True)
+class Terrain:
+    """``[map.terrain]``: a smooth random height field ``z = h(x, y)`` over ``[0, size]^2``
+    (:func:`switchpot.maps.terrain_mesh`), whose triangles join the map's. Each field's unit,
+    bound and meaning are declared with it."""
+
+    cells: int = field(
+        8,
+        integer=True,
+        ge=1,
+        le=64,
+        doc="Grid cells per side; the mesh has ``2 cells^2`` triangles.",
+    )
+    size: float = field(10.0, gt=0, unit="m", doc="Side of the square footprint.")
+    amplitude: float = field(
+        1.0, ge=0, unit="m", doc="Peak-to-valley height: ``base <= z <= base + amplitude``."
+    )
+    seed: int = field(0, integer=True, ge=0, doc="Random seed.")
+    base: float = field(0.0, unit="m", doc="Lowest height.")
+    bumps: int = field(5, integer=True, ge=1, le=100, doc="Number of Gaussian hills and pits.")
+
+    def __post_init__(self) -> None:
+        check_fields(self, InvalidParameterError)
+
+    def mesh(self) -> np.ndarray:
+        """The triangles, shape ``(2 cells^2, 3, 3)`` [m]."""
+        from switchpot.maps import terrain_mesh
+
+        return terrain_mesh(
+            self.cells, self.size, self.amplitude, self.seed, base=self.base, bumps=self.bumps
+        )
 
 
 def terrain(source: str, key: str, raw: Any) -> np.ndarray:
-    from switchpot.maps import terrain_mesh
-
-    if not isinstance(raw, dict):
-        raise check.fail(source, key, f"must be a table with {', '.join(TERRAIN)}.")
-    values = {}
-    for k, v in raw.items():
-        if k not in TERRAIN:
-            raise check.fail(source, f"{key}.{k}", f"is unknown; known keys: {sorted(TERRAIN)}.")
-        _, integral, ok, what = TERRAIN[k]
-        read = check.whole if integral else check.number
-        values[k] = read(source, f"{key}.{k}", v)
-        if not ok(values[k]):
-            raise check.fail(source, f"{key}.{k}", f"must be {what}, got {shown(v)}.")
-    p = {k: values.get(k, default) for k, (default, *_) in TERRAIN.items()}
+    """The triangles of a ``[map.terrain]`` table (:class:`Terrain`)."""
+    settings = check.table(source, key, raw, Terrain, Terrain())
     try:
-        return terrain_mesh(
-            p["cells"], p["size"], p["amplitude"], p["seed"], base=p["base"], bumps=p["bumps"]
-        )
+        return settings.mesh()
     except SwitchpotError as exc:
         raise ScenarioError(f"{source}: [{key}] {exc}") from exc
 
