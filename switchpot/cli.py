@@ -137,7 +137,7 @@ def _run_builtin(name: str, out: str | None, gif: bool, sampled: bool) -> int:
 
 
 def _run_file(scenario: AnyScenario, out: str | None, gif: bool, sampled: bool) -> int:
-    """A scenario file of a kind other than navigation (see switchpot/scenario.py)."""
+    """A scenario file of a kind other than navigation (see docs/SCENARIO_FILES.md)."""
     from switchpot.runner import run_scenario
 
     out_dir = check_output_folder(out if out else Path("out") / scenario.name)
@@ -350,7 +350,7 @@ SCENARIO is a built-in name, the name of an example file shipped with switchpot
 (`switchpot examples` lists them) or the path of a TOML scenario file. Built-ins:
 {builtins}.
 A file's top-level `kind` chooses what it runs (every key is checked; the formats are in
-switchpot/scenario.py, one example per kind in `switchpot examples`):
+docs/SCENARIO_FILES.md, one example per kind in `switchpot examples`):
 
   navigation        (default) the unicycle of Ch. 3 driven by switched potentials: start,
                     goal, [map], [vehicle], [control], [simulation]

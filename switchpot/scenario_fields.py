@@ -31,6 +31,7 @@ from switchpot.errors import ScenarioError, SwitchpotError, shown
 __all__ = [
     "keys",
     "convert",
+    "describe",
     "fail",
     "is_number",
     "name",
@@ -109,11 +110,12 @@ def _optional(hint: Any) -> tuple[Any, ...] | None:
     return None
 
 
-def _describe(hint: Any) -> str:
-    """What a value of type ``hint`` looks like in TOML, for error messages."""
+def describe(hint: Any) -> str:
+    """What a value of type ``hint`` looks like in TOML, for error messages and the reference
+    (:mod:`switchpot.scenario_reference`)."""
     options = _optional(hint)
     if options is not None:
-        return " or ".join(_describe(a) for a in options)
+        return " or ".join(describe(a) for a in options)
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if hint is bool:
         return "true or false"
@@ -127,12 +129,12 @@ def _describe(hint: Any) -> str:
         return "one of " + ", ".join(repr(a) for a in args)
     if origin is tuple:
         if len(args) == 2 and args[1] is Ellipsis:
-            return f"a list of [{_describe(args[0])}, ...]"
+            return f"a list of [{describe(args[0])}, ...]"
         if all(a is float for a in args):
             return f"a list of {len(args)} numbers"
-        return "a list [" + ", ".join(_describe(a) for a in args) + "]"
+        return "a list [" + ", ".join(describe(a) for a in args) + "]"
     if origin in (dict, collections.abc.Mapping):
-        return f"a table of name = value pairs ({_describe(args[1])} each)"
+        return f"a table of name = value pairs ({describe(args[1])} each)"
     if dataclasses.is_dataclass(hint):
         return f"a table of {hint.__name__} fields"
     return repr(hint)
@@ -164,7 +166,7 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         for option in options:
             if _fits(value, option):
                 return convert(source, key, value, option, base)
-        raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+        raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if hint is bool:
         # a number for a flag (or a flag for a number) is a typo, not a value to coerce
@@ -181,12 +183,12 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         return value
     if origin is Literal:
         if not isinstance(value, str) or value not in args:
-            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+            raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
         return value
     if origin is tuple:
         variable = len(args) == 2 and args[1] is Ellipsis
         if not isinstance(value, list) or (not variable and len(value) != len(args)):
-            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+            raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
         kinds = [args[0]] * len(value) if variable else list(args)
         return tuple(
             convert(source, f"{key}[{i}]", v, t)
@@ -194,7 +196,7 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         )
     if origin in (dict, collections.abc.Mapping):
         if not isinstance(value, dict):
-            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+            raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
         return {k: convert(source, f"{key}.{k}", v, args[1]) for k, v in value.items()}
     if dataclasses.is_dataclass(hint):
         return table(source, key, value, hint, base if isinstance(base, hint) else None)

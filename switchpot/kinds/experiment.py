@@ -2,7 +2,7 @@
 or several unicycles; the built-ins ``experiment`` (Fig. 3.8) and ``multi-robot`` (Figs. 3.9,
 3.10).
 
-Its file format is in :mod:`switchpot.scenario`; the run is
+Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`); the run is
 :func:`switchpot.vehicles.unicycle.jobs.run_experiment_problem`.
 """
 
@@ -17,7 +17,7 @@ from switchpot.bounds import UnicycleControlParameters
 from switchpot.errors import shown
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind
+from switchpot.kinds.kind import Builtin, Kind, Table
 from switchpot.models.unicycle import UnicycleParameters
 
 if TYPE_CHECKING:
@@ -203,4 +203,54 @@ KIND = Kind(
         "fig3_8_experiment": _figures("experiment"),
         "fig3_9_10_multi_robot": _figures("multi-robot"),
     },
+    tables=(
+        dataclasses.replace(tables.MAP_2D, doc="The map the planners know. " + tables.MAP_2D.doc),
+        Table(
+            "[unknown]",
+            "Optional: ``circles`` and ``segments`` (no ``bounds``) that only the range sensors "
+            "see.",
+        ),
+        Table(
+            "[[robots]]",
+            "One table per robot, at least one: ``start`` and ``goal`` ``[x, y, theta]`` [m, m, "
+            'rad] (at rest), and an optional ``name`` (default ``"robot <i + 1>"``, unique).',
+            required=True,
+        ),
+        Table(
+            "[experiment]",
+            "Timing, plant, sensing and search settings of the loop.",
+            fills="switchpot.vehicles.unicycle.experiment:ExperimentSettings",
+            exclude=("sensor", "faults"),
+        ),
+        Table(
+            "[sensor]",
+            "The ring of range sensors.",
+            fills="switchpot.vehicles.unicycle.experiment:SensorRing",
+        ),
+        Table(
+            "[faults]",
+            "Injected faults (default none); ``[faults.plant_parameters]`` gives the physical "
+            "robot's ``[vehicle]`` parameters where they differ, ``[faults.obstacle]`` a circle "
+            "that appears during the run (``robot``: an index into ``[[robots]]``).",
+            fills="switchpot.vehicles.unicycle.experiment:Faults",
+        ),
+        dataclasses.replace(
+            tables.VEHICLE, doc="The controller's model of the unicycle (default Table 3.1)."
+        ),
+        tables.CONTROL,
+    ),
+    example="""\
+kind = "experiment"
+
+[map]
+bounds = [[0.0, 0.0], [4.0, 4.0]]
+
+[[robots]]
+name = "robot 1"
+start = [0.6, 0.6, 0.785]
+goal = [3.4, 3.4, 0.785]
+
+[faults]
+position_noise = 0.01
+""",
 )

@@ -2,7 +2,7 @@
 continuous or sampled control loops; the built-ins ``heli-bubble`` (Fig. 5.4) and ``heli-path``
 (Figs. 5.5-5.7).
 
-Its file format is in :mod:`switchpot.scenario`; the run is
+Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`); the run is
 :func:`switchpot.vehicles.helicopter.jobs.run_heli_path`.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 from switchpot import scenario_fields as check
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind
+from switchpot.kinds.kind import Builtin, Kind, Table
 
 if TYPE_CHECKING:
     from switchpot.models.helicopter import HelicopterParameters
@@ -172,4 +172,46 @@ KIND = Kind(
         "fig5_5b-5_7": _figures("heli-path", sampled=True),
     },
     sampled=True,
+    tables=(
+        Table("start", "The start ``[x, y, z]`` [m] (map coordinates, z up).", required=True),
+        Table("goal", "The goal ``[x, y, z]`` [m].", required=True),
+        Table(
+            "sampled",
+            "``true``: the LLC runs every ``dTl`` and the HLC every ``dTh``, inputs held "
+            "(default ``false``: continuous; ``--sampled`` overrides it).",
+        ),
+        tables.MAP_3D,
+        tables.MAP_TERRAIN,
+        Table(
+            "[helicopter]",
+            "How the path is planned and flown.",
+            fills="switchpot.vehicles.helicopter:HeliPathSettings",
+        ),
+        Table(
+            "[control]",
+            "Control gains and sample times (default Table 5.1).",
+            fills="switchpot.vehicles.helicopter:HeliControlParameters",
+        ),
+        Table(
+            "[vehicle]",
+            "The physical constants (default Table 5.1).",
+            fills="switchpot.models.helicopter:HelicopterParameters",
+            base="switchpot.models.helicopter:HELICOPTER_TABLE_5_1",
+        ),
+    ),
+    example="""\
+kind = "helicopter"
+start = [2.0, 2.0, 3.0]          # x, y, z [m] (map coordinates, z up)
+goal = [10.0, 8.0, 3.0]
+sampled = false
+
+[map]
+bounds = [[0.0, 0.0, 0.0], [12.0, 10.0, 6.0]]
+spheres = [[6.0, 5.0, 3.0, 1.2]]             # x, y, z, r
+segments = [[4.0, 0.0, 0.0, 4.0, 0.0, 6.0]]  # x1, y1, z1, x2, y2, z2
+triangles = [[0, 0, 0, 12, 0, 0, 0, 10, 0]]  # the three vertices, 9 numbers
+
+[map.terrain]
+cells = 6
+""",
 )

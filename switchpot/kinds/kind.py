@@ -1,4 +1,6 @@
-"""What a scenario kind is (:class:`Kind`) and what a built-in scenario is (:class:`Builtin`).
+"""What a scenario kind is (:class:`Kind`), what a built-in scenario is (:class:`Builtin`) and
+what one key or table of a kind's file is (:class:`Table`, for the reference
+``docs/SCENARIO_FILES.md``).
 
 Apart from the table of kinds (:mod:`switchpot.kinds`) so that the kind modules can build their
 ``KIND`` without importing the table that imports them.
@@ -7,11 +9,59 @@ Apart from the table of kinds (:mod:`switchpot.kinds`) so that the kind modules 
 from __future__ import annotations
 
 import dataclasses
+import importlib
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Builtin", "Kind"]
+__all__ = ["Builtin", "Kind", "Table", "resolve"]
+
+
+def resolve(spec: str) -> Any:
+    """The object a ``"module:name"`` string names (imported now: the kind modules name their
+    vehicles' dataclasses this way and import them only when asked)."""
+    module, _, name = spec.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+@dataclasses.dataclass(frozen=True)
+class Table:
+    """One top-level key or table of a kind's scenario file, as the reference lists it.
+
+    Attributes
+    ----------
+    key : str
+        As written in the file: ``"start"``, ``"[map]"``, ``"[[robots]]"``.
+    doc : str
+        What it holds (reStructuredText inline markup, as the docstrings).
+    fills : str
+        ``"module:Class"`` of the dataclass whose fields the table takes (any subset, the others
+        keep their defaults); empty for a key or table read by hand.
+    base : str or callable
+        The instance whose values are the defaults: ``"module:NAME"`` or ``() -> instance``;
+        empty: the class's own defaults.
+    exclude : tuple of str
+        Fields of ``fills`` not set in this table (given elsewhere in the file).
+    required : bool
+        The file must give it.
+    """
+
+    key: str
+    doc: str
+    fills: str = ""
+    base: str | Callable[[], Any] = ""
+    exclude: tuple[str, ...] = ()
+    required: bool = False
+
+    def dataclass(self) -> type | None:
+        """The class of :attr:`fills` (imported now), or ``None``."""
+        return resolve(self.fills) if self.fills else None
+
+    def defaults(self) -> Any:
+        """The instance whose values are the defaults (``None``: the class's field defaults)."""
+        if not self.base:
+            return None
+        return self.base() if callable(self.base) else resolve(self.base)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -72,6 +122,11 @@ class Kind:
         Whether its runs draw an animation (``--gif``).
     sampled : bool
         Whether ``--sampled`` applies to its files.
+    tables : tuple of Table
+        The keys and tables of its files besides ``kind`` and ``name``, in the order of the
+        reference ``docs/SCENARIO_FILES.md`` (:mod:`switchpot.scenario_reference`).
+    example : str
+        A short TOML example of its top-level keys, for the reference.
     """
 
     name: str
@@ -84,3 +139,5 @@ class Kind:
     )
     animates: bool = True
     sampled: bool = False
+    tables: tuple[Table, ...] = ()
+    example: str = ""

@@ -2,7 +2,7 @@
 switched on geometric feasibility with the speed suprema (3.29); the built-in ``kinematic`` (the
 default maze).
 
-Its file format is in :mod:`switchpot.scenario`; the run is
+Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`); the run is
 :func:`switchpot.vehicles.unicycle.jobs.run_kinematic_problem`.
 """
 
@@ -18,7 +18,7 @@ from switchpot import scenario_fields as check
 from switchpot.bounds import UnicycleControlParameters
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind
+from switchpot.kinds.kind import Builtin, Kind, Table
 from switchpot.models.unicycle import UnicycleParameters
 from switchpot.switching import NavigationSettings
 
@@ -59,6 +59,11 @@ class KinematicScenario:
     kind: ClassVar[str] = "kinematic"
 
 
+def _fixed_bubbles() -> NavigationSettings:
+    """The ``[simulation]`` defaults of a kinematic file: fixed bubbles."""
+    return NavigationSettings(bubble_size="fixed")
+
+
 def read(source: str, data: dict, name: str) -> KinematicScenario:
     """A kinematic file's table (see :mod:`switchpot.scenario`) as a :class:`KinematicScenario`."""
     from switchpot.vehicles.unicycle.kinematic import KinematicSettings
@@ -67,7 +72,7 @@ def read(source: str, data: dict, name: str) -> KinematicScenario:
         source,
         data,
         {"kinematic"},
-        NavigationSettings(bubble_size="fixed"),
+        _fixed_bubbles(),
         # its speed suprema (3.29) are computed per bubble radius; adaptive sizes are untried
         exclude={"bubble_size": "the kinematic navigator uses fixed bubbles"},
         extra={"bubble_size": "fixed"},
@@ -126,4 +131,35 @@ KIND = Kind(
     ),
     figure_sets={"sec3_5_kinematic": _figures},
     animates=False,
+    tables=(
+        tables.START_POSE,
+        tables.GOAL_POSE,
+        tables.MAP_2D,
+        Table(
+            "[kinematic]",
+            "The speed limits (3.29).",
+            fills="switchpot.vehicles.unicycle.kinematic:KinematicSettings",
+        ),
+        tables.VEHICLE,
+        tables.CONTROL,
+        Table(
+            "[simulation]",
+            "As for navigation, but the bubbles are fixed (the speed suprema (3.29) are computed "
+            "per bubble radius; adaptive sizes are untried).",
+            fills="switchpot.switching:NavigationSettings",
+            base=_fixed_bubbles,
+            exclude=("bubble_size",),
+        ),
+    ),
+    example="""\
+kind = "kinematic"
+start = [0.8, 0.8, 0.0]          # x [m], y [m], theta [rad]
+goal = [5.2, 3.2, 1.5708]
+
+[map]
+bounds = [[0.0, 0.0], [6.0, 4.0]]
+
+[kinematic]
+v_max = 0.12
+""",
 )

@@ -3,7 +3,7 @@ potentials (Alg. 3.5.1), the default kind; the built-in ``maze`` (Fig. 3.6).
 
 :func:`navigate` plans and simulates a :class:`Scenario`; :func:`run_unicycle_scenario` also
 certifies it and writes ``map.png`` (Fig. 3.6a), ``limits.png`` (Fig. 3.6b) and
-``summary.json``. Its file format is in :mod:`switchpot.scenario`.
+``summary.json``. Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`).
 
 Outputs are written atomically, and every output is rendered before any is written, so a run
 that fails (bad input, a diverged simulation, a plotting error) writes nothing at all.
@@ -203,4 +203,28 @@ KIND = Kind(
         ),
     ),
     figure_sets={"fig3_2_table3_2": _chi_figures, "fig3_6": _maze_figures},
+    tables=(
+        tables.START_POSE,
+        tables.GOAL_POSE,
+        tables.MAP_2D,
+        tables.VEHICLE,
+        tables.CONTROL,
+        tables.SIMULATION,
+    ),
+    example="""\
+name = "corridor"                # optional; default the file's stem (also the out folder)
+start = [0.8, 0.8, 0.0]          # x [m], y [m], theta [rad]
+goal = [5.2, 3.2, 1.5708]
+
+[map]
+bounds = [[0.0, 0.0], [6.0, 4.0]]
+circles = [[3.0, 2.0, 0.3]]
+segments = [[2.0, 0.0, 2.0, 2.8]]
+
+[control]
+tau_max = 4.0
+
+[simulation]
+t_max = 300.0
+""",
 )

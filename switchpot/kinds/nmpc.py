@@ -2,7 +2,8 @@
 tracked; no built-in here (``switchpot nmpc`` runs the chapter's plans and receding-horizon
 runs).
 
-Its file format is in :mod:`switchpot.scenario`; the run is :func:`run_nmpc_plan`.
+Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`); the run is
+:func:`run_nmpc_plan`.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 from switchpot import scenario_fields as check
-from switchpot.kinds.kind import Kind
+from switchpot.kinds.kind import Kind, Table
 from switchpot.outputs import write_atomically
 
 if TYPE_CHECKING:
@@ -134,4 +135,33 @@ KIND = Kind(
     run=_run,
     figure_sets={"fig6_2-6_6": _nmpc_plan, "fig6_7-6_8": _nmpc_receding},
     animates=False,
+    tables=(
+        Table(
+            "goal",
+            "The goal ``[x, y]`` [m], from rest at the origin with heading 0 (Table 6.1).",
+            required=True,
+        ),
+        Table(
+            "[plan]",
+            "The planning parameters (default Table 6.1); the goal is the top-level ``goal``.",
+            fills="switchpot.nmpc.problems:IWPPlanParameters",
+            base="switchpot.nmpc.problems:IWP_PLAN_TABLE_6_1",
+            exclude=("goal",),
+        ),
+        Table(
+            "[job]",
+            "What is done around the plan.",
+            fills="switchpot.nmpc.jobs:PlanJobSettings",
+        ),
+    ),
+    example="""\
+kind = "nmpc"
+goal = [0.5, 1.3]                # x, y [m] from rest at the origin, heading 0 (Table 6.1)
+
+[plan]
+check_points = 1
+
+[job]
+perturbation = 0.02
+""",
 )

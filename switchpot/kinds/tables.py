@@ -1,6 +1,6 @@
 """The TOML tables that several scenario kinds share: ``[map]`` (2-D and 3-D, with
 ``[map.terrain]``: :class:`Terrain`) and the unicycle's ``start``, ``goal``, ``[vehicle]``,
-``[control]`` and ``[simulation]``.
+``[control]`` and ``[simulation]``, with their entries in the reference (:class:`Table`).
 
 Apart from the kinds because three of them read the same tables the same way; each function
 checks its table key by key and raises a :class:`~switchpot.errors.ScenarioError`
@@ -19,10 +19,19 @@ from switchpot.bounds import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParamete
 from switchpot.errors import InvalidParameterError, ScenarioError, SwitchpotError, shown
 from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
+from switchpot.kinds.kind import Table
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.switching import NavigationSettings
 
 __all__ = [
+    "CONTROL",
+    "GOAL_POSE",
+    "MAP_2D",
+    "MAP_3D",
+    "MAP_TERRAIN",
+    "SIMULATION",
+    "START_POSE",
+    "VEHICLE",
     "Terrain",
     "box_bounds",
     "map_2d",
@@ -166,6 +175,50 @@ def map_3d(source: str, key: str, raw: Any) -> Scene:
         )
     except SwitchpotError as exc:
         raise ScenarioError(f"{source}: [{key}] {exc}") from exc
+
+
+# -- the shared tables in the reference (docs/SCENARIO_FILES.md) ---------------------------------
+START_POSE = Table(
+    "start", "The start pose ``[x, y, theta]``: x [m], y [m], theta [rad].", required=True
+)
+GOAL_POSE = Table("goal", "The goal pose ``[x, y, theta]``.", required=True)
+MAP_2D = Table(
+    "[map]",
+    "The obstacles and walls: ``circles = [[x, y, r], ...]`` [m], ``segments = [[x1, y1, x2, "
+    "y2], ...]`` (walls, of non-zero length), ``bounds = [[xmin, ymin], [xmax, ymax]]`` (the "
+    "walls of the workspace); at least one of them.",
+    required=True,
+)
+MAP_3D = Table(
+    "[map]",
+    "The obstacles, z up: ``spheres = [[x, y, z, r], ...]``, ``segments = [[x1, y1, z1, x2, y2, "
+    "z2], ...]``, ``triangles = [[9 numbers: the three vertices], ...]`` (non-degenerate), "
+    "``bounds = [[xmin, ymin, zmin], [xmax, ymax, zmax]]`` [m], and ``[map.terrain]``; at least "
+    "one of them.",
+    required=True,
+)
+MAP_TERRAIN = Table(
+    "[map.terrain]",
+    "Optional: a height field added to the map's triangles.",
+    fills="switchpot.kinds.tables:Terrain",
+)
+VEHICLE = Table(
+    "[vehicle]",
+    "The unicycle's physical constants (default Table 3.1).",
+    fills="switchpot.models.unicycle:UnicycleParameters",
+    base="switchpot.models.unicycle:UNICYCLE_TABLE_3_1",
+)
+CONTROL = Table(
+    "[control]",
+    "The unicycle's controller (default Table 3.1); ``Ri`` defaults to ``vehicle.Ri``.",
+    fills="switchpot.bounds:UnicycleControlParameters",
+    base="switchpot.bounds:UNICYCLE_CONTROL_TABLE_3_1",
+)
+SIMULATION = Table(
+    "[simulation]",
+    "The navigator's simulation and switching settings.",
+    fills="switchpot.switching:NavigationSettings",
+)
 
 
 # -- the unicycle's tables -------------------------------------------------------------------

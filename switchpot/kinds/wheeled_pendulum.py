@@ -2,7 +2,7 @@
 along bubbles; the built-ins ``iwp-velocity`` (Figs. 4.2-4.4), ``iwp-position`` (Figs. 4.5,
 4.6) and ``iwp-maze``.
 
-Its file format is in :mod:`switchpot.scenario`; the run is
+Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`); the run is
 :func:`switchpot.vehicles.wheeled_pendulum.jobs.run_crossing`.
 """
 
@@ -17,7 +17,7 @@ import numpy as np
 from switchpot import scenario_fields as check
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind
+from switchpot.kinds.kind import Builtin, Kind, Table
 
 if TYPE_CHECKING:
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
@@ -162,4 +162,45 @@ KIND = Kind(
         "fig4_5-4_6": _figures("iwp-position"),
         "ch4_maze": _figures("iwp-maze"),
     },
+    tables=(
+        Table("start", "The start ``[x, y]`` [m]; the robot starts at rest.", required=True),
+        Table("goal", "The goal ``[x, y]`` [m].", required=True),
+        tables.MAP_2D,
+        Table(
+            "[pendulum]",
+            "How the map is planned and crossed.",
+            fills="switchpot.vehicles.wheeled_pendulum.navigation:CrossingSettings",
+        ),
+        Table(
+            "[gains]",
+            "The position controller's gains (default ``BUBBLE_GAINS``).",
+            fills="switchpot.vehicles.wheeled_pendulum:PositionGains",
+            base="switchpot.vehicles.wheeled_pendulum:BUBBLE_GAINS",
+        ),
+        Table(
+            "[vehicle]",
+            "The physical constants of the controller's model (default Table 4.1).",
+            fills="switchpot.models.wheeled_pendulum:WheeledPendulumParameters",
+            base="switchpot.models.wheeled_pendulum:WHEELED_PENDULUM_TABLE_4_1",
+        ),
+        Table(
+            "[plant]",
+            "The same fields as ``[vehicle]`` for the physical pendulum, where they differ "
+            "(model mismatch; default: ``[vehicle]``'s values).",
+        ),
+    ),
+    example="""\
+kind = "wheeled_pendulum"
+start = [0.6, 0.6]               # x [m], y [m]; the robot starts at rest
+goal = [5.4, 0.6]
+
+[map]
+bounds = [[0.0, 0.0], [6.0, 1.2]]
+
+[pendulum]
+duration = 200.0
+
+[plant]
+Iyy = 1.914
+""",
 )

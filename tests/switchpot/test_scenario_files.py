@@ -457,17 +457,17 @@ def test_runner_settings_defaults_are_those_of_the_functions_they_feed():
     assert all(fly[k].default == v for k, v in s.flight().items())
 
 
-def test_the_module_docstring_lists_every_key():
-    """switchpot/scenario.py documents the format key by key; a field added to one of these
-    dataclasses is read at once, and this test asks for its line in the docstring."""
-    import switchpot.scenario as module
+def test_the_reference_lists_every_key():
+    """docs/SCENARIO_FILES.md documents the format key by key (generated from the kinds and the
+    fields' declarations; tests/switchpot/test_scenario_reference.py keeps it up to date); a field
+    added to one of these dataclasses is read at once, and this test asks for its line there."""
     from switchpot.bounds import UnicycleControlParameters
     from switchpot.models.helicopter import HelicopterParameters
     from switchpot.models.unicycle import UnicycleParameters
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
     from switchpot.switching import NavigationSettings
 
-    text = module.__doc__
+    text = (ROOT.parent / "docs" / "SCENARIO_FILES.md").read_text()
     classes = (
         UnicycleParameters,
         UnicycleControlParameters,
