@@ -150,11 +150,6 @@ class Constraint:
     why: str = ""
     error: type[Exception] | None = None
 
-    @property
-    def numeric(self) -> bool:
-        """Whether the value is a number (not a choice, a flag or an instance)."""
-        return self.choices is None and not self.flag and self.kind is None
-
     def bounds(self) -> str:
         """The bounds as text: ``"> 0"``, ``"<= 1"``, ``"in (0, 1]"``; empty without bounds."""
         low = ("(", self.gt) if self.gt is not None else ("[", self.ge)
@@ -171,9 +166,9 @@ class Constraint:
         return f" [{self.unit}]" if self.unit else ""
 
     def requirement(self) -> str:
-        """What a value must be, in words (the reference's column): ``"a finite number > 0 [m]"``,
-        ``"a whole number in [3, 10000]"``, ``"'target' or 'step'"``, ``"true or false"``; empty
-        for a field the class checks itself."""
+        """What a value must be, in words: ``"a finite number > 0 [m]"``, ``"a whole number in
+        [3, 10000]"``, ``"one of 'target', 'step'"``, ``"true or false"``; empty for a field the
+        class checks itself."""
         if not self.checked:
             return ""
         if self.kind is not None:
@@ -181,7 +176,7 @@ class Constraint:
         elif self.flag:
             text = "true or false"
         elif self.choices is not None:
-            text = " or ".join(repr(c) for c in self.choices)
+            text = "one of " + ", ".join(repr(c) for c in self.choices)
         else:
             kind = "a whole number" if self.integer else "a number"
             if self.finite and not self.integer:

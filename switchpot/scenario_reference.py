@@ -93,9 +93,7 @@ def _value(hint: Any, constraint: Constraint | None) -> str:
     """What a field's key takes, in words."""
     if constraint is None or not constraint.checked:
         return describe(hint)
-    if constraint.choices is not None:
-        return "one of " + ", ".join(repr(c) for c in constraint.choices)
-    if constraint.kind is not None or constraint.flag:
+    if constraint.kind is not None or constraint.flag or constraint.choices is not None:
         return constraint.requirement().removesuffix(" (or none)")
     number = "a whole number" if constraint.integer else "a number"
     return " ".join(p for p in (number, constraint.bounds()) if p)
