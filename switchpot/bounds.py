@@ -30,8 +30,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from switchpot.errors import InfeasibleGainError
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import InfeasibleGainError, SwitchpotError
 from switchpot.potentials import analytical_switch, analytical_switch_slope
 
 if TYPE_CHECKING:

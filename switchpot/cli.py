@@ -1,7 +1,7 @@
 """The ``switchpot`` command line: the one place that knows every package.
 
 Exit codes: 0 success, 2 bad input (one of our
-:class:`switchpot.models.errors.SwitchpotError`; the message says what to fix), 3 a run finished
+:class:`switchpot.errors.SwitchpotError`; the message says what to fix), 3 a run finished
 but its certificate does not hold (a bound or the goal was missed; details in summary.json),
 130 interrupted (Ctrl-C), 143 terminated (SIGTERM), 1 anything else (a bug: please report it).
 
@@ -33,9 +33,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from switchpot import __version__, certificates, codegen, interrupts, models
+from switchpot.errors import SwitchpotError
 from switchpot.kinds import KINDS, builtins
 from switchpot.kinds.navigation import default_scenario
-from switchpot.models.errors import SwitchpotError
 from switchpot.outputs import check_output_folder
 
 if TYPE_CHECKING:
@@ -137,7 +137,7 @@ def _run_builtin(name: str, out: str | None, gif: bool, sampled: bool) -> int:
 
 
 def _run_file(scenario: AnyScenario, out: str | None, gif: bool, sampled: bool) -> int:
-    """A scenario file of a kind other than navigation (see switchpot/scenario.py)."""
+    """A scenario file of a kind other than navigation (see docs/SCENARIO_FILES.md)."""
     from switchpot.runner import run_scenario
 
     out_dir = check_output_folder(out if out else Path("out") / scenario.name)
@@ -350,7 +350,7 @@ SCENARIO is a built-in name, the name of an example file shipped with switchpot
 (`switchpot examples` lists them) or the path of a TOML scenario file. Built-ins:
 {builtins}.
 A file's top-level `kind` chooses what it runs (every key is checked; the formats are in
-switchpot/scenario.py, one example per kind in `switchpot examples`):
+docs/SCENARIO_FILES.md, one example per kind in `switchpot examples`):
 
   navigation        (default) the unicycle of Ch. 3 driven by switched potentials: start,
                     goal, [map], [vehicle], [control], [simulation]

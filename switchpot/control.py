@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from switchpot.models.errors import SingularInputMatrixError, SwitchpotError, shown
+from switchpot.errors import SingularInputMatrixError, SwitchpotError, shown
 from switchpot.potentials import (
     analytical_switch,
     analytical_switch_slope,

@@ -22,7 +22,7 @@ from typing import TypeVar
 import casadi as ca
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import SwitchpotError
 
 __all__ = [
     "analytical_switch",

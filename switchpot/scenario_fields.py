@@ -5,11 +5,13 @@ from its annotation (:func:`convert`): a ``float`` takes a finite number (not ``
 ``int`` a whole number, a ``bool`` only ``true``/``false``, a ``Literal`` one of its strings, a
 ``tuple`` a list of the right length, a ``Mapping`` or a nested dataclass a table, ``X | None``
 an ``X`` (TOML has no null). A field added to a dataclass is therefore read without any change
-here. Every failure is a :class:`ScenarioError` naming the file and the dotted key
-(``faults.obstacle.radius``, ``robots[1].start``) and what was expected; a value the dataclass
-itself refuses (its ``__post_init__``, one of our :class:`~switchpot.models.errors.SwitchpotError`)
-is
-re-raised as a :class:`ScenarioError` prefixed with the file and the table.
+here. A field declared with a constraint (:func:`switchpot.fields.field`: bounds, a whole
+number, a choice) has each value checked against it before the dataclass is built. Every failure
+is a :class:`ScenarioError` naming the file and the dotted key (``faults.obstacle.radius``,
+``robots[1].start``) and what was expected (the limit and the unit of a bound); a value the
+dataclass itself refuses (its ``__post_init__``: a rule across fields, one of our
+:class:`~switchpot.errors.SwitchpotError`) is re-raised as a :class:`ScenarioError` prefixed
+with the file and the table.
 """
 
 from __future__ import annotations
@@ -23,12 +25,13 @@ from typing import Any, Literal, Union
 
 import numpy as np
 
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot import fields
+from switchpot.errors import ScenarioError, SwitchpotError, shown
 
 __all__ = [
-    "ScenarioError",
     "keys",
     "convert",
+    "describe",
     "fail",
     "is_number",
     "name",
@@ -38,10 +41,6 @@ __all__ = [
     "vector",
     "whole",
 ]
-
-
-class ScenarioError(SwitchpotError):
-    """A malformed scenario file or an unknown built-in scenario."""
 
 
 def fail(source: str, key: str, message: str) -> ScenarioError:
@@ -111,11 +110,12 @@ def _optional(hint: Any) -> tuple[Any, ...] | None:
     return None
 
 
-def _describe(hint: Any) -> str:
-    """What a value of type ``hint`` looks like in TOML, for error messages."""
+def describe(hint: Any) -> str:
+    """What a value of type ``hint`` looks like in TOML, for error messages and the reference
+    (:mod:`switchpot.scenario_reference`)."""
     options = _optional(hint)
     if options is not None:
-        return " or ".join(_describe(a) for a in options)
+        return " or ".join(describe(a) for a in options)
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if hint is bool:
         return "true or false"
@@ -129,12 +129,12 @@ def _describe(hint: Any) -> str:
         return "one of " + ", ".join(repr(a) for a in args)
     if origin is tuple:
         if len(args) == 2 and args[1] is Ellipsis:
-            return f"a list of [{_describe(args[0])}, ...]"
+            return f"a list of [{describe(args[0])}, ...]"
         if all(a is float for a in args):
             return f"a list of {len(args)} numbers"
-        return "a list [" + ", ".join(_describe(a) for a in args) + "]"
+        return "a list [" + ", ".join(describe(a) for a in args) + "]"
     if origin in (dict, collections.abc.Mapping):
-        return f"a table of name = value pairs ({_describe(args[1])} each)"
+        return f"a table of name = value pairs ({describe(args[1])} each)"
     if dataclasses.is_dataclass(hint):
         return f"a table of {hint.__name__} fields"
     return repr(hint)
@@ -166,7 +166,7 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         for option in options:
             if _fits(value, option):
                 return convert(source, key, value, option, base)
-        raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+        raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if hint is bool:
         # a number for a flag (or a flag for a number) is a typo, not a value to coerce
@@ -183,12 +183,12 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         return value
     if origin is Literal:
         if not isinstance(value, str) or value not in args:
-            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+            raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
         return value
     if origin is tuple:
         variable = len(args) == 2 and args[1] is Ellipsis
         if not isinstance(value, list) or (not variable and len(value) != len(args)):
-            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+            raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
         kinds = [args[0]] * len(value) if variable else list(args)
         return tuple(
             convert(source, f"{key}[{i}]", v, t)
@@ -196,7 +196,7 @@ def convert(source: str, key: str, value: Any, hint: Any, base: Any = None) -> A
         )
     if origin in (dict, collections.abc.Mapping):
         if not isinstance(value, dict):
-            raise fail(source, key, f"must be {_describe(hint)}, got {shown(value)}.")
+            raise fail(source, key, f"must be {describe(hint)}, got {shown(value)}.")
         return {k: convert(source, f"{key}.{k}", v, args[1]) for k, v in value.items()}
     if dataclasses.is_dataclass(hint):
         return table(source, key, value, hint, base if isinstance(base, hint) else None)
@@ -239,7 +239,9 @@ def table(
     Raises
     ------
     ScenarioError
-        Not a table, an unknown, missing or ill-typed key, or ``cls`` refusing the values.
+        Not a table, an unknown, missing or ill-typed key, a value outside its field's
+        constraint (``"FILE: [table] Class.field = value must be > 0 [m] (`table.field`)."``),
+        or ``cls`` refusing the values.
     """
     exclude = exclude or {}
     names = {f.name: f for f in dataclasses.fields(cls) if f.init}
@@ -265,6 +267,9 @@ def table(
         else:
             current = None
         kwargs[key] = convert(source, f"{table_key}.{key}", v, hints[key], current)
+        found = fields.violation(cls, key, kwargs[key])
+        if found is not None:
+            raise ScenarioError(f"{source}: [{table_key}] {found.message(f'{table_key}.{key}')}")
     kwargs.update(extra or {})
     if base is None:
         for name, field in names.items():

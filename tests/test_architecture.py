@@ -1,5 +1,6 @@
 """The import structure: no module imports itself back through others (module-level or lazy
-imports alike), and ``switchpot.nmpc`` never imports the core of ``switchpot``."""
+imports alike), ``switchpot.nmpc`` never imports the core of ``switchpot``, and the ground floor
+(the errors and the field constraints) imports nothing of the project above it."""
 
 from __future__ import annotations
 
@@ -38,6 +39,13 @@ def _imports(path: Path, modules: dict[str, Path]) -> set[str]:
     return found
 
 
+#: The ground floor: modules below ``models`` that every layer may import, and the only project
+#: modules each of them imports (the errors nothing, the field constraints only the errors).
+GROUND_FLOOR: dict[str, set[str]] = {
+    "switchpot.errors": set(),
+    "switchpot.fields": {"switchpot.errors"},
+}
+
 def _graph() -> dict[str, set[str]]:
     modules = _modules()
     return {name: _imports(path, modules) - {name} for name, path in modules.items()}
@@ -68,7 +76,7 @@ def test_no_import_cycle():
 
 def test_nmpc_imports_only_models_codegen_and_itself():
     graph = _graph()
-    allowed = ("switchpot.models", "switchpot.codegen", "switchpot.nmpc")
+    allowed = ("switchpot.models", "switchpot.codegen", "switchpot.nmpc", *GROUND_FLOOR)
     wrong = {
         (name, target)
         for name, targets in graph.items()
@@ -77,3 +85,13 @@ def test_nmpc_imports_only_models_codegen_and_itself():
         if not target.startswith(allowed)
     }
     assert not wrong
+
+
+def test_the_ground_floor_imports_nothing_of_the_project():
+    graph = _graph()
+    assert {name: graph[name] for name in GROUND_FLOOR} == GROUND_FLOOR
+
+
+def test_the_old_errors_modules_are_gone():
+    modules = _modules()
+    assert "switchpot.models.errors" not in modules and "switchpot.nmpc.errors" not in modules

@@ -1,7 +1,7 @@
 """The floors of the house: every module of the package has one, and no import runs from a lower
 floor to a higher one (module-level or lazy alike).
 
-    0 ground    errors, interrupts, outputs, certificates, results, examples, the package face
+    0 ground    errors, fields, interrupts, outputs, certificates, results, examples, the face
     1 models    symbolic vehicle definitions
     2 codegen   sympy -> CasADi, the model cache
     3 core      bounds, potentials, control, planner, geometry, maps, simulate,
@@ -23,7 +23,6 @@ FLOORS: dict[str, int] = {
     "switchpot": 0,
     "switchpot.errors": 0,
     "switchpot.fields": 0,
-    "switchpot.models.errors": 0,
     "switchpot.interrupts": 0,
     "switchpot.outputs": 0,
     "switchpot.certificates": 0,

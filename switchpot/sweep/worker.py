@@ -21,7 +21,7 @@ import traceback
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Literal
 
-from switchpot.models.errors import SwitchpotError
+from switchpot.errors import SwitchpotError
 from switchpot.sweep.jobs import Job
 from switchpot.vehicles.unicycle.certificate import CERTIFICATE_COLUMNS as _CERTIFICATE_COLUMNS
 

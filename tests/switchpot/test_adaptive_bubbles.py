@@ -14,9 +14,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from switchpot.errors import NoPathError
+from switchpot.errors import InvalidParameterError, NoPathError
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError
 from switchpot.vehicles.unicycle import (
     UNICYCLE_CONTROL_TABLE_3_1,
     NavigationResult,

@@ -27,7 +27,7 @@ from switchpot.control import (
     lyapunov_function,
     potential_law,
 )
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.errors import SwitchpotError, shown
 from switchpot.vehicles.unicycle.gains import (
     UNICYCLE_CONTROL_TABLE_3_1,
     UnicycleControlParameters,

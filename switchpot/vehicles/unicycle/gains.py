@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from switchpot.bounds import Maximum, chi_m, kinematic_speed_suprema, mu
-from switchpot.models.errors import InvalidParameterError, SwitchpotError, shown
+from switchpot.errors import InvalidParameterError, SwitchpotError, shown
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
 

@@ -19,8 +19,8 @@ from typing import Any
 from numpy.typing import ArrayLike
 
 from switchpot.codegen.compiled import CompiledModel
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,

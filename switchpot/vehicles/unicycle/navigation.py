@@ -43,8 +43,8 @@ from numpy.typing import ArrayLike
 
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
+from switchpot.errors import shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import shown
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.simulate import ClosedLoop, FastFunction, SimulationError, closed_loop

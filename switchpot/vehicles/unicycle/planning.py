@@ -16,8 +16,8 @@ from numpy.typing import ArrayLike
 
 from switchpot.errors import (
     GoalInsideObstacleError,
+    NavigationError,
     NoPathError,
-    PlannerError,
     StartInsideObstacleError,
 )
 from switchpot.geometry import Scene
@@ -27,11 +27,6 @@ from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
 from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 __all__ = ["NavigationError", "plan_route"]
-
-
-class NavigationError(PlannerError):
-    """A navigation request that cannot be carried out (goal too close to obstacles for the
-    robot's bubble, start state infeasible in every bubble...)."""
 
 
 def plan_route(

@@ -42,7 +42,7 @@ from typing import Literal
 
 import casadi as ca
 
-from switchpot.models.errors import SwitchpotError, shown
+from switchpot.errors import SwitchpotError, shown
 from switchpot.potentials import analytical_switch, radial_potential, safe_norm, wrap_angle
 
 __all__ = [

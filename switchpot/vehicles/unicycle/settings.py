@@ -14,7 +14,7 @@ import math
 import numbers
 from typing import Literal
 
-from switchpot.models.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError, shown
 
 __all__ = ["MAX_BUBBLE_LEVELS", "MAX_SAMPLES", "MAX_STEPS", "NavigationSettings"]
 

@@ -20,8 +20,8 @@ from numpy.typing import NDArray
 from switchpot.bounds import kinetic_energy_speed_limits
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
+from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
-from switchpot.models.errors import InvalidParameterError, shown
 from switchpot.planner import BubbleChain
 from switchpot.vehicles.unicycle.experiment.certificate import _LYAPUNOV_TOLERANCE
 from switchpot.vehicles.unicycle.experiment.plant import (
