@@ -13,7 +13,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import numbers
 from typing import TYPE_CHECKING, Literal
 
 import casadi as ca
@@ -21,6 +20,7 @@ import numpy as np
 
 from switchpot.bounds import Maximum, chi_m, kinematic_speed_suprema, mu
 from switchpot.errors import InvalidParameterError, SwitchpotError, shown
+from switchpot.fields import check_fields, field
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
 
@@ -56,82 +56,67 @@ def default_unicycle() -> CompiledModel:
 # -- parameters (Table 3.1) -------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class UnicycleControlParameters:
-    """Control entries of Table 3.1 (SI units).
+    """Control entries of Table 3.1 (SI units). Each field's unit, bound and meaning are declared
+    with it; the damping schedules are checked in ``__post_init__``."""
 
-    Attributes
-    ----------
-    gamma : float
-        Orientation weight of the potentials (3.15), (3.19) [dimensionless].
-    lam : float
-        Analytical-switch constant (2.30) [dimensionless].
-    tau_max : float
-        Bound on the 2-norm of the wheel-torque vector ``|tau|_2`` [N m].
-    U_KE_max : float
-        Bound on the kinetic energy [J].
-    sigma_s : float
-        Fraction of the free radius a new bubble may move, ``xi_m = sigma_s (sigma_o - 1) Ri``.
-    sigma_o : float
-        Bubble size ``Ro = sigma_o Ri`` (> 1).
-    delta : float
-        Final tolerance: controller A runs until ``rho < delta Ri``, then controller B in a
-        bubble of radius ``(1 + delta) Ri``, i.e. ``R = delta Ri`` (``0 < delta < 1``).
-    alpha_hat_A : tuple of float
-        Damping schedule of controller A, ``(a0, a1, k)``:
-        ``alpha_hat = a0 + a1 exp(-k eps^2)`` (Table 3.1: ``0.1 + 9.9 exp(-50 eps^2)``).
-    alpha_hat_m_A : float
-        Its bound ``alpha_hat_m`` used in ``chi_m`` (Table 3.1: 10).
-    alpha_hat_B : tuple of float
-        Damping schedule of controller B, ``(a0, a1, k)``:
-        ``alpha_hat = a0 + a1 exp(-k (cos^2 phi + sin^2 theta))`` (Table 3.1: 0.5, 9.6, 100).
-    alpha_hat_m_B : float
-        Its bound (Table 3.1: 10.1).
-    Ri : float
-        Robot radius [m] (default ``switchpot.models.unicycle.UNICYCLE_TABLE_3_1.Ri``).
-    """
-
-    gamma: float = 10.0
-    lam: float = 1.0
-    tau_max: float = 0.7
-    U_KE_max: float = 0.13644
-    sigma_s: float = 0.7
-    sigma_o: float = 2.0
-    delta: float = 0.125
-    alpha_hat_A: tuple[float, float, float] = (0.1, 9.9, 50.0)
-    alpha_hat_m_A: float = 10.0
-    alpha_hat_B: tuple[float, float, float] = (0.5, 9.6, 100.0)
-    alpha_hat_m_B: float = 10.1
-    Ri: float = UNICYCLE_TABLE_3_1.Ri
+    gamma: float = field(
+        10.0, gt=0, doc="Orientation weight of the potentials (3.15), (3.19), dimensionless."
+    )
+    lam: float = field(1.0, gt=0, doc="Analytical-switch constant (2.30), dimensionless.")
+    tau_max: float = field(
+        0.7, gt=0, unit="N m", doc="Bound on the 2-norm of the wheel-torque vector ``|tau|_2``."
+    )
+    U_KE_max: float = field(0.13644, gt=0, unit="J", doc="Bound on the kinetic energy.")
+    sigma_s: float = field(
+        0.7,
+        gt=0,
+        doc="Fraction of the free radius a new bubble may move, "
+        "``xi_m = sigma_s (sigma_o - 1) Ri``.",
+    )
+    sigma_o: float = field(
+        2.0,
+        gt=1,
+        doc="Bubble size ``Ro = sigma_o Ri``.",
+        why="the bubble must be larger than the robot",
+    )
+    delta: float = field(
+        0.125,
+        gt=0,
+        lt=1,
+        doc="Final tolerance: controller A runs until ``rho < delta Ri``, then controller B in a "
+        "bubble of radius ``(1 + delta) Ri``, i.e. ``R = delta Ri``.",
+    )
+    # the schedules are three numbers each, read and bounded against alpha_hat_m_* in
+    # __post_init__: declared here for their meaning only
+    alpha_hat_A: tuple[float, float, float] = field(
+        (0.1, 9.9, 50.0),
+        checked=False,
+        doc="Damping schedule of controller A, ``(a0, a1, k)``: ``alpha_hat = a0 + a1 "
+        "exp(-k eps^2)`` (Table 3.1: ``0.1 + 9.9 exp(-50 eps^2)``), three finite numbers, "
+        "``a0 > 0``, ``a1, k >= 0``, ``a0 + a1 <= alpha_hat_m_A``.",
+    )
+    alpha_hat_m_A: float = field(
+        10.0, doc="Its bound ``alpha_hat_m`` used in ``chi_m`` (Table 3.1: 10)."
+    )
+    alpha_hat_B: tuple[float, float, float] = field(
+        (0.5, 9.6, 100.0),
+        checked=False,
+        doc="Damping schedule of controller B, ``(a0, a1, k)``: ``alpha_hat = a0 + a1 "
+        "exp(-k (cos^2 phi + sin^2 theta))`` (Table 3.1: 0.5, 9.6, 100), as for A with "
+        "``a0 + a1 <= alpha_hat_m_B``.",
+    )
+    alpha_hat_m_B: float = field(10.1, doc="Its bound (Table 3.1: 10.1).")
+    Ri: float = field(
+        UNICYCLE_TABLE_3_1.Ri,
+        gt=0,
+        unit="m",
+        doc="Robot radius (default ``switchpot.models.unicycle.UNICYCLE_TABLE_3_1.Ri``).",
+    )
 
     def __post_init__(self) -> None:
-        scalars = (
-            "gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "sigma_o", "delta",
-            "alpha_hat_m_A", "alpha_hat_m_B", "Ri",
-        )  # fmt: skip
-        for name in scalars:
-            value = getattr(self, name)
-            # math.isfinite would raise a bare TypeError on a string or None
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {shown(value)} is not a number."
-                )
-            if not math.isfinite(value):
-                raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {shown(value)} must be finite."
-                )
-        positive = ("gamma", "lam", "tau_max", "U_KE_max", "sigma_s", "Ri")
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(
-                    f"UnicycleControlParameters.{name} = {shown(value)} must be finite and > 0."
-                )
-        if not self.sigma_o > 1:
-            raise InvalidParameterError(
-                f"sigma_o = {shown(self.sigma_o)} must be > 1 (the bubble must be larger than the "
-                "robot)."
-            )
-        if not 0 < self.delta < 1:
-            raise InvalidParameterError(f"delta = {shown(self.delta)} must lie in (0, 1).")
+        check_fields(self, InvalidParameterError)
+        # the schedules are structured values (three numbers, stored as a tuple of floats) bounded
+        # by another field (alpha_hat_m_*): checked here
         for kind in ("A", "B"):
             schedule = getattr(self, f"alpha_hat_{kind}")
             try:

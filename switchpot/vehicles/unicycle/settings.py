@@ -14,7 +14,8 @@ import math
 import numbers
 from typing import Literal
 
-from switchpot.errors import InvalidParameterError, shown
+from switchpot.errors import InvalidParameterError
+from switchpot.fields import check_fields, field
 
 __all__ = ["MAX_BUBBLE_LEVELS", "MAX_SAMPLES", "MAX_STEPS", "NavigationSettings"]
 
@@ -30,187 +31,155 @@ MAX_BUBBLE_LEVELS = 16
 
 @dataclasses.dataclass(frozen=True)
 class NavigationSettings:
-    """Timing and search settings of the switching navigation.
+    """Timing and search settings of the switching navigation. Each field's unit, bound and
+    meaning are declared with it; ``decision_period`` must also be a whole number of steps
+    ``dt``, at most :data:`MAX_STEPS`."""
 
-    Attributes
-    ----------
-    dt : float
-        RK4 integration step [s].
-    decision_period : float
-        ``Delta Ts`` between switching decisions [s] (0.15 s in Sec. 3.6).
-    t_max : float
-        Give up after this much simulated time [s].
-    kp_fraction : float
-        Where in the feasible ``Kp`` interval ``(lower, upper)`` to pick: ``lower + f (upper -
-        lower)``; close to 1 runs near the torque limit.
-    directions : int
-        Directions ``beta`` sampled by ``FindFreeBubble`` when the straight step is blocked.
-    radial_steps : int
-        Step lengths ``xi in (0, xi_m]`` sampled by ``FindFreeBubble``.
-    settle_speed : float
-        The run ends in the final bubble once ``|thetadot| < settle_speed`` [rad/s] and the
-        heading error is under ``settle_heading`` (the bubble itself holds the centre within
-        ``delta Ri`` of the goal).
-    settle_heading : float
-        [rad].
-    stall_time : float
-        While running, end the run as *stalled* when the robot's centre has moved less than
-        ``Ri`` over the last ``stall_time`` seconds [s] (a local minimum of ``FindFreeBubble``:
-        the robot sits safely in its bubble but makes no progress; see docs/DEVELOPMENT.md).
-        Finite; set it to ``t_max`` or more to never stop early.
-    plan_for : {"bubble", "robot"}
-        Plan (Alg. 1.2.1) for the robot's fixed bubble, radius ``Ro`` (default: a plan through
-        gaps the bubble cannot pass would end in a stall), or for the robot's disc ``Ri`` as the
-        dissertation does.
-    bubble_axis : {"step", "target"}
-        Where a new bubble's X axis points: along the step from the robot to the new centre
-        (default), or at the target as in Sec. 3.5.1 (see
-        :meth:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`).
-        On 60 seeded random rooms, ("bubble", "step") reached 40 goals, 20 had no path for the
-        bubble, none stalled; ("robot", "target") stalled in about a third of them.
-    bubble_size : {"adaptive", "fixed"}
-        "adaptive" (default): a new bubble takes the largest of ``bubble_levels`` free radii in
-        ``[bubble_min_fraction R, R]`` that is free at its centre, so passages narrower than
-        ``2 Ro`` (but wider than ``2 (Ri + bubble_min_fraction R)``) can be passed; the plan is
-        made for the largest of these sizes that has a path (``Ro`` first, so a map the fixed
-        bubble passes keeps its route). Each radius has its own ``chi_m`` (computed once, in
-        :meth:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator.prepare`) and its own
-        step limit ``sigma_s R_k`` (see :func:`~switchpot.vehicles.unicycle.bubbles.step_limit`).
-        "fixed": every travelling bubble has the workspace radius ``Ro = sigma_o Ri`` (Sec.
-        3.5.1). On 1000 random rooms (``benchmarks/bench_adaptive_bubbles.py``) "adaptive"
-        reaches 952 goals, "fixed" 653 (345 without a path for the fixed bubble); none is unsafe
-        with either, and the default maze is the same run.
-    bubble_min_fraction : float
-        Smallest free radius of an adaptive bubble as a fraction of ``R = Ro - Ri``, in
-        ``(0, 1]``. The default 0.1 (with Table 3.1, a smallest bubble of radius ``1.1 Ri``)
-        passes the narrowest gaps the dissertation's plan for the robot's disc
-        (``plan_for="robot"``, clearance ``> 1.1 Ri``) uses; smaller bubbles have a larger
-        ``chi_m`` (82 for B at ``R = 0.125 Ri``, 24.8 at ``R = Ri``), hence a smaller gain.
-    bubble_levels : int
-        Number of free radii of an adaptive bubble, equally spaced from
-        ``bubble_min_fraction R`` to ``R`` (so ``chi_m`` is computed for a few radii only:
-        about 0.4 s per extra radius, once per navigator).
-    bubble_preference : float
-        Adaptive ``FindFreeBubble`` takes the largest bubble whose step makes at least this
-        fraction, in ``[0, 1]``, of the best progress towards the target that any size makes
-        (larger bubbles allow larger gains and steps; 1 always takes the best progress).
-        On the 1000-room sweep (``benchmarks/bench_adaptive_bubbles.py``) 0.5 and 0.8 reach
-        the same goals within a few rooms.
-    goal_bubble : {"fixed", "shrink"}
-        "fixed" (default): A keeps the goal bubble until the final one (Sec. 3.5.1).
-        "shrink": while controller A runs in the goal bubble and the final bubble is not yet
-        feasible, A moves to the smallest adaptive radius ``R_k`` below its current one with
-        the centre within ``sigma_s R_k`` of the goal (the margin every travelling bubble
-        starts with), concentric with the goal bubble (so obstacle-free), once
-        CheckDynamicFeasibility certifies a gain there. Why: A's pull near the centre
-        (``~ Kp rho / R^2``) is weak in the full bubble, so the robot creeps into the final
-        bubble (free radius ``delta Ri``) and enters it near its edge, where the barrier makes
-        ``h'(U_inf)``, hence B's heading gradient, tiny (4 of the 1000 sweep rooms were still
-        turning at ``t_max``). The smaller bubbles' ``chi_m`` grows more slowly than
-        ``1 / R^2`` (so they pull harder), and the robot enters the final bubble deep inside.
-        Measured (``switchpot sweep random:200 --seed 2005``): no room worse, one timeout
-        fewer, but 9 s (5 %) longer to the goal on average (the default maze 251 s instead of
-        237 s), hence opt-in. No-op with ``bubble_size="fixed"`` (one radius).
-    """
-
-    dt: float = 0.01
-    decision_period: float = 0.15
-    t_max: float = 600.0
-    kp_fraction: float = 0.95
-    directions: int = 48
-    radial_steps: int = 6
-    settle_speed: float = 1e-3
-    settle_heading: float = math.radians(1.0)
-    stall_time: float = 60.0
-    plan_for: Literal["bubble", "robot"] = "bubble"
-    bubble_axis: Literal["step", "target"] = "step"
-    bubble_size: Literal["fixed", "adaptive"] = "adaptive"
-    bubble_min_fraction: float = 0.1
-    bubble_levels: int = 6
-    bubble_preference: float = 0.5
-    goal_bubble: Literal["fixed", "shrink"] = "fixed"
+    dt: float = field(0.01, gt=0, unit="s", doc="RK4 integration step.")
+    decision_period: float = field(
+        0.15,
+        gt=0,
+        unit="s",
+        doc="``Delta Ts`` between switching decisions (0.15 s in Sec. 3.6).",
+    )
+    t_max: float = field(600.0, gt=0, unit="s", doc="Give up after this much simulated time.")
+    kp_fraction: float = field(
+        0.95,
+        gt=0,
+        lt=1,
+        doc="Where in the feasible ``Kp`` interval ``(lower, upper)`` to pick: ``lower + f "
+        "(upper - lower)``; close to 1 runs near the torque limit.",
+        why="the ends of the Kp interval are excluded by (2.24) and (2.46)",
+    )
+    # linspace(.., n) needs a whole n >= 0 (a negative one raises a bare ValueError, 2.5 would be
+    # truncated); FindFreeBubble needs at least one sample
+    directions: int = field(
+        48,
+        integer=True,
+        ge=1,
+        le=MAX_SAMPLES,
+        doc="Directions ``beta`` sampled by ``FindFreeBubble`` when the straight step is blocked.",
+    )
+    radial_steps: int = field(
+        6,
+        integer=True,
+        ge=1,
+        le=MAX_SAMPLES,
+        doc="Step lengths ``xi in (0, xi_m]`` sampled by ``FindFreeBubble``.",
+    )
+    settle_speed: float = field(
+        1e-3,
+        gt=0,
+        unit="rad/s",
+        doc="The run ends in the final bubble once ``|thetadot| < settle_speed`` and the heading "
+        "error is under ``settle_heading`` (the bubble itself holds the centre within "
+        "``delta Ri`` of the goal).",
+    )
+    settle_heading: float = field(
+        math.radians(1.0),
+        gt=0,
+        unit="rad",
+        doc="The heading error under which the run may end (see ``settle_speed``).",
+    )
+    stall_time: float = field(
+        60.0,
+        gt=0,
+        unit="s",
+        doc="While running, end the run as *stalled* when the robot's centre has moved less "
+        "than ``Ri`` over the last ``stall_time`` seconds (a local minimum of "
+        "``FindFreeBubble``: the robot sits safely in its bubble but makes no progress; see "
+        "docs/DEVELOPMENT.md). Finite; set it to ``t_max`` or more to never stop early.",
+    )
+    plan_for: Literal["bubble", "robot"] = field(
+        "bubble",
+        choices=("bubble", "robot"),
+        doc="Plan (Alg. 1.2.1) for the robot's fixed bubble, radius ``Ro`` (default: a plan "
+        "through gaps the bubble cannot pass would end in a stall), or for the robot's disc "
+        "``Ri`` as the dissertation does.",
+    )
+    bubble_axis: Literal["step", "target"] = field(
+        "step",
+        choices=("step", "target"),
+        doc="Where a new bubble's X axis points: along the step from the robot to the new "
+        "centre (default), or at the target as in Sec. 3.5.1 (see "
+        ":meth:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`). On 60 "
+        'seeded random rooms, ("bubble", "step") reached 40 goals, 20 had no path for the '
+        'bubble, none stalled; ("robot", "target") stalled in about a third of them.',
+    )
+    bubble_size: Literal["fixed", "adaptive"] = field(
+        "adaptive",
+        choices=("fixed", "adaptive"),
+        doc='"adaptive" (default): a new bubble takes the largest of ``bubble_levels`` free '
+        "radii in ``[bubble_min_fraction R, R]`` that is free at its centre, so passages "
+        "narrower than ``2 Ro`` (but wider than ``2 (Ri + bubble_min_fraction R)``) can be "
+        "passed; the plan is made for the largest of these sizes that has a path (``Ro`` "
+        "first, so a map the fixed bubble passes keeps its route). Each radius has its own "
+        "``chi_m`` (computed once, in "
+        ":meth:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator.prepare`) and its own "
+        "step limit ``sigma_s R_k`` (see :func:`~switchpot.vehicles.unicycle.bubbles.step_limit`"
+        '). "fixed": every travelling bubble has the workspace radius ``Ro = sigma_o Ri`` (Sec. '
+        '3.5.1). On 1000 random rooms (``benchmarks/bench_adaptive_bubbles.py``) "adaptive" '
+        'reaches 952 goals, "fixed" 653 (345 without a path for the fixed bubble); none is '
+        "unsafe with either, and the default maze is the same run.",
+    )
+    bubble_min_fraction: float = field(
+        0.1,
+        gt=0,
+        le=1,
+        doc="Smallest free radius of an adaptive bubble as a fraction of ``R = Ro - Ri``. The "
+        "default 0.1 (with Table 3.1, a smallest bubble of radius ``1.1 Ri``) passes the "
+        "narrowest gaps the dissertation's plan for the robot's disc (``plan_for=\"robot\"``, "
+        "clearance ``> 1.1 Ri``) uses; smaller bubbles have a larger ``chi_m`` (82 for B at "
+        "``R = 0.125 Ri``, 24.8 at ``R = Ri``), hence a smaller gain.",
+        why="the smallest adaptive bubble's free radius as a fraction of Ro - Ri",
+    )
+    bubble_levels: int = field(
+        6,
+        integer=True,
+        ge=1,
+        le=MAX_BUBBLE_LEVELS,
+        doc="Number of free radii of an adaptive bubble, equally spaced from "
+        "``bubble_min_fraction R`` to ``R`` (so ``chi_m`` is computed for a few radii only: "
+        "about 0.4 s per extra radius, once per navigator).",
+        why="each level costs one chi_m maximisation per controller",
+    )
+    bubble_preference: float = field(
+        0.5,
+        ge=0,
+        le=1,
+        doc="Adaptive ``FindFreeBubble`` takes the largest bubble whose step makes at least this "
+        "fraction of the best progress towards the target that any size makes (larger bubbles "
+        "allow larger gains and steps; 1 always takes the best progress). On the 1000-room "
+        "sweep (``benchmarks/bench_adaptive_bubbles.py``) 0.5 and 0.8 reach the same goals "
+        "within a few rooms.",
+    )
+    goal_bubble: Literal["fixed", "shrink"] = field(
+        "fixed",
+        choices=("fixed", "shrink"),
+        doc='"fixed" (default): A keeps the goal bubble until the final one (Sec. 3.5.1). '
+        '"shrink": while controller A runs in the goal bubble and the final bubble is not yet '
+        "feasible, A moves to the smallest adaptive radius ``R_k`` below its current one with "
+        "the centre within ``sigma_s R_k`` of the goal (the margin every travelling bubble "
+        "starts with), concentric with the goal bubble (so obstacle-free), once "
+        "CheckDynamicFeasibility certifies a gain there. Why: A's pull near the centre "
+        "(``~ Kp rho / R^2``) is weak in the full bubble, so the robot creeps into the final "
+        "bubble (free radius ``delta Ri``) and enters it near its edge, where the barrier makes "
+        "``h'(U_inf)``, hence B's heading gradient, tiny (4 of the 1000 sweep rooms were still "
+        "turning at ``t_max``). The smaller bubbles' ``chi_m`` grows more slowly than "
+        "``1 / R^2`` (so they pull harder), and the robot enters the final bubble deep inside. "
+        "Measured (``switchpot sweep random:200 --seed 2005``): no room worse, one timeout "
+        "fewer, but 9 s (5 %) longer to the goal on average (the default maze 251 s instead of "
+        '237 s), hence opt-in. No-op with ``bubble_size="fixed"`` (one radius).',
+    )
 
     def __post_init__(self) -> None:
-        numeric = (
-            "dt",
-            "decision_period",
-            "t_max",
-            "settle_speed",
-            "settle_heading",
-            "kp_fraction",
-            "stall_time",
-            "bubble_min_fraction",
-            "bubble_preference",
-        )
-        for name in numeric:
-            value = getattr(self, name)
-            # math.isfinite would raise a bare TypeError on a string or None
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {shown(value)} is not a number."
-                )
-        positive = (
-            "dt",
-            "decision_period",
-            "t_max",
-            "settle_speed",
-            "settle_heading",
-            "stall_time",
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {shown(value)} must be > 0."
-                )
-        for name in ("directions", "radial_steps"):
-            value = getattr(self, name)
-            # linspace(.., n) needs a whole n >= 0 (a negative one raises a bare ValueError,
-            # 2.5 would be truncated); FindFreeBubble needs at least one sample
-            whole = isinstance(value, numbers.Integral) and not isinstance(value, bool)
-            if not whole or not 1 <= value <= MAX_SAMPLES:
-                raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {shown(value)} must be a whole number in "
-                    f"[1, {MAX_SAMPLES}]."
-                )
-        levels = self.bubble_levels
-        if (
-            isinstance(levels, bool)
-            or not isinstance(levels, numbers.Integral)
-            or not 1 <= levels <= MAX_BUBBLE_LEVELS
-        ):
-            raise InvalidParameterError(
-                f"NavigationSettings.bubble_levels = {shown(levels)} must be a whole number in "
-                f"[1, {MAX_BUBBLE_LEVELS}] (each level costs one chi_m maximisation per "
-                "controller)."
-            )
-        if not 0.0 < self.bubble_min_fraction <= 1.0:
-            raise InvalidParameterError(
-                "NavigationSettings.bubble_min_fraction = "
-                f"{shown(self.bubble_min_fraction)} must be "
-                "in (0, 1]: the smallest adaptive bubble's free radius as a fraction of Ro - Ri."
-            )
-        if not 0.0 <= self.bubble_preference <= 1.0:
-            raise InvalidParameterError(
-                f"NavigationSettings.bubble_preference = {shown(self.bubble_preference)} must be "
-                "in [0, 1]."
-            )
-        for name, allowed in (
-            ("plan_for", ("bubble", "robot")),
-            ("bubble_axis", ("step", "target")),
-            ("bubble_size", ("fixed", "adaptive")),
-            ("goal_bubble", ("fixed", "shrink")),
-        ):
-            if getattr(self, name) not in allowed:
-                raise InvalidParameterError(
-                    f"NavigationSettings.{name} = {shown(getattr(self, name))}: choose one of "
-                    f"{allowed}."
-                )
-        if not 0.0 < self.kp_fraction < 1.0:
-            raise InvalidParameterError(
-                f"NavigationSettings.kp_fraction = {shown(self.kp_fraction)} must be in (0, 1): "
-                "the ends of the Kp interval are excluded by (2.24) and (2.46)."
-            )
+        check_fields(self, InvalidParameterError)
+        # the whole numbers are counts (linspace, range): an integral float, which the
+        # declaration accepts (48.0), is stored as an int
+        for name in ("directions", "radial_steps", "bubble_levels"):
+            if not isinstance(getattr(self, name), numbers.Integral):
+                object.__setattr__(self, name, int(getattr(self, name)))
+        # across fields
         ratio = self.decision_period / self.dt
         if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise InvalidParameterError(
