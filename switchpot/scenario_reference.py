@@ -3,9 +3,9 @@
 Every kind of :data:`switchpot.kinds.KINDS` lists its keys and tables (:class:`~switchpot.kinds.
 kind.Table`); a table that fills a dataclass is listed field by field, with the TOML shape of the
 field's type (:func:`switchpot.scenario_fields.describe`), its bounds, unit and meaning (its
-:func:`switchpot.fields.field` declaration; a field declared without one shows its type and
-default only) and its default (the kind's base instance, or the field's default). A nested
-dataclass field (``[gains.lower]``, ``[faults.obstacle]``) gets a table of its own.
+:func:`switchpot.fields.field` declaration, which every listed field must have) and its default
+(the kind's base instance, or the field's default). A nested dataclass field (``[gains.lower]``,
+``[faults.obstacle]``) gets a table of its own.
 
     python -m switchpot.scenario_reference > docs/SCENARIO_FILES.md
 
@@ -89,9 +89,9 @@ def _toml(value: Any) -> str:
     return str(value)
 
 
-def _value(hint: Any, constraint: Constraint | None) -> str:
+def _value(hint: Any, constraint: Constraint) -> str:
     """What a field's key takes, in words."""
-    if constraint is None or not constraint.checked:
+    if not constraint.checked:
         return describe(hint)
     if constraint.kind is not None or constraint.flag or constraint.choices is not None:
         return constraint.requirement().removesuffix(" (or none)")
@@ -116,6 +116,12 @@ def _fields(key: str, cls: type, base: Any, exclude: tuple[str, ...] = ()) -> li
         if not f.init or f.name in exclude:
             continue
         constraint = constraint_of(f)
+        if constraint is None:
+            # every field a file can set has its unit, bound and meaning declared with it
+            raise TypeError(
+                f"{cls.__name__}.{f.name} is not declared with switchpot.fields.field: the "
+                "scenario-file reference cannot say what it means."
+            )
         if base is not None:
             default = getattr(base, f.name)
         elif f.default is not dataclasses.MISSING:
@@ -131,11 +137,9 @@ def _fields(key: str, cls: type, base: Any, exclude: tuple[str, ...] = ()) -> li
             shown = f"see `{sub}`" if isinstance(default, inner) else _toml(default)
         else:
             shown = "**required**" if default is dataclasses.MISSING else _toml(default)
-        unit = constraint.unit if constraint is not None else ""
-        doc = constraint.doc if constraint is not None else ""
         rows.append(
-            f"| `{f.name}` | {_cell(_value(hints[f.name], constraint))} | {_cell(unit)} | "
-            f"{_cell(shown)} | {_cell(doc)} |"
+            f"| `{f.name}` | {_cell(_value(hints[f.name], constraint))} | "
+            f"{_cell(constraint.unit)} | {_cell(shown)} | {_cell(constraint.doc)} |"
         )
     out = [*rows, ""]
     if exclude:
