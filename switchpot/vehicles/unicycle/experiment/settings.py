@@ -247,7 +247,7 @@ class ExperimentSettings:
         6, integer=True, doc=_AS_NAVIGATION
     )
     settle_speed: float = field(
-        1e-3, unit="m/s", doc=_AS_NAVIGATION
+        1e-3, unit="rad/s", doc=_AS_NAVIGATION
     )
     settle_heading: float = field(
         math.radians(1.0),
