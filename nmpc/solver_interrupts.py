@@ -17,6 +17,8 @@ import signal
 import threading
 from collections.abc import Iterator
 
+from switchpot import interrupts
+
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
@@ -34,11 +36,8 @@ def signals_after_solve() -> Iterator[None]:
         yield
         return
     # a signal that came before, and whose exception compiled code lost (CasADi's SWIG overload
-    # resolution clears errors), ends the run here rather than after the whole loop: the command
-    # line's handler shows what it received (switchpot.interrupts.signals_as_exceptions)
-    lost = getattr(signal.getsignal(signal.SIGINT), "received", None)
-    if lost:
-        _deliver(lost[0], signal.getsignal(lost[0]))
+    # resolution clears errors), ends the run here rather than after the whole loop
+    interrupts.raise_if_pending()
     caught: list[int] = []
 
     def note(signum: int, frame: object) -> None:

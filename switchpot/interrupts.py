@@ -47,8 +47,8 @@ def signals_as_exceptions() -> Iterator[list[int]]:
         received.append(signum)
         raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
-    # the handler shows what it got, so that code that cannot import this module (the NMPC
-    # solver's own signal guard) can tell a lost interrupt too: see raise_if_pending
+    # the handler shows what it got: raise_if_pending reads it from the handler in place, so that
+    # inside deferred() (another handler) a cleanup still writes
     handler.received = received  # type: ignore[attr-defined]
     previous = current_handlers()
     for s in SIGNALS:

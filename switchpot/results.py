@@ -133,8 +133,8 @@ class SimulationResult:
         columns = self.columns()
         t = columns.pop("t")
         groups = [
-            ("states", [n for n in self.state_names]),
-            ("inputs", [n for n in self.input_names]),
+            ("states", list(self.state_names)),
+            ("inputs", list(self.input_names)),
             ("monitors", [n for n in columns if n not in (*self.state_names, *self.input_names)]),
         ]
         groups = [(title, names) for title, names in groups if names]
@@ -149,10 +149,6 @@ class SimulationResult:
         fig.suptitle(type(self).__name__)
         fig.tight_layout()
         return fig
-
-
-def _field(name: str) -> Any:
-    return lambda self: getattr(self, getattr(self, name))
 
 
 def _monitors(self: SimulationResult) -> Mapping[str, np.ndarray]:

@@ -40,10 +40,12 @@ def _imports(path: Path, modules: dict[str, Path]) -> set[str]:
 
 
 #: The ground floor: modules below ``models`` that every layer may import, and the only project
-#: modules each of them imports (the errors nothing, the field constraints only the errors).
+#: modules each of them imports (the errors and the interrupt policy nothing, the field
+#: constraints only the errors).
 GROUND_FLOOR: dict[str, set[str]] = {
     "switchpot.errors": set(),
     "switchpot.fields": {"switchpot.errors"},
+    "switchpot.interrupts": set(),
 }
 
 def _graph() -> dict[str, set[str]]:

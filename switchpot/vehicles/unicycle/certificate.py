@@ -71,15 +71,8 @@ class Certificate:
 
     @property
     def holds(self) -> bool:
-        """All bounds held and the goal was reached."""
-        return (
-            self.max_torque_ratio <= 1.0
-            and self.max_kinetic_ratio <= 1.0
-            and self.min_clearance > 0.0
-            and not self.left_bubble
-            and self.lyapunov_monotone
-            and self.goal_reached
-        )
+        """All bounds held and the goal was reached: every one of :attr:`checks`."""
+        return all(check.holds for check in self.checks)
 
     @property
     def violations(self) -> dict[str, float | None]:
@@ -127,9 +120,7 @@ class Certificate:
         )  # fmt: skip
 
     def as_dict(self) -> dict[str, float | bool | int]:
-        out = dataclasses.asdict(self)
-        out["lyapunov_monotone"] = self.lyapunov_monotone
-        out["holds"] = self.holds
+        out: dict = {name: getattr(self, name) for name in CERTIFICATE_COLUMNS}
         out["checks"] = [check.as_dict() for check in self.checks]
         return out
 

@@ -147,15 +147,9 @@ class KinematicCertificate:
 
     @property
     def holds(self) -> bool:
-        """Speed limits, containment, monotone ``U_Sigma``, no collision, goal reached."""
-        return (
-            self.max_speed_ratio <= 1.0
-            and self.max_turn_ratio <= 1.0
-            and not self.left_bubble
-            and self.max_potential_increase <= self.potential_tolerance
-            and self.min_clearance > 0.0
-            and self.goal_reached
-        )
+        """Speed limits, containment, monotone ``U_Sigma``, no collision, goal reached: every
+        one of :attr:`checks`."""
+        return all(check.holds for check in self.checks)
 
     def as_dict(self) -> dict[str, float | bool | int]:
         """The fields and ``holds``.

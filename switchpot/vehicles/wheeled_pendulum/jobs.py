@@ -122,9 +122,13 @@ def _run_summary(run: PendulumRun) -> dict:
         "simulated_s": round(run.duration, 3),
         "wall_s": round(run.wall_time_s, 4),
         "real_time_factor": round(run.real_time_factor, 1),
-        # a gain study's run certifies its pitch bound (the bubble containment is the crossing's)
-        "certificate": as_table([_pitch_check(run)]),
     }
+
+
+def _gain_study_summary(run: PendulumRun) -> dict:
+    """A gain study's run: its summary, certifying its pitch bound (containment in a bubble is
+    the crossing's)."""
+    return {**_run_summary(run), "certificate": as_table([_pitch_check(run)])}
 
 
 def _velocity(out_dir: Path, written: list[str]) -> dict:
@@ -137,7 +141,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
             parameters=WHEELED_PENDULUM_TABLE_4_1.replace(cz=cz),
         )
         fig43[label] = run
-        s = _run_summary(run)
+        s = _gain_study_summary(run)
         s.update(
             final_speed=round(float(run.x[-1, V]), 6),
             final_heading_error=round(float(wrap_angle(run.x[-1, THETA] - math.pi / 6)), 6),
@@ -154,7 +158,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
             [0, 0, 0, 0, 0, 0, 0], 7.0, math.pi / 6, alpha_m=deg(am), duration=30.0
         )
         fig44[f"alpha_m = {am} deg"] = run
-        s = _run_summary(run)
+        s = _gain_study_summary(run)
         s.update(
             final_speed=round(float(run.x[-1, V]), 6),
             speed_settling_s_2pc=_seconds(run.settling_time(run.x[:, V] - 7.0, 0.14)),
@@ -182,7 +186,7 @@ def _position(out_dir: Path, written: list[str]) -> dict:
     for label, x0 in POSITION_STARTS.items():
         run = simulate_position(x0, (0.0, 0.0), 0.0, alpha_m=math.radians(20), duration=90.0)
         runs[label] = run
-        s = _run_summary(run)
+        s = _gain_study_summary(run)
         e = run.x[-1]
         s.update(
             final_position_error_m=round(float(math.hypot(e[0], e[1])), 6),
@@ -291,7 +295,6 @@ def run_crossing(
         min_containment_margin_m=round(containment, 4),
         max_speed_m_s=round(float(np.abs(run.x[:, V]).max()), 4),
     )
-    summary.pop("certificate")  # the crossing's certificate below has the pitch check too
     checks = (
         Check("goal", summary["final_goal_error_m"], None, summary["reached_goal"], "m",
               "the pendulum settled at the goal (position error shown)"),

@@ -137,16 +137,9 @@ class RobotCertificate:
 
     @property
     def bounds_hold(self) -> bool:
-        """Torque, kinetic energy (model and plant), containment, Lyapunov and no collision."""
-        return (
-            self.max_torque_ratio <= 1.0
-            and self.max_kinetic_ratio <= 1.0
-            and self.max_plant_kinetic_ratio <= 1.0
-            and self.max_lyapunov_level < 1.0
-            and self.max_lyapunov_increase <= self.lyapunov_tolerance
-            and not self.left_bubble
-            and self.collision_free
-        )
+        """Torque, kinetic energy (model and plant), containment, Lyapunov and no collision:
+        every one of :attr:`checks` but the goal."""
+        return all(check.holds for check in self.checks if check.name != "goal")
 
     @property
     def violations(self) -> dict[str, float]:
@@ -195,8 +188,9 @@ class RobotCertificate:
 
     @property
     def holds(self) -> bool:
-        """Every bound held and the goal was reached (so never for a stalled robot)."""
-        return self.bounds_hold and self.goal_reached and not self.stalled
+        """Every bound held and the goal was reached (so never for a stalled robot): every one
+        of :attr:`checks`."""
+        return all(check.holds for check in self.checks)
 
     @property
     def checks(self) -> tuple[Check, ...]:
