@@ -28,6 +28,7 @@ __all__ = [
     "InfeasibleGainError",
     "InfeasibleProblemError",
     "InvalidParameterError",
+    "LayoutError",
     "ModelDefinitionError",
     "NavigationError",
     "NmpcError",
@@ -77,6 +78,11 @@ class UnknownModelError(SwitchpotError, KeyError):
 
 class InvalidParameterError(SwitchpotError):
     """A physical parameter outside its admissible range (e.g. a negative mass)."""
+
+
+class LayoutError(SwitchpotError):
+    """A vehicle whose position or heading coordinates cannot be found (or were named wrongly),
+    or that cannot serve a planar navigator or planner (no robot radius, not fully actuated)."""
 
 
 class ModelDefinitionError(SwitchpotError):

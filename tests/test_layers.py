@@ -37,6 +37,7 @@ FLOORS: dict[str, int] = {
     "switchpot.planner": 3,
     "switchpot.geometry": 3,
     "switchpot.maps": 3,
+    "switchpot.navigation": 3,
     "switchpot.simulate": 3,
     "switchpot.scenario_fields": 3,
     "switchpot.plots": 3,

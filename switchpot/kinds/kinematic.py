@@ -145,7 +145,7 @@ KIND = Kind(
             "[simulation]",
             "As for navigation, but the bubbles are fixed (the speed suprema (3.29) are computed "
             "per bubble radius; adaptive sizes are untried).",
-            fills="switchpot.vehicles.unicycle.settings:NavigationSettings",
+            fills="switchpot.navigation.settings:NavigationSettings",
             base=_fixed_bubbles,
             exclude=("bubble_size",),
         ),

@@ -220,7 +220,7 @@ CONTROL = Table(
 SIMULATION = Table(
     "[simulation]",
     "The navigator's simulation and switching settings.",
-    fills="switchpot.vehicles.unicycle.settings:NavigationSettings",
+    fills="switchpot.navigation.settings:NavigationSettings",
 )
 
 

@@ -22,15 +22,15 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Literal
 
 from switchpot.errors import SwitchpotError
+from switchpot.navigation.certificate import CERTIFICATE_COLUMNS as _CERTIFICATE_COLUMNS
 from switchpot.sweep.jobs import Job
-from switchpot.vehicles.unicycle.certificate import CERTIFICATE_COLUMNS as _CERTIFICATE_COLUMNS
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
     from switchpot.vehicles.unicycle import NavigationResult, UnicycleNavigator
 
 #: The navigation certificate's scalar entries (``as_dict`` order), one column each: derived
-#: from the class (:data:`switchpot.vehicles.unicycle.certificate.CERTIFICATE_COLUMNS`).
+#: from the class (:data:`switchpot.navigation.certificate.CERTIFICATE_COLUMNS`).
 CERTIFICATE_COLUMNS = _CERTIFICATE_COLUMNS
 
 #: Columns that measure the machine, not the run: they differ between two sweeps of one spec.

@@ -29,7 +29,7 @@ is imported by name, nor of the plots and jobs, which load matplotlib: a control
 imports its plots).
 """
 
-from switchpot.vehicles.unicycle.bubbles import (
+from switchpot.navigation.bubbles import (
     bubble_radii,
     certified_gain,
     find_free_bubble,
@@ -38,8 +38,22 @@ from switchpot.vehicles.unicycle.bubbles import (
     min_bubble_radius,
     step_limit,
 )
-from switchpot.vehicles.unicycle.certificate import (
+from switchpot.navigation.certificate import (
     Certificate,
+)
+from switchpot.navigation.planning import (
+    NavigationError,
+    plan_route,
+)
+from switchpot.navigation.results import (
+    NavigationResult,
+    Segment,
+)
+from switchpot.navigation.settings import (
+    MAX_BUBBLE_LEVELS,
+    MAX_SAMPLES,
+    MAX_STEPS,
+    NavigationSettings,
 )
 from switchpot.vehicles.unicycle.control import (
     UnicycleController,
@@ -68,10 +82,6 @@ from switchpot.vehicles.unicycle.navigation import (
     Feasibility,
     UnicycleNavigator,
 )
-from switchpot.vehicles.unicycle.planning import (
-    NavigationError,
-    plan_route,
-)
 from switchpot.vehicles.unicycle.potentials import (
     POTENTIAL_KINDS,
     bubble_cartesian_from_polar,
@@ -82,16 +92,6 @@ from switchpot.vehicles.unicycle.potentials import (
     unicycle_potential,
     unicycle_potential_cartesian,
     unicycle_reduced_gradient,
-)
-from switchpot.vehicles.unicycle.results import (
-    NavigationResult,
-    Segment,
-)
-from switchpot.vehicles.unicycle.settings import (
-    MAX_BUBBLE_LEVELS,
-    MAX_SAMPLES,
-    MAX_STEPS,
-    NavigationSettings,
 )
 
 __all__ = [

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
+from switchpot.navigation.settings import NavigationSettings
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,
@@ -31,7 +32,6 @@ from switchpot.vehicles.unicycle.experiment import (
 )
 from switchpot.vehicles.unicycle.experiment.results import FloatArray
 from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
-from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 
 def _summary(result: ExperimentResult) -> dict[str, Any]:

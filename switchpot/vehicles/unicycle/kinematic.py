@@ -7,7 +7,7 @@ is ``V = U_Sigma`` itself, non-increasing, so the robot never leaves the subleve
 ``U_Sigma`` it started in; there is no kinetic energy to shed before a switch. Switching is
 therefore "far simpler than the dynamic case, as it needs to consider only the geometric
 feasibility of a new bubble": the same Alg. 3.5.1 decision
-(:meth:`switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`), with the dynamic check
+(:meth:`switchpot.navigation.navigator.UnicycleNavigator.decide`), with the dynamic check
 replaced by :meth:`KinematicNavigator.check_geometric_feasibility`.
 
 Speed limits (3.29). ``kv = v_m / v_s`` and ``kw = w_m / w_s``, with ``v_s, w_s`` the suprema of
@@ -41,6 +41,9 @@ from switchpot.control import BubbleFrame, bounded_potential_function
 from switchpot.errors import InvalidParameterError
 from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
+from switchpot.navigation.planning import NavigationError
+from switchpot.navigation.results import Segment
+from switchpot.navigation.settings import NavigationSettings
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.results import SimulationResult
@@ -53,9 +56,6 @@ from switchpot.vehicles.unicycle.gains import (
     unicycle_speed_suprema,
 )
 from switchpot.vehicles.unicycle.navigation import UnicycleNavigator
-from switchpot.vehicles.unicycle.planning import NavigationError
-from switchpot.vehicles.unicycle.results import Segment
-from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 __all__ = [
     "KinematicCertificate",
@@ -285,7 +285,7 @@ class KinematicNavigator:
 
     Notes
     -----
-    It composes a :class:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator` for the
+    It composes a :class:`~switchpot.navigation.navigator.UnicycleNavigator` for the
     plan and for the decision logic of Alg. 3.5.1 (``FindFreeBubble``, the target of Fig. 3.5,
     the goal and final bubbles), passing its own feasibility test; the dynamic controllers of
     that navigator are never run.

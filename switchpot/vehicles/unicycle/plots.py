@@ -35,7 +35,7 @@ def draw_run(ax, q: np.ndarray, segments, Ri: float, *, count: int = 60) -> None
     ax : matplotlib.axes.Axes
     q : numpy.ndarray
         Poses (or states) with ``x, y`` in the first two columns, shape ``(N, >= 2)`` [m].
-    segments : sequence of switchpot.vehicles.unicycle.results.Segment
+    segments : sequence of switchpot.navigation.results.Segment
     Ri : float
         Robot radius [m].
     count : int, optional
@@ -64,7 +64,7 @@ def plot_navigation_map(scene: Scene, result) -> Figure:
     Parameters
     ----------
     scene : Scene
-    result : switchpot.vehicles.unicycle.results.NavigationResult
+    result : switchpot.navigation.results.NavigationResult
 
     Returns
     -------
@@ -93,7 +93,7 @@ def plot_limits(result) -> Figure:
 
     Parameters
     ----------
-    result : switchpot.vehicles.unicycle.results.NavigationResult
+    result : switchpot.navigation.results.NavigationResult
 
     Returns
     -------
@@ -123,7 +123,7 @@ def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 
     Parameters
     ----------
     scene : Scene
-    result : switchpot.vehicles.unicycle.results.NavigationResult
+    result : switchpot.navigation.results.NavigationResult
     path : path
         Output ``.gif``.
     frames : int, optional

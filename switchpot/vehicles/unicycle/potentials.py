@@ -43,7 +43,8 @@ from typing import Literal
 import casadi as ca
 
 from switchpot.errors import SwitchpotError, shown
-from switchpot.potentials import analytical_switch, radial_potential, safe_norm, wrap_angle
+from switchpot.navigation.potentials import POTENTIAL_KINDS, potential_a, potential_b
+from switchpot.potentials import analytical_switch
 
 __all__ = [
     "POTENTIAL_KINDS",
@@ -56,11 +57,6 @@ __all__ = [
     "unicycle_potential_cartesian",
     "unicycle_reduced_gradient",
 ]
-
-#: Names of the unicycle bubble potentials: ``"A"`` (3.15, converges to the centre) and ``"B"``
-#: (3.19, converges to heading 0 on the bubble's Y axis).
-POTENTIAL_KINDS: tuple[str, ...] = ("A", "B")
-
 
 # -- coordinates -----------------------------------------------------------------------------
 def bubble_cartesian_from_polar(p: ca.SX) -> ca.SX:
@@ -100,61 +96,6 @@ def polar_null_space(p: ca.SX) -> ca.SX:
     return ca.vertcat(
         ca.horzcat(ca.cos(psi), 0), ca.horzcat(ca.sin(psi) / p[0], 0), ca.horzcat(0, 1)
     )
-
-
-# -- the potentials ---------------------------------------------------------------------------
-def potential_a(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
-    """Controller A's potential (3.15) in Cartesian bubble coordinates.
-
-    ``U_inf = eps^2 / (1 - eps^2) + gamma eps^2 sin^2((theta - phi)/2)``, written as
-    ``eps^2/(1 - eps^2) + gamma (rho^2 - rho (X cos th + Y sin th)) / (2 R^2)`` so that its
-    gradient is finite at ``rho = 0`` (see the module docstring). ``2 pi``-periodic in ``theta``.
-
-    Parameters
-    ----------
-    c : casadi.SX
-        ``[X [m], Y [m], theta [rad]]`` in the bubble frame, shape ``(3, 1)``.
-    R : float or casadi.SX
-        Free radius ``Ro - Ri`` [m].
-    gamma : float, optional
-        Orientation weight ``gamma > 0`` (Table 3.1: 10).
-
-    Returns
-    -------
-    casadi.SX
-        ``U_inf`` [dimensionless], scalar, in ``[0, inf)`` for ``rho < R``.
-    """
-    X, Y, th = c[0], c[1], c[2]
-    rho = safe_norm(X, Y)
-    along = X * ca.cos(th) + Y * ca.sin(th)  # rho cos(th - phi), smooth
-    half_angle = (X**2 + Y**2 - rho * along) / 2  # rho^2 sin^2((th - phi)/2)
-    return radial_potential(ca.vertcat(X, Y), R) + gamma * half_angle / R**2
-
-
-def potential_b(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
-    """Controller B's potential (3.19) in Cartesian bubble coordinates.
-
-    ``U_inf = eps^2 / (1 - eps^2) + gamma sin^2(theta/4)``. Smooth in ``X, Y`` (no ``phi``).
-    ``sin^2(theta/4)`` has period ``4 pi``, not ``2 pi``, so ``theta`` is wrapped to
-    ``(-pi, pi]`` first (idempotent if the caller already did): the potential is then continuous
-    in the heading with a kink at ``theta = +-pi``, where its gradient pushes away from ``pi``.
-
-    Parameters
-    ----------
-    c : casadi.SX
-        ``[X [m], Y [m], theta [rad]]`` in the bubble frame, shape ``(3, 1)``.
-    R : float or casadi.SX
-        Free radius ``Ro - Ri`` [m].
-    gamma : float, optional
-        Orientation weight ``gamma > 0`` (Table 3.1: 10).
-
-    Returns
-    -------
-    casadi.SX
-        ``U_inf`` [dimensionless], scalar.
-    """
-    th = wrap_angle(c[2])
-    return radial_potential(ca.vertcat(c[0], c[1]), R) + gamma * ca.sin(th / 4) ** 2
 
 
 _POTENTIALS: dict[str, Callable[[ca.SX, float | ca.SX, float], ca.SX]] = {

@@ -6,7 +6,7 @@ model + controller B or A of its active bubble, Sec. 3.3) from its measured stat
 period by fixed-step RK4 (one compiled CasADi call), and sends the speeds at the end of that
 integration as the set-points for the interval that starts now. A slower process, every
 ``0.15 s``, runs one decision of Alg. 3.5.1
-(:meth:`switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`) and so creates new
+(:meth:`switchpot.navigation.navigator.UnicycleNavigator.decide`) and so creates new
 feasible bubbles.
 
 The *physical* robot (the plant) is the same unicycle driven by a wheel-speed loop. Both wheels
@@ -40,7 +40,7 @@ each such hit of the last few seconds (the sparse ring sweeps over an object as 
 so a short memory fills in its outline) and segments joining neighbouring hits, so a new bubble
 never intersects what the sensors saw. New travelling bubbles point their X axis along the step
 from the robot to their centre (``bubble_axis="step"`` of
-:meth:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`, the direction ``v`` of
+:meth:`~switchpot.navigation.navigator.UnicycleNavigator.decide`, the direction ``v`` of
 Fig. 3.4): with the X axis at the target, a detour step sideways leaves a slow robot on
 controller B's equilibrium line and it stalls in front of the obstacle.
 

@@ -22,6 +22,8 @@ from switchpot.codegen.compiled import CompiledModel
 from switchpot.control import BubbleFrame
 from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
+from switchpot.navigation.planning import NavigationError
+from switchpot.navigation.results import Segment
 from switchpot.planner import BubbleChain
 from switchpot.vehicles.unicycle.experiment.certificate import _LYAPUNOV_TOLERANCE
 from switchpot.vehicles.unicycle.experiment.plant import (
@@ -39,8 +41,6 @@ from switchpot.vehicles.unicycle.experiment.sensing import sensed_obstacles
 from switchpot.vehicles.unicycle.experiment.settings import ExperimentSettings, RobotTask
 from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
 from switchpot.vehicles.unicycle.navigation import UnicycleNavigator
-from switchpot.vehicles.unicycle.planning import NavigationError
-from switchpot.vehicles.unicycle.results import Segment
 
 __all__ = ["Experiment"]
 
@@ -75,9 +75,9 @@ class Experiment:
 
     Notes
     -----
-    The :class:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator` holds no per-run
+    The :class:`~switchpot.navigation.navigator.UnicycleNavigator` holds no per-run
     state (each robot's active bubble, gain and mode live in its own
-    :class:`~switchpot.vehicles.unicycle.results.Segment`), so one instance, and its compiled
+    :class:`~switchpot.navigation.results.Segment`), so one instance, and its compiled
     loops, serves every robot; each robot has its own plan, bubble and scan.
     """
 

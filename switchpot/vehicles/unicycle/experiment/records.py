@@ -20,13 +20,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from switchpot.geometry import Scene
+from switchpot.navigation.results import Segment
 from switchpot.planner import BubbleChain
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles.unicycle.experiment.certificate import RobotCertificate
 from switchpot.vehicles.unicycle.experiment.results import RobotRun
 from switchpot.vehicles.unicycle.experiment.settings import ExperimentSettings, RobotTask
 from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
-from switchpot.vehicles.unicycle.results import Segment
 
 FloatArray = NDArray[np.float64]
 

@@ -15,11 +15,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from switchpot.geometry import Scene
+from switchpot.navigation.results import Segment
 from switchpot.planner import BubbleChain
 from switchpot.vehicles.unicycle.experiment.certificate import RobotCertificate
 from switchpot.vehicles.unicycle.experiment.settings import ExperimentSettings, RobotTask
 from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
-from switchpot.vehicles.unicycle.results import Segment
 
 __all__ = ["ExperimentResult", "RobotRun"]
 

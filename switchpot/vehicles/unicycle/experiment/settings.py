@@ -19,15 +19,15 @@ import numpy as np
 
 from switchpot.errors import InvalidParameterError, shown
 from switchpot.fields import check_fields, field
+from switchpot.navigation.settings import NavigationSettings
 from switchpot.vehicles.unicycle.experiment.sensing import SensorRing
-from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 __all__ = ["ExperimentSettings", "Faults", "InjectedObstacle", "RobotTask"]
 
 
 
 #: The doc of the fields that mean what they mean for a navigation.
-_AS_NAVIGATION = "As in :class:`switchpot.vehicles.unicycle.settings.NavigationSettings`."
+_AS_NAVIGATION = "As in :class:`switchpot.navigation.settings.NavigationSettings`."
 
 @dataclasses.dataclass(frozen=True)
 class InjectedObstacle:
@@ -187,7 +187,7 @@ class ExperimentSettings:
     """Timing, plant, sensing and search settings of the Sec. 3.6 loop. Each field's unit, bound
     and meaning are declared with it; ``dt``, ``kp_fraction``, ``directions``,
     ``radial_steps``, ``settle_speed`` and ``settle_heading`` are bounded by
-    :class:`switchpot.vehicles.unicycle.settings.NavigationSettings` (:meth:`navigation`)."""
+    :class:`switchpot.navigation.settings.NavigationSettings` (:meth:`navigation`)."""
 
     sample_period: float = field(
         0.075, gt=0, unit="s", doc="Set-point period (0.075 s in Sec. 3.6)."
@@ -258,7 +258,7 @@ class ExperimentSettings:
         "step",
         choices=("target", "step"),
         doc="X axis of new travelling bubbles, see "
-        ":meth:`switchpot.vehicles.unicycle.navigation.UnicycleNavigator.decide`.",
+        ":meth:`switchpot.navigation.navigator.UnicycleNavigator.decide`.",
     )
     containment_margin: float = field(
         0.1,

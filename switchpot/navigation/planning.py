@@ -3,7 +3,7 @@
 :func:`plan_route` checks that the start and the goal have the clearance the robot's bubbles need
 (:func:`_not_free` says why not, in the words of what is wrong there), then plans for the robot's
 disc or for the largest of its bubble sizes that has a path. Apart from
-:mod:`~switchpot.vehicles.unicycle.navigation` (the switching loop, which plans once before a run)
+:mod:`~switchpot.navigation.navigator` (the switching loop, which plans once before a run)
 because it is the one place where the navigator calls the planner, with errors of its own.
 """
 
@@ -21,10 +21,10 @@ from switchpot.errors import (
     StartInsideObstacleError,
 )
 from switchpot.geometry import Scene
+from switchpot.navigation.bubbles import min_bubble_radius
+from switchpot.navigation.parameters import BubbleControlParameters
+from switchpot.navigation.settings import NavigationSettings
 from switchpot.planner import BubbleChain, plan_bubbles
-from switchpot.vehicles.unicycle.bubbles import min_bubble_radius
-from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
-from switchpot.vehicles.unicycle.settings import NavigationSettings
 
 __all__ = ["NavigationError", "plan_route"]
 
@@ -33,7 +33,7 @@ def plan_route(
     scene: Scene,
     start: ArrayLike,
     goal: ArrayLike,
-    parameters: UnicycleControlParameters,
+    parameters: BubbleControlParameters,
     settings: NavigationSettings,
     *,
     radii: Sequence[float],
@@ -47,11 +47,11 @@ def plan_route(
     scene : Scene
     start, goal : array_like
         ``[x, y, ...]`` [m]; only the position is used.
-    parameters : UnicycleControlParameters
+    parameters : BubbleControlParameters
     settings : NavigationSettings
     radii : sequence of float
         The travelling bubbles' free radii, largest first
-        (:func:`~switchpot.vehicles.unicycle.bubbles.bubble_radii`) [m].
+        (:func:`~switchpot.navigation.bubbles.bubble_radii`) [m].
 
     Returns
     -------

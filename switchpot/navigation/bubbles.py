@@ -2,9 +2,9 @@
 sizes), the adaptive bubble radii and their step limits, and the gain ``CheckDynamicFeasibility``
 certifies.
 
-Apart from :mod:`~switchpot.vehicles.unicycle.navigation` (the switching loop) because they depend
+Apart from :mod:`~switchpot.navigation.navigator` (the switching loop) because they depend
 only on the scene, the bubble sizes and the sampling settings, not on a run: they can be used and
-tested without a navigator. :class:`~switchpot.vehicles.unicycle.navigation.UnicycleNavigator`'s
+tested without a navigator. :class:`~switchpot.navigation.navigator.UnicycleNavigator`'s
 methods of the same names call them with its parameters and settings.
 """
 
@@ -18,8 +18,8 @@ from numpy.typing import ArrayLike
 
 from switchpot.bounds import gain_interval
 from switchpot.geometry import Scene
-from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
-from switchpot.vehicles.unicycle.settings import NavigationSettings
+from switchpot.navigation.parameters import BubbleControlParameters
+from switchpot.navigation.settings import NavigationSettings
 
 __all__ = [
     "bubble_radii",
@@ -34,7 +34,7 @@ __all__ = [
 
 # -- bubble sizes -----------------------------------------------------------------------------
 def bubble_radii(
-    parameters: UnicycleControlParameters, settings: NavigationSettings
+    parameters: BubbleControlParameters, settings: NavigationSettings
 ) -> tuple[float, ...]:
     """Free radii ``R_k`` (robot-centre radii, workspace radius ``Ri + R_k``) a travelling bubble
     may have, largest first: ``(R,)`` with ``bubble_size="fixed"`` (or one level), else
@@ -42,7 +42,7 @@ def bubble_radii(
 
     Parameters
     ----------
-    parameters : UnicycleControlParameters
+    parameters : BubbleControlParameters
     settings : NavigationSettings
 
     Returns
@@ -60,7 +60,7 @@ def bubble_radii(
     return tuple(dict.fromkeys([p.R, *lower]))  # f = 1 collapses the levels into one
 
 
-def step_limit(parameters: UnicycleControlParameters, R: float) -> float:
+def step_limit(parameters: BubbleControlParameters, R: float) -> float:
     """Largest step of a new bubble's centre from the robot for a bubble of free radius
     ``R``: ``xi_m R / (Ro - Ri) = sigma_s R`` [m].
 
@@ -72,7 +72,7 @@ def step_limit(parameters: UnicycleControlParameters, R: float) -> float:
 
     Parameters
     ----------
-    parameters : UnicycleControlParameters
+    parameters : BubbleControlParameters
     R : float
         Free radius of the bubble [m].
 
@@ -84,14 +84,14 @@ def step_limit(parameters: UnicycleControlParameters, R: float) -> float:
     return parameters.xi_m * (float(R) / parameters.R)
 
 
-def min_bubble_radius(parameters: UnicycleControlParameters, radii: Sequence[float]) -> float:
+def min_bubble_radius(parameters: BubbleControlParameters, radii: Sequence[float]) -> float:
     """Workspace radius of the smallest travelling bubble, ``Ri + min R_k`` [m] (``Ro`` with a
     single size, as with ``bubble_size="fixed"``): the clearance the start, the goal and every
     bubble of a ``plan_for="bubble"`` plan need.
 
     Parameters
     ----------
-    parameters : UnicycleControlParameters
+    parameters : BubbleControlParameters
     radii : sequence of float
         Free radii, largest first (:func:`bubble_radii`) [m].
 
@@ -337,7 +337,7 @@ def _preferred(progress: list[float], rest: float, preference: float) -> int | N
 def certified_gain(
     U_sigma0: float,
     U_KE0: float,
-    parameters: UnicycleControlParameters,
+    parameters: BubbleControlParameters,
     *,
     B_norm: float,
     chi_m: float,
@@ -354,7 +354,7 @@ def certified_gain(
         ``U_Sigma(q0)`` of the controller's potential in the bubble.
     U_KE0 : float
         ``U_KE(nu0)`` [J].
-    parameters : UnicycleControlParameters
+    parameters : BubbleControlParameters
         Uses ``U_KE_max`` and ``tau_max``.
     B_norm : float
         ``|B|_m``.

@@ -1,7 +1,7 @@
-"""What a unicycle navigation run (Alg. 3.5.1) returns: :class:`NavigationResult` and its
+"""What a navigation run (Alg. 3.5.1) returns: :class:`NavigationResult` and its
 :class:`Segment`\\ s (one per decision period).
 
-Result types only, apart from the navigator (:mod:`~switchpot.vehicles.unicycle.navigation`, whose
+Result types only, apart from the navigator (:mod:`~switchpot.navigation.navigator`, whose
 ``run`` is the closed loop that fills them) because the plots, the summaries, the sweep and the
 experiment loop read them without running one.
 """
@@ -14,10 +14,10 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from switchpot.control import BubbleFrame
+from switchpot.navigation.certificate import Certificate
+from switchpot.navigation.parameters import BubbleControlParameters
 from switchpot.planner import BubbleChain
 from switchpot.results import SimulationResult
-from switchpot.vehicles.unicycle.certificate import Certificate
-from switchpot.vehicles.unicycle.gains import UnicycleControlParameters
 
 __all__ = ["NavigationResult", "Segment"]
 
@@ -43,9 +43,10 @@ class NavigationResult(SimulationResult):
     t : numpy.ndarray
         Times [s], shape ``(N,)``.
     x : numpy.ndarray
-        States ``[xc, yc, theta, v, thetadot]``, shape ``(N, 5)``.
+        States ``[q; nu]`` (the unicycle's ``[xc, yc, theta, v, thetadot]``), shape
+        ``(N, nx)``.
     tau : numpy.ndarray
-        Wheel torques [N m], shape ``(N, 2)``.
+        Inputs (the unicycle's wheel torques [N m]), shape ``(N, nu)``.
     kinetic_energy, lyapunov, rho_ratio : numpy.ndarray
         ``U_KE`` [J], ``V`` and ``rho / R`` in the active bubble, shape ``(N,)``.
     segment_index : numpy.ndarray
@@ -55,9 +56,17 @@ class NavigationResult(SimulationResult):
     certificate : Certificate
     wall_time : float
         Wall-clock time of the simulation (planning excluded) [s].
+    parameters : BubbleControlParameters
+    state_names, input_names : tuple of str
+        The vehicle's (default the unicycle's).
+    position, heading : tuple of int, int
+        Where the position and the heading sit in the state (default ``(0, 1)``, 2).
+    offset : float
+        Distance [m] of the reference point (the disc the bubbles hold) ahead of the position
+        along the heading (0: the position itself).
     """
 
-    # the common result face (switchpot.results): the unicycle's states and wheel torques
+    # the unicycle's states and wheel torques: the defaults of state_names and input_names
     STATE_NAMES: ClassVar[tuple[str, ...]] = ("xc", "yc", "theta", "v", "thetadot")
     INPUT_NAMES: ClassVar[tuple[str, ...]] = ("tau_r", "tau_l")
 
@@ -72,7 +81,22 @@ class NavigationResult(SimulationResult):
     plan: BubbleChain
     certificate: Certificate
     wall_time: float
-    parameters: UnicycleControlParameters
+    parameters: BubbleControlParameters
+    state_names: tuple[str, ...] = STATE_NAMES
+    input_names: tuple[str, ...] = INPUT_NAMES
+    position: tuple[int, int] = (0, 1)
+    heading: int = 2
+    offset: float = 0.0
+
+    @property
+    def positions(self) -> np.ndarray:
+        """The reference point (the centre of the robot's disc) at every sample [m], shape
+        ``(N, 2)``."""
+        point = self.x[:, list(self.position)]
+        if self.offset:
+            h = self.x[:, self.heading]
+            point = point + self.offset * np.column_stack([np.cos(h), np.sin(h)])
+        return point
 
     @property
     def monitors(self) -> dict[str, np.ndarray]:

@@ -1,0 +1,717 @@
+"""Switching navigation of any planar vehicle (Alg. 3.5.1, SPEC section 3): :class:`Navigator`.
+
+The robot is always inside a bubble of fixed radius ``Ro = sigma_o Ri`` (or, with
+``NavigationSettings(bubble_size="adaptive")``, of one of a few radii up to ``Ro``, each with
+its own ``chi_m``) and runs controller B (or A in the goal bubble) of
+:mod:`switchpot.navigation.controller`, built for its
+:class:`~switchpot.navigation.vehicle.PlanarVehicle` (any compiled, fully actuated reduced model
+with a planar position and a heading), with a gain ``Kp`` from the certified interval of
+:mod:`switchpot.bounds`. Every decision period ``Delta Ts`` it
+
+1. ``FindFreeBubble``: proposes the obstacle-free bubble of radius ``Ro`` centred within
+   ``xi_m = sigma_s (sigma_o - 1) Ri`` of the robot that is closest to the *target* (the parent,
+   in the plan, of the plan bubble enclosing the current bubble's centre; Fig. 3.5), with its X
+   axis pointing at the target (adaptive: the largest size free at the centre, within that
+   size's step ``sigma_s R_k``, see :meth:`Navigator.find_sized_bubble`);
+2. ``CheckDynamicFeasibility``: (2.24), (2.34) and (2.46) for the robot's state in that bubble;
+3. ``SwitchTo`` it with a feasible ``Kp`` if so, otherwise keeps the current bubble, whose
+   Lyapunov function keeps decreasing (damping slows the robot until a switch is feasible);
+4. ``HandleLastBubble``: in the bubble centred at the goal, controller A until
+   ``rho < delta Ri``, then controller B in a bubble of radius ``(1 + delta) Ri`` whose X axis
+   is the goal heading, as soon as that is feasible.
+
+Between decisions the closed loop runs inside one compiled CasADi function
+(:func:`switchpot.simulate.closed_loop`). The run returns the trajectory and a
+:class:`~switchpot.navigation.certificate.Certificate` of every bound.
+
+This module holds the switching loop (:class:`Navigator`: its decisions and the run); the
+bubble procedures it calls are functions of :mod:`~switchpot.navigation.bubbles`, its plan comes
+from :mod:`~switchpot.navigation.planning` (with :class:`NavigationError`), and its settings,
+certificate and results are in :mod:`~switchpot.navigation.settings`,
+:mod:`~switchpot.navigation.certificate` and :mod:`~switchpot.navigation.results`. The unicycle's
+navigator of Ch. 3 is this one with the unicycle
+(:class:`switchpot.vehicles.unicycle.UnicycleNavigator`).
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import Literal
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike
+
+from switchpot.control import BubbleFrame
+from switchpot.errors import shown
+from switchpot.geometry import Scene
+from switchpot.navigation import bubbles
+from switchpot.navigation.certificate import Certificate
+from switchpot.navigation.controller import bubble_controller
+from switchpot.navigation.parameters import UNICYCLE_CONTROL_TABLE_3_1, BubbleControlParameters
+from switchpot.navigation.planning import NavigationError, plan_route
+from switchpot.navigation.results import NavigationResult, Segment
+from switchpot.navigation.settings import NavigationSettings
+from switchpot.navigation.vehicle import PlanarVehicle
+from switchpot.planner import BubbleChain
+from switchpot.potentials import wrap_angle
+from switchpot.simulate import ClosedLoop, FastFunction, SimulationError, closed_loop
+
+__all__ = ["Feasibility", "NavigationError", "Navigator"]
+
+#: ``(x, bubble, kind) -> gain or None``: the feasibility test of a prospective bubble.
+Feasibility = Callable[[np.ndarray, BubbleFrame, str], float | None]
+
+
+class Navigator:
+    """Alg. 3.5.1 for a planar vehicle among known obstacles.
+
+    Parameters
+    ----------
+    vehicle : PlanarVehicle
+        The compiled model with its layout and radius
+        (:func:`~switchpot.navigation.vehicle.planar_vehicle`).
+    scene : Scene
+        2-D obstacles.
+    parameters : BubbleControlParameters, optional
+        Table 3.1 by default; its ``Ri`` is replaced by the vehicle's radius.
+    settings : NavigationSettings, optional
+    """
+
+    def __init__(
+        self,
+        vehicle: PlanarVehicle,
+        scene: Scene,
+        parameters: BubbleControlParameters = UNICYCLE_CONTROL_TABLE_3_1,
+        settings: NavigationSettings | None = None,
+    ) -> None:
+        if scene.dim != 2:
+            raise NavigationError(
+                f"the {vehicle.name} navigates in the plane; the scene is {scene.dim}-D."
+            )
+        if parameters.Ri != vehicle.radius:
+            parameters = dataclasses.replace(parameters, Ri=vehicle.radius)
+        self.vehicle = vehicle
+        self.model = vehicle.model
+        self.scene = scene
+        self.parameters = parameters
+        self.settings = settings or NavigationSettings()
+        self.controllers = {k: bubble_controller(k, vehicle, parameters) for k in ("A", "B")}
+        # where the position and heading sit in the state (a slice, x[:2], for the unicycle)
+        px, py = vehicle.layout.position
+        self._h = vehicle.layout.heading
+        self._pos: slice | None = (
+            slice(px, px + 2) if py == px + 1 and not vehicle.offset else None
+        )
+        # |B|_m is a bound over the vehicle's configurations and chi_m depends only on the
+        # controller and R: compute them once, not at every decision
+        self._B_norm = self.controllers["B"].B_norm
+        self._chi_m: dict[tuple[str, float], float] = {}
+        self._lyapunov = {k: FastFunction(c.lyapunov) for k, c in self.controllers.items()}
+        self._loops: dict[str, ClosedLoop] = {}
+        self._radii = bubbles.bubble_radii(parameters, self.settings)
+        self._steps = tuple(self.step_limit(R) for R in self._radii)
+
+    @property
+    def bubble_radii(self) -> tuple[float, ...]:
+        """Free radii ``R_k`` (robot-centre radii, workspace radius ``Ri + R_k``) a travelling
+        bubble may have, largest first: ``(R,)`` with ``bubble_size="fixed"``."""
+        return self._radii
+
+    @property
+    def min_bubble_radius(self) -> float:
+        """Workspace radius of the smallest travelling bubble, ``Ri + min R_k`` [m] (``Ro``
+        with ``bubble_size="fixed"``): the clearance the start, the goal and every bubble of a
+        ``plan_for="bubble"`` plan need."""
+        return bubbles.min_bubble_radius(self.parameters, self._radii)
+
+    def step_limit(self, R: float) -> float:
+        """Largest step of a new bubble's centre from the robot for a bubble of free radius
+        ``R``, ``sigma_s R`` [m] (:func:`~switchpot.navigation.bubbles.step_limit`)."""
+        return bubbles.step_limit(self.parameters, R)
+
+    def prepare(self) -> None:
+        """Compile both closed loops and compute ``chi_m`` for the run and last bubbles (about
+        0.5 s; done once, before a run is timed; an adaptive navigator adds about 0.4 s per
+        extra bubble radius)."""
+        for kind in ("A", "B"):
+            self.loop(kind)
+        needed = [("B", self.parameters.R), ("A", self.parameters.R), ("B", self.parameters.R_last)]
+        needed += [(kind, R) for R in self._radii[1:] for kind in ("B", "A")]
+        for kind, R in needed:
+            if (kind, R) not in self._chi_m:
+                self._chi_m[(kind, R)] = self.controllers[kind].chi_m(R)
+
+    # -- compiled loops ---------------------------------------------------------------------
+    def loop(self, kind: str) -> ClosedLoop:
+        """The compiled closed loop of controller ``kind`` over one decision period."""
+        if kind not in self._loops:
+            controller = self.controllers[kind]
+            x, u = ca.SX.sym("x", self.model.nx), ca.SX.sym("u", self.model.nu)
+            theta = ca.SX.sym("theta", controller.law.size1_in(1))
+            V, _, U_KE = controller.lyapunov(x, theta)
+            monitor = ca.Function("monitor", [x, u, theta], [ca.vertcat(ca.norm_2(u), U_KE, V)])
+            self._loops[kind] = closed_loop(
+                self.model.dynamics,
+                controller.law,
+                self.settings.dt,
+                self.settings.steps,
+                monitor,
+                ("tau_norm", "U_KE", "V"),
+            )
+        return self._loops[kind]
+
+    def energies(self, kind: str, x: np.ndarray, params: np.ndarray) -> list[np.ndarray]:
+        """Controller ``kind``'s Lyapunov function and its parts at state ``x``, by a fast call of
+        its compiled :attr:`~switchpot.navigation.controller.BubbleController.lyapunov`.
+
+        Parameters
+        ----------
+        kind : {"A", "B"}
+        x : numpy.ndarray, shape (nx,)
+            The state ``[q; nu]`` (unicycle ``[xc, yc, theta, v, thetadot]``).
+        params : numpy.ndarray
+            The controller's parameters, ``controllers[kind].params(Kp, bubble)``.
+
+        Returns
+        -------
+        list of numpy.ndarray, each shape (1, 1)
+            ``V`` [J], ``U_Sigma`` and ``U_KE`` [J].
+        """
+        return self._lyapunov[kind](x, params)
+
+    # -- Alg. 3.5.1 procedures ----------------------------------------------------------------
+    @property
+    def xi_m(self) -> float:
+        """Largest step of a new full-size bubble's centre from the robot, ``sigma_s (sigma_o -
+        1) Ri`` (a smaller adaptive bubble's is :meth:`step_limit`)."""
+        return self.parameters.xi_m
+
+    def find_free_bubble(
+        self, position: ArrayLike, target: ArrayLike, *, scene: Scene | None = None
+    ) -> np.ndarray | None:
+        """``FindFreeBubble``: the free bubble centre within ``xi_m`` of ``position`` closest to
+        ``target`` (``None`` if no sampled centre is free), for the full-size bubble ``Ro`` and
+        the settings' sampling (:func:`~switchpot.navigation.bubbles.find_free_bubble`).
+
+        Parameters
+        ----------
+        position : array_like, shape (2,)
+            Robot centre [m].
+        target : array_like, shape (2,)
+            Target bubble centre [m].
+        scene : Scene, optional
+            Obstacles the bubble must not intersect; default the navigator's known scene. The
+            experiment loop (:mod:`switchpot.vehicles.unicycle.experiment`) passes the known
+            scene extended with the obstacles its range sensors see.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            Shape ``(2,)``.
+        """
+        s = self.settings
+        return bubbles.find_free_bubble(
+            self.scene if scene is None else scene,
+            position,
+            target,
+            radius=self.parameters.Ro,
+            step=self.xi_m,
+            directions=s.directions,
+            radial_steps=s.radial_steps,
+        )
+
+    def find_sized_bubble(
+        self, position: ArrayLike, target: ArrayLike, *, scene: Scene | None = None
+    ) -> tuple[np.ndarray, float] | None:
+        """``FindFreeBubble`` with the bubble's size: a free centre and its free radius ``R``.
+
+        With ``bubble_size="fixed"`` this is :meth:`find_free_bubble` with ``R = Ro - Ri``.
+        With "adaptive" it searches every size of :attr:`bubble_radii` within its
+        :meth:`step_limit` (:func:`~switchpot.navigation.bubbles.find_sized_bubble`,
+        with ``settings.bubble_preference``).
+
+        Parameters
+        ----------
+        position : array_like, shape (2,)
+            Robot centre [m].
+        target : array_like, shape (2,)
+            Target bubble centre [m].
+        scene : Scene, optional
+            As in :meth:`find_free_bubble`.
+
+        Returns
+        -------
+        tuple of (numpy.ndarray, float) or None
+            The centre, shape ``(2,)``, and the free radius ``R`` [m] (workspace radius
+            ``Ri + R``: the bubble with that radius is obstacle-free), or ``None`` when no
+            sampled centre is free for any size.
+        """
+        p, s = self.parameters, self.settings
+        if s.bubble_size == "fixed":
+            centre = self.find_free_bubble(position, target, scene=scene)
+            return None if centre is None else (centre, p.R)
+        return bubbles.find_sized_bubble(
+            self.scene if scene is None else scene,
+            position,
+            target,
+            Ri=p.Ri,
+            radii=self._radii,
+            steps=self._steps,
+            directions=s.directions,
+            radial_steps=s.radial_steps,
+            preference=s.bubble_preference,
+        )
+
+    def largest_free_radius(self, centre: ArrayLike, scene: Scene | None = None) -> float | None:
+        """The largest of :attr:`bubble_radii` whose bubble centred at ``centre`` is free
+        (``None`` if none is; :func:`~switchpot.navigation.bubbles.largest_free_radius`).
+
+        Parameters
+        ----------
+        centre : array_like, shape (2,)
+            [m].
+        scene : Scene, optional
+            Default the navigator's known scene.
+
+        Returns
+        -------
+        float or None
+            Free radius ``R`` [m].
+        """
+        scene = self.scene if scene is None else scene
+        return bubbles.largest_free_radius(scene, centre, Ri=self.parameters.Ri, radii=self._radii)
+
+    def check_dynamic_feasibility(
+        self, x: np.ndarray, bubble: BubbleFrame, kind: str, *, margin: float = 0.0
+    ) -> float | None:
+        """``CheckDynamicFeasibility``: a certified ``Kp`` for state ``x`` in ``bubble`` under
+        controller ``kind``, or ``None`` when (2.24), (2.34) or (2.46) fails
+        (:func:`~switchpot.navigation.bubbles.certified_gain` with this controller's
+        ``U_Sigma(q0)``, ``U_KE(nu0)`` and ``chi_m``).
+
+        Parameters
+        ----------
+        x : numpy.ndarray, shape (nx,)
+        bubble : BubbleFrame
+        kind : {"A", "B"}
+        margin : float, optional
+            Test the state as if its ``U_Sigma(q0)`` were ``margin`` higher (room for the jumps
+            of ``V`` of a sampled loop, see :meth:`switchpot.vehicles.unicycle.experiment.
+            Experiment.check_feasibility`); 0 is exactly (2.24), (2.34), (2.46).
+
+        Returns
+        -------
+        float or None
+            ``Kp`` [J] picked at ``settings.kp_fraction`` of the interval.
+        """
+        controller = self.controllers[kind]
+        key = (kind, bubble.R)
+        if key not in self._chi_m:
+            self._chi_m[key] = controller.chi_m(bubble.R)
+        _, U_sigma, U_KE = self.energies(kind, x, controller.params(0.0, bubble))
+        return bubbles.certified_gain(
+            float(U_sigma[0, 0]),
+            float(U_KE[0, 0]),
+            self.parameters,
+            B_norm=self._B_norm,
+            chi_m=self._chi_m[key],
+            kp_fraction=self.settings.kp_fraction,
+            margin=margin,
+        )
+
+    def _point(self, x: np.ndarray) -> np.ndarray:
+        """The reference point of state(s) ``x``: a view ``x[..., :2]`` for the unicycle."""
+        return x[..., self._pos] if self._pos is not None else self.vehicle.position(x)
+
+    def _speeds(self, x: np.ndarray) -> str:
+        lay = self.vehicle.layout
+        speeds = zip(lay.speeds, x[lay.n :], strict=True)
+        return ", ".join(f"{name} = {v:.3f}" for name, v in speeds)
+
+    def _frame(
+        self, centre: np.ndarray, axis_towards: np.ndarray, fallback_angle: float, R: float
+    ) -> BubbleFrame:
+        d = np.asarray(axis_towards, dtype=float) - centre
+        angle = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else fallback_angle
+        return BubbleFrame(float(centre[0]), float(centre[1]), float(wrap_angle(angle)), float(R))
+
+    def target(self, plan: BubbleChain, centre: np.ndarray) -> np.ndarray:
+        """The switching target of Fig. 3.5 for a bubble centred at ``centre``: the centre of the
+        parent (towards the goal) of the plan bubble nearest the goal that encloses ``centre``
+        (:meth:`~switchpot.planner.BubbleChain.enclosing`).
+
+        Parameters
+        ----------
+        plan : BubbleChain
+        centre : numpy.ndarray, shape (2,)
+            The current bubble's centre [m].
+
+        Returns
+        -------
+        numpy.ndarray, shape (2,)
+            [m]. The goal bubble's own centre when that is the enclosing one; when ``centre``
+            left the plan's union (a detour around a sensed obstacle), the parent of the plan
+            bubble whose centre is nearest to it.
+        """
+        i = plan.enclosing(centre)
+        if i is None:
+            # the current bubble's centre left the plan's union (a detour around a sensed
+            # obstacle): head for the plan bubble nearest to it
+            i = int(np.argmin(np.linalg.norm(plan.centres() - centre, axis=1)))
+        nxt = plan.bubbles[i].parent
+        return plan.bubbles[nxt if nxt is not None else i].centre
+
+    def first_segment(
+        self, x: np.ndarray, plan: BubbleChain, *, feasibility: Feasibility | None = None
+    ) -> Segment:
+        """The first bubble of a run: centred on the robot, X axis at the first target, with
+        controller B.
+
+        Parameters
+        ----------
+        x : numpy.ndarray, shape (nx,)
+            ``[xc, yc, theta, v, thetadot]`` [m, m, rad, m/s, rad/s].
+        plan : BubbleChain
+        feasibility : callable, optional
+            ``(x, bubble, kind) -> gain or None``; default :meth:`check_dynamic_feasibility`
+            (the kinematic navigator passes its geometric check).
+
+        Returns
+        -------
+        Segment
+            Starting at ``t0 = 0``, ``switched=True``.
+
+        Raises
+        ------
+        NavigationError
+            The start state is infeasible in that bubble (too fast).
+        """
+        feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
+        centre = np.asarray(self._point(x), dtype=float).copy()
+        target = self.target(plan, centre)
+        R = self.parameters.R
+        if self.settings.bubble_size == "adaptive":
+            R = self.largest_free_radius(centre)
+            if R is None:
+                raise NavigationError(
+                    f"the start {centre.tolist()} has no free bubble: its clearance is below "
+                    f"the smallest bubble's radius {self.min_bubble_radius:.3f} m."
+                )
+        bubble = self._frame(centre, target, x[self._h], R)
+        Kp = feasibility(x, bubble, "B")
+        if Kp is None:
+            raise NavigationError(
+                f"the start state ({self._speeds(x)}) is infeasible for the first bubble "
+                "((2.34)/(2.46)); start slower (brake first)."
+            )
+        return Segment(0.0, "B", bubble, Kp, "run", True)
+
+    def decide(
+        self,
+        current: Segment,
+        x: np.ndarray,
+        t: float,
+        plan: BubbleChain,
+        goal: np.ndarray,
+        *,
+        scene: Scene | None = None,
+        feasibility: Feasibility | None = None,
+        bubble_axis: Literal["target", "step"] | None = None,
+    ) -> Segment | None:
+        """One decision of Alg. 3.5.1 (``FindFreeBubble``, ``CheckDynamicFeasibility``,
+        ``SwitchTo``, ``HandleLastBubble``) for state ``x`` at time ``t``.
+
+        The navigator keeps no per-run state (it all lives in ``current``), so one instance can
+        serve several robots stepped in lock-step.
+
+        Parameters
+        ----------
+        current : Segment
+            The segment that has just run.
+        x : numpy.ndarray, shape (nx,)
+            State now, ``[xc, yc, theta, v, thetadot]``.
+        t : float
+            Time now [s] (the new segment's ``t0``).
+        plan : BubbleChain
+        goal : numpy.ndarray, shape (3,)
+            ``[x, y, theta]`` [m, m, rad].
+        scene : Scene, optional
+            Obstacles for ``FindFreeBubble`` (default the known scene).
+        feasibility : callable, optional
+            As in :meth:`first_segment`.
+        bubble_axis : {"target", "step"}, optional
+            Where a new travelling bubble's X axis points (default ``settings.bubble_axis``):
+            at the target (Sec. 3.5.1), or along the step from the robot to the new centre
+            (the direction ``v`` of Fig. 3.4). Controller B's equilibria fill its bubble's
+            whole Y axis, so after a sideways step (a detour the plan did not foresee) a slow
+            robot already sits on it and stalls under "target"; under "step" it drives to the
+            new centre. The kinematic navigator and the experiment loop use "step".
+
+        Returns
+        -------
+        Segment or None
+            The segment to run next (``switched=False`` when the bubble is kept), or ``None``
+            once the robot has settled in the final bubble (the run is over).
+        """
+        feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
+        p, s = self.parameters, self.settings
+        bubble_axis = s.bubble_axis if bubble_axis is None else bubble_axis
+        kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
+        switched = False
+        if mode == "run":
+            target = self.target(plan, np.array([bubble.x, bubble.y]))
+            found = self.find_sized_bubble(self._point(x), target, scene=scene)
+            if found is not None:
+                candidate, R_new = found
+                # exact: FindFreeBubble returns the target itself when it is in reach (and
+                # np.allclose costs ~40 us, a tenth of a decision)
+                at_goal = math.hypot(candidate[0] - goal[0], candidate[1] - goal[1]) <= 1e-12
+                new_kind = "A" if at_goal else "B"
+                towards = target
+                # "step": the X axis continues the step robot -> centre (undefined for a
+                # zero step, which keeps the target)
+                if bubble_axis == "step" and np.hypot(*(candidate - self._point(x))) > 1e-9:
+                    towards = candidate + (candidate - self._point(x))
+                new_bubble = self._frame(candidate, towards, x[self._h], R_new)
+                if at_goal:  # A is heading-free; orient its frame along the approach
+                    approach = candidate + (candidate - self._point(x))
+                    new_bubble = self._frame(candidate, approach, x[self._h], R_new)
+                new_Kp = feasibility(x, new_bubble, new_kind)
+                if new_Kp is not None:
+                    kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
+                    mode = "goal" if at_goal else "run"
+        elif mode == "goal":
+            rho = float(np.hypot(*(self._point(x) - goal[:2])))
+            if rho < p.delta * p.Ri:
+                final = BubbleFrame(
+                    float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last
+                )
+                new_Kp = feasibility(x, final, "B")
+                if new_Kp is not None:
+                    kind, bubble, Kp, switched, mode = "B", final, new_Kp, True, "final"
+            if not switched and s.goal_bubble == "shrink":
+                # A's pull near the centre is weak in the full bubble, so the robot would creep
+                # into the final bubble and enter it at its edge (where B hardly turns it):
+                # move A to the smallest concentric (hence obstacle-free) adaptive bubble that
+                # holds the robot at the margin a travelling bubble starts with (eps < sigma_s).
+                # Radii only shrink, so this switches at most once per radius.
+                for R_k in sorted(self._radii):
+                    if R_k >= bubble.R:
+                        break
+                    if rho < p.sigma_s * R_k:
+                        smaller = BubbleFrame(bubble.x, bubble.y, bubble.angle, R_k)
+                        new_Kp = feasibility(x, smaller, "A")
+                        if new_Kp is not None:
+                            bubble, Kp, switched = smaller, new_Kp, True
+                            break
+        elif mode == "final":
+            # The final bubble (R = delta Ri) already holds the centre within delta Ri of
+            # the goal; controller B's damping is lowest along the heading, so the robot may
+            # shuttle inside it for minutes. Done once the heading has converged.
+            heading_error = abs(float(wrap_angle(x[self._h] - goal[2])))
+            turning = abs(self.vehicle.heading_rate(x))
+            if turning < s.settle_speed and heading_error < s.settle_heading:
+                return None
+        return Segment(t, kind, bubble, Kp, mode, switched)
+
+    # -- the run ------------------------------------------------------------------------------
+    def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:
+        """Alg. 1.2.1 from ``start`` to ``goal`` for the robot's bubble (radius ``Ro``; with
+        ``bubble_size="adaptive"`` the largest of its sizes that has a path, down to
+        :attr:`min_bubble_radius`) or its disc (``Ri``), as ``settings.plan_for`` says
+        (:func:`~switchpot.navigation.planning.plan_route`)."""
+        return plan_route(
+            self.scene, start, goal, self.parameters, self.settings, radii=self._radii
+        )
+
+    def run(
+        self,
+        start: Sequence[float],
+        goal: Sequence[float],
+        *,
+        plan: BubbleChain | None = None,
+        progress: bool = False,
+    ) -> NavigationResult:
+        """Navigate from ``start = [x, y, heading]`` (at rest, the other coordinates at their rest
+        values) or a whole state to ``goal = [x, y, heading]``.
+
+        Parameters
+        ----------
+        start : sequence of float
+            Initial pose [m, m, rad], or a whole state ``[q; nu]`` (shape ``(nx,)``).
+        goal : sequence of float
+            Goal position and heading [m, m, rad].
+        plan : BubbleChain, optional
+            A plan from :meth:`plan`; computed when omitted.
+        progress : bool, optional
+            Show a tqdm progress bar over simulated time.
+
+        Returns
+        -------
+        NavigationResult
+
+        Raises
+        ------
+        NavigationError
+            Start or goal too close to an obstacle for the robot's bubble, or a start state that
+            is infeasible in every bubble (too fast), or malformed ``start`` / ``goal``.
+        SimulationError
+            The closed loop diverged (a non-finite state).
+        """
+        s = self.settings
+        try:
+            start_v = np.asarray(start, dtype=float)
+            goal_v = np.asarray(goal, dtype=float)
+        except (TypeError, ValueError):
+            start_v, goal_v = np.empty(0), np.empty(0)  # not numbers: reported just below
+        if (
+            start_v.shape not in ((3,), (self.model.nx,))
+            or goal_v.shape != (3,)
+            or not np.isfinite(goal_v).all()
+            or not np.isfinite(start_v).all()
+        ):
+            raise NavigationError(
+                f"start must be [x, y, heading] (at rest) or a whole state "
+                f"[{', '.join(self.model.state_names)}] and goal [x, y, heading], all finite; "
+                f"got start={shown(start)}, goal={shown(goal)}."
+            )
+        goal = goal_v
+        x = self.vehicle.state(start_v)
+        plan = plan if plan is not None else self.plan(self._point(x), goal[:2])
+
+        self.prepare()
+        started = time.perf_counter()
+        segments: list[Segment] = [self.first_segment(x, plan)]
+        # (time, centre) at every decision, to notice a robot that no longer makes progress
+        track: collections.deque[tuple[float, np.ndarray]] = collections.deque(
+            [(0.0, self._point(x).copy())]
+        )
+        stalled, next_stall_check = False, 0.0
+        chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
+        t = 0.0
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(
+                total=round(s.t_max), unit="sim s", desc="navigating", leave=False, mininterval=0.25
+            )
+        while t < s.t_max:
+            current = segments[-1]
+            loop = self.loop(current.kind)
+            params = self.controllers[current.kind].params(current.Kp, current.bubble)
+            X, TAU, MON, x_end = loop(x, params)
+            chunks_x.append(X.T)
+            chunks_tau.append(TAU.T)
+            chunks_mon.append(MON.T)
+            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            x, t = x_end, t + loop.period
+            if bar is not None and int(t) > bar.n:
+                bar.update(min(int(t), bar.total) - bar.n)  # tqdm throttles the redraws
+            if not np.isfinite(x).all():
+                if bar is not None:
+                    bar.close()
+                raise SimulationError(
+                    f"the closed loop diverged at t = {t:.4g} s (non-finite state) in bubble "
+                    f"{current.bubble}: the RK4 step dt = {s.dt} s is too large for this vehicle "
+                    "(a very small mass or inertia makes the dynamics stiff); lower dt or check "
+                    "the vehicle parameters."
+                )
+            following = self.decide(current, x, t, plan, goal)
+            if following is None:
+                break
+            segments.append(following)
+            track.append((t, self._point(x).copy()))
+            # checked once per simulated second: progress is slow by nature, checks cost time
+            if following.mode == "run" and t >= next_stall_check:
+                next_stall_check = t + 1.0
+                if self._stalled(track, t):
+                    stalled = True
+                    break
+        if bar is not None:
+            bar.close()
+        wall = time.perf_counter() - started
+
+        # the final state, with the torque and energies of the segment that produced it
+        last = int(chunks_seg[-1][-1])
+        active = segments[last]
+        theta = self.controllers[active.kind].params(active.Kp, active.bubble)
+        tau_end = np.asarray(self.controllers[active.kind].law(x, theta)).ravel()
+        V_end, _, U_KE_end = self.energies(active.kind, x, theta)
+        X = np.vstack(chunks_x + [x[None, :]])
+        TAU = np.vstack(chunks_tau + [tau_end[None, :]])
+        end = np.array([[np.linalg.norm(tau_end), U_KE_end[0, 0], V_end[0, 0]]])
+        MON = np.vstack(chunks_mon + [end])
+        seg = np.concatenate(chunks_seg + [np.array([last])])
+        times = np.arange(len(X)) * s.dt
+        return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall, stalled)
+
+    def _stalled(self, track: collections.deque[tuple[float, np.ndarray]], t: float) -> bool:
+        """Whether the centre moved less than ``Ri`` during the last ``stall_time`` seconds;
+        drops the samples older than that window from ``track`` (so each check is cheap)."""
+        window = self.settings.stall_time
+        while track and track[0][0] < t - window - 1e-9:
+            track.popleft()
+        if t < window:
+            return False
+        recent = np.array([xy for _, xy in track])
+        spread = np.linalg.norm(recent - recent[-1], axis=1).max()
+        return bool(spread < self.parameters.Ri)
+
+    def _result(
+        self, times, X, TAU, MON, seg, segments, plan, goal, wall, stalled=False
+    ) -> NavigationResult:
+        p = self.parameters
+        centres = np.array([[segments[i].bubble.x, segments[i].bubble.y] for i in seg])
+        radii = np.array([segments[i].bubble.R for i in seg])
+        rho_ratio = np.linalg.norm(self._point(X) - centres, axis=1) / radii
+        V = MON[:, 2]
+        # V must not increase while the bubble and gain stay the same: compare consecutive
+        # samples that belong to the same bubble (a "stay" decision keeps the bubble)
+        bubble_id = np.cumsum([s.switched for s in segments])[seg]
+        same = bubble_id[1:] == bubble_id[:-1]
+        rise = (V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300)
+        max_rise = float(rise[same].max()) if same.any() else 0.0
+        clearance = self.scene.clearance(self._point(X)) - p.Ri
+        position_error = float(np.hypot(*(self._point(X[-1]) - goal[:2])))
+        heading_error = abs(float(wrap_angle(X[-1, self._h] - goal[2])))
+        certificate = Certificate(
+            max_torque_ratio=float(MON[:, 0].max() / p.tau_max),
+            max_kinetic_ratio=float(MON[:, 1].max() / p.U_KE_max),
+            min_clearance=float(clearance.min()),
+            left_bubble=bool((rho_ratio >= 1.0).any()),
+            max_lyapunov_increase=max(max_rise, 0.0),
+            lyapunov_tolerance=1e-6,
+            goal_reached=bool(
+                position_error <= p.delta * p.Ri and heading_error <= self.settings.settle_heading
+            ),
+            final_position_error=position_error,
+            final_heading_error=heading_error,
+            switches=int(sum(s.switched for s in segments)) - 1,
+            time=float(times[-1]),
+            stalled=stalled,
+        )
+        return NavigationResult(
+            t=times,
+            x=X,
+            tau=TAU,
+            kinetic_energy=MON[:, 1],
+            lyapunov=V,
+            rho_ratio=rho_ratio,
+            segment_index=seg,
+            segments=segments,
+            plan=plan,
+            certificate=certificate,
+            wall_time=wall,
+            parameters=p,
+            state_names=tuple(self.model.state_names),
+            input_names=tuple(self.model.input_names),
+            position=self.vehicle.layout.position,
+            heading=self._h,
+            offset=self.vehicle.offset,
+        )
