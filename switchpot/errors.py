@@ -29,10 +29,13 @@ __all__ = [
     "InfeasibleProblemError",
     "InvalidParameterError",
     "ModelDefinitionError",
+    "ModelImportError",
+    "ModelImportRefusedError",
     "NavigationError",
     "NmpcError",
     "NmpcScenarioError",
     "NoPathError",
+    "NotAModelError",
     "OutputFolderError",
     "PendulumControlError",
     "PitchIneffectiveError",
@@ -82,6 +85,28 @@ class InvalidParameterError(SwitchpotError):
 class ModelDefinitionError(SwitchpotError):
     """A symbolic model that is inconsistent: rank-deficient constraints, a wrong null space,
     a Lagrangian that is not quadratic in the velocities, and so on."""
+
+
+class ModelImportError(SwitchpotError):
+    """A model from outside the package that cannot be reached: a file path where a module name
+    belongs, a module that fails to import, a missing or non-callable attribute, an entry point
+    declared by two installed packages."""
+
+
+class ModelImportRefusedError(SwitchpotError):
+    """A model that would import a module outside switchpot where importing is not allowed
+    (``allow_import=False``: a file that is not trusted to run code). ``spec`` and ``module``
+    say what was asked."""
+
+    def __init__(self, message: str, *, spec: str = "", module: str = "") -> None:
+        super().__init__(message)
+        self.spec = spec
+        self.module = module
+
+
+class NotAModelError(ModelDefinitionError):
+    """A model's callable (a dotted path or an entry point) returned something that is not a
+    :class:`switchpot.models.VehicleModel`."""
 
 
 class SingularInputMatrixError(SwitchpotError):
