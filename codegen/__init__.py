@@ -13,6 +13,7 @@ from switchpot.codegen.compiled import (
     clear_cache,
     compile,
     default_cache_dir,
+    safe_name,
 )
 from switchpot.codegen.translate import to_casadi
 from switchpot.errors import (
@@ -35,5 +36,6 @@ __all__ = [
     "default_cache_dir",
     "export_c",
     "find_compiler",
+    "safe_name",
     "to_casadi",
 ]

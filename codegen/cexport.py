@@ -15,7 +15,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from switchpot.codegen.compiled import CompiledModel
+from switchpot.codegen.compiled import CompiledModel, safe_name
 from switchpot.errors import CCompilerError
 
 
@@ -45,7 +45,8 @@ def export_c(
     compiled : CompiledModel
         From :func:`switchpot.codegen.compile`.
     out_dir : path
-        Folder for ``<name>.c`` and ``lib<name>.so`` (created if missing).
+        Folder for ``switchpot_<name>.c`` and ``libswitchpot_<name>.so`` (created if missing),
+        ``<name>`` the model's :func:`~switchpot.codegen.safe_name`.
     functions : sequence of str, optional
         Which functions to export; default all baked ones.
     compiler : str, optional
@@ -72,7 +73,7 @@ def export_c(
         )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    stem = f"switchpot_{compiled.name}"
+    stem = f"switchpot_{safe_name(compiled.name)}"
     generator = ca.CodeGenerator(f"{stem}.c", {"with_header": True})
     for n in names:
         generator.add(compiled.functions[n])

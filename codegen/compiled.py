@@ -16,6 +16,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -306,15 +307,40 @@ def _bake(f: ca.Function, values: np.ndarray) -> ca.Function:
 
 
 def cache_key(model: VehicleModel) -> str:
-    """Hash of the symbolic definition, parameter values, CasADi and codegen versions."""
+    """Hash of the symbolic definition, parameter values, CasADi and codegen versions.
+
+    Raises
+    ------
+    ModelDefinitionError
+        A :class:`VehicleModel` subclass (say, a model of another package) that does not say
+        what defines it (``_definition``), so it cannot be keyed.
+    """
     import hashlib
 
-    text = f"{model.fingerprint()}|casadi {ca.__version__}|codegen {CODEGEN_VERSION}"
+    try:
+        fingerprint = model.fingerprint()
+    except NotImplementedError:
+        raise ModelDefinitionError(
+            f"model {shown(model.name)}: {type(model).__name__} does not implement "
+            "_definition(), the tuple of everything that defines it (its sympy expressions, as "
+            "sympy.srepr strings) which the model cache hashes; add it, as "
+            "switchpot.models.helicopter.HelicopterModel does."
+        ) from None
+    text = f"{fingerprint}|casadi {ca.__version__}|codegen {CODEGEN_VERSION}"
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+def safe_name(name: str) -> str:
+    """``name`` with every run of characters other than ``[A-Za-z0-9_]`` replaced by ``_``: a
+    model's name as it appears in the cache's folder names and in C file names. A model from
+    outside the package may be named ``"rover/v2"`` or ``"my rover"``; the built-ins' names
+    are unchanged (their cache entries stay valid)."""
+    return re.sub(r"[^0-9A-Za-z_]+", "_", name).strip("_") or "model"
+
+
 def _entry(cache_dir: Path, model: VehicleModel, key: str) -> Path:
-    return cache_dir / f"{model.name}-{key}"
+    # the key tells models apart; the name is only there for a person reading the folder
+    return cache_dir / f"{safe_name(model.name)}-{key}"
 
 
 def _save(compiled: CompiledModel, target: Path) -> None:
