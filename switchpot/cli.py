@@ -10,6 +10,7 @@ Examples
 ``switchpot models``                      list the vehicle models
 ``switchpot regen``                       re-derive and recompile every model into the cache
 ``switchpot regen unicycle tricycle``     only these
+``switchpot regen my_pkg.rover:build``    a model of your own package (module:callable)
 ``switchpot codegen unicycle --out build/c``  C library of the compiled unicycle
 ``switchpot run``                         navigate the default maze, write out/maze/*
 ``switchpot run my_map.toml --gif``       a scenario file (any kind), with an animation
@@ -49,20 +50,42 @@ def _cmd_models(args: argparse.Namespace) -> int:
             f"{name:18s} {type(parameters).__name__}: "
             + ", ".join(f"{k}={v:g}" for k, v in parameters.as_dict().items())
         )
+    # read from the packages' metadata: listing them imports none of their code
+    for source in models.entry_point_models():
+        shadowed = (
+            f"; shadowed by the built-in {source.spec}: name it {source.target}"
+            if source.spec in models.available()
+            else ""
+        )
+        print(
+            f"{source.spec:18s} entry point {source.target} of "
+            f"{source.distribution or 'an installed package'} (not imported{shadowed})"
+        )
     return 0
 
 
+def _model(spec: str) -> models.VehicleModel:
+    """The model ``spec`` (a name, an entry point or ``module:callable``: the command line is
+    the user's own, so imports are allowed), saying which module of theirs it imported."""
+    source = models.locate(spec)
+    model = source.build()
+    note = source.import_note()
+    if note:
+        print(note)
+    return model
+
+
 def _regen(
-    names: Sequence[str], cache_dir: str | None, rebuild: bool
+    specs: Sequence[str], cache_dir: str | None, rebuild: bool
 ) -> list[codegen.CompiledModel]:
     out = []
-    for name in names or models.available():
+    for spec in specs or models.available():
         start = time.perf_counter()
-        compiled = codegen.compile(models.get(name), cache_dir=cache_dir, rebuild=rebuild)
+        compiled = codegen.compile(_model(spec), cache_dir=cache_dir, rebuild=rebuild)
         elapsed = time.perf_counter() - start
         how = "cache" if compiled.from_cache else "derived+compiled"
         print(
-            f"{name:18s} nx={compiled.nx:2d} nu={compiled.nu} {how:17s} {elapsed * 1e3:8.1f} ms  "
+            f"{spec:18s} nx={compiled.nx:2d} nu={compiled.nu} {how:17s} {elapsed * 1e3:8.1f} ms  "
             f"x=[{', '.join(compiled.state_names)}]  u=[{', '.join(compiled.input_names)}]"
         )
         out.append(compiled)
@@ -70,22 +93,23 @@ def _regen(
 
 
 def _cmd_regen(args: argparse.Namespace) -> int:
-    _regen(args.names, args.cache_dir, rebuild=not args.if_changed)
+    _regen(args.specs, args.cache_dir, rebuild=not args.if_changed)
     return 0
 
 
 def _cmd_codegen(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
     codegen.find_compiler()  # no compiler: exit 2 now, not after the model is compiled
-    compiled = codegen.compile(models.get(args.name), cache_dir=args.cache_dir)
+    compiled = codegen.compile(_model(args.spec), cache_dir=args.cache_dir)
     library = codegen.export_c(compiled, args.out)
     x = np.zeros(compiled.nx)
     u = np.zeros(compiled.nu)
     worst = float(
         np.max(np.abs(np.array(library["dynamics"](x, u)) - np.array(compiled.dynamics(x, u))))
     )
+    stem = "switchpot_" + codegen.safe_name(compiled.name)  # the names export_c wrote
     print(
-        f"wrote {args.out}/switchpot_{args.name}.c and lib{'switchpot_' + args.name}.so "
+        f"wrote {args.out}/{stem}.c and lib{stem}.so "
         f"({len(library)} functions; |C - CasADi| = {worst:.1e} at x=0, u=0)"
     )
     return 0
@@ -410,12 +434,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     raw = argparse.RawDescriptionHelpFormatter
     model_names = ", ".join(models.available())
+    specs = _fill(
+        "SPEC is a built-in name (" + model_names + "), the name of a model another "
+        f"installed package declares (entry point group {models.ENTRY_POINT_GROUP}), or "
+        "module:callable, a function of an importable module (on PYTHONPATH or installed; not "
+        "a file path) that returns the model; see docs/ADDING_A_VEHICLE.md."
+    )
     p = sub.add_parser(
         "models",
         help="list the vehicle models and their default parameters",
         description=_fill(
             "List the vehicle models (" + model_names + ") with their parameter "
-            "dataclass and default values (the dissertation's tables)."
+            "dataclass and default values (the dissertation's tables), then the models "
+            f"installed packages declare (entry point group {models.ENTRY_POINT_GROUP}), read "
+            "from their metadata without importing them."
         ),
         epilog="examples:\n  switchpot models\n\n" + _EXIT_CODES,
         formatter_class=raw,
@@ -430,16 +462,22 @@ def build_parser() -> argparse.ArgumentParser:
             "recompile them into the on-disk cache; prints each model's states, inputs and time. "
             "The cache is keyed by a hash of the model's definition, so an edited model file is "
             "picked up by --if-changed."
-        ),
+        )
+        + "\n\n"
+        + specs,
         epilog="examples:\n"
-        "  switchpot regen                             every model, from scratch\n"
+        "  switchpot regen                             every built-in model, from scratch\n"
         "  switchpot regen unicycle wheeled_pendulum   only these\n"
         "  switchpot regen --if-changed                only what changed since the last build\n"
+        "  switchpot regen my_vehicles.rover:build     a model of your own (module:callable)\n"
         "  switchpot --cache-dir /tmp/c regen          into another cache\n\n" + _EXIT_CODES,
         formatter_class=raw,
     )
     p.add_argument(
-        "names", nargs="*", metavar="NAME", help=f"models (default: all of {model_names})"
+        "specs",
+        nargs="*",
+        metavar="SPEC",
+        help=f"models (default: the built-ins, {model_names})",
     )
     p.add_argument(
         "--if-changed",
@@ -453,13 +491,22 @@ def build_parser() -> argparse.ArgumentParser:
         help="write and build a C library of a compiled model",
         description=_fill(
             "Generate C code of a compiled model's functions with CasADi, compile it "
-            "into a shared library (needs a C compiler), load it back and check it against CasADi."
-        ),
+            "into a shared library (needs a C compiler), load it back and check it against "
+            "CasADi. The files are switchpot_NAME.c and libswitchpot_NAME.so, NAME the "
+            "model's name with characters other than letters, digits and _ replaced by _."
+        )
+        + "\n\n"
+        + specs,
         epilog="examples:\n  switchpot codegen unicycle --out build/c\n"
-        "  switchpot codegen helicopter --out build/heli\n\n" + _EXIT_CODES,
+        "  switchpot codegen helicopter --out build/heli\n"
+        "  switchpot codegen my_vehicles.rover:build --out build/rover\n\n" + _EXIT_CODES,
         formatter_class=raw,
     )
-    p.add_argument("name", metavar="NAME", help=f"the model: {model_names}")
+    p.add_argument(
+        "spec",
+        metavar="SPEC",
+        help=f"the model: {model_names}, an entry point's name or module:callable",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the .c and .so")
     p.set_defaults(run=_cmd_codegen)
 
