@@ -142,8 +142,8 @@ class ModelSource:
             text = shown(model)
             text = text if len(text) <= 80 else text[:77] + "..."
             raise NotAModelError(
-                f"model {self.spec!r}: {self.target}() returned a {type(model).__name__} "
-                f"({text}), not a switchpot.models.VehicleModel; return "
+                f"model {self.spec!r}: {self.target}() returned {text} (of type "
+                f"{type(model).__name__}), not a switchpot.models.VehicleModel; return "
                 "switchpot.models.reduce_lagrangian(...) or a VehicleModel of your own."
             )
         return model
@@ -176,8 +176,9 @@ class ModelSource:
                 ) from None
         if not callable(obj):
             raise ModelImportError(
-                f"{where}: {self.target} is a {type(obj).__name__}, not a callable; name the "
-                "function that builds the model (called with no arguments for its defaults)."
+                f"{where}: {self.target} is not callable (it is of type {type(obj).__name__}); "
+                "name the function that builds the model (called with no arguments for its "
+                "defaults)."
             )
         return obj
 
