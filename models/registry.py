@@ -93,7 +93,7 @@ class ModelSource:
     @property
     def external(self) -> bool:
         """True when :meth:`build` imports a module that is not part of switchpot (what
-        ``allow_import=False`` refuses)."""
+        ``allow_import=False`` refuses, with every dotted path)."""
         return not _is_switchpot(self.module)
 
     def import_note(self) -> str | None:
@@ -124,13 +124,17 @@ class ModelSource:
         Raises
         ------
         ModelImportError
-            The module fails to import (the message carries the import error's and says what
-            to do), or has no such callable.
+            The module fails to import (any exception of its import: the message carries its
+            type and text and what to do, and it is chained as ``__cause__``), or it has no
+            such attribute, or the attribute is not callable.
         InvalidParameterError
-            An unknown parameter or a value out of range; a callable that cannot take these
-            keywords (its signature is in the message).
+            An unknown parameter or a value out of range; keywords the callable's signature
+            does not accept (checked before calling it; its parameters are in the message).
         NotAModelError
             The callable returned something other than a :class:`VehicleModel`.
+
+        Anything else the callable raises while building its model propagates unchanged (a
+        bug in it keeps its own traceback).
         """
         if self.kind == "registered":
             parameters = default_parameters(self.spec).replace(**overrides)
@@ -227,17 +231,27 @@ def locate(
 ) -> ModelSource:
     """Find where the model ``spec`` comes from, importing nothing.
 
+    The refusals of ``allow_import=False`` happen here, before any module of the model is
+    imported; for a spec that is not a registered name, the installed packages' metadata
+    (their ``entry_points.txt``) is read, which imports nothing either. The returned
+    :class:`ModelSource` says which module :meth:`ModelSource.build` will import
+    (``module``, ``external``), for a caller to announce it (:meth:`ModelSource.import_note`).
+
     Parameters
     ----------
     spec : str
         A registered name (:func:`available`), the name of an entry point of the group
         :data:`ENTRY_POINT_GROUP`, or a dotted path ``module:callable`` (the module's name, not
         a file path). Looked up in this order: a built-in name shadows an entry point of the
-        same name.
+        same name, and an entry point a dotted path of the same text. Matched exactly (no
+        stripping of blanks, case-sensitive).
     allow_import : bool, optional
-        False refuses a model whose module is not part of switchpot (a dotted path or an entry
-        point into another package): for a spec read from a file that is not trusted to run
-        code. Registered models, and paths into switchpot's own modules, are always allowed.
+        False, for a spec read from a file that is not trusted to run code, refuses every
+        dotted path (one into switchpot too: it could call any of its functions, with the
+        file's keywords) and every entry point whose module is not part of switchpot ("part
+        of switchpot": ``switchpot`` or a name starting with ``switchpot.``, whether or not it
+        is imported already). Registered names, and entry points into switchpot's own modules
+        (their callable chosen by an installed package, not by the file), are allowed.
     requested_by : str, optional
         Who asks, for the refusal's message (``"scenario file maze.toml"``); default "this
         request".
@@ -256,11 +270,12 @@ def locate(
         No registered name or entry point ``spec``, and no ``:`` in it (the message lists the
         known names and how to name a model of your own).
     ModelImportError
-        A file path (``rover.py``, ``models/rover``), a malformed ``module:callable``, or an
-        entry point declared by two packages.
+        A file path (any ``/`` or ``\\``, or a module part ending in ``.py``), a malformed
+        ``module:callable`` (each side dot-separated Python identifiers, one colon), an entry
+        point whose value is not ``module:callable``, or a name two packages declare.
     ModelImportRefusedError
-        ``allow_import=False`` and the model's module is not part of switchpot (the message
-        names the module, who asked, and how to allow it).
+        ``allow_import=False`` and a dotted path, or an entry point whose module is not part
+        of switchpot (the message names the module, who asked, and how to allow it).
     """
     if not isinstance(spec, str) or not spec:
         raise UnknownModelError(
@@ -281,18 +296,9 @@ def locate(
             raise UnknownModelError(_unknown(spec))
         source = ModelSource(spec, "dotted path", *spec.split(":", 1))
     _check_target(source)
-    if source.external and not allow_import:
-        origin = (
-            f", an entry point of {source.distribution}"
-            if source.kind == "entry point" and source.distribution
-            else ""
-        )
+    if not allow_import and (source.external or source.kind == "dotted path"):
         raise ModelImportRefusedError(
-            f"{requested_by or 'this request'} asks to import module {source.module} (for "
-            f"model {spec!r}{origin}), which is not part of switchpot, and importing modules "
-            f"is not allowed here; {remedy or 'build it with allow_import=True if you trust it'}.",
-            spec=spec,
-            module=source.module,
+            _refusal(source, requested_by, remedy), spec=spec, module=source.module
         )
     return source
 
@@ -309,8 +315,9 @@ def resolve(spec: str, /, *, allow_import: bool = True, **overrides: float) -> V
     spec : str
         See :func:`locate`.
     allow_import : bool, optional
-        False refuses a model whose module is not part of switchpot
-        (:class:`ModelImportRefusedError`), before anything is imported.
+        False refuses dotted paths, and entry points into modules that are not part of
+        switchpot (:class:`ModelImportRefusedError`), before anything is imported; see
+        :func:`locate`.
     **overrides : float
         Physical parameters (SI) replacing the model's defaults, e.g. ``m=20.0``; none gives
         the model with its defaults.
@@ -401,6 +408,22 @@ def _check_target(source: ModelSource) -> None:
     raise ModelImportError(
         f"model {source.spec!r} is not module:callable (dot-separated Python names on each "
         "side of one colon, e.g. my_vehicles.rover:build)."
+    )
+
+
+def _refusal(source: ModelSource, requested_by: str | None, remedy: str | None) -> str:
+    who = requested_by or "this request"
+    allow = remedy or "build it with allow_import=True if you trust it"
+    if not source.external:  # a dotted path into switchpot
+        return (
+            f"{who} asks to call {source.target} by its dotted path, and dotted paths are not "
+            f"allowed here (one can call any function); name a registered model "
+            f"({', '.join(available())}), or {allow}."
+        )
+    origin = f", an entry point of {source.distribution}" if source.kind == "entry point" else ""
+    return (
+        f"{who} asks to import module {source.module} (for model {source.spec!r}{origin}), "
+        f"which is not part of switchpot, and importing modules is not allowed here; {allow}."
     )
 
 

@@ -8,7 +8,7 @@ but its certificate does not hold (a bound or the goal was missed; details in su
 Examples
 --------
 ``switchpot models``                      list the vehicle models
-``switchpot regen``                       re-derive and recompile every model into the cache
+``switchpot regen``                       re-derive and recompile the built-in models
 ``switchpot regen unicycle tricycle``     only these
 ``switchpot regen my_pkg.rover:build``    a model of your own package (module:callable)
 ``switchpot codegen unicycle --out build/c``  C library of the compiled unicycle

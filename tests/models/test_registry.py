@@ -209,13 +209,20 @@ def test_the_refusal_names_who_asked_and_how_to_allow_it(installed):
     assert message.endswith("pass --allow-import.")
 
 
-def test_allow_import_false_allows_switchpots_own_modules(rover):
+def test_allow_import_false_allows_registered_names_and_entry_points_into_switchpot(rover):
     assert models.resolve("tricycle", allow_import=False).name == "tricycle"
     declare(rover, "inside", {"inner": "switchpot.models.unicycle:build"})
-    assert models.resolve("switchpot.models.unicycle:build", allow_import=False).name == (
-        "unicycle"
-    )
     assert models.resolve("inner", allow_import=False).name == "unicycle"
+
+
+def test_allow_import_false_refuses_even_a_dotted_path_into_switchpot():
+    # a file naming any function of switchpot could call it with its own keywords
+    with pytest.raises(ModelImportRefusedError) as err:
+        models.locate("switchpot.examples:copy_to", allow_import=False, remedy="pass --trust")
+    message = str(err.value)
+    assert "asks to call switchpot.examples:copy_to by its dotted path" in message
+    assert "unicycle" in message and message.endswith("pass --trust.")
+    assert models.locate("switchpot.models.unicycle:build").kind == "dotted path"
 
 
 # -- bad specs ----------------------------------------------------------------------------------
