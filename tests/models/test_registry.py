@@ -306,3 +306,13 @@ def test_every_refusal_is_a_switchpot_error():
         assert issubclass(error, SwitchpotError) and issubclass(error, ValueError)
     with pytest.raises(UnknownModelError, match="non-empty string"):
         models.locate("")
+
+
+def test_a_model_class_that_cannot_be_keyed_is_refused_by_the_cache(tmp_path):
+    class Undefined(models.VehicleModel):  # no _definition(): nothing for the cache to hash
+        pass
+
+    base = models.get("unicycle")
+    model = Undefined("odd", base.state, base.inputs, base.parameter_symbols, base.parameters)
+    with pytest.raises(ModelDefinitionError, match=r"Undefined does not implement _definition"):
+        codegen.compile(model, cache_dir=tmp_path)
