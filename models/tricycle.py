@@ -14,7 +14,11 @@ rolling relations (2.14); wheel masses sit at the wheel centres.
 
 The input map ``E`` comes from the virtual work (2.20) and equals (2.21).
 
-Parameters are our choice (a 1:10 car-like robot), documented in :class:`TricycleParameters`.
+Parameters are our choice (a small car-like robot, about the unicycle's size: wheelbase 16 cm,
+track 20 cm, 4.6 kg, with a geared steering servo), documented in :class:`TricycleParameters`.
+The steering servo's reflected inertia ``Js`` (rotor inertia times the squared gear ratio) is not
+in (2.15): without it the steering's inertia is one small wheel's, ``S^T M S`` is nearly singular
+and the certified torque bound (2.46) of any potential law becomes useless.
 """
 
 from __future__ import annotations
@@ -33,30 +37,41 @@ class TricycleParameters(PhysicalParameters):
     """Physical constants of the back-driven tricycle (SI); defaults: a small car-like robot.
     Each field's unit and meaning are declared with it."""
 
-    mp: float = field(8.0, gt=0, unit="kg", doc="Frame mass without the wheels.")
+    mp: float = field(4.0, gt=0, unit="kg", doc="Frame mass without the wheels.")
     Ip: float = field(
-        0.25, gt=0, unit="kg m^2", doc="Frame yaw inertia about its centre of mass C."
+        0.04, gt=0, unit="kg m^2", doc="Frame yaw inertia about its centre of mass C."
     )
-    mw: float = field(0.3, gt=0, unit="kg", doc="Mass of each wheel.")
+    mw: float = field(0.2, gt=0, unit="kg", doc="Mass of each wheel.")
     Iw: float = field(
-        0.0004, gt=0, unit="kg m^2", doc="Spin inertia of each wheel about its axle."
+        0.00016, gt=0, unit="kg m^2", doc="Spin inertia of each wheel about its axle."
     )
     Id: float = field(
-        0.0002, gt=0, unit="kg m^2", doc="Inertia of each wheel about a diameter."
+        0.00008, gt=0, unit="kg m^2", doc="Inertia of each wheel about a diameter."
     )
-    r: float = field(0.05, gt=0, unit="m", doc="Wheel radius.")
-    b: float = field(0.15, gt=0, unit="m", doc="Half track: distance from O to each rear wheel.")
+    Js: float = field(
+        0.02,
+        gt=0,
+        unit="kg m^2",
+        doc="Reflected inertia of the steering servo (rotor inertia times the squared gear "
+        "ratio), turning with the steering rate ``betadot``.",
+    )
+    r: float = field(0.04, gt=0, unit="m", doc="Wheel radius.")
+    b: float = field(0.10, gt=0, unit="m", doc="Half track: distance from O to each rear wheel.")
     l: float = field(
-        0.40, gt=0, unit="m", doc="Wheelbase: distance from O to the steering axis S."
+        0.16, gt=0, unit="m", doc="Wheelbase: distance from O to the steering axis S."
     )
     d: float = field(
-        0.18,
+        0.07,
         gt=0,
         unit="m",
         doc="Distance from O to the frame's centre of mass C, along the heading.",
     )
     Ri: float = field(
-        0.45, gt=0, unit="m", doc="Radius of the enclosing disc, centred at O (for bubbles)."
+        0.23,
+        gt=0,
+        unit="m",
+        doc="Radius of the enclosing disc, centred at the steering axis S (for bubbles): S is "
+        "the point at which the tricycle moves as a unicycle does.",
     )
 
 
@@ -77,7 +92,9 @@ def build(parameters: TricycleParameters = TRICYCLE_DEFAULT) -> NonholonomicMode
     v, betadot = sp.symbols("v betadot", real=True)
     tau_s, tau_m = sp.symbols("tau_s tau_m", real=True)
     dx, dy, dth, dbe = sp.symbols("delta_x delta_y delta_theta delta_beta", real=True)
-    mp, Ip, mw, Iw, Id, r, b, l, d, Ri = sp.symbols("mp Ip mw Iw Id r b l d Ri", positive=True)
+    mp, Ip, mw, Iw, Id, Js, r, b, l, d, Ri = sp.symbols(
+        "mp Ip mw Iw Id Js r b l d Ri", positive=True
+    )
 
     heading = sp.Matrix([sp.cos(th), sp.sin(th)])
     lateral = sp.Matrix([-sp.sin(th), sp.cos(th)])
@@ -95,6 +112,7 @@ def build(parameters: TricycleParameters = TRICYCLE_DEFAULT) -> NonholonomicMode
         + mw * translational(0, -b) + Iw * ((forward + thd * b) / r) ** 2 + Id * thd**2
         + mw * translational(l, 0) + Iw * (forward**2 + thd**2 * l**2) / r**2
         + Id * (thd + bed) ** 2
+        + Js * bed**2
     )
     # rear axle and front wheel roll without slipping sideways
     constraints = sp.Matrix(
@@ -118,6 +136,6 @@ def build(parameters: TricycleParameters = TRICYCLE_DEFAULT) -> NonholonomicMode
         virtual_work=work,
         variations=(dx, dy, dth, dbe),
         parameters=parameters,
-        parameter_symbols=(mp, Ip, mw, Iw, Id, r, b, l, d, Ri),
+        parameter_symbols=(mp, Ip, mw, Iw, Id, Js, r, b, l, d, Ri),
         description="back-driven tricycle, Sec. 2.2.1 (x=[x,y,theta,beta,v,betadot])",
     )

@@ -139,11 +139,23 @@ def _print_certificate(info: dict) -> bool:
     return bool(c["holds"])
 
 
-def _run_unicycle(scenario: Scenario, out: str | None, gif: bool, progress: bool) -> int:
-    from switchpot.kinds.navigation import run_unicycle_scenario
+def _run_unicycle(
+    scenario: Scenario,
+    out: str | None,
+    gif: bool,
+    progress: bool,
+    *,
+    allow_import: bool = True,
+) -> int:
+    from switchpot.kinds.navigation import check_imports, run_unicycle_scenario
 
+    note = check_imports(scenario, allow_import=allow_import)  # before anything is imported
     out_dir = check_output_folder(out if out else Path("out") / scenario.name)
     print(f"switchpot run {scenario.name} ({scenario.source}) -> {out_dir}")
+    if scenario.model != "unicycle":
+        print(f"  vehicle: {scenario.model} ({scenario.profile.description})")
+    if note:
+        print(f"  {note}")
     info = run_unicycle_scenario(scenario, out_dir, gif=gif, progress=progress)
     holds = _print_certificate(info)
     print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
@@ -223,6 +235,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from switchpot.scenario import resolve_any_scenario
 
     found = kinds.builtin(args.scenario) if args.scenario else None
+    if found and args.vehicle and found[0].name != "navigation":
+        raise SwitchpotError(
+            f"--vehicle applies to navigation scenarios; {args.scenario} is a {found[0].name} "
+            "run of its own vehicle."
+        )
     if found:
         kind, entry = found
         if args.gif and not entry.animates:
@@ -242,8 +259,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.sampled and not kind.sampled:
         print(_SAMPLED_ONLY, file=sys.stderr)
         return 2
-    if scenario.kind == "navigation":  # the unicycle's own, fuller certificate report
-        return _run_unicycle(scenario, args.out, args.gif, not args.no_progress)
+    if args.vehicle and scenario.kind != "navigation":
+        raise SwitchpotError(
+            f"--vehicle applies to navigation scenarios; this is a kind = {scenario.kind!r} file."
+        )
+    if scenario.kind == "navigation":  # the navigation's own, fuller certificate report
+        if args.vehicle:
+            from switchpot.kinds.navigation import with_vehicle
+
+            scenario = with_vehicle(scenario, args.vehicle)
+        return _run_unicycle(
+            scenario, args.out, args.gif, not args.no_progress, allow_import=not args.no_import
+        )
     return _run_file(scenario, args.out, args.gif, args.sampled)
 
 
@@ -376,8 +403,10 @@ SCENARIO is a built-in name, the name of an example file shipped with switchpot
 A file's top-level `kind` chooses what it runs (every key is checked; the formats are in
 docs/SCENARIO_FILES.md, one example per kind in `switchpot examples`):
 
-  navigation        (default) the unicycle of Ch. 3 driven by switched potentials: start,
-                    goal, [map], [vehicle], [control], [simulation]
+  navigation        (default) a planar vehicle driven by switched potentials (the unicycle
+                    of Ch. 3 unless [vehicle] model names another, e.g. "tricycle" or
+                    "module:callable"): start, goal, [map], [vehicle], [control],
+                    [simulation]
   kinematic         the kinematic unicycle switched on geometric feasibility (end of
                     Sec. 3.5.1): start, goal, [map], [kinematic], [vehicle], [control],
                     [simulation]
@@ -402,6 +431,7 @@ _RUN_EXAMPLES = """\
 examples:
   switchpot run                                     the default maze, out/maze/
   switchpot run maze --gif
+  switchpot run maze --vehicle tricycle             the tricycle crosses the same maze
   switchpot run two_rooms                           an example file, by name
   switchpot run scenarios/two_rooms.toml --out res  a navigation file, by path
   switchpot run scenarios/kinematic_two_rooms.toml  the kinematic unicycle
@@ -539,6 +569,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--vehicle",
+        default=None,
+        metavar="MODEL",
+        help="navigation: another vehicle for the scenario (a model name such as tricycle, an "
+        "entry point's name or module:callable; `switchpot models` lists them)",
+    )
+    p.add_argument(
+        "--no-import",
+        action="store_true",
+        help="refuse a scenario whose vehicle would import a module from outside switchpot "
+        "(for scenario files from elsewhere)",
+    )
     p.add_argument(
         "--sampled",
         action="store_true",

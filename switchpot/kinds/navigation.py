@@ -1,5 +1,12 @@
-"""``kind = "navigation"``: the unicycle of Ch. 3 crossing a map with switched bounded
-potentials (Alg. 3.5.1), the default kind; the built-in ``maze`` (Fig. 3.6).
+"""``kind = "navigation"``: a planar vehicle crossing a map with switched bounded potentials
+(Alg. 3.5.1), the default kind; the built-in ``maze`` (Fig. 3.6) with the unicycle of Ch. 3.
+
+The vehicle is the unicycle unless ``[vehicle] model`` names another (a registered name such as
+``"tricycle"``, an entry point of an installed package, or ``"module:callable"``): any compiled,
+fully actuated reduced model with a planar position and a heading
+(:mod:`switchpot.navigation`). A vehicle's wing may declare its navigation defaults
+(:data:`PROFILES`: the tricycle's damping and reported goal heading); other models start from
+Table 3.1.
 
 :func:`navigate` plans and simulates a :class:`Scenario`; :func:`run_unicycle_scenario` also
 certifies it and writes ``map.png`` (Fig. 3.6a), ``limits.png`` (Fig. 3.6b) and
@@ -22,12 +29,19 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from switchpot import models
+from switchpot.errors import ScenarioError, shown
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
 from switchpot.kinds.kind import Builtin, Kind
 from switchpot.maps import default_maze
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
+from switchpot.navigation import Navigator
+from switchpot.navigation.vehicle import NavigationProfile, VehicleLayout
 from switchpot.outputs import figure_png, remove_stale_staging, staging_prefix
+from switchpot.scenario_fields import is_number
+from switchpot.scenario_fields import table as read_table
+from switchpot.vehicles.tricycle import TRICYCLE_PROFILE
 from switchpot.vehicles.unicycle import (
     UNICYCLE_CONTROL_TABLE_3_1,
     NavigationResult,
@@ -36,35 +50,75 @@ from switchpot.vehicles.unicycle import (
     UnicycleNavigator,
 )
 
-__all__ = ["KIND", "Scenario", "default_scenario", "navigate", "run_unicycle_scenario", "summary"]
+__all__ = [
+    "GENERIC_PROFILE",
+    "KIND",
+    "PROFILES",
+    "Scenario",
+    "default_scenario",
+    "navigate",
+    "run_unicycle_scenario",
+    "summary",
+    "with_vehicle",
+]
+
+#: Navigation defaults of a model no wing declares: Table 3.1 and the default settings.
+GENERIC_PROFILE = NavigationProfile(
+    UNICYCLE_CONTROL_TABLE_3_1, NavigationSettings(), {}, "Table 3.1's control entries"
+)
+
+#: Navigation defaults by registered model name (the vehicle wings' profiles).
+PROFILES: dict[str, NavigationProfile] = {
+    "unicycle": NavigationProfile(
+        UNICYCLE_CONTROL_TABLE_3_1, NavigationSettings(), {}, "the unicycle of Ch. 3, Table 3.1"
+    ),
+    "tricycle": TRICYCLE_PROFILE,
+}
+
+#: The ``[vehicle]`` keys that say how the model is navigated (:class:`VehicleLayout`).
+_LAYOUT_KEYS = frozenset(f.name for f in dataclasses.fields(VehicleLayout))
 
 
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """A unicycle navigation problem (``kind = "navigation"``).
+    """A navigation problem (``kind = "navigation"``).
 
     Attributes
     ----------
     name : str
     scene : Scene
     start, goal : numpy.ndarray
-        ``[x, y, theta]`` [m, m, rad], shape ``(3,)``.
-    vehicle : UnicycleParameters
+        ``[x, y, heading]`` [m, m, rad] of the vehicle's reference point, shape ``(3,)``.
+    vehicle : PhysicalParameters or dict
+        The model's physical parameters (a registered model's dataclass, default Table 3.1's
+        unicycle), or the keyword overrides of a model from outside switchpot (checked when it
+        is built: reading a file imports nothing).
     control : UnicycleControlParameters
     settings : NavigationSettings
     source : str
         File path or ``"built-in"``.
+    model : str
+        The model: a registered name, an entry point's name or ``"module:callable"``.
+    layout : VehicleLayout
+        How it is navigated (the ``[vehicle]`` keys beside the physical parameters).
     """
 
     name: str
     scene: Scene
     start: np.ndarray
     goal: np.ndarray
-    vehicle: UnicycleParameters = UNICYCLE_TABLE_3_1
+    vehicle: UnicycleParameters | Any = UNICYCLE_TABLE_3_1
     control: UnicycleControlParameters = UNICYCLE_CONTROL_TABLE_3_1
     settings: NavigationSettings = NavigationSettings()
     source: str = "built-in"
+    model: str = "unicycle"
+    layout: VehicleLayout = VehicleLayout()
     kind: ClassVar[str] = "navigation"
+
+    @property
+    def profile(self) -> NavigationProfile:
+        """The model's navigation defaults (:data:`PROFILES`, else :data:`GENERIC_PROFILE`)."""
+        return PROFILES.get(self.model, GENERIC_PROFILE)
 
 
 def default_scenario() -> Scenario:
@@ -79,13 +133,114 @@ def default_scenario() -> Scenario:
 
 
 
+def navigator_for(scenario: Scenario) -> Navigator:
+    """The navigator of ``scenario``'s vehicle (the model compiled, or read from the cache).
+
+    Builds (imports) a model from outside switchpot: refuse those first where the scenario's
+    source is not trusted (``switchpot run --no-import``, :func:`check_imports`).
+    """
+    from switchpot import codegen
+
+    if scenario.model == "unicycle" and scenario.layout == VehicleLayout():
+        compiled = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
+        return UnicycleNavigator(compiled, scenario.scene, scenario.control, scenario.settings)
+    overrides = (
+        scenario.vehicle.as_dict()
+        if hasattr(scenario.vehicle, "as_dict")
+        else dict(scenario.vehicle or {})
+    )
+    compiled = codegen.compile(models.locate(scenario.model).build(**overrides))
+    vehicle = scenario.layout.vehicle(compiled, **scenario.profile.layout)
+    return Navigator(vehicle, scenario.scene, scenario.control, scenario.settings)
+
+
+def check_imports(scenario: Scenario, *, allow_import: bool) -> str | None:
+    """Refuse ``scenario``'s model if it would import a module from outside switchpot and
+    ``allow_import`` is false; else the line saying which module is imported (``None`` when
+    none is).
+
+    Raises
+    ------
+    ModelImportRefusedError
+    """
+    source = models.locate(
+        scenario.model,
+        allow_import=allow_import,
+        requested_by=f"the scenario {scenario.source}",
+        remedy="run it without --no-import if you trust the file and that module",
+    )
+    return source.import_note()
+
+
 def navigate(scenario: Scenario, *, progress: bool = False) -> NavigationResult:
     """Plan and simulate ``scenario``; returns the :class:`NavigationResult`."""
-    from switchpot import codegen, models
+    return navigator_for(scenario).run(scenario.start, scenario.goal, progress=progress)
 
-    compiled = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
-    navigator = UnicycleNavigator(compiled, scenario.scene, scenario.control, scenario.settings)
-    return navigator.run(scenario.start, scenario.goal, progress=progress)
+
+def with_vehicle(scenario: Scenario, spec: str) -> Scenario:
+    """``scenario`` with another vehicle (``switchpot run maze --vehicle tricycle``): the
+    model's defaults and navigation profile; the map, start, goal and ``[simulation]`` times
+    kept.
+
+    Raises
+    ------
+    ScenarioError
+        The scenario sets its own ``[vehicle]`` or ``[control]`` (they belong to its model).
+    """
+    if spec == scenario.model:
+        return scenario
+    if (
+        scenario.model != "unicycle"
+        or scenario.vehicle != UNICYCLE_TABLE_3_1
+        or scenario.control != UNICYCLE_CONTROL_TABLE_3_1
+        or scenario.layout != VehicleLayout()
+    ):
+        raise ScenarioError(
+            f"{scenario.source}: --vehicle {spec} cannot replace the {scenario.model} of a "
+            "scenario that sets its own [vehicle] or [control] (they belong to that model): "
+            f'set [vehicle] model = "{spec}" in the file instead.'
+        )
+    found = models.locate(spec)
+    profile = PROFILES.get(spec, GENERIC_PROFILE)
+    vehicle = models.default_parameters(spec) if found.kind == "registered" else {}
+    settings = scenario.settings
+    if settings == NavigationSettings():
+        settings = profile.settings
+    return dataclasses.replace(
+        scenario,
+        model=spec,
+        vehicle=vehicle,
+        control=_control_for(profile, vehicle, {}, None),
+        settings=settings,
+    )
+
+
+def _control_for(
+    profile: NavigationProfile,
+    vehicle: Any,
+    raw: Any,
+    layout: VehicleLayout | None,
+    source: str = "",
+) -> UnicycleControlParameters:
+    """The profile's control entries with ``Ri`` the vehicle's radius (``[vehicle] radius``,
+    else the model's ``Ri``; the navigator replaces it by the radius it finds otherwise) and
+    the file's ``[control]`` keys."""
+    radius = layout.radius if layout is not None else None
+    if radius is None and hasattr(vehicle, "Ri"):
+        radius = float(vehicle.Ri)
+    base = profile.control
+    if radius is not None:
+        base = dataclasses.replace(base, Ri=radius)
+    if not raw:
+        return base
+    return read_table(
+        source,
+        "control",
+        raw,
+        UnicycleControlParameters,
+        base,
+        exclude={"Ri": "the radius is the vehicle's: set [vehicle] radius"},
+    )
 
 
 def summary(scenario: Scenario, result: NavigationResult, setup_time: float) -> dict[str, Any]:
@@ -159,8 +314,49 @@ def run_unicycle_scenario(
 
 
 def read(source: str, data: dict, name: str) -> Scenario:
-    """A navigation file's table (see :mod:`switchpot.scenario`) as a :class:`Scenario`."""
-    return Scenario(name, *tables.unicycle_run(source, data, set(), NavigationSettings()), source)
+    """A navigation file's table (see :mod:`switchpot.scenario`) as a :class:`Scenario`.
+
+    ``[vehicle] model`` other than the unicycle: the model's parameters (a registered model's
+    checked here, an external model's when it is built), the :class:`VehicleLayout` keys, and
+    its profile's defaults; nothing is imported here.
+    """
+    raw_vehicle = data.get("vehicle", {})
+    spec = raw_vehicle.get("model", "unicycle") if isinstance(raw_vehicle, dict) else "unicycle"
+    layout_given = isinstance(raw_vehicle, dict) and bool(_LAYOUT_KEYS & set(raw_vehicle))
+    if spec == "unicycle" and not layout_given:
+        stripped = {**data, "vehicle": {k: v for k, v in raw_vehicle.items() if k != "model"}}
+        if "vehicle" not in data:
+            stripped.pop("vehicle")
+        return Scenario(
+            name, *tables.unicycle_run(source, stripped, set(), NavigationSettings()), source
+        )
+    if not isinstance(spec, str) or not spec:
+        raise ScenarioError(
+            f"{source}: `vehicle.model` must be a model name or \"module:callable\", "
+            f"got {shown(spec)}."
+        )
+    layout_raw = {k: v for k, v in raw_vehicle.items() if k in _LAYOUT_KEYS}
+    physical = {k: v for k, v in raw_vehicle.items() if k not in _LAYOUT_KEYS and k != "model"}
+    layout = read_table(source, "vehicle", layout_raw, VehicleLayout, VehicleLayout())
+    found = models.locate(spec, allow_import=True) if spec in models.available() else None
+    profile = PROFILES.get(spec, GENERIC_PROFILE)
+    if found is not None:  # a registered model: its parameters are checked now
+        defaults = models.default_parameters(spec)
+        vehicle: Any = read_table(source, "vehicle", physical, type(defaults), defaults)
+    else:
+        for key, value in physical.items():
+            if not is_number(value):
+                raise ScenarioError(
+                    f"{source}: `vehicle.{key}` must be a number (a physical parameter of "
+                    f"{spec}), got {shown(value)}."
+                )
+        vehicle = {k: float(v) for k, v in physical.items()}
+    check_keys = {**data, "vehicle": {}}
+    scene, start, goal, _, _, settings = tables.unicycle_run(
+        source, {k: v for k, v in check_keys.items() if k != "control"}, set(), profile.settings
+    )
+    control = _control_for(profile, vehicle, data.get("control", {}), layout, source)
+    return Scenario(name, scene, start, goal, vehicle, control, settings, source, spec, layout)
 
 
 def _run(

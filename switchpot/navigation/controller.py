@@ -46,6 +46,12 @@ __all__ = [
 #: Grid of ``chi_m``'s maximisation per extra coordinate (beyond Fig. 3.2's (45, 49, 49)).
 EXTRA_GRID = 9
 
+#: How close to its barrier an extra coordinate is searched, ``|e| <= EXTRA_EDGE``. Not 0.99 as
+#: for the radius: a rest barrier ``w e^2 / (1 - e^2)`` has ``chi1 -> 2 lam / (w spread)`` at
+#: its edge, which exceeds the interior maximum for a small weight ``w``, so the supremum must
+#: be searched up to the edge itself (the grid's end points sit there).
+EXTRA_EDGE = 1.0 - 1e-6
+
 
 def bubble_damping(
     kind: Literal["A", "B"], vehicle: PlanarVehicle, parameters: BubbleControlParameters
@@ -129,11 +135,11 @@ def bubble_chi_m(
     R: float,
     *,
     eps_max: float = 0.99,
-    grid: tuple[int, ...] = (45, 49, 49),
+    grid: tuple[int, ...] | None = None,
 ) -> Maximum:
     """``chi_m`` (2.45) of controller ``kind`` for ``vehicle`` in a bubble of free radius ``R``,
     maximised over ``eps in [0, eps_max]``, ``phi, theta in [-pi, pi]`` and every other
-    coordinate within ``eps_max`` of its barrier, with ``mu`` of the same configurations.
+    coordinate up to its barrier (:data:`EXTRA_EDGE`), with ``mu`` of the same configurations.
 
     Cached: each (kind, vehicle, parameters, R) is maximised once per process.
 
@@ -145,9 +151,12 @@ def bubble_chi_m(
     R : float
         Free radius [m].
     eps_max : float, optional
-        Upper end of ``eps`` (and of ``|e_j|``).
+        Upper end of ``eps``.
     grid : tuple of int, optional
-        Grid points in ``(eps, phi, theta)``; each other coordinate adds :data:`EXTRA_GRID`.
+        Grid points in ``(eps, phi, theta)``; default Fig. 3.2's (45, 49, 49) for a unicycle-like
+        vehicle and (25, 25, 25) otherwise (the L-BFGS-B refinement finds the tricycle's maxima
+        to 1e-12 from either, in a tenth of the time); each other coordinate adds
+        :data:`EXTRA_GRID`.
 
     Returns
     -------
@@ -159,6 +168,8 @@ def bubble_chi_m(
     if not (R > 0 and 0 < eps_max < 1):
         raise SwitchpotError(f"need R > 0 and 0 < eps_max < 1; got R = {R}, eps_max = {eps_max}.")
     extras = len(vehicle.layout.others)
+    if grid is None:
+        grid = (45, 49, 49) if vehicle.is_unicycle_like else (25, 25, 25)
     samples = configuration_samples(vehicle, np.linspace(-np.pi, np.pi, 9))
     if vehicle.is_unicycle_like:
         samples = np.array([[0.0, 0.0, th] for th in np.linspace(-np.pi, np.pi, 9)])
@@ -169,8 +180,8 @@ def bubble_chi_m(
         alpha_hat_m=parameters.alpha_hat_m(kind),
         mu=mu(vehicle.model, samples),
         parametrisation=_parametrisation(vehicle, R),
-        lower=(0.0, -np.pi, -np.pi) + (-eps_max,) * extras,
-        upper=(eps_max, np.pi, np.pi) + (eps_max,) * extras,
+        lower=(0.0, -np.pi, -np.pi) + (-EXTRA_EDGE,) * extras,
+        upper=(eps_max, np.pi, np.pi) + (EXTRA_EDGE,) * extras,
         potential_parameters=[R],
         grid=tuple(grid) + (EXTRA_GRID,) * extras,
     )

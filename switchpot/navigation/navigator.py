@@ -140,7 +140,11 @@ class Navigator:
         extra bubble radius)."""
         for kind in ("A", "B"):
             self.loop(kind)
-        needed = [("B", self.parameters.R), ("A", self.parameters.R), ("B", self.parameters.R_last)]
+        needed = [
+            ("B", self.parameters.R),
+            ("A", self.parameters.R),
+            (self._final_kind, self.parameters.R_last),
+        ]
         needed += [(kind, R) for R in self._radii[1:] for kind in ("B", "A")]
         for kind, R in needed:
             if (kind, R) not in self._chi_m:
@@ -328,6 +332,15 @@ class Navigator:
         """The reference point of state(s) ``x``: a view ``x[..., :2]`` for the unicycle."""
         return x[..., self._pos] if self._pos is not None else self.vehicle.position(x)
 
+    @property
+    def _final_kind(self) -> str:
+        """The final bubble's controller: B turns to the goal heading, A only holds the goal."""
+        return "B" if self.settings.goal_heading == "required" else "A"
+
+    def _heading(self, x: np.ndarray) -> float:
+        """The steered heading of state ``x`` (``x[2]`` for the unicycle)."""
+        return x[self._h] if not self.vehicle.steering else float(self.vehicle.heading(x))
+
     def _speeds(self, x: np.ndarray) -> str:
         lay = self.vehicle.layout
         speeds = zip(lay.speeds, x[lay.n :], strict=True)
@@ -402,7 +415,7 @@ class Navigator:
                     f"the start {centre.tolist()} has no free bubble: its clearance is below "
                     f"the smallest bubble's radius {self.min_bubble_radius:.3f} m."
                 )
-        bubble = self._frame(centre, target, x[self._h], R)
+        bubble = self._frame(centre, target, self._heading(x), R)
         Kp = feasibility(x, bubble, "B")
         if Kp is None:
             raise NavigationError(
@@ -477,10 +490,10 @@ class Navigator:
                 # zero step, which keeps the target)
                 if bubble_axis == "step" and np.hypot(*(candidate - self._point(x))) > 1e-9:
                     towards = candidate + (candidate - self._point(x))
-                new_bubble = self._frame(candidate, towards, x[self._h], R_new)
+                new_bubble = self._frame(candidate, towards, self._heading(x), R_new)
                 if at_goal:  # A is heading-free; orient its frame along the approach
                     approach = candidate + (candidate - self._point(x))
-                    new_bubble = self._frame(candidate, approach, x[self._h], R_new)
+                    new_bubble = self._frame(candidate, approach, self._heading(x), R_new)
                 new_Kp = feasibility(x, new_bubble, new_kind)
                 if new_Kp is not None:
                     kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
@@ -491,9 +504,10 @@ class Navigator:
                 final = BubbleFrame(
                     float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last
                 )
-                new_Kp = feasibility(x, final, "B")
+                final_kind = self._final_kind
+                new_Kp = feasibility(x, final, final_kind)
                 if new_Kp is not None:
-                    kind, bubble, Kp, switched, mode = "B", final, new_Kp, True, "final"
+                    kind, bubble, Kp, switched, mode = final_kind, final, new_Kp, True, "final"
             if not switched and s.goal_bubble == "shrink":
                 # A's pull near the centre is weak in the full bubble, so the robot would creep
                 # into the final bubble and enter it at its edge (where B hardly turns it):
@@ -513,9 +527,14 @@ class Navigator:
             # The final bubble (R = delta Ri) already holds the centre within delta Ri of
             # the goal; controller B's damping is lowest along the heading, so the robot may
             # shuttle inside it for minutes. Done once the heading has converged.
-            heading_error = abs(float(wrap_angle(x[self._h] - goal[2])))
-            turning = abs(self.vehicle.heading_rate(x))
-            if turning < s.settle_speed and heading_error < s.settle_heading:
+            heading_error = abs(float(wrap_angle(self._heading(x) - goal[2])))
+            if s.goal_heading == "reported":
+                # only the position is held: done once the vehicle has come to rest
+                if float(np.abs(x[self.vehicle.n :]).max()) < s.settle_speed:
+                    return None
+            elif abs(self.vehicle.heading_rate(x)) < s.settle_speed and (
+                heading_error < s.settle_heading
+            ):
                 return None
         return Segment(t, kind, bubble, Kp, mode, switched)
 
@@ -679,7 +698,7 @@ class Navigator:
         max_rise = float(rise[same].max()) if same.any() else 0.0
         clearance = self.scene.clearance(self._point(X)) - p.Ri
         position_error = float(np.hypot(*(self._point(X[-1]) - goal[:2])))
-        heading_error = abs(float(wrap_angle(X[-1, self._h] - goal[2])))
+        heading_error = abs(float(wrap_angle(self._heading(X[-1]) - goal[2])))
         certificate = Certificate(
             max_torque_ratio=float(MON[:, 0].max() / p.tau_max),
             max_kinetic_ratio=float(MON[:, 1].max() / p.U_KE_max),
@@ -688,7 +707,11 @@ class Navigator:
             max_lyapunov_increase=max(max_rise, 0.0),
             lyapunov_tolerance=1e-6,
             goal_reached=bool(
-                position_error <= p.delta * p.Ri and heading_error <= self.settings.settle_heading
+                position_error <= p.delta * p.Ri
+                and (
+                    heading_error <= self.settings.settle_heading
+                    or self.settings.goal_heading == "reported"
+                )
             ),
             final_position_error=position_error,
             final_heading_error=heading_error,

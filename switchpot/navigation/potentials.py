@@ -20,7 +20,13 @@ vehicle):
 - every other coordinate ``q_j`` (a steering angle) gets a barrier term
   ``w e^2 / (1 - e^2)``, ``e = (q_j - rest_j) / spread_j``: it draws ``q_j`` to its rest value,
   and since the containment condition (2.24) keeps ``U_Sigma < 1`` for the whole run, it also
-  certifies ``|q_j - rest_j| < spread_j`` (the steering never reaches its singularity).
+  certifies ``|q_j - rest_j| < spread_j`` (the steering never reaches its singularity). With a
+  free fraction ``f`` (the tricycle's 0.6) it is ``w s^3 / (1 - e^2)``, ``s = max(0, e^2 -
+  f^2) / (1 - f^2)``: no pull while ``|e| < f`` (a steered vehicle at the goal needs its whole
+  steering range to turn its steered wheel), twice differentiable where it starts (with a
+  kink there RK4 lost its order, and ``V`` rose by 5e-5 of itself within a bubble);
+- controller A of a steered vehicle faces the centre (:func:`potential_a_forward`): it drives
+  forward into it instead of reversing, which would jack-knife its steering.
 
 For ``q = [x, y, theta]`` (the unicycle) the potentials are exactly (3.15) and (3.19): the same
 expressions, so the same numbers to the last bit.
@@ -146,14 +152,53 @@ def steered_pose(vehicle: PlanarVehicle, q: ca.SX) -> ca.SX:
 
 def _rest_terms(vehicle: PlanarVehicle, q: ca.SX) -> ca.SX | float:
     total: ca.SX | float = 0.0
+    free2 = vehicle.free**2
     for j, rest, spread in zip(vehicle.layout.others, vehicle.rest, vehicle.spread, strict=True):
         e2 = ((q[j] - rest) / spread) ** 2
-        total = total + vehicle.rest_weight * e2 / (1 - e2)
+        if free2 == 0.0:
+            total = total + vehicle.rest_weight * e2 / (1 - e2)
+        else:  # no pull while |e| < free; C^2 where the barrier starts (RK4 keeps its order)
+            s = ca.fmax(e2 - free2, 0) / (1 - free2)
+            total = total + vehicle.rest_weight * s**3 / (1 - e2)
     return total
 
 
+def potential_a_forward(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
+    """Controller A's potential with the heading term turned round, for a steered vehicle:
+    ``eps^2 / (1 - eps^2) + gamma eps^2 cos^2((theta - phi)/2)``, lowest when the vehicle
+    *faces* the centre, so it drives forward into it.
+
+    (3.15) is lowest facing away, and a unicycle reverses into the centre as well as it drives
+    forward; a steered vehicle reversing pushes its steered wheel ahead of it, and its steering
+    angle grows (it jack-knifes) instead of settling. With ``theta -> theta + pi`` the two
+    potentials map onto each other, so Prop. 3.1's convergence carries over.
+
+    Parameters
+    ----------
+    c : casadi.SX
+        ``[X [m], Y [m], theta [rad]]`` in the bubble frame, shape ``(3, 1)``.
+    R : float or casadi.SX
+        Free radius [m].
+    gamma : float, optional
+        Orientation weight.
+
+    Returns
+    -------
+    casadi.SX
+        ``U_inf``, scalar.
+    """
+    X, Y, th = c[0], c[1], c[2]
+    rho = safe_norm(X, Y)
+    along = X * ca.cos(th) + Y * ca.sin(th)  # rho cos(th - phi)
+    facing = (X**2 + Y**2 + rho * along) / 2  # rho^2 cos^2((th - phi)/2)
+    return radial_potential(ca.vertcat(X, Y), R) + gamma * facing / R**2
+
+
 def _build(kind: str, vehicle: PlanarVehicle, c: ca.SX, q: ca.SX, R: ca.SX, gamma: float):
-    U = _POTENTIALS[check_kind(kind)](c, R, gamma)
+    build = _POTENTIALS[check_kind(kind)]
+    if kind == "A" and vehicle.steering:
+        build = potential_a_forward
+    U = build(c, R, gamma)
     return U + _rest_terms(vehicle, q) if vehicle.layout.others else U
 
 

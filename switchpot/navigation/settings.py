@@ -171,6 +171,17 @@ class NavigationSettings:
         "fewer, but 9 s (5 %) longer to the goal on average (the default maze 251 s instead of "
         '237 s), hence opt-in. No-op with ``bubble_size="fixed"`` (one radius).',
     )
+    goal_heading: Literal["required", "reported"] = field(
+        "required",
+        choices=("required", "reported"),
+        doc='"required" (default): the final bubble runs controller B, which turns the vehicle '
+        "to the goal heading, and the goal is reached when the heading error is under "
+        '``settle_heading``. "reported": the final bubble runs controller A, which only holds '
+        "the reference point at the goal, and the heading error is reported, not required. For "
+        "a vehicle that cannot turn in place (a steered one, such as the tricycle: no smooth "
+        "feedback can stabilise a car to a pose, and its steering turns its steered heading by "
+        "at most the steering range once it is at the goal).",
+    )
 
     def __post_init__(self) -> None:
         check_fields(self, InvalidParameterError)

@@ -27,12 +27,21 @@ import casadi as ca
 import numpy as np
 
 from switchpot.errors import LayoutError, SingularInputMatrixError, shown
+from switchpot.fields import check_fields, field
 from switchpot.models.layout import PlanarLayout, planar_layout
 
 if TYPE_CHECKING:
     from switchpot.codegen.compiled import CompiledModel
+    from switchpot.navigation.parameters import BubbleControlParameters
+    from switchpot.navigation.settings import NavigationSettings
 
-__all__ = ["DEFAULT_SPREAD", "PlanarVehicle", "planar_vehicle"]
+__all__ = [
+    "DEFAULT_SPREAD",
+    "NavigationProfile",
+    "PlanarVehicle",
+    "VehicleLayout",
+    "planar_vehicle",
+]
 
 #: Half-width [rad or model units] of the barrier that keeps a coordinate other than the
 #: position and heading near its rest value, unless given (57 deg: a steering angle stays well
@@ -81,6 +90,7 @@ class PlanarVehicle:
     spread: tuple[float, ...] = ()
     rest_weight: float = 1.0
     offset: float = 0.0
+    free: float = 0.0
 
     @property
     def name(self) -> str:
@@ -113,15 +123,23 @@ class PlanarVehicle:
         return point + self.offset * np.stack([np.cos(h), np.sin(h)], axis=-1)
 
     def heading(self, x: np.ndarray) -> np.ndarray:
-        """The heading [rad] of state(s) ``x``."""
-        return x[..., self.layout.heading]
+        """The *steered* heading [rad] of state(s) ``x``: the heading plus every steering
+        coordinate (the heading of the steered wheel; the heading itself without steering). The
+        potentials turn it, and a goal heading is reached in it."""
+        x = np.asarray(x, dtype=float)
+        heading = x[..., self.layout.heading]
+        for j in self.steering:
+            heading = heading + x[..., j]
+        return heading
 
     def heading_rate(self, x: np.ndarray) -> float:
-        """``d heading / dt`` [rad/s] at state ``x``: row ``heading`` of ``S(q) nu``."""
+        """The steered heading's rate [rad/s] at state ``x``: rows ``heading`` and ``steering``
+        of ``S(q) nu``."""
         q, nu = x[: self.n], x[self.n :]
         if self.is_unicycle_like and self.layout.m == 2:
             return float(nu[1])  # S's heading row is [0, 1]: exactly thetadot
-        return float(np.asarray(self.model.S(q)).reshape(self.n, -1)[self.layout.heading] @ nu)
+        rates = np.asarray(self.model.S(q)).reshape(self.n, -1) @ nu
+        return float(rates[self.layout.heading] + sum(rates[j] for j in self.steering))
 
     def state(self, pose: Sequence[float]) -> np.ndarray:
         """The state at rest with reference point and heading ``pose = [x, y, heading]`` (and the
@@ -184,6 +202,7 @@ def planar_vehicle(
     spread: Mapping[str, float] | None = None,
     rest_weight: float = 1.0,
     offset: float | str = 0.0,
+    free: float = 0.0,
 ) -> PlanarVehicle:
     """Check a compiled model and describe it as a planar vehicle.
 
@@ -293,6 +312,126 @@ def planar_vehicle(
     offset = float(offset)
     if not math.isfinite(offset):
         raise LayoutError(f"[vehicle] offset must be a finite distance [m], got {shown(offset)}.")
+    if not 0.0 <= free < 1.0:
+        raise LayoutError(f"[vehicle] free must be in [0, 1), got {shown(free)}.")
     return PlanarVehicle(
-        model, layout, radius, steer, rests, spreads, float(rest_weight), offset
+        model, layout, radius, steer, rests, spreads, float(rest_weight), offset, float(free)
     )
+
+
+@dataclasses.dataclass(frozen=True)
+class VehicleLayout:
+    """How a model is navigated: the keys of a scenario file's ``[vehicle]`` table beside
+    ``model`` and the physical parameters (all optional: by default read from the model). Each
+    field's meaning is declared with it; :meth:`vehicle` applies them to a compiled model.
+    """
+
+    position: tuple[str, str] | None = field(
+        None,
+        checked=False,
+        doc='The two position coordinates, e.g. ``["x", "y"]`` (default: ``x, y`` or ``xc, yc``, '
+        "found by name).",
+    )
+    heading: str | None = field(
+        None, checked=False, doc="The heading coordinate (default ``theta``)."
+    )
+    radius: float | None = field(
+        None,
+        gt=0,
+        unit="m",
+        doc="Radius ``Ri`` of the disc that encloses the vehicle (default the model's "
+        "parameter ``Ri``).",
+    )
+    offset: float | None = field(
+        None,
+        unit="m",
+        doc="Distance of the reference point (the disc's centre, which the bubbles hold) ahead "
+        "of the position along the heading (default 0; the tricycle: its wheelbase ``l``, the "
+        "steered wheel).",
+    )
+    steering: tuple[str, ...] | None = field(
+        None,
+        checked=False,
+        doc="Coordinates added to the heading in the potentials (default: those the heading's "
+        "rate depends on, read from ``S(q)``; ``[]``: none).",
+    )
+    rest: dict[str, float] | None = field(
+        None,
+        checked=False,
+        doc="Rest value of each coordinate other than the position and heading, e.g. "
+        "``{beta = 0.0}`` (default 0).",
+    )
+    spread: dict[str, float] | None = field(
+        None,
+        checked=False,
+        doc="Half-width of each such coordinate's barrier: ``|q_j - rest_j| < spread_j`` holds "
+        f"for the whole run (default {DEFAULT_SPREAD} each).",
+    )
+    rest_weight: float = field(
+        1.0, gt=0, doc="Weight of the rest barriers in the potentials (dimensionless)."
+    )
+    free: float | None = field(
+        None,
+        ge=0,
+        lt=1,
+        doc="Fraction of each spread in which the rest barrier does not pull (0: it pulls to "
+        "the rest value everywhere; default 0, the tricycle 0.7: its steering must stay free "
+        "to turn the steered wheel at the goal).",
+    )
+
+    def __post_init__(self) -> None:
+        check_fields(self, LayoutError)
+
+    def vehicle(
+        self, model: CompiledModel, *, radius: float | None = None, **defaults: object
+    ) -> PlanarVehicle:
+        """:func:`planar_vehicle` of ``model`` with these keys; ``defaults`` (e.g. the wing's
+        ``offset="l"``, ``free=0.7``) fill the keys left unset.
+
+        Parameters
+        ----------
+        model : CompiledModel
+        radius : float, optional
+            Used when :attr:`radius` is unset (a ``[control] Ri`` of the file).
+        **defaults
+            Keywords of :func:`planar_vehicle`.
+
+        Returns
+        -------
+        PlanarVehicle
+        """
+        given = {
+            name: getattr(self, name)
+            for name in ("position", "heading", "radius", "offset", "steering", "rest", "spread",
+                         "free")
+            if getattr(self, name) is not None
+        }
+        keywords = {**defaults, **given, "rest_weight": self.rest_weight}
+        if "radius" not in keywords and radius is not None:
+            keywords["radius"] = radius
+        return planar_vehicle(model, **keywords)
+
+
+@dataclasses.dataclass(frozen=True)
+class NavigationProfile:
+    """A vehicle's navigation defaults, declared by its wing (``UNICYCLE_PROFILE``,
+    ``TRICYCLE_PROFILE``): what a scenario's ``[control]``, ``[simulation]`` and ``[vehicle]``
+    keys start from for that model.
+
+    Attributes
+    ----------
+    control : BubbleControlParameters
+        Its ``Ri`` is replaced by the vehicle's radius.
+    settings : NavigationSettings
+    layout : dict
+        Keywords of :func:`planar_vehicle` the scenario's ``[vehicle]`` keys override (e.g.
+        ``{"offset": "l", "free": 0.7}``).
+    description : str
+        One line for listings.
+    """
+
+    control: BubbleControlParameters
+    settings: NavigationSettings
+    layout: Mapping[str, object] = dataclasses.field(default_factory=dict)
+    description: str = ""
+

@@ -57,13 +57,15 @@ unreachable scheduler...), 130 interrupted (Ctrl-C; run the same command again t
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from switchpot.outputs import check_output_folder
 
-    jobs = parse_spec(args.spec, seed=args.seed, bubble_size=args.bubble_size)
+    jobs = parse_spec(
+        args.spec, seed=args.seed, bubble_size=args.bubble_size, vehicle=args.vehicle
+    )
     check_output_folder(args.out)
     if args.dask is None:
         # an unusable model cache fails here with exit 2, not in every worker as a crash row
         from switchpot import codegen, models
 
-        codegen.compile(models.get("unicycle"))
+        codegen.compile(models.get(args.vehicle or "unicycle"))
     if args.dask is not None and args.workers is not None:
         print(
             "switchpot sweep: --workers is ignored with --dask (the cluster's workers run the "
@@ -174,6 +176,13 @@ def add_sweep_subcommand(subparsers: argparse._SubParsersAction) -> argparse.Arg
         help="travelling bubbles of the fixed radius Ro (what the scenarios say: the default) or "
         "adaptive ones that shrink to pass narrower gaps (NavigationSettings.bubble_size); "
         "adaptive runs have their own resume fingerprints",
+    )
+    p.add_argument(
+        "--vehicle",
+        default=None,
+        metavar="MODEL",
+        help="navigate every scenario with this vehicle (e.g. tricycle) and its navigation "
+        "defaults; random:N rooms are the same for every vehicle, so two sweeps compare them",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(run=_cmd_sweep)

@@ -217,6 +217,9 @@ class Job:
     bubble_size : {"fixed", "adaptive"} or None
         Overrides the scenario's ``NavigationSettings.bubble_size`` (``switchpot sweep
         --bubble-size``); ``None`` keeps the scenario's own.
+    vehicle : str or None
+        Another vehicle for the scenario (``switchpot sweep --vehicle``,
+        :func:`switchpot.kinds.navigation.with_vehicle`); ``None`` keeps its own.
     """
 
     job_id: str
@@ -229,6 +232,7 @@ class Job:
     scenario: Scenario | None = None
     scenes: RandomSceneSettings | None = None
     bubble_size: Literal["fixed", "adaptive"] | None = None
+    vehicle: str | None = None
 
     def build(self) -> Scenario:
         """The scenario this job navigates."""
@@ -237,10 +241,21 @@ class Job:
         else:
             assert self.seed is not None and self.scenes is not None
             scenario = random_scenario(self.seed, settings=self.scenes, name=self.name)
+        if self.vehicle is not None:
+            from switchpot.kinds.navigation import with_vehicle
+
+            scenario = with_vehicle(scenario, self.vehicle)
         if self.bubble_size is None or self.bubble_size == scenario.settings.bubble_size:
             return scenario
         settings = dataclasses.replace(scenario.settings, bubble_size=self.bubble_size)
         return dataclasses.replace(scenario, settings=settings)
+
+    @property
+    def effective_vehicle(self) -> str:
+        """The model this job navigates (the ``vehicle`` column), read without building it."""
+        if self.vehicle is not None:
+            return self.vehicle
+        return self.scenario.model if self.scenario is not None else "unicycle"
 
     @property
     def effective_bubble_size(self) -> Literal["fixed", "adaptive"]:
@@ -356,6 +371,7 @@ def parse_spec(
     seed: int = 0,
     scenes: RandomSceneSettings = RandomSceneSettings(),  # noqa: B008 (frozen, immutable)
     bubble_size: Literal["fixed", "adaptive"] | None = None,
+    vehicle: str | None = None,
 ) -> list[Job]:
     """The jobs of a sweep spec, in spec order (duplicates dropped).
 
@@ -369,6 +385,10 @@ def parse_spec(
     bubble_size : {"fixed", "adaptive"}, optional
         Run every job with this ``NavigationSettings.bubble_size`` (default: each scenario's
         own; "fixed" for the built-in maze and the random scenes).
+    vehicle : str, optional
+        Run every job with this vehicle (a model name or spec, its navigation defaults; the
+        scenarios must not set their own ``[vehicle]`` or ``[control]``); the rooms of
+        ``random:N`` are the same for every vehicle. Such runs have their own fingerprints.
 
     Returns
     -------
@@ -449,4 +469,18 @@ def parse_spec(
     unique: dict[str, Job] = {}
     for job in jobs:
         unique.setdefault(job.job_id, job)
-    return [_with_bubble_size(job, bubble_size) for job in unique.values()]
+    out = [_with_bubble_size(job, bubble_size) for job in unique.values()]
+    if vehicle is not None and vehicle != "unicycle":
+        from switchpot import models
+
+        models.locate(vehicle)  # an unknown model: exit 2 now, not a crash row per job
+        out = [
+            dataclasses.replace(
+                job, vehicle=vehicle, fingerprint=_digest(job.fingerprint, "vehicle", vehicle)
+            )
+            for job in out
+        ]
+        for job in out:
+            if job.scenario is not None:
+                job.build()  # a file that sets its own [vehicle]: refused now, naming it
+    return out

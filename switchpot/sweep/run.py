@@ -205,6 +205,8 @@ def _sweep_locked(
             # a log written before the column existed: the fingerprint matched, so the row ran
             # with exactly this job's settings, and its bubble size is the job's
             done[job.job_id]["bubble_size"] = job.effective_bubble_size
+        if job.job_id in done and "vehicle" not in done[job.job_id]:
+            done[job.job_id]["vehicle"] = job.effective_vehicle  # the same, for that column
     todo = [job for job in jobs if job.job_id not in done]
     fn = run_job if navigate_fn is None else functools.partial(run_job, navigate_fn=navigate_fn)
     bar = _Progress(len(jobs), len(done), progress)

@@ -45,6 +45,7 @@ COLUMNS = (
     "seed",
     "index",
     "bubble_size",
+    "vehicle",
     "status",
     "error_type",
     "message",
@@ -85,15 +86,24 @@ def _prepared_navigator(scenario: Scenario) -> UnicycleNavigator:
             f"the unicycle navigates in 2-D; the scene is {scenario.scene.dim}-D."
         )
     cache: dict = _LOCAL.__dict__.setdefault("navigators", {})
-    key = (scenario.vehicle, scenario.control, scenario.settings)
+    own = scenario.model == "unicycle"
+    vehicle = scenario.vehicle if own or hasattr(scenario.vehicle, "as_dict") else tuple(
+        sorted(dict(scenario.vehicle).items())
+    )
+    key = (scenario.model, vehicle, scenario.layout, scenario.control, scenario.settings)
     navigator = cache.get(key)
     if navigator is None:
-        navigator = UnicycleNavigator(
-            _compiled_unicycle(scenario.vehicle),
-            scenario.scene,
-            scenario.control,
-            scenario.settings,
-        )
+        if own and scenario.layout == type(scenario.layout)():
+            navigator = UnicycleNavigator(
+                _compiled_unicycle(scenario.vehicle),
+                scenario.scene,
+                scenario.control,
+                scenario.settings,
+            )
+        else:
+            from switchpot.kinds.navigation import navigator_for
+
+            navigator = navigator_for(scenario)
         navigator.prepare()
         if len(cache) >= _NAVIGATOR_CACHE_SIZE:
             cache.pop(next(iter(cache)))
@@ -211,6 +221,7 @@ def run_job(
         seed=job.seed,
         index=job.index,
         bubble_size=job.effective_bubble_size,
+        vehicle=job.effective_vehicle,
         fingerprint=job.fingerprint,
     )
     try:

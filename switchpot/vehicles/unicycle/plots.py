@@ -73,7 +73,7 @@ def plot_navigation_map(scene: Scene, result) -> Figure:
     fig, ax = plt.subplots(figsize=(7, 5))
     draw_scene(ax, scene)
     draw_plan(ax, result.plan)
-    draw_run(ax, result.x, result.segments, result.parameters.Ri)
+    draw_run(ax, result.positions, result.segments, result.parameters.Ri)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -140,8 +140,9 @@ def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 
     draw_plan(ax, result.plan)
     ax.set_aspect("equal")
     Ri = result.parameters.Ri
-    robot = Circle(result.x[0, :2], Ri, fill=False, color="tab:red", lw=1.5)
-    bubble = Circle(result.x[0, :2], Ri, fill=False, color="tab:orange", lw=1)
+    points, headings = result.positions, result.x[:, result.heading]
+    robot = Circle(points[0], Ri, fill=False, color="tab:red", lw=1.5)
+    bubble = Circle(points[0], Ri, fill=False, color="tab:orange", lw=1)
     ax.add_patch(robot)
     ax.add_patch(bubble)
     (trail,) = ax.plot([], [], color="tab:red", lw=1)
@@ -150,12 +151,12 @@ def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 
 
     def update(k):
         i = index[k]
-        x = result.x[i]
-        robot.center = x[:2]
+        p, h = points[i], headings[i]
+        robot.center = p
         seg = result.segments[result.segment_index[i]]
         bubble.center, bubble.radius = (seg.bubble.x, seg.bubble.y), seg.bubble.R + Ri
-        trail.set_data(result.x[: i + 1, 0], result.x[: i + 1, 1])
-        heading.set_data([x[0], x[0] + Ri * np.cos(x[2])], [x[1], x[1] + Ri * np.sin(x[2])])
+        trail.set_data(points[: i + 1, 0], points[: i + 1, 1])
+        heading.set_data([p[0], p[0] + Ri * np.cos(h)], [p[1], p[1] + Ri * np.sin(h)])
         return robot, bubble, trail, heading
 
     animation = FuncAnimation(fig, update, frames=frames, blit=True)
