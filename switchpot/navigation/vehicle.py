@@ -116,11 +116,16 @@ class PlanarVehicle:
         """The reference point [m] of state(s) ``x`` (last axis the state), shape ``(..., 2)``:
         the position coordinates, moved ``offset`` ahead along the heading."""
         x = np.asarray(x, dtype=float)
-        point = x[..., list(self.layout.position)]
+        (px, py), h = self.layout.position, self.layout.heading
+        if x.ndim == 1:  # one state: scalar maths (called several times per decision)
+            ahead = self.offset
+            return np.array(
+                [x[px] + ahead * math.cos(x[h]), x[py] + ahead * math.sin(x[h])]
+            )
+        point = x[..., [px, py]]
         if self.offset == 0.0:
             return point
-        h = x[..., self.layout.heading]
-        return point + self.offset * np.stack([np.cos(h), np.sin(h)], axis=-1)
+        return point + self.offset * np.stack([np.cos(x[..., h]), np.sin(x[..., h])], axis=-1)
 
     def heading(self, x: np.ndarray) -> np.ndarray:
         """The *steered* heading [rad] of state(s) ``x``: the heading plus every steering
