@@ -14,6 +14,7 @@ import dataclasses
 import numpy as np
 
 from switchpot.errors import ProblemDefinitionError, shown
+from switchpot.nmpc.dense import refined_max
 from switchpot.nmpc.problems import IWP_STATE, WheeledPendulumMaps
 from switchpot.nmpc.sinc import SincGrid
 from switchpot.nmpc.transcription import SolveResult
@@ -117,9 +118,10 @@ class IWPPlan:
         """Largest ``|signal|`` on the whole plan and when it occurs.
 
         Evaluated on a uniform grid of ``points_per_interval`` points per node interval, then
-        refined by a bounded scalar search around the ``refine`` largest grid maxima, so the
-        result does not depend on the grid hitting the peak (or on it containing the nodes
-        and check points, where the bounds are enforced).
+        refined by a bounded scalar search around the ``refine`` largest grid maxima
+        (:func:`switchpot.nmpc.dense.refined_max`), so the result does not depend on the grid
+        hitting the peak (or on it containing the nodes and check points, where the bounds are
+        enforced).
 
         Parameters
         ----------
@@ -141,12 +143,6 @@ class IWPPlan:
         ProblemDefinitionError
             Unknown signal or bad grid density.
         """
-        from scipy.optimize import minimize_scalar  # only here: scipy is slow to import
-
-        if not (isinstance(points_per_interval, int) and points_per_interval >= 2):
-            raise ProblemDefinitionError(
-                f"points_per_interval = {shown(points_per_interval)} must be an integer >= 2."
-            )
 
         def value(times: np.ndarray) -> np.ndarray:
             if signal == "torque_norm":
@@ -158,23 +154,9 @@ class IWPPlan:
                 )
             return np.abs(d[signal])
 
-        n = self.grid.N * points_per_interval + 1
-        t = self.t_start + np.linspace(0.0, self.grid.horizon, n)
-        y = value(t)
-        best = int(np.argmax(y))
-        peak_value, peak_time = float(y[best]), float(t[best])
-        inner = np.flatnonzero((y[1:-1] >= y[:-2]) & (y[1:-1] >= y[2:])) + 1
-        h = t[1] - t[0]
-        for i in inner[np.argsort(y[inner])[::-1][:refine]]:
-            r = minimize_scalar(
-                lambda s: -value(np.array([s]))[0],
-                bounds=(t[i] - h, t[i] + h),
-                method="bounded",
-                options={"xatol": 1e-9 * max(1.0, self.grid.horizon)},
-            )
-            if -r.fun > peak_value:
-                peak_value, peak_time = float(-r.fun), float(r.x)
-        return peak_value, peak_time
+        return refined_max(
+            value, self.t_start, self.grid.horizon, self.grid.N, points_per_interval, refine
+        )
 
     def state_at(self, t: float) -> np.ndarray:
         """Planned state (7,) at absolute time ``t`` in :data:`IWP_STATE` order."""
