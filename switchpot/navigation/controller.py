@@ -10,8 +10,8 @@ maximised over the bubble, and from them the ``Kp`` interval of (2.24), (2.34), 
 
 The bubble's configurations are parametrised by ``z = [eps, phi, theta, e_1 ...]``: the
 reference point at ``R eps (cos phi, sin phi)``, the steered heading ``theta`` and each other
-coordinate at ``rest_j + spread_j e_j``. The bounds hold in every bubble (they are invariant under the
-planar motion that maps one bubble onto another), so each is computed once per bubble radius.
+coordinate at ``rest_j + spread_j e_j``. The bounds hold in every bubble (they are invariant under
+the planar motion that maps one bubble onto another), so each is computed once per bubble radius.
 """
 
 from __future__ import annotations
