@@ -462,7 +462,7 @@ class VehiclePlan:
             "solve_time_ms": 1e3 * self.solve_time,
         }  # fmt: skip
 
-    def plot(self, which: str = "path"):
+    def plot(self, which: str = "path", **options: object):
         """One figure of the plan (:mod:`switchpot.nmpc.vehicle_plots`).
 
         Parameters
@@ -470,6 +470,9 @@ class VehiclePlan:
         which : {"path", "inputs", "states"}
             The path in the plane (with the corridor), the inputs against their bounds, or the
             states.
+        **options
+            Passed to the figure's function (the path's ``circles``, ``segments``,
+            ``bounds``: obstacles to draw).
 
         Returns
         -------
@@ -479,7 +482,7 @@ class VehiclePlan:
 
         if which not in FIGURES:
             raise ProblemDefinitionError(f"unknown figure {shown(which)}; use one of {FIGURES}.")
-        return getattr(vehicle_plots, f"{which}_figure")(self)
+        return getattr(vehicle_plots, f"{which}_figure")(self, **options)
 
 
 def _excess(values: np.ndarray, lo: float, hi: float) -> np.ndarray:

@@ -31,12 +31,24 @@ def _verdict(plan: VehiclePlan) -> str:
     return "NOT MET: " + ", ".join(plan.violations)
 
 
-def path_figure(plan: VehiclePlan) -> Figure:
+def path_figure(
+    plan: VehiclePlan,
+    *,
+    circles: np.ndarray | None = None,
+    segments: np.ndarray | None = None,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Figure:
     """The planned path in the plane.
 
     Parameters
     ----------
     plan : VehiclePlan
+    circles : numpy.ndarray, optional
+        ``(k, 3)`` obstacle circles ``[x, y, r]`` [m] to draw.
+    segments : numpy.ndarray, optional
+        ``(s, 2, 2)`` walls [m] to draw.
+    bounds : (numpy.ndarray, numpy.ndarray), optional
+        ``(lo (2,), hi (2,))`` of the workspace box [m].
 
     Returns
     -------
@@ -50,6 +62,14 @@ def path_figure(plan: VehiclePlan) -> Figure:
     px, py = lay.position
     fig = Figure(figsize=(6.5, 5.5), layout="constrained")
     ax = fig.subplots()
+    for i, (x, y, r) in enumerate(np.reshape(circles if circles is not None else [], (-1, 3))):
+        label = "obstacles" if i == 0 else None
+        ax.add_patch(Circle((x, y), r, color="0.3", alpha=0.6, label=label))
+    for a, b in np.reshape(segments if segments is not None else [], (-1, 2, 2)):
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="0.3", lw=2)
+    if bounds is not None:
+        (x0, y0), (x1, y1) = bounds
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=2)
     if plan.corridor is not None:
         for k, (c, r) in enumerate(zip(plan.corridor.centres, plan.corridor.radii, strict=True)):
             ax.add_patch(
@@ -74,7 +94,7 @@ def path_figure(plan: VehiclePlan) -> Figure:
     ax.set_xlabel(f"{lay.coordinates[px]} [m]")
     ax.set_ylabel(f"{lay.coordinates[py]} [m]")
     ax.set_title(
-        f"{plan.model_name}: sinc NMPC plan, N = {plan.grid.N}, T = {plan.grid.T:g} s "
+        f"{plan.model_name}: sinc NMPC plan, N = {plan.grid.N}, T = {plan.grid.T:.3g} s "
         f"({plan.status})\n{_verdict(plan)}",
         fontsize=9,
     )

@@ -261,26 +261,62 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return _run_unicycle(default_scenario(), args.out, args.gif, progress=True)
 
 
+#: The arguments of each `nmpc` action (as the user writes them) and their attributes.
+_NMPC_ARGUMENTS: dict[str, dict[str, str]] = {
+    "iwp": {"--goal": "goal", "--check-points": "check_points"},
+    "receding": {"SCENARIO": "scenario"},
+    "plan": {
+        "--vehicle": "vehicle",
+        "--goal": "goal",
+        "--start": "start",
+        "--map": "map",
+        "--check-points": "check_points",
+        "--u-max": "u_max",
+        "--state-bound": "state_bound",
+        "--horizon": "horizon",
+        "--radius": "radius",
+        "--offset": "offset",
+    },
+}
+
+
+def _refuse_misplaced_nmpc_arguments(args: argparse.Namespace) -> None:
+    """Arguments of another action: given (not None), they would be silently ignored."""
+    own = _NMPC_ARGUMENTS[args.action]
+    every = {name: dest for table in _NMPC_ARGUMENTS.values() for name, dest in table.items()}
+    misplaced = [
+        name for name, dest in every.items() if name not in own and getattr(args, dest) is not None
+    ]
+    if misplaced:
+        where = "; ".join(
+            f"{', '.join(table)} for `nmpc {action}`" for action, table in _NMPC_ARGUMENTS.items()
+        )
+        raise SwitchpotError(
+            f"{' and '.join(misplaced)} do(es) not apply to `nmpc {args.action}`: {where} (see "
+            "switchpot nmpc -h)."
+        )
+
+
+def _goal(args: argparse.Namespace, count: int, what: str) -> list[float] | None:
+    if args.goal is not None and len(args.goal) != count:
+        raise SwitchpotError(
+            f"`nmpc {args.action} --goal` takes {count} numbers ({what}), got {len(args.goal)}: "
+            f"{' '.join(f'{g:g}' for g in args.goal)}."
+        )
+    return args.goal
+
+
 def _cmd_nmpc(args: argparse.Namespace) -> int:
     import json
 
     from switchpot import nmpc
     from switchpot.outputs import write_atomically
 
-    # arguments of the other action: given (not None), they would be silently ignored
-    other = (
-        {"SCENARIO": args.scenario}
-        if args.action == "iwp"
-        else {"--goal": args.goal, "--check-points": args.check_points}
-    )
-    misplaced = [name for name, value in other.items() if value is not None]
-    if misplaced:
-        raise SwitchpotError(
-            f"{' and '.join(misplaced)} do(es) not apply to `nmpc {args.action}`: SCENARIO is for "
-            "`nmpc receding`, --goal and --check-points for `nmpc iwp` (see switchpot nmpc -h)."
-        )
+    _refuse_misplaced_nmpc_arguments(args)
+    if args.action == "plan":
+        return _nmpc_plan(args)
     if args.action == "iwp":
-        goal = args.goal if args.goal is not None else [0.5, 1.3]
+        goal = _goal(args, 2, "X Y [m]") or [0.5, 1.3]
         check_points = 1 if args.check_points is None else args.check_points
         out_dir = check_output_folder(args.out or "out/nmpc-iwp")
         print(
@@ -321,6 +357,79 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
     write_atomically(out_dir / "summary.json", json.dumps(info, indent=2, default=str).encode())
     print(f"  wrote {out_dir}/summary.json and the figures")
     return 0 if ok else 3
+
+
+def _nmpc_plan(args: argparse.Namespace) -> int:
+    """`nmpc plan`: the vehicle planner of switchpot.nmpc.vehicle, through a map if given."""
+    from switchpot.kinds.nmpc_vehicle import describe_failure, run_vehicle_plan
+
+    if args.vehicle is None or args.goal is None:
+        raise SwitchpotError(
+            "`nmpc plan` needs --vehicle NAME and --goal X Y THETA (m, m, rad), e.g. "
+            "switchpot nmpc plan --vehicle unicycle --goal 2 1 0."
+        )
+    goal = _goal(args, 3, "X Y THETA [m, m, rad]")
+    out_dir = check_output_folder(args.out or f"out/nmpc-plan-{args.vehicle}")
+    bounds = None
+    if args.state_bound is not None:
+        bounds = []
+        for name, lo, hi in args.state_bound:
+            try:
+                bounds.append((name, float(lo), float(hi)))
+            except ValueError:
+                raise SwitchpotError(
+                    f"--state-bound {name} {lo} {hi}: LO and HI must be numbers (inf allowed)."
+                ) from None
+    start = args.start if args.start is not None else [0.0, 0.0, 0.0]
+    where = f" --map {args.map}" if args.map else ""
+    print(
+        f"switchpot nmpc plan --vehicle {args.vehicle} --start {' '.join(map(str, start))} "
+        f"--goal {' '.join(map(str, goal))}{where} -> {out_dir}"
+    )
+    info = run_vehicle_plan(
+        args.vehicle,
+        goal,
+        out_dir,
+        start=start,
+        map_file=args.map,
+        u_max=args.u_max,
+        state_bounds=bounds,
+        check_points=1 if args.check_points is None else args.check_points,
+        horizon=args.horizon,
+        radius=args.radius,
+        offset=0.0 if args.offset is None else args.offset,
+    )
+    plan = info["plan"]
+    if info["corridor_bubbles"]:
+        print(
+            f"  corridor: {info['corridor_bubbles']} bubbles ({info['planner_bubbles']} planned "
+            f"for a robot radius of {info['robot_radius_m']:.3g} m), route "
+            f"{info['route_length_m']:.2f} m"
+        )
+    print(
+        f"  horizon {plan['horizon_s']:.2f} s (N = {plan['N']}, T = {plan['T_s']:.3g} s), "
+        f"{plan['check_points']} check point(s) per interval, back-off "
+        f"{100 * plan['bound_margin']:.1f} %\n"
+        f"  IPOPT: {plan['status']} in {plan['iterations']} iterations, "
+        f"{plan['solve_time_ms']:.1f} ms"
+    )
+    if not plan["success"]:
+        print(f"  {describe_failure(plan['status'])}")
+        closest = plan.get("closest_plan")
+        if closest is not None:
+            print(
+                f"  closest plan (weighted end): {closest['status']}, end position error "
+                f"{closest['end_errors']['position']:.3g} m"
+            )
+    for check in info["certificate"]["checks"]:
+        print(f"  {certificates.describe(check)}")
+    holds = bool(info["certificate"]["holds"])
+    print("  wrote " + ", ".join(info["files"]))
+    print(
+        "  certificate: "
+        + ("every bound held on the whole plan" if holds else "NOT MET (see summary.json)")
+    )
+    return 0 if holds else 3
 
 
 def _cmd_examples(args: argparse.Namespace) -> int:
@@ -548,24 +657,35 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "nmpc",
-        help="sinc-collocation NMPC of the wheeled pendulum (plan, tracking, receding horizon)",
+        help="sinc-collocation NMPC: the wheeled pendulum's plans and receding horizon, and a "
+        "plan for any vehicle",
         description=_fill(
             "Action iwp: plan the Sec. 6.3 problem (rest to rest, Table 6.1) with IPOPT "
             "on the sinc grid and track the plan (Figs. 6.3-6.6); exit 3 unless IPOPT solved it "
             "and the torque and pitch bounds hold on the whole plan. Action receding: a "
             "delay-aware receding-horizon run; SCENARIO is fig6_8 (Figs. 6.7-6.8: Tc 7.5 s, "
             "Tp 15 s, plant 1.5 % off), realtime (plans on the wall clock) or safe_stop (forced "
-            "IPOPT failures fall back to the safe stopping plan). Writes figures and "
-            "summary.json."
+            "IPOPT failures fall back to the safe stopping plan). Action plan: a rest-to-rest "
+            "plan of any registered vehicle (--vehicle unicycle, tricycle, ...) from its "
+            "compiled dynamics, to --goal X Y THETA, through the bubbles of --map FILE.toml "
+            "(its [map] table, as in the scenario files) when given; exit 3 unless IPOPT "
+            "solved it, it ends at the goal at rest, and the input bound (unicycle: |tau| <= "
+            "0.7 N m), the state bounds (tricycle: |beta| <= 1 rad) and the corridor hold on "
+            "the whole plan, between the nodes too. Writes figures and summary.json."
         ),
         epilog="examples:\n"
         "  switchpot nmpc iwp                           the Table 6.1 goal (0.5, 1.3) m\n"
         "  switchpot nmpc iwp --goal 1.0 -0.5 --out out/plan\n"
         "  switchpot nmpc receding fig6_8 --out out/fig6_8\n"
-        "  switchpot nmpc receding safe_stop\n\n" + _EXIT_CODES,
+        "  switchpot nmpc receding safe_stop\n"
+        "  switchpot nmpc plan --vehicle unicycle --goal 1.5 1 1.57\n"
+        "  switchpot nmpc plan --vehicle unicycle --start 0.6 0.6 0 --goal 3.4 0.6 0 "
+        "--map scenarios/two_rooms.toml\n"
+        "  switchpot nmpc plan --vehicle tricycle --goal 2 1 0 --state-bound beta -0.5 0.5\n\n"
+        + _EXIT_CODES,
         formatter_class=raw,
     )
-    p.add_argument("action", choices=["iwp", "receding"], help="iwp or receding")
+    p.add_argument("action", choices=["iwp", "receding", "plan"], help="iwp, receding or plan")
     p.add_argument(
         "scenario",
         nargs="?",
@@ -575,20 +695,82 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--goal",
-        nargs=2,
+        nargs="+",
         type=float,
         default=None,
-        metavar=("X", "Y"),
-        help="iwp: goal [m] from rest at the origin (default Table 6.1's 0.5 1.3)",
+        metavar="V",
+        help="iwp: X Y, the goal [m] from rest at the origin (default Table 6.1's 0.5 1.3); "
+        "plan: X Y THETA, the goal pose [m, m, rad] (required)",
     )
     p.add_argument(
         "--check-points",
         type=int,
         default=None,
         metavar="C",
-        help="iwp: bounds also imposed at C points between the sinc nodes (default 1, so they "
-        "hold on the whole plan; 0 is Sec. 6.3's node-only plan, which overshoots |tau| "
-        "between the nodes and so fails its certificate: exit 3)",
+        help="iwp and plan: bounds also imposed at C points between the sinc nodes (default 1, "
+        "so they hold on the whole plan; 0 is Sec. 6.3's node-only plan, which overshoots "
+        "|tau| between the nodes and so fails its certificate: exit 3)",
+    )
+    p.add_argument(
+        "--vehicle",
+        default=None,
+        metavar="NAME",
+        help="plan: the vehicle, a registered model name (" + model_names + "; see "
+        "switchpot models)",
+    )
+    p.add_argument(
+        "--start",
+        nargs=3,
+        type=float,
+        default=None,
+        metavar=("X", "Y", "THETA"),
+        help="plan: the start pose [m, m, rad], at rest (default the origin, heading 0)",
+    )
+    p.add_argument(
+        "--map",
+        default=None,
+        metavar="FILE",
+        help="plan: a TOML file whose [map] table (circles, segments, bounds; "
+        "docs/SCENARIO_FILES.md) is planned through, along a chain of bubbles",
+    )
+    p.add_argument(
+        "--u-max",
+        type=float,
+        default=None,
+        metavar="U",
+        help="plan: bound on |u|_2 in the inputs' units (default: the unicycle's 0.7 N m, the "
+        "tricycle's 0.5 N m; required for other models)",
+    )
+    p.add_argument(
+        "--state-bound",
+        nargs=3,
+        action="append",
+        default=None,
+        metavar=("NAME", "LO", "HI"),
+        help="plan: LO <= state NAME <= HI (repeatable; replaces the vehicle's default, the "
+        "tricycle's beta -1 1)",
+    )
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=None,
+        metavar="S",
+        help="plan: the horizon N T [s] (default max(6 s, 2.5 s per metre of route))",
+    )
+    p.add_argument(
+        "--radius",
+        type=float,
+        default=None,
+        metavar="R",
+        help="plan: the robot disc's radius for the map's bubbles [m] (default the model's Ri)",
+    )
+    p.add_argument(
+        "--offset",
+        type=float,
+        default=None,
+        metavar="M",
+        help="plan: the disc's centre (the point kept in the bubbles) M metres ahead of the "
+        "position along the heading (default 0)",
     )
     p.add_argument(
         "--out", default=None, metavar="DIR", help="output folder (default out/nmpc-...)"
