@@ -208,6 +208,7 @@ def run_vehicle_plan(
     out = Path(out_dir)
     start_pose = _pose(start, "--start", (0.0, 0.0, 0.0))
     goal_pose = _pose(goal, "--goal", (0.0, 0.0, 0.0))
+    source = models.locate(vehicle)  # an unknown name: said now, before anything is built
     scene = read_map(map_file) if map_file is not None else None  # before any compiling
     defaults = VEHICLE_DEFAULTS.get(vehicle, {})
     if u_max is None:
@@ -219,7 +220,7 @@ def run_vehicle_plan(
         u_max = float(defaults["u_max"]())
     if state_bounds is None:
         state_bounds = defaults.get("state_bounds", ())
-    compiled = codegen.compile(models.get(vehicle))
+    compiled = codegen.compile(source.build())
     started = time.perf_counter()
     if radius is None:
         names = tuple(compiled.parameter_names)
