@@ -60,6 +60,7 @@ planning its chain is :mod:`switchpot.kinds.nmpc_vehicle`'s.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping, Sequence
 
@@ -819,6 +820,29 @@ class VehiclePlanner:
         return self.maps.layout
 
     # -- the problem ------------------------------------------------------------------------
+    @functools.cached_property
+    def quadrature_names(self) -> tuple[str, ...]:
+        """The position coordinates decided as quadratures of the OCP (``p_N = p_0 + sum_k
+        W[N, k] pdot_k``, lifted at the end only) rather than as slow states: when no corridor
+        and no state bound needs them at the nodes and the dynamics do not depend on them (a
+        planar vehicle's are invariant under translation). The NLP then has ``2 N`` fewer
+        decisions and dense rows (measured on the unicycle: about a third less time per IPOPT
+        iteration)."""
+        lay, maps, pp = self.layout, self.maps, self.parameters
+        position = [lay.coordinates[i] for i in lay.position]
+        if pp.corridor_bubbles or any(name in self.bounds.state for name in position):
+            return ()
+        x, u = ca.SX.sym("x", len(maps.state_names)), ca.SX.sym("u", len(maps.input_names))
+        xdot = maps.f(x, u)
+        if any(ca.depends_on(xdot, x[i]) for i in lay.position):
+            return ()
+        return tuple(position)
+
+    @property
+    def slow_names(self) -> tuple[str, ...]:
+        """The states decided at the nodes (every state but :attr:`quadrature_names`)."""
+        return tuple(n for n in self.maps.state_names if n not in self.quadrature_names)
+
     @property
     def goal_names(self) -> tuple[str, ...]:
         """NLP parameters of the goal: one per coordinate, ``goal[<name>]``."""
@@ -871,8 +895,22 @@ class VehiclePlanner:
 
             path.append(Constraint("corridor", corridor, -np.inf, 0.0))
 
+        names = maps.state_names
+        quadratures = self.quadrature_names
+
+        def state(v: NodeVariables) -> ca.SX:
+            """The full state at a node; a position decided as a quadrature is known at the end
+            only, and nothing but the goal depends on it (:attr:`quadrature_names`)."""
+            if not quadratures:
+                return v.x
+            return ca.vertcat(*[
+                (v.q[quadratures.index(name)] if v.q.numel() else 0.0)
+                if name in quadratures else v[name]
+                for name in names
+            ])  # fmt: skip
+
         def goal_error(v: NodeVariables) -> ca.SX:
-            return v.x[:n] - v.p[:n]
+            return state(v)[:n] - v.p[:n]
 
         terminal: list[Constraint] = []
         terminal_cost = None
@@ -893,10 +931,10 @@ class VehiclePlanner:
                 return pp.terminal_weight * (ca.sqrt(e2 + eps**2) - eps)
 
         if pp.hold_at_end:
-            terminal.append(Constraint("hold", lambda v: f(v.x, v.u)[n:], 0.0, 0.0))
+            terminal.append(Constraint("hold", lambda v: f(state(v), v.u)[n:], 0.0, 0.0))
 
         bounds: dict[str, tuple[object, object]] = {}
-        for name in maps.state_names:
+        for name in self.slow_names:
             lo, hi = np.full(N + 1, -np.inf), np.full(N + 1, np.inf)
             if name in bs.state:
                 lo[:], hi[:] = _backed_off(*bs.state[name], keep)
@@ -908,12 +946,16 @@ class VehiclePlanner:
             for name, lo, hi in zip(maps.input_names, *bs.box, strict=True):
                 bounds[name] = _backed_off(lo, hi, keep)
         scale = ca.DM(bs.input_scale())
+        slow = [names.index(name) for name in self.slow_names]
+        moved = [names.index(name) for name in quadratures]
         return OptimalControlProblem(
             grid=grid,
             inputs=maps.input_names,
             input_orders=(0,) * len(maps.input_names),
-            states=maps.state_names,
-            ode=lambda v: f(v.x, v.u),
+            states=self.slow_names,
+            ode=lambda v: f(state(v), v.u)[slow],
+            quadratures=quadratures,
+            quadrature_rhs=(lambda v: f(state(v), v.u)[moved]) if quadratures else None,
             parameters=self.goal_names + self.corridor_names,
             running_cost=lambda v: ca.sumsqr(v.u / scale),
             terminal_cost=terminal_cost,
@@ -1026,7 +1068,12 @@ class VehiclePlanner:
         if corridor is not None:
             self._check_ends_in(corridor, x0, goal_q)
             p = np.concatenate([goal_q, self.corridor_parameters(corridor, cold.boundaries)])
-        P = self.transcription.parameter_vector(x0=x0, p=p)
+        names = self.maps.state_names
+        P = self.transcription.parameter_vector(
+            x0=[x0[names.index(n)] for n in self.slow_names],
+            q0=[x0[names.index(n)] for n in self.quadrature_names],
+            p=p,
+        )
         warm_result = warm.result if isinstance(warm, VehiclePlan) else warm
         if guess is None and warm_result is None:
             guess = cold.samples

@@ -38,7 +38,8 @@ def test_a_plan_in_open_space_holds_and_writes_its_files(tmp_path, capsys):
         assert (out / name).stat().st_size > 0, name
     summary = _summary(out)
     assert summary["certificate"]["holds"] is True
-    assert summary["plan"]["end_pose"] == pytest.approx([1.5, 1.0, 1.57], abs=1e-9)
+    # the end position to IPOPT's constraint tolerance (measured 2e-8 m), the heading exactly
+    assert summary["plan"]["end_pose"] == pytest.approx([1.5, 1.0, 1.57], abs=1e-6)
     assert summary["plan"]["check_points"] == 1
     bound = next(c for c in summary["certificate"]["checks"] if c["name"] == "input_norm")
     assert bound["limit"] == 0.7 and bound["value"] <= 0.7  # Table 3.1's tau_max

@@ -68,10 +68,11 @@ def test_the_unicycle_plan_reaches_the_goal_pose_at_rest(checked):
     assert plan.state_names == ("xc", "yc", "theta", "v", "thetadot")
     assert plan.input_names == ("tau_r", "tau_l")
     assert plan.states.shape == (31, 5) and plan.inputs.shape == (31, 2)
-    # the end pose is a terminal equality on a decision sample: exact
+    # the end pose is a terminal equality: on the heading's decision sample (exact) and on the
+    # positions' quadratures (to IPOPT's residual: measured 9e-10 m)
     end = plan.states[-1]
-    assert np.abs(end[:3] - np.array(GOAL)).max() < 1e-9
-    assert plan.check("goal").holds and plan.end_errors["position"] < 1e-9
+    assert end[2] == pytest.approx(GOAL[2], abs=1e-12)
+    assert plan.check("goal").holds and plan.end_errors["position"] < 1e-8
     # at rest at both ends, and it stays so: nudot = f(x_N, u_N)[n:] = 0
     assert np.all(plan.states[0] == 0.0)
     assert np.abs(end[3:]).max() < 1e-9
@@ -81,7 +82,7 @@ def test_the_unicycle_plan_reaches_the_goal_pose_at_rest(checked):
     assert plan.holds and plan.violations == []
     summary = plan.summary()
     assert summary["holds"] is True and summary["status"] == "Solve_Succeeded"
-    assert summary["end_pose"] == pytest.approx(list(GOAL), abs=1e-9)
+    assert summary["end_pose"] == pytest.approx(list(GOAL), abs=1e-8)
 
 
 def test_the_torque_bound_holds_between_the_nodes_with_check_points(checked):
@@ -133,7 +134,7 @@ def test_the_tricycle_keeps_its_steering_bound_and_input_box(tricycle):
     assert planner.layout.other_names == ("beta",)
     plan = planner.plan(goal=(1.0, 1.0, 0.0))  # unbounded, it would steer 0.94 rad
     assert plan.success, plan.status
-    assert plan.end_errors["position"] < 1e-9 and plan.end_errors["others"] < 1e-9
+    assert plan.end_errors["position"] < 1e-8 and plan.end_errors["others"] < 1e-9
     beta = plan.check("state[beta]")
     # active where it is enforced (0.6 less the back-off), held on the whole plan
     assert np.abs(plan.states[:, 3]).max() == pytest.approx(0.6 * (1 - plan.margin), rel=1e-4)
