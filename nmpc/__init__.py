@@ -9,6 +9,11 @@
   plan as data (parameters, bound back-off, model maps).
 - :mod:`switchpot.nmpc.planners`: the planners posing those problems on the transcription.
 - :mod:`switchpot.nmpc.plan`: a solved wheeled-pendulum plan, evaluated between the nodes.
+- :mod:`switchpot.nmpc.vehicle`: a plan for any compiled planar vehicle (``x = [q; nu]``, its
+  own dynamics, input and state bounds, an optional corridor of bubbles);
+  :mod:`switchpot.nmpc.vehicle_plan`: such a plan between the nodes, its whole-plan checks,
+  verdict and figures.
+- :mod:`switchpot.nmpc.dense`: the whole-plan maximum of a signal (refined peaks).
 - :mod:`switchpot.nmpc.tracking`: the lower-level controller following a plan (Remark 6.1).
 - :mod:`switchpot.nmpc.receding`: receding horizon with computation delay (Sec. 6.4).
 - :mod:`switchpot.nmpc.plots`: Figs. 6.2-6.8.
