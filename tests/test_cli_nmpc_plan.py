@@ -60,6 +60,20 @@ def test_a_plan_through_a_map_goes_around_the_obstacle(tmp_path, capsys):
     assert "corridor" in capsys.readouterr().out
 
 
+def test_an_unreachable_goal_exits_3_with_ipopt_status_and_the_closest_plan(tmp_path, capsys):
+    out = tmp_path / "out"
+    arguments = ["nmpc", "plan", "--vehicle", "unicycle", "--goal", "6", "0", "0",
+                 "--horizon", "3", "--out", str(out)]  # fmt: skip
+    assert main(arguments) == 3
+    text = capsys.readouterr().out
+    assert "IPOPT: Infeasible_Problem_Detected" in text and "lengthen --horizon" in text
+    assert "closest plan (weighted end): Solve_Succeeded" in text
+    certificate = _summary(out)["certificate"]
+    assert certificate["ipopt_status"] == "Infeasible_Problem_Detected"
+    assert "ipopt" in certificate["violations"] and "lengthen --horizon" in certificate["advice"]
+    assert _summary(out)["plan"]["closest_plan"]["status"] == "Solve_Succeeded"
+
+
 def test_a_node_only_plan_that_overshoots_its_bound_exits_3(tmp_path, capsys):
     out = tmp_path / "out"
     arguments = ["nmpc", "plan", "--vehicle", "unicycle", "--goal", "2", "0", "0",

@@ -281,6 +281,8 @@ def run_vehicle_plan(
         "plan": plan.summary(),
         "certificate": plan.certificate(),
     }
+    if not plan.success:
+        info["certificate"]["advice"] = describe_failure(plan.status)
     files: list[str] = []
     if figures:
         obstacles: dict[str, Any] = {}
