@@ -10,7 +10,9 @@ collocated on a :class:`~switchpot.nmpc.sinc.SincGrid` and solved by IPOPT throu
 The problem. Every state is a slow state of the OCP: its samples at the nodes ``1..N`` are
 decisions, tied by the exact integral form of ``xdot = f(x, u)`` (the model's own
 ``dynamics``) at every node, ``x_j = x_0 + sum_k W[j, k] f(x_k, u_k)``; the inputs ``u`` are
-decision samples, band-limited between the nodes (sinc interpolation). Nothing is
+decision samples, band-limited between the nodes (sinc interpolation). The positions are OCP
+quadratures instead (known at the end only) when nothing needs them at the nodes
+(:attr:`VehiclePlanner.quadrature_names`): fewer decisions, the same plan. Nothing is
 vehicle-specific: the unicycle with its wheel torques, the tricycle with its steering and drive
 torques, and any registered model with ``x = [q; nu]`` and a planar position and heading
 (:func:`switchpot.models.layout.planar_layout`, by name or given) plan alike.
@@ -29,9 +31,9 @@ torques, and any registered model with ``x = [q; nu]`` and a planar position and
 - Bounds: the inputs in a 2-norm ball ``|u|_2 <= u_max`` (a path constraint) or in a box
   ``u_lower <= u <= u_upper`` (simple bounds), named states in boxes (``state_bounds``). With
   ``check_points = c`` they are imposed at ``c`` more points per node interval too, backed off
-  by :func:`vehicle_bound_margin`; the
-  plan's own dense verification (:class:`~switchpot.nmpc.vehicle_plan.VehiclePlan`) measures
-  every bound on the whole plan and decides its ``holds``.
+  by :func:`vehicle_bound_margin`; the plan's own dense verification
+  (:class:`~switchpot.nmpc.vehicle_plan.VehiclePlan`) measures every bound on the whole plan
+  and decides its ``holds``.
 - Corridor (optional): a chain of bubbles ``(centres (K, 2), radii (K,))`` from start to goal
   (each radius already reduced by the robot's radius: the reference point's free disc) becomes
   the convex constraints ``|p(t) - c_k|^2 <= R_k^2`` at the nodes and check points of the time
@@ -47,8 +49,9 @@ towards it. Bubble ``k`` gets the times between the guess passing ``c_{k-1}`` an
 spacing ``h = T / (c + 1)`` on both sides: so the constraint point nearest each slot boundary
 carries both neighbouring bubbles, and every bubble, however short its slot, gets a point. At
 each boundary the guess sits at ``c_k``, inside both bubbles (the chain must have each centre
-strictly inside the next bubble, as :func:`switchpot.planner.densify_chain` makes it), so the
-guess satisfies every corridor constraint.
+strictly inside the next bubble, as :func:`switchpot.planner.densify_chain` makes it), and in
+between it runs from ``c_{k-1}`` (inside bubble ``k``) to ``c_k`` (its centre): the guess meets
+the corridor constraints (but for the half-spacing widening of the slots).
 
 The bubble centres and radii are NLP parameters, one set of ``corridor_bubbles`` (the most
 bubbles a point carries, :func:`bubbles_per_point`) per constraint point: a planner built once
@@ -466,16 +469,21 @@ class _Route:
     """A polyline with its arclength: the path of the initial guess."""
 
     def __init__(self, points: np.ndarray) -> None:
-        pts = [np.asarray(points[0], dtype=float)]
-        for p in np.asarray(points, dtype=float)[1:]:
+        given = np.asarray(points, dtype=float)
+        pts = [given[0]]
+        vertex = [0]  # the vertex of the route each given point became (repeats merged)
+        for p in given[1:]:
             if np.linalg.norm(p - pts[-1]) > 1e-9:
                 pts.append(p)
+            vertex.append(len(pts) - 1)
         self.points = np.array(pts)
         seg = np.diff(self.points, axis=0)
         self.lengths = np.linalg.norm(seg, axis=1)
         self.s = np.r_[0.0, np.cumsum(self.lengths)]
         self.length = float(self.s[-1])
         self.tangents = np.arctan2(seg[:, 1], seg[:, 0]) if seg.size else np.zeros(0)
+        #: arclength [m] at each given point, in order
+        self.given_s = self.s[vertex]
 
     def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points ``(m, 2)`` and segment indices ``(m,)`` at arclengths ``s``."""
@@ -485,11 +493,6 @@ class _Route:
         i = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.lengths.size - 1)
         frac = (s - self.s[i]) / self.lengths[i]
         return self.points[i] + frac[:, None] * (self.points[i + 1] - self.points[i]), i
-
-    def arclength_of(self, point: np.ndarray) -> float:
-        """Arclength of a vertex of the route (the first vertex nearest ``point``)."""
-        d = np.linalg.norm(self.points - np.asarray(point, dtype=float), axis=1)
-        return float(self.s[int(np.argmin(d))])
 
 
 def _unwrapped(angles: np.ndarray, start: float) -> np.ndarray:
@@ -754,7 +757,7 @@ def initial_guess(
     U = bounds.clip_inputs(U)
     samples = {name: X[:, i].copy() for i, name in enumerate(maps.state_names)}
     samples.update({name: U[:, i].copy() for i, name in enumerate(maps.input_names)})
-    passed = np.array([route.arclength_of(c) for c in centres[:-1]]) / max(route.length, 1e-12)
+    passed = route.given_s[1 : len(centres)] / max(route.length, 1e-12)  # at c_0 .. c_{K-2}
     boundaries = t1 + (t2 - t1) * _inverse_raised_cosine(passed)
     return Guess(samples, float(theta_goal), boundaries)
 
