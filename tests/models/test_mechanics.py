@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,6 +33,7 @@ from switchpot.models.tricycle import TRICYCLE_DEFAULT
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from tests.conftest import compiled_model, symbolic_model
 
+REPO = Path(__file__).resolve().parents[2]
 SAMPLES = 20
 RTOL = 1e-9
 
@@ -523,3 +526,11 @@ def test_a_gyroscopic_lagrangian_is_refused():
     with pytest.raises(ModelDefinitionError, match="terms linear in qdot"):
         from_lagranges_method(method, **LAGRANGE)
 
+
+def test_the_documented_example_runs(tmp_path, monkeypatch, capsys):
+    text = (REPO / "docs" / "ADDING_A_VEHICLE.md").read_text()
+    section = text.split("## From sympy.physics.mechanics", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    monkeypatch.setenv("SWITCHPOT_CACHE_DIR", str(tmp_path))
+    exec(compile(code, "ADDING_A_VEHICLE.md", "exec"), {})
+    assert "('xc', 'yc', 'theta', 'v', 'thetadot')" in capsys.readouterr().out
