@@ -277,7 +277,7 @@ def _input_map(
 ) -> tuple[sp.Matrix, sp.Matrix]:
     """``(E, Q0)``: the input map and the part of the generalised forces no input drives."""
     n, m = len(pieces.coordinates), len(pieces.inputs)
-    tau = sp.Matrix(pieces.inputs)
+    tau = sp.Matrix(m, 1, list(pieces.inputs))
     Q0 = Q.xreplace(dict.fromkeys(pieces.inputs, 0))
     if input_map is not None:
         E = sp.Matrix(input_map)
@@ -448,8 +448,9 @@ def from_lagranges_method(
         and, for the inputs, ``forcelist`` with ``frame``. Its equations need not be formed.
     name : str
         Model name.
-    speeds : sequence of sympy.Symbol
-        Reduced speeds ``nu``, length ``n - k``, the columns of ``null_space``.
+    speeds : sequence of sympy.Symbol or dynamic symbols
+        Reduced speeds ``nu``, length ``n - k``, the columns of ``null_space`` (a dynamic
+        symbol ``v(t)`` becomes the plain symbol ``v``).
     inputs : sequence of sympy.Symbol or dynamic symbols
         Inputs ``tau`` (e.g. wheel torques [N m]), length ``m``, in the order of the model's
         inputs; dynamic symbols ``T(t)`` become plain symbols ``T``.
@@ -527,6 +528,9 @@ def from_lagranges_method(
             "constraints linear and homogeneous in qdot."
         )
     k = A.shape[0]
+    speeds = tuple(
+        s if isinstance(s, sp.Symbol) else sp.Symbol(_name_of(s), real=True) for s in speeds
+    )
     if len(speeds) != n - k:
         raise ModelDefinitionError(
             f"{name}: {len(speeds)} speeds {list(speeds)} for n - k = {n} - {k} = {n - k} "
