@@ -153,7 +153,7 @@ UNICYCLE = dict(name="unicycle", inputs=(TAU_R, TAU_L), parameters=UNICYCLE_TABL
 TRI_Q = me.dynamicsymbols("x y theta beta phi_l phi_r phi_f")
 X, Y, TTH, BE, PHL, PHR, PHF = TRI_Q
 TAU_S, TAU_M = sp.symbols("tau_s tau_m", real=True)
-MP, IP, MW, IW, ID, R, B, L, D = sp.symbols("mp Ip mw Iw Id r b l d", positive=True)
+MP, IP, MW, IW, ID, JS, R, B, L, D = sp.symbols("mp Ip mw Iw Id Js r b l d", positive=True)
 
 
 def _tricycle_parts(N: me.ReferenceFrame, O: me.Point, V: me.ReferenceFrame, sign: int = 1):
@@ -161,7 +161,9 @@ def _tricycle_parts(N: me.ReferenceFrame, O: me.Point, V: me.ReferenceFrame, sig
     and the rear-axle midpoint ``O``: the frame's centre of mass ``d`` ahead of ``O``, rear wheels
     at ``O -+ b y_V``, the steered front wheel at ``O + l x_V``, each wheel a rigid body with spin
     inertia ``Iw`` and diametral inertia ``Id``. The steering torque acts between fork and frame,
-    the drive torque through a differential, half to each rear wheel, reacting on the frame."""
+    the drive torque through a differential, half to each rear wheel, reacting on the frame. The
+    steering servo's reflected inertia ``Js`` turns with the steering rate ``betadot`` (a rotor
+    with ``1/2 Js betadot^2`` of kinetic energy, as in the built-in model)."""
     F = V.orientnew("F", "Axis", (BE, V.z))
     wheels = {
         "l": (O.locatenew("Pl", B * V.y), V.orientnew("Wl", "Axis", (PHL, V.y))),
@@ -171,6 +173,8 @@ def _tricycle_parts(N: me.ReferenceFrame, O: me.Point, V: me.ReferenceFrame, sig
     C = O.locatenew("C", D * V.x)
     C.v2pt_theory(O, N, V)
     bodies = [me.RigidBody("frame", C, V, MP, (me.inertia(V, 0, 0, IP), C))]
+    servo = N.orientnew("Servo", "Axis", (BE, N.z))  # angular velocity betadot: the geared rotor
+    bodies.append(me.RigidBody("servo", O, servo, 0, (me.inertia(servo, 0, 0, JS), O)))
     contact = {}
     for key, (centre, wheel) in wheels.items():
         centre.v2pt_theory(O, N, V)
