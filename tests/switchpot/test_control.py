@@ -1,7 +1,7 @@
 """The general potential-based law (2.22)/(2.35), its Lyapunov function, the unicycle's controllers
 A and B and the kinematic controller (3.26): symbolic checks against the printed formulas, and
 certificates (torque, kinetic energy, Lyapunov decrease, containment) along closed loops of the
-unicycle and the tricycle."""
+unicycle (the tricycle's: tests/switchpot/test_navigation_vehicles.py)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
-from switchpot import bounds, control, potentials
+from switchpot import control, potentials
 from switchpot.errors import InfeasibleGainError, SingularInputMatrixError, SwitchpotError
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.vehicles.unicycle import control as unicycle_control
@@ -312,54 +312,6 @@ def test_kinematic_controller_speed_limits(kind, rng):
 
 
 # -- the general law on the tricycle -----------------------------------------------------------
-TRI_R, TRI_ALPHA, TRI_TAU_MAX, TRI_U_KE_MAX, TRI_BETA = 0.5, 0.05, 2.0, 0.5, 1.3
-
-
-@functools.cache
-def _tricycle_setup():
-    model = compiled_model("tricycle")
-    potential = potentials.radial_bubble_potential(4, (0, 1))  # bubble = [x0, y0, R]
-    # S^T M S depends on the steering angle, which the bubble does not bound: mu and |B|_m are
-    # taken over |beta| <= TRI_BETA, and the test checks the trajectories stay in that range.
-    Q = np.array([[0.0, 0.0, th, b] for b in np.linspace(-TRI_BETA, TRI_BETA, 27)
-                  for th in (0.0, 1.0)])
-    mu, B_norm = bounds.mu(model, Q), bounds.B_norm_m(model, Q)
-    z = ca.SX.sym("z", 4)  # [eps, phi, theta, beta] in a bubble at the origin
-    polar = ca.Function("polar", [z], [ca.vertcat(TRI_R * z[0] * ca.cos(z[1]),
-                                                  TRI_R * z[0] * ca.sin(z[1]), z[2], z[3])])
-    chi = bounds.chi_m(
-        model, potential, lam=1.0, alpha_hat_m=TRI_ALPHA, mu=mu, parametrisation=polar,
-        lower=(0, -np.pi, -np.pi, -TRI_BETA), upper=(0.99, np.pi, np.pi, TRI_BETA),
-        potential_parameters=[0.0, 0.0, TRI_R], grid=(25, 25, 25, 5),
-    ).value
-    law = control.potential_law(model, potential, lam=1.0, alpha_hat=TRI_ALPHA)
-    lyap = control.lyapunov_function(model, potential, lam=1.0)
-    return model, law, lyap, mu, B_norm, chi, _rollout(model, law, 0.005, 800)
-
-
-def test_tricycle_general_law_stays_in_its_bubble(rng):
-    model, law, lyap, mu, B_norm, chi, rollout = _tricycle_setup()
-    assert mu > 0 and B_norm == pytest.approx(1.0)  # B = [[0, 1], [r, 0]], r = 0.05
-    for _ in range(8):
-        centre = rng.uniform(-1, 1, 2)
-        eps, phi = rng.uniform(0, 0.9), rng.uniform(-np.pi, np.pi)
-        q = np.r_[centre + TRI_R * eps * np.array([math.cos(phi), math.sin(phi)]),
-                  rng.uniform(-np.pi, np.pi), rng.uniform(-0.5, 0.5)]
-        theta_p = np.r_[centre, TRI_R]
-        U_sigma0 = float(lyap(np.r_[q, 0, 0], np.r_[1.0, theta_p])[1])
-        allowed = (1 - U_sigma0) * min(TRI_U_KE_MAX, TRI_TAU_MAX / (B_norm * chi))
-        M = np.array(model.STMS(q))
-        d = rng.normal(size=2)
-        # nu with 1/2 nu^T M nu = fraction * allowed, in a random direction
-        nu = np.linalg.solve(np.linalg.cholesky(M).T,
-                             d / np.linalg.norm(d) * math.sqrt(2 * rng.uniform(0, 0.9) * allowed))
-        interval = bounds.gain_interval(
-            U_sigma0, 0.5 * nu @ M @ nu, U_KE_max=TRI_U_KE_MAX, tau_max=TRI_TAU_MAX,
-            B_norm=B_norm, chi_m=chi,
-        ).require()
-        params = np.r_[interval.pick(rng.uniform(0.1, 0.9)), theta_p]
-        x0 = np.r_[q, nu]
-        X = np.array(rollout(x0, params))
-        _certify(law, lyap, X, params, tau_max=TRI_TAU_MAX, U_KE_max=TRI_U_KE_MAX,
-                 centre=centre, R=TRI_R)
-        assert np.abs(X[3]).max() <= TRI_BETA  # mu was computed over this steering range
+# Its certified closed loops, with the steering barrier that keeps beta in the range mu and |B|_m
+# are computed over, are in tests/switchpot/test_navigation_vehicles.py (a radial potential alone
+# does not bound beta: with the steering servo of the current tricycle it drifted to 2.55 rad).
