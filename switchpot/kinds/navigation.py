@@ -33,7 +33,7 @@ from switchpot import models
 from switchpot.errors import ScenarioError, shown
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind
+from switchpot.kinds.kind import Builtin, Kind, Table
 from switchpot.maps import default_maze
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.navigation import Navigator
@@ -258,6 +258,11 @@ def summary(scenario: Scenario, result: NavigationResult, setup_time: float) -> 
         "real_time_factor": result.real_time_factor,
         "mode_start_times_s": result.mode_times(),
         "final_state": result.x[-1].tolist(),
+        "vehicle": {
+            "model": scenario.model,
+            "state": list(result.state_names),
+            "goal_heading": scenario.settings.goal_heading,
+        },
     }
 
 
@@ -407,7 +412,26 @@ KIND = Kind(
         tables.START_POSE,
         tables.GOAL_POSE,
         tables.MAP_2D,
-        tables.VEHICLE,
+        Table(
+            "[vehicle]",
+            "The vehicle: ``model`` (default ``\"unicycle\"``; a registered name such as "
+            "``\"tricycle\"``, an installed package's entry point of the group "
+            "``switchpot.models``, or ``\"module:callable\"`` of an importable module, which is "
+            "imported when the file runs, not when it is read, and refused by ``switchpot run "
+            "--no-import``), then that model's physical parameters (the unicycle's below, "
+            "default Table 3.1; ``switchpot models`` lists every model's) and the navigation "
+            "keys of the next table. A vehicle's navigation defaults (``[control]``, "
+            "``[simulation]``, the keys below) are its wing's: the tricycle's damping and "
+            "reported goal heading.",
+            fills="switchpot.models.unicycle:UnicycleParameters",
+            base="switchpot.models.unicycle:UNICYCLE_TABLE_3_1",
+        ),
+        Table(
+            "[vehicle] (navigation keys)",
+            "How the model is navigated, for a model other than the unicycle (all optional: "
+            "read from the model by default).",
+            fills="switchpot.navigation.vehicle:VehicleLayout",
+        ),
         tables.CONTROL,
         tables.SIMULATION,
     ),
