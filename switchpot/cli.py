@@ -424,7 +424,7 @@ def _nmpc_plan(args: argparse.Namespace) -> int:
         check_points=1 if args.check_points is None else args.check_points,
         horizon=args.horizon,
         radius=args.radius,
-        offset=0.0 if args.offset is None else args.offset,
+        offset=args.offset,
     )
     plan = info["plan"]
     if info["corridor_bubbles"]:
@@ -813,7 +813,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="M",
         help="plan: the disc's centre (the point kept in the bubbles) M metres ahead of the "
-        "position along the heading (default 0)",
+        "position along the heading (default 0; the tricycle: its wheelbase l, its steered "
+        "wheel)",
     )
     p.add_argument(
         "--out", default=None, metavar="DIR", help="output folder (default out/nmpc-...)"

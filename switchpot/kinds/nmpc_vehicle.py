@@ -55,7 +55,8 @@ def _unicycle_tau_max() -> float:
 #: that reading this table imports no vehicle.
 VEHICLE_DEFAULTS: dict[str, dict[str, Any]] = {
     "unicycle": {"u_max": _unicycle_tau_max, "state_bounds": ()},
-    "tricycle": {"u_max": lambda: 0.5, "state_bounds": (("beta", -1.0, 1.0),)},
+    # the tricycle's disc is centred at its steered wheel, a wheelbase l ahead (as navigated)
+    "tricycle": {"u_max": lambda: 0.5, "state_bounds": (("beta", -1.0, 1.0),), "offset": "l"},
 }
 
 #: Bubble planning for the corridor: bubbles need clearance ``> (1 + 0.25) Ri`` (so a shrunk
@@ -152,7 +153,7 @@ def run_vehicle_plan(
     horizon: float | None = None,
     nodes: int = 30,
     radius: float | None = None,
-    offset: float = 0.0,
+    offset: float | None = None,
     figures: bool = True,
 ) -> dict[str, Any]:
     """Plan ``vehicle`` from ``start`` to ``goal`` (through the map, if any) and write the plan.
@@ -183,7 +184,8 @@ def run_vehicle_plan(
         The robot disc's radius [m] for the bubbles; default the model's parameter ``Ri``.
     offset : float, optional
         Reference point ahead of the position along the heading [m]: the centre of the robot
-        disc, the point the corridor constrains.
+        disc, the point the corridor constrains; default :data:`VEHICLE_DEFAULTS` (the
+        tricycle's wheelbase ``l``, its steered wheel), else 0.
     figures : bool, optional
         Write the figures.
 
@@ -222,6 +224,10 @@ def run_vehicle_plan(
         state_bounds = defaults.get("state_bounds", ())
     compiled = codegen.compile(source.build())
     started = time.perf_counter()
+    if offset is None:
+        named = defaults.get("offset")
+        names = tuple(compiled.parameter_names)
+        offset = float(compiled.parameter_values[names.index(named)]) if named in names else 0.0
     if radius is None:
         names = tuple(compiled.parameter_names)
         if "Ri" not in names:
