@@ -349,7 +349,7 @@ def default_parameters(name: str) -> Any:
     return resolve(name).parameters
 
 
-def get(name: str, /, **overrides: float) -> VehicleModel:
+def get(name: str, **overrides: float) -> VehicleModel:
     """Build a model, optionally overriding some of its default parameters.
 
     Parameters

@@ -57,9 +57,9 @@ def node_only(unicycle):
 
 @pytest.fixture(scope="module")
 def tricycle():
-    # a steering inertia of 0.02 kg m^2 (the default Id is one small wheel's): without it
-    # S^T M S is nearly singular and the steering rings between the nodes
-    return codegen.compile(models.get("tricycle", Id=0.02))
+    # the default tricycle, with its steering servo (Js): without a steering inertia S^T M S is
+    # nearly singular and the steering rings between the nodes
+    return codegen.compile(models.get("tricycle"))
 
 
 def test_the_unicycle_plan_reaches_the_goal_pose_at_rest(checked):
@@ -128,19 +128,19 @@ def test_the_tricycle_keeps_its_steering_bound_and_input_box(tricycle):
         T=0.2,
         u_lower=(-0.2, -0.5),
         u_upper=(0.2, 0.5),
-        state_bounds=(("beta", -0.6, 0.6),),
+        state_bounds=(("beta", -0.4, 0.4),),
     )
     planner = VehiclePlanner(tricycle, parameters)
     assert planner.layout.other_names == ("beta",)
-    plan = planner.plan(goal=(1.0, 1.0, 0.0))  # unbounded, it would steer 0.94 rad
+    plan = planner.plan(goal=(1.0, 1.0, 0.0))  # unbounded, it would steer 0.415 rad
     assert plan.success, plan.status
     assert plan.end_errors["position"] < 1e-8 and plan.end_errors["others"] < 1e-9
     beta = plan.check("state[beta]")
-    # active where it is enforced (0.6 less the back-off), held on the whole plan
-    assert np.abs(plan.states[:, 3]).max() == pytest.approx(0.6 * (1 - plan.margin), rel=1e-4)
+    # active where it is enforced (0.4 less the back-off), held on the whole plan
+    assert np.abs(plan.states[:, 3]).max() == pytest.approx(0.4 * (1 - plan.margin), rel=1e-4)
     assert beta.holds and beta.value <= 0.0
     t = np.linspace(plan.t_start, plan.t_end, 6001)
-    assert np.abs(plan.dense_states(t)[:, 3]).max() <= 0.6 + TOL
+    assert np.abs(plan.dense_states(t)[:, 3]).max() <= 0.4 + TOL
     for name in ("input[tau_s]", "input[tau_m]"):
         assert plan.check(name).holds
     assert plan.holds
