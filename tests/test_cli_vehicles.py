@@ -37,9 +37,15 @@ def test_run_maze_with_the_tricycle_reaches_the_goal_with_every_bound_held(tmp_p
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["vehicle"]["model"] == "tricycle"
     assert summary["vehicle"]["goal_heading"] == "reported"
-    assert summary["certificate"]["holds"] and summary["certificate"]["goal_reached"]
+    c = summary["certificate"]
+    assert c["holds"] and c["goal_reached"] and not c["stalled"]
+    assert c["final_position_error"] <= 0.125 * 0.23  # delta Ri of the steered wheel
+    assert c["max_torque_ratio"] <= 1 and c["max_kinetic_ratio"] <= 1 and c["min_clearance"] > 0
+    assert all(check["holds"] for check in c["checks"])
     # the state is the tricycle's: [x, y, theta, beta, v, betadot]
-    assert len(summary["final_state"]) == 6 and abs(summary["final_state"][3]) < 1.3
+    assert summary["vehicle"]["state"] == ["x", "y", "theta", "beta", "v", "betadot"]
+    assert abs(summary["final_state"][3]) < 1.3
+    assert 150 < summary["simulated_time_s"] < 400  # 231 s when written
 
 
 def test_a_scenario_file_names_its_model_and_layout(tmp_path):

@@ -476,9 +476,10 @@ class Navigator:
         bubble_axis = s.bubble_axis if bubble_axis is None else bubble_axis
         kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
         switched = False
+        here = self._point(x)  # the reference point (a view x[:2] for the unicycle)
         if mode == "run":
             target = self.target(plan, np.array([bubble.x, bubble.y]))
-            found = self.find_sized_bubble(self._point(x), target, scene=scene)
+            found = self.find_sized_bubble(here, target, scene=scene)
             if found is not None:
                 candidate, R_new = found
                 # exact: FindFreeBubble returns the target itself when it is in reach (and
@@ -488,18 +489,18 @@ class Navigator:
                 towards = target
                 # "step": the X axis continues the step robot -> centre (undefined for a
                 # zero step, which keeps the target)
-                if bubble_axis == "step" and np.hypot(*(candidate - self._point(x))) > 1e-9:
-                    towards = candidate + (candidate - self._point(x))
+                if bubble_axis == "step" and np.hypot(*(candidate - here)) > 1e-9:
+                    towards = candidate + (candidate - here)
                 new_bubble = self._frame(candidate, towards, self._heading(x), R_new)
                 if at_goal:  # A is heading-free; orient its frame along the approach
-                    approach = candidate + (candidate - self._point(x))
+                    approach = candidate + (candidate - here)
                     new_bubble = self._frame(candidate, approach, self._heading(x), R_new)
                 new_Kp = feasibility(x, new_bubble, new_kind)
                 if new_Kp is not None:
                     kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
                     mode = "goal" if at_goal else "run"
         elif mode == "goal":
-            rho = float(np.hypot(*(self._point(x) - goal[:2])))
+            rho = float(np.hypot(*(here - goal[:2])))
             if rho < p.delta * p.Ri:
                 final = BubbleFrame(
                     float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last

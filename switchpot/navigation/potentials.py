@@ -26,7 +26,8 @@ vehicle):
   steering range to turn its steered wheel), twice differentiable where it starts (with a
   kink there RK4 lost its order, and ``V`` rose by 5e-5 of itself within a bubble);
 - controller A of a steered vehicle faces the centre (:func:`potential_a_forward`): it drives
-  forward into it instead of reversing, which would jack-knife its steering.
+  forward into it instead of reversing, which would jack-knife its steering; its controller B
+  has a smooth heading term (:func:`potential_b_smooth`), without (3.19)'s kink at ``+-pi``.
 
 For ``q = [x, y, theta]`` (the unicycle) the potentials are exactly (3.15) and (3.19): the same
 expressions, so the same numbers to the last bit.
@@ -53,7 +54,9 @@ __all__ = [
     "bubble_potential",
     "centred_potential",
     "potential_a",
+    "potential_a_forward",
     "potential_b",
+    "potential_b_smooth",
     "steered_pose",
 ]
 
@@ -194,10 +197,38 @@ def potential_a_forward(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.S
     return radial_potential(ca.vertcat(X, Y), R) + gamma * facing / R**2
 
 
+def potential_b_smooth(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
+    """Controller B's potential with a smooth heading term, for a steered vehicle:
+    ``eps^2 / (1 - eps^2) + gamma sin^2(theta / 2)``.
+
+    (3.19)'s ``sin^2(theta / 4)`` of the wrapped heading has a kink at ``theta = +-pi``. A
+    unicycle seldom crosses it inside a bubble; a reversing tricycle's steered heading does, and
+    the RK4 step that straddles it made ``V`` rise by up to 5e-5 of itself (1e-5 still at a
+    quarter of the step: the error is of the kink, first order in the step). ``sin^2(theta/2)``
+    is smooth and 2 pi-periodic, lowest at ``theta = 0`` as (3.19); its one other critical point,
+    ``theta = pi``, is a maximum of the heading term.
+
+    Parameters
+    ----------
+    c : casadi.SX
+        ``[X [m], Y [m], theta [rad]]`` in the bubble frame, shape ``(3, 1)``.
+    R : float or casadi.SX
+        Free radius [m].
+    gamma : float, optional
+        Orientation weight.
+
+    Returns
+    -------
+    casadi.SX
+        ``U_inf``, scalar.
+    """
+    return radial_potential(ca.vertcat(c[0], c[1]), R) + gamma * ca.sin(c[2] / 2) ** 2
+
+
 def _build(kind: str, vehicle: PlanarVehicle, c: ca.SX, q: ca.SX, R: ca.SX, gamma: float):
     build = _POTENTIALS[check_kind(kind)]
-    if kind == "A" and vehicle.steering:
-        build = potential_a_forward
+    if vehicle.steering:
+        build = potential_a_forward if kind == "A" else potential_b_smooth
     U = build(c, R, gamma)
     return U + _rest_terms(vehicle, q) if vehicle.layout.others else U
 

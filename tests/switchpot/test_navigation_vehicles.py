@@ -1,7 +1,7 @@
 """The navigator of any planar vehicle (switchpot.navigation) on the tricycle: its layout read from
 the model, its potentials against an independent formula, chi_m against a brute-force search up to
 the steering barrier, certified closed loops at the edge of the gain interval, and the maze end to
-end; the unicycle as one instance of the same code."""
+end (tests/test_cli_vehicles.py); the unicycle as one instance of the same code."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from switchpot.navigation.controller import (
 )
 from switchpot.navigation.potentials import bubble_potential, centred_potential
 from switchpot.navigation.vehicle import VehicleLayout
-from switchpot.vehicles.tricycle import TRICYCLE_CONTROL, TRICYCLE_LAYOUT, TRICYCLE_SETTINGS
+from switchpot.vehicles.tricycle import TRICYCLE_CONTROL, TRICYCLE_LAYOUT
 from tests.conftest import compiled_model
 
 P = TRICYCLE_CONTROL
@@ -91,8 +91,9 @@ def test_models_that_cannot_be_navigated_are_refused():
 
 # -- the potentials -----------------------------------------------------------------------------
 def _reference_potential(kind: str, q: np.ndarray, bubble: np.ndarray, tri) -> float:
-    """(3.15) facing the centre / (3.19) at the steered wheel, plus the steering barrier, from
-    their formulas (numpy, polar form: independent of the CasADi code)."""
+    """(3.15) facing the centre / (3.19) with a smooth heading term, at the steered wheel, plus
+    the steering barrier, from their formulas (numpy, polar form: independent of the CasADi
+    code)."""
     x0, y0, angle, Rb = bubble
     l = tri.offset
     px, py = q[0] + l * math.cos(q[2]), q[1] + l * math.sin(q[2])
@@ -105,8 +106,8 @@ def _reference_potential(kind: str, q: np.ndarray, bubble: np.ndarray, tri) -> f
     U = eps2 / (1 - eps2)
     if kind == "A":  # gamma eps^2 cos^2((th - phi)/2): lowest facing the centre
         U += P.gamma * eps2 * math.cos((th - phi) / 2) ** 2
-    else:
-        U += P.gamma * math.sin(th / 4) ** 2
+    else:  # smooth: gamma sin^2(th / 2), not (3.19)'s kinked sin^2(th / 4)
+        U += P.gamma * math.sin(th / 2) ** 2
     e2 = (q[3] / tri.spread[0]) ** 2
     s = max(e2 - tri.free**2, 0.0) / (1 - tri.free**2)
     return U + tri.rest_weight * s**3 / (1 - e2)
@@ -226,33 +227,17 @@ def test_tricycle_closed_loop_holds_every_bound_at_the_edges_of_the_gain_interva
 
 
 # -- end to end ---------------------------------------------------------------------------------
-def test_the_tricycle_crosses_the_maze_with_every_bound_held():
-    from switchpot.kinds.navigation import navigate, with_vehicle
-    from switchpot.scenario import default_scenario
-
-    scenario = with_vehicle(default_scenario(), "tricycle")
-    assert scenario.settings == TRICYCLE_SETTINGS and scenario.control == TRICYCLE_CONTROL
-    result = navigate(scenario)
-    c = result.certificate
-    assert c.holds and c.goal_reached and not c.stalled, c
-    assert c.final_position_error <= P.delta * P.Ri
-    assert c.max_torque_ratio <= 1 and c.max_kinetic_ratio <= 1 and c.min_clearance > 0
-    assert np.abs(result.x[:, 3]).max() < 1.3
-    # the reference point is the steered wheel's, the recorded path its own
-    np.testing.assert_allclose(result.positions, _tricycle().position(result.x), atol=1e-12)
-    assert 150 < result.t[-1] < 400  # 231 s when written
-
-
 def test_the_unicycle_is_one_instance_of_the_generic_navigator():
-    from switchpot.maps import default_maze
+    """Bit for bit on the two-rooms example (the maze's 237.0 s / 195 switches are pinned by
+    the reproduction tests and report.json)."""
+    from switchpot import examples
+    from switchpot.scenario import load_scenario
     from switchpot.vehicles.unicycle import UnicycleNavigator
 
-    problem = default_maze()
+    scenario = load_scenario(examples.path("two_rooms"))
     model = compiled_model("unicycle")
-    generic = Navigator(planar_vehicle(model), problem.scene)
-    own = UnicycleNavigator(model, problem.scene)
-    start, goal = [*problem.start, 0.0], [*problem.goal, math.pi / 2]
-    a, b = generic.run(start, goal), own.run(start, goal)
+    generic = Navigator(planar_vehicle(model), scenario.scene, scenario.control, scenario.settings)
+    own = UnicycleNavigator(model, scenario.scene, scenario.control, scenario.settings)
+    a, b = generic.run(scenario.start, scenario.goal), own.run(scenario.start, scenario.goal)
     np.testing.assert_array_equal(a.x, b.x)
-    assert a.certificate.as_dict() == b.certificate.as_dict()
-    assert (a.certificate.switches, round(a.t[-1], 2)) == (195, 237.0)
+    assert a.certificate.as_dict() == b.certificate.as_dict() and a.certificate.holds

@@ -7,10 +7,12 @@ ahead of the rear axle) with the steered heading ``theta + beta``, it moves as a
 ``S`` rolls along the steered heading, and the steering turns that heading with the tricycle at
 rest. So the potentials hold ``S`` in the bubbles (the disc of radius ``Ri`` is centred there)
 and turn the steered heading; a barrier keeps ``|beta| < 1.3 rad`` for the whole run, free within
-60 % of it, and controller A faces the goal (it drives forward into it: reversing, the steering
-jack-knifes). What the pose cannot do: at the goal the steering can turn the steered wheel by at
-most its range, so the goal heading is *reported*, not required (``goal_heading =
-"reported"``): no smooth feedback stabilises a car to a pose.
+60 % of it, controller A faces the goal (it drives forward into it: reversing, the steering
+jack-knifes) and controller B's heading term is smooth (the kink of (3.19) at ``+-pi``, which a
+reversing tricycle crosses, made ``V`` jump within a bubble). What the pose cannot do: at the
+goal the steering can turn the steered wheel by at most its range, so the goal heading is
+*reported*, not required (``goal_heading = "reported"``): no smooth feedback stabilises a car
+to a pose.
 
 The control entries differ from the unicycle's Table 3.1 in the damping only: the steering's
 inertia (its servo's, ``Js``) is a twentieth of the unicycle's ``min(m, Iz)``, and ``chi_m``
@@ -19,8 +21,9 @@ times the unicycle's and the certified gains (hence the speeds) are as many time
 ``alpha_hat_m = 2`` gives the tricycle ``chi_m`` of 23-30, like the unicycle's 25-31. The floor
 of the schedules, 0.2 (a tenth of the bound; the unicycle's is a hundredth), was chosen on
 random rooms (``switchpot sweep random:40 --seed 7 --vehicle tricycle``): 0.02 left the
-tricycle circling the goal, lightly damped, in most rooms; 0.2-0.5 reach it in 31-34 of the 36
-rooms with a path, and 0.2 also crosses the maze.
+tricycle circling the goal, lightly damped, in most rooms; 0.2 reaches it in 35 of the 36 rooms
+with a path, and crosses the maze. ``switchpot sweep random:200 --seed 2005``: 184 of the 186
+rooms with a path for the tricycle, 190 of 192 for the unicycle, every bound held in all.
 """
 
 from __future__ import annotations
