@@ -190,11 +190,8 @@ def potential_a_forward(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.S
     casadi.SX
         ``U_inf``, scalar.
     """
-    X, Y, th = c[0], c[1], c[2]
-    rho = safe_norm(X, Y)
-    along = X * ca.cos(th) + Y * ca.sin(th)  # rho cos(th - phi)
-    facing = (X**2 + Y**2 + rho * along) / 2  # rho^2 cos^2((th - phi)/2)
-    return radial_potential(ca.vertcat(X, Y), R) + gamma * facing / R**2
+    # cos^2((th - phi)/2) = sin^2((th + pi - phi)/2): (3.15) of the vehicle turned round
+    return potential_a(ca.vertcat(c[0], c[1], c[2] + ca.pi), R, gamma)
 
 
 def potential_b_smooth(c: ca.SX, R: float | ca.SX, gamma: float = 10.0) -> ca.SX:
