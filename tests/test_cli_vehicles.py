@@ -142,3 +142,7 @@ def test_sweep_vehicle_runs_the_same_rooms_with_their_own_fingerprints():
     assert row["vehicle"] == "tricycle" and row["status"] in ("ok", "certificate_failed", "no_path")
     with pytest.raises(Exception, match="nosuch"):
         parse_spec(["random:2"], vehicle="nosuch")
+    # a file naming its own vehicle and layout (dicts in [vehicle]) runs in the sweep as well
+    (job,) = parse_spec(["tricycle_two_rooms"])
+    row = run_job(job)
+    assert (row["vehicle"], row["status"]) == ("tricycle", "ok"), row["message"]

@@ -90,7 +90,8 @@ def _prepared_navigator(scenario: Scenario) -> UnicycleNavigator:
     vehicle = scenario.vehicle if own or hasattr(scenario.vehicle, "as_dict") else tuple(
         sorted(dict(scenario.vehicle).items())
     )
-    key = (scenario.model, vehicle, scenario.layout, scenario.control, scenario.settings)
+    # the layout's rest / spread are dicts (unhashable): its repr keys it
+    key = (scenario.model, vehicle, repr(scenario.layout), scenario.control, scenario.settings)
     navigator = cache.get(key)
     if navigator is None:
         if own and scenario.layout == type(scenario.layout)():
