@@ -5,6 +5,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# pytest-xdist workers for `make test` (CI has 2 cores)
+TEST_WORKERS ?= 2
 WHEEL  := $(VENV)/.wheel-installed
 PACKAGE_FILES := $(shell find models codegen switchpot nmpc scenarios -type f \
                    -not -path '*/__pycache__/*' 2>/dev/null)
@@ -41,7 +43,7 @@ demo: $(WHEEL)
 test: $(WHEEL)
 	$(BIN)/ruff check .
 	SWITCHPOT_WHEEL="$(abspath $(wildcard dist/switchpot-*.whl))" SWITCHPOT_SDIST="$(abspath $(wildcard dist/switchpot-*.tar.gz))" \
-		$(BIN)/pytest -q
+		$(BIN)/pytest -q -n $(TEST_WORKERS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
