@@ -4,7 +4,7 @@ certifies.
 
 Apart from :mod:`~switchpot.navigation.navigator` (the switching loop) because they depend
 only on the scene, the bubble sizes and the sampling settings, not on a run: they can be used and
-tested without a navigator. :class:`~switchpot.navigation.navigator.UnicycleNavigator`'s
+tested without a navigator. :class:`~switchpot.navigation.navigator.Navigator`'s
 methods of the same names call them with its parameters and settings.
 """
 

@@ -1,4 +1,4 @@
-"""The certificate of a unicycle navigation run (Alg. 3.5.1): :class:`Certificate`.
+"""The certificate of a navigation run (Alg. 3.5.1): :class:`Certificate`.
 
 Every bound the switching navigation guarantees (torque, kinetic energy, clearance, containment
 in the active bubble, the Lyapunov function never rising inside a bubble) and the goal, measured

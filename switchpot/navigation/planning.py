@@ -1,4 +1,4 @@
-"""Alg. 1.2.1 for the unicycle's bubbles: the plan a navigation run follows.
+"""Alg. 1.2.1 for the robot's bubbles: the plan a navigation run follows.
 
 :func:`plan_route` checks that the start and the goal have the clearance the robot's bubbles need
 (:func:`_not_free` says why not, in the words of what is wrong there), then plans for the robot's

@@ -1,4 +1,4 @@
-"""The settings of the unicycle's switching navigation (Alg. 3.5.1): :class:`NavigationSettings`.
+"""The settings of the switching navigation (Alg. 3.5.1): :class:`NavigationSettings`.
 
 Timing (RK4 step, decision period, time limit), the ``FindFreeBubble`` sampling, when a run has
 settled or stalled, and the design choices the dissertation leaves open (what the plan is made
@@ -102,7 +102,7 @@ class NavigationSettings:
         choices=("step", "target"),
         doc="Where a new bubble's X axis points: along the step from the robot to the new "
         "centre (default), or at the target as in Sec. 3.5.1 (see "
-        ":meth:`~switchpot.navigation.navigator.UnicycleNavigator.decide`). On 60 "
+        ":meth:`~switchpot.navigation.navigator.Navigator.decide`). On 60 "
         'seeded random rooms, ("bubble", "step") reached 40 goals, 20 had no path for the '
         'bubble, none stalled; ("robot", "target") stalled in about a third of them.',
     )
@@ -115,7 +115,7 @@ class NavigationSettings:
         "passed; the plan is made for the largest of these sizes that has a path (``Ro`` "
         "first, so a map the fixed bubble passes keeps its route). Each radius has its own "
         "``chi_m`` (computed once, in "
-        ":meth:`~switchpot.navigation.navigator.UnicycleNavigator.prepare`) and its own "
+        ":meth:`~switchpot.navigation.navigator.Navigator.prepare`) and its own "
         "step limit ``sigma_s R_k`` (see :func:`~switchpot.navigation.bubbles.step_limit`"
         '). "fixed": every travelling bubble has the workspace radius ``Ro = sigma_o Ri`` (Sec. '
         '3.5.1). On 1000 random rooms (``benchmarks/bench_adaptive_bubbles.py``) "adaptive" '
