@@ -117,10 +117,12 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
 
 def _print_certificate(info: dict) -> bool:
     c = info["certificate"]
+    reported = info.get("vehicle", {}).get("goal_heading") == "reported"
     print(
         f"  goal reached: {c['goal_reached']} (position error {100 * c['final_position_error']:.2f}"
-        f" cm, heading error {np.degrees(c['final_heading_error']):.2f} deg)\n"
-        f"  max |tau|/|tau|max = {c['max_torque_ratio']:.3f}   "
+        f" cm, heading error {np.degrees(c['final_heading_error']):.2f} deg"
+        + (", reported, not required)\n" if reported else ")\n")
+        + f"  max |tau|/|tau|max = {c['max_torque_ratio']:.3f}   "
         f"max U_KE/U_KE_max = {c['max_kinetic_ratio']:.3f}\n"
         f"  min clearance = {100 * c['min_clearance']:.1f} cm   left bubble: {c['left_bubble']}   "
         f"Lyapunov monotone: {c['lyapunov_monotone']}   switches: {c['switches']}\n"

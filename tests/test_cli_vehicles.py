@@ -34,6 +34,7 @@ def test_run_maze_with_the_tricycle_reaches_the_goal_with_every_bound_held(tmp_p
                  "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "vehicle: tricycle" in out and "every bound held" in out
+    assert "reported, not required" in out
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["vehicle"]["model"] == "tricycle"
     assert summary["vehicle"]["goal_heading"] == "reported"
