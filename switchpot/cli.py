@@ -654,17 +654,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "run",
         help="plan and simulate a scenario, write figures and a certificate",
-        description=_fill(
-            _RUN_DESCRIPTION.format(
-                builtins=textwrap.fill(
-                    ", ".join(
-                        f"{name} (the default)" if entry.scenario is default_scenario else name
-                        for name, (_, entry) in builtins().items()
-                    ),
-                    92,
-                    initial_indent="  ",
-                    subsequent_indent="  ",
-                )
+        # laid out already (the table of kinds): the raw formatter keeps it as written
+        description=_RUN_DESCRIPTION.format(
+            builtins=textwrap.fill(
+                ", ".join(
+                    f"{name} (the default)" if entry.scenario is default_scenario else name
+                    for name, (_, entry) in builtins().items()
+                ),
+                92,
+                initial_indent="  ",
+                subsequent_indent="  ",
+                break_on_hyphens=False,
             )
         ),
         epilog=_RUN_EXAMPLES,
