@@ -49,6 +49,21 @@ def test_integration_weights_match_quadrature_of_the_interpolant(rng, order):
     assert w @ z == pytest.approx(expected, abs=1e-9)
 
 
+def test_node_weights_equal_their_closed_form():
+    """``W[j, k] = int_0^{t_j} S_T(t - t_k) dt = T (Si(pi (j - k)) + Si(pi k)) / pi`` (sine
+    integral, scipy's ``sici``), every row: the quadrature weights are the last one. The trapezoid
+    rule (``T``, ``T / 2`` at the ends), which the sign, symmetry and 5 % checks below accept,
+    is 9 % of T off at the nodes next to the ends."""
+    from scipy.special import sici
+
+    j, k = np.meshgrid(np.arange(N + 1), np.arange(N + 1), indexing="ij")
+    exact = T * (sici(np.pi * (j - k))[0] + sici(np.pi * k)[0]) / np.pi
+    np.testing.assert_allclose(sinc_weights(N, T, 1), exact, rtol=0, atol=1e-13 * T)
+    np.testing.assert_allclose(quadrature_weights(N, T), exact[-1], rtol=0, atol=1e-13 * T)
+    trapezoid = np.r_[T / 2, np.full(N - 1, T), T / 2]
+    assert np.abs(quadrature_weights(N, T) - trapezoid).max() > 0.05 * T
+
+
 def test_integral_of_a_constant_converges_to_its_analytic_value():
     """A constant has infinitely many non-zero samples: on a grid padded by M nodes on both
     sides the integral over [0, t] tends to c t (the alternating tails make the error fall

@@ -302,3 +302,29 @@ def test_damping_gain():
     assert bounds.damping_gain(2.0, 0.25) == 1.0
     k = ca.SX.sym("k")
     assert float(ca.Function("kd", [k], [bounds.damping_gain(2.0, k)])(0.25)) == 1.0
+
+
+@pytest.mark.parametrize("side", [-1, 1])
+def test_kp_interval_flips_exactly_at_the_edges_of_2_34_and_2_46(side, rng):
+    """A state at ``1 -+ 1e-9`` of each boundary: (2.34) ``U_KE0 / (1 - U_Sigma0) < U_KE_max``
+    and (2.46) ``U_KE0 / (1 - U_Sigma0) < tau_max / (|B|_m chi_m)`` decide feasibility there and
+    nowhere else (an interval loosened or tightened by 10 % would flip the verdict), and the
+    ends are the printed formulas to the last digits."""
+    B, chi = 0.359, 24.8
+    torque_edge = TABLE.tau_max / (B * chi)
+    for _ in range(20):
+        U_sigma0 = rng.uniform(0.01, 0.95)
+        for edge, U_KE_max, binding in (
+            (torque_edge, TABLE.U_KE_max, "(2.46) torque"),  # torque binds (0.079 < 0.136 J)
+            (0.05, 0.05, "(2.34) kinetic energy"),  # a low energy bound binds instead
+        ):
+            U_KE0 = edge * (1 - U_sigma0) * (1 + side * 1e-9)
+            gi = bounds.gain_interval(
+                U_sigma0, U_KE0, U_KE_max=U_KE_max, tau_max=TABLE.tau_max, B_norm=B, chi_m=chi
+            )
+            assert gi.feasible == (side < 0), (U_sigma0, binding)
+            assert gi.lower == pytest.approx(U_KE0 / (1 - U_sigma0), rel=1e-14)
+            assert gi.upper_torque == pytest.approx(torque_edge, rel=1e-14)
+            assert gi.upper_kinetic == pytest.approx((U_KE_max - U_KE0) / U_sigma0, rel=1e-14)
+            if not gi.feasible:
+                assert gi.binding == binding
