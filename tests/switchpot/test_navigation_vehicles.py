@@ -228,8 +228,8 @@ def test_tricycle_closed_loop_holds_every_bound_at_the_edges_of_the_gain_interva
 
 # -- end to end ---------------------------------------------------------------------------------
 def test_the_unicycle_is_one_instance_of_the_generic_navigator():
-    """Bit for bit on the two-rooms example (the maze's 237.0 s / 195 switches are pinned by
-    the reproduction tests and report.json)."""
+    """Bit for bit on the two-rooms example (the maze's 237.0 s / 195 switches are pinned in
+    tests/switchpot/test_switching.py)."""
     from switchpot import examples
     from switchpot.scenario import load_scenario
     from switchpot.vehicles.unicycle import UnicycleNavigator

@@ -46,6 +46,17 @@ def test_default_maze_reaches_the_goal_with_every_bound():
     assert [s.mode for s in result.segments][-1] == "final"
 
 
+def test_the_maze_numbers_the_readme_and_report_give():
+    """README / report.json: 237.0 s, 195 switches, |tau|/|tau|max 0.153, U_KE/U_KE_max 0.538,
+    clearance 11.9 cm, 1.76 cm from the goal (the same run the generic navigator reproduces bit
+    for bit: tests/switchpot/test_navigation_vehicles.py)."""
+    result = maze_run()
+    c = result.certificate
+    assert (round(float(result.t[-1]), 2), c.switches) == (237.0, 195)
+    assert (round(c.max_torque_ratio, 3), round(c.max_kinetic_ratio, 3)) == (0.153, 0.538)
+    assert (round(100 * c.min_clearance, 1), round(100 * c.final_position_error, 2)) == (11.9, 1.76)
+
+
 def test_certificate_numbers_are_recomputed_from_the_trajectory():
     """The bounds the certificate reports, recomputed from states and torques alone."""
     result = maze_run()
