@@ -72,6 +72,27 @@ def test_cache_hit_skips_derivation_and_returns_identical_functions(tmp_path, mo
             np.testing.assert_array_equal(np.array(a), np.array(b))
 
 
+def test_cache_key_is_the_same_in_other_processes():
+    """The key must not depend on the process (hash seeds, set order, symbol creation): two
+    interpreters with different ``PYTHONHASHSEED`` compute the key this one does."""
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "from switchpot import codegen, models; "
+        "print(codegen.cache_key(models.get('tricycle')))"
+    )
+    here = codegen.cache_key(models.get("tricycle"))
+    for seed in ("1", "12345"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        out = subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True,
+            cwd=os.path.dirname(os.path.abspath(__file__)),
+        )
+        assert out.stdout.strip() == here
+
+
 def test_cache_key_changes_with_the_symbols_and_parameters():
     assert codegen.cache_key(models.get("unicycle")) == codegen.cache_key(models.get("unicycle"))
     assert codegen.cache_key(models.get("unicycle")) != codegen.cache_key(

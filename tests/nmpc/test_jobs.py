@@ -18,9 +18,9 @@ def test_nmpc_iwp_summary_and_figures(tmp_path):
     s = nmpc_iwp((0.5, 1.3), tmp_path)
     json.dumps(s)  # JSON-able
     p = s["plan"]
-    assert p["success"] and p["end_point_error_m"] < 0.01
+    assert p["success"] and p["end_point_error_m"] < 1e-9  # a terminal equality
     assert p["path_deviation_m"] < 0.02
-    assert abs(p["final_theta"] - 1.204) < 0.02
+    assert abs(p["final_theta"] - 1.204) < 5e-3
     assert p["max_abs_alpha"] <= p["alpha_max_rad"] and p["at_rest_at_end"]
     assert p["normalised_torque_max_nodes"] <= 1 + 1e-6
     assert s["early_stop"]["iterations"] == 10

@@ -40,9 +40,9 @@ def test_fig_6_3_plan(plan):
     assert plan.success, plan.result.status
     n = plan.nodes
     end = np.array([n["xo"][-1], n["yo"][-1]])
-    assert np.hypot(*(end - [0.5, 1.3])) < 0.01
-    assert path_deviation(plan) < 0.02
-    assert n["theta"][-1] == pytest.approx(math.atan2(1.3, 0.5), abs=0.02)
+    assert np.hypot(*(end - [0.5, 1.3])) < 1e-9  # a terminal equality: 8.5e-12 measured
+    assert path_deviation(plan) < 0.02  # 1.27 cm measured
+    assert n["theta"][-1] == pytest.approx(math.atan2(1.3, 0.5), abs=5e-3)  # 1.4e-3 off
     assert math.atan2(1.3, 0.5) == pytest.approx(1.204, abs=5e-4)
     t = np.linspace(plan.t_start, plan.t_end, 1501)
     alpha_dense = plan.dense(t)["alpha"]
