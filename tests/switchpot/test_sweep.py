@@ -265,7 +265,7 @@ def test_our_errors_are_statuses():
 
 # -- Dask ----------------------------------------------------------------------------------------
 def test_local_dask_cluster_gives_the_pools_rows_exactly(pool_sweep, tmp_path):
-    distributed = pytest.importorskip("distributed", reason="dask[distributed] not installed")
+    import distributed  # a dev dependency: missing, this fails instead of skipping
     reference, _, _ = pool_sweep
     with distributed.LocalCluster(
         n_workers=2,
@@ -319,7 +319,7 @@ def test_bad_input_is_exit_code_2(tmp_path, capsys):
 
 
 def test_unreachable_dask_scheduler_is_exit_code_2(tmp_path, capsys):
-    pytest.importorskip("distributed", reason="dask[distributed] not installed")
+    import distributed  # noqa: F401 (a dev dependency: missing, this fails)
     address = f"tcp://127.0.0.1:{_free_port()}"  # nothing listens there
     with pytest.raises(SweepError, match="cannot reach the Dask scheduler"):
         run_sweep(parse_spec(["random:2"]), tmp_path / "a", dask=address, dask_timeout=1.0)
@@ -353,8 +353,7 @@ def test_switchpot_cli_runs_sweep_when_wired(tmp_path):
     from switchpot import cli
 
     choices = next(a.choices for a in cli.build_parser()._actions if isinstance(a.choices, dict))
-    if "sweep" not in choices:
-        pytest.skip("switchpot.cli does not call add_sweep_subcommand yet")
+    assert "sweep" in choices, "switchpot.cli must call add_sweep_subcommand"
     code = cli.main(
         ["sweep", "random:1", "--out", str(tmp_path), "--workers", "1", "--no-progress"]
     )
