@@ -343,9 +343,8 @@ def read(source: str, data: dict, name: str) -> Scenario:
     layout_raw = {k: v for k, v in raw_vehicle.items() if k in _LAYOUT_KEYS}
     physical = {k: v for k, v in raw_vehicle.items() if k not in _LAYOUT_KEYS and k != "model"}
     layout = read_table(source, "vehicle", layout_raw, VehicleLayout, VehicleLayout())
-    found = models.locate(spec, allow_import=True) if spec in models.available() else None
     profile = PROFILES.get(spec, GENERIC_PROFILE)
-    if found is not None:  # a registered model: its parameters are checked now
+    if spec in models.available():  # a registered model: its parameters are checked now
         defaults = models.default_parameters(spec)
         vehicle: Any = read_table(source, "vehicle", physical, type(defaults), defaults)
     else:

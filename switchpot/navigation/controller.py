@@ -103,13 +103,10 @@ def configuration_samples(vehicle: PlanarVehicle, headings: ArrayLike = (0.0,)) 
 
 
 def _parametrisation(vehicle: PlanarVehicle, R: float) -> ca.Function:
-    """``z = [eps, phi, theta, e...] -> q`` over the bubble of free radius ``R``."""
+    """``z = [eps, phi, theta, e...] -> q`` over the bubble of free radius ``R`` (for the unicycle
+    Fig. 3.2's map ``[R eps cos phi, R eps sin phi, theta]``, term for term)."""
     lay = vehicle.layout
     z = ca.SX.sym("z", 3 + len(lay.others))
-    if vehicle.is_unicycle_like:  # Fig. 3.2's own map, to the last bit
-        return ca.Function(
-            "polar", [z], [ca.vertcat(R * z[0] * ca.cos(z[1]), R * z[0] * ca.sin(z[1]), z[2])]
-        )
     q = [ca.SX(0)] * lay.n
     q[lay.position[0]] = R * z[0] * ca.cos(z[1])
     q[lay.position[1]] = R * z[0] * ca.sin(z[1])
@@ -171,8 +168,6 @@ def bubble_chi_m(
     if grid is None:
         grid = (45, 49, 49) if vehicle.is_unicycle_like else (25, 25, 25)
     samples = configuration_samples(vehicle, np.linspace(-np.pi, np.pi, 9))
-    if vehicle.is_unicycle_like:
-        samples = np.array([[0.0, 0.0, th] for th in np.linspace(-np.pi, np.pi, 9)])
     return chi_m(
         vehicle.model,
         centred_potential(kind, vehicle, parameters.gamma),

@@ -29,8 +29,8 @@ vehicle):
   forward into it instead of reversing, which would jack-knife its steering; its controller B
   has a smooth heading term (:func:`potential_b_smooth`), without (3.19)'s kink at ``+-pi``.
 
-For ``q = [x, y, theta]`` (the unicycle) the potentials are exactly (3.15) and (3.19): the same
-expressions, so the same numbers to the last bit.
+For ``q = [x, y, theta]`` (the unicycle) the potentials are exactly (3.15) and (3.19), built
+from the same elements of ``q`` in the same order, so the same numbers to the last bit.
 
 Finite gradients at the centre: A's ``rho cos(theta - phi)`` is written ``X cos theta + Y sin
 theta`` and ``rho`` is :func:`~switchpot.potentials.safe_norm`, so automatic differentiation
@@ -128,7 +128,7 @@ _POTENTIALS: dict[str, Callable[[ca.SX, float | ca.SX, float], ca.SX]] = {
 # -- any planar vehicle -----------------------------------------------------------------------
 def steered_pose(vehicle: PlanarVehicle, q: ca.SX) -> ca.SX:
     """``[x, y, heading + sum(steering)]`` of configuration ``q``, ``(x, y)`` the reference point
-    (``q`` itself for a unicycle).
+    (for a unicycle the elements of ``q`` itself).
 
     Parameters
     ----------
@@ -141,8 +141,6 @@ def steered_pose(vehicle: PlanarVehicle, q: ca.SX) -> ca.SX:
     casadi.SX
         Shape ``(3, 1)`` [m, m, rad].
     """
-    if vehicle.is_unicycle_like:
-        return q  # the very same expression as Ch. 3's potentials
     lay = vehicle.layout
     x, y, heading = q[lay.position[0]], q[lay.position[1]], q[lay.heading]
     if vehicle.offset:

@@ -16,6 +16,7 @@ import numpy as np
 from switchpot.control import BubbleFrame
 from switchpot.navigation.certificate import Certificate
 from switchpot.navigation.parameters import BubbleControlParameters
+from switchpot.navigation.vehicle import reference_points
 from switchpot.planner import BubbleChain
 from switchpot.results import SimulationResult
 
@@ -92,11 +93,7 @@ class NavigationResult(SimulationResult):
     def positions(self) -> np.ndarray:
         """The reference point (the centre of the robot's disc) at every sample [m], shape
         ``(N, 2)``."""
-        point = self.x[:, list(self.position)]
-        if self.offset:
-            h = self.x[:, self.heading]
-            point = point + self.offset * np.column_stack([np.cos(h), np.sin(h)])
-        return point
+        return reference_points(self.x, self.position, self.heading, self.offset)
 
     @property
     def monitors(self) -> dict[str, np.ndarray]:

@@ -41,6 +41,7 @@ __all__ = [
     "PlanarVehicle",
     "VehicleLayout",
     "planar_vehicle",
+    "reference_points",
 ]
 
 #: Half-width [rad or model units] of the barrier that keeps a coordinate other than the
@@ -115,17 +116,7 @@ class PlanarVehicle:
     def position(self, x: np.ndarray) -> np.ndarray:
         """The reference point [m] of state(s) ``x`` (last axis the state), shape ``(..., 2)``:
         the position coordinates, moved ``offset`` ahead along the heading."""
-        x = np.asarray(x, dtype=float)
-        (px, py), h = self.layout.position, self.layout.heading
-        if x.ndim == 1:  # one state: scalar maths (called several times per decision)
-            ahead = self.offset
-            return np.array(
-                [x[px] + ahead * math.cos(x[h]), x[py] + ahead * math.sin(x[h])]
-            )
-        point = x[..., [px, py]]
-        if self.offset == 0.0:
-            return point
-        return point + self.offset * np.stack([np.cos(x[..., h]), np.sin(x[..., h])], axis=-1)
+        return reference_points(x, self.layout.position, self.layout.heading, self.offset)
 
     def heading(self, x: np.ndarray) -> np.ndarray:
         """The *steered* heading [rad] of state(s) ``x``: the heading plus every steering
@@ -187,6 +178,28 @@ class PlanarVehicle:
         for name, r, s in zip(lay.other_names, self.rest, self.spread, strict=True):
             parts.append(f"{name} -> {r:g} (|{name} - {r:g}| < {s:g})")
         return "; ".join(parts)
+
+
+def reference_points(
+    x: np.ndarray, position: tuple[int, int], heading: int, offset: float
+) -> np.ndarray:
+    """The point ``offset`` [m] ahead of the position ``x[position]`` along the heading
+    ``x[heading]``, for one state (shape ``(2,)``) or many (last axis the state, ``(..., 2)``).
+
+    Shared by :meth:`PlanarVehicle.position` and
+    :attr:`switchpot.navigation.results.NavigationResult.positions` (which keeps the indices and
+    the offset, not the vehicle).
+    """
+    x = np.asarray(x, dtype=float)
+    px, py = position
+    if x.ndim == 1:  # one state: scalar maths (called several times per decision)
+        return np.array(
+            [x[px] + offset * math.cos(x[heading]), x[py] + offset * math.sin(x[heading])]
+        )
+    point = x[..., [px, py]]
+    if offset == 0.0:
+        return point
+    return point + offset * np.stack([np.cos(x[..., heading]), np.sin(x[..., heading])], axis=-1)
 
 
 def _steering(model: CompiledModel, layout: PlanarLayout) -> tuple[int, ...]:
