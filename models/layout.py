@@ -11,7 +11,8 @@ scenario file). Names only: it works on a symbolic model and on a compiled one a
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 
 from switchpot.errors import LayoutError, shown
 
@@ -65,6 +66,51 @@ class PlanarLayout:
     def other_names(self) -> tuple[str, ...]:
         """Names of :attr:`others`."""
         return tuple(self.coordinates[i] for i in self.others)
+
+    def per_other(
+        self,
+        values: Mapping[str, float] | None,
+        default: float,
+        what: str,
+        model_name: str = "the model",
+    ) -> tuple[float, ...]:
+        """One value for each of :attr:`other_names`, from ``values`` by name (``default`` for
+        those not named): rest values, barrier spreads.
+
+        Parameters
+        ----------
+        values : mapping of str to float, optional
+        default : float
+        what : str
+            What they are, for messages (``"[vehicle] rest"``).
+        model_name : str, optional
+
+        Returns
+        -------
+        tuple of float
+
+        Raises
+        ------
+        LayoutError
+            A name that is not one of the other coordinates, or a value that is not finite.
+        """
+        given = dict(values or {})
+        unknown = sorted(set(given) - set(self.other_names))
+        if unknown:
+            applies = (
+                ", ".join(self.other_names) or "none: the model has only a position and a heading"
+            )
+            raise LayoutError(
+                f"{what} names {', '.join(map(str, unknown))}, not among the coordinates of "
+                f"{model_name} other than the position and heading ({applies})."
+            )
+        try:
+            out = tuple(float(given.get(name, default)) for name in self.other_names)
+        except (TypeError, ValueError):
+            out = (math.nan,)
+        if not all(math.isfinite(v) for v in out):
+            raise LayoutError(f"{what} must be finite numbers, got {shown(given)}.")
+        return out
 
     @property
     def is_pose(self) -> bool:

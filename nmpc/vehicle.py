@@ -585,7 +585,7 @@ class VehicleMaps:
         self.n, self.m = self.layout.n, self.layout.m
         self.state_names = tuple(compiled.state_names)
         self.input_names = tuple(compiled.input_names)
-        self.rest = _rest_values(self.layout, rest, compiled.name)
+        self.rest = np.array(self.layout.per_other(rest, 0.0, "rest", compiled.name))
         x, u = ca.SX.sym("x", compiled.nx), ca.SX.sym("u", compiled.nu)
         xdot = compiled.dynamics(x, u)
         zero = ca.DM.zeros(compiled.nu)
@@ -1240,24 +1240,6 @@ def _layout(
     return planar_layout(
         compiled.state_names, n, position=position, heading=heading, model_name=compiled.name
     )
-
-
-def _rest_values(
-    layout: PlanarLayout, rest: Mapping[str, float] | None, model_name: str
-) -> np.ndarray:
-    values = dict(rest or {})
-    others = layout.other_names
-    unknown = sorted(set(values) - set(others))
-    if unknown:
-        applies = ", ".join(others) or "none: the model has only a position and a heading"
-        raise LayoutError(
-            f"rest names {', '.join(map(str, unknown))}, not among the coordinates of "
-            f"{model_name} other than the position and heading ({applies})."
-        )
-    out = np.array([float(values.get(name, 0.0)) for name in others])
-    if not np.all(np.isfinite(out)):
-        raise LayoutError(f"rest values must be finite numbers, got {shown(values)}.")
-    return out
 
 
 def _bound_spec(pp: VehiclePlanParameters, maps: VehicleMaps) -> BoundSpec:

@@ -288,23 +288,8 @@ def planar_vehicle(
     if not (math.isfinite(radius) and radius > 0):
         raise LayoutError(f"the robot radius Ri must be finite and > 0 m, got {shown(radius)}.")
     others = layout.other_names
-
-    def per_other(values: Mapping[str, float] | None, default: float, what: str) -> tuple:
-        values = dict(values or {})
-        unknown = sorted(set(values) - set(others))
-        if unknown:
-            applies = ", ".join(others) or "none: the model has only a position and a heading"
-            raise LayoutError(
-                f"[vehicle] {what} names {', '.join(map(str, unknown))}, not among the "
-                f"coordinates it applies to ({applies})."
-            )
-        out = tuple(float(values.get(name, default)) for name in others)
-        if not all(math.isfinite(v) for v in out):
-            raise LayoutError(f"[vehicle] {what} must be finite numbers, got {shown(values)}.")
-        return out
-
-    rests = per_other(rest, 0.0, "rest")
-    spreads = per_other(spread, DEFAULT_SPREAD, "spread")
+    rests = layout.per_other(rest, 0.0, "[vehicle] rest", model.name)
+    spreads = layout.per_other(spread, DEFAULT_SPREAD, "[vehicle] spread", model.name)
     if not all(s > 0 for s in spreads):
         raise LayoutError(f"[vehicle] spread must be > 0 for every coordinate, got {spreads}.")
     if steering is None:
