@@ -3,7 +3,9 @@
 :func:`compile` is the one entry point: ``compile(models.get("unicycle"))`` returns a
 :class:`CompiledModel` whose ``dynamics`` is a ``casadi.Function(x, u) -> xdot``. The cache key
 is a hash of the symbolic *definition* (not of the derived expressions), the parameter values,
-the CasADi version and this module's version, so a hit skips the derivation entirely.
+the CasADi version, the switchpot version and the source code of the packages that derive and
+translate (:data:`DERIVING_PACKAGES`), so a hit skips the derivation entirely and an upgrade or an
+edit of that code never meets entries derived by other code.
 
 Every function exists in two flavours: with the parameter values baked in as constants (the
 default, fastest), and with a trailing parameter vector ``p`` (``compiled.parametric[name]``) for
@@ -13,6 +15,7 @@ sweeps over parameters without regenerating.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -125,7 +128,7 @@ class CompiledModel:
     name : str
         Model name.
     key : str
-        Cache key (hash of the definition, parameters, CasADi and codegen versions).
+        Cache key (:func:`cache_key`: the definition, parameters, versions, deriving code).
     state_names, input_names, parameter_names : tuple of str
         Names in vector order.
     parameter_values : numpy.ndarray
@@ -306,8 +309,66 @@ def _bake(f: ca.Function, values: np.ndarray) -> ca.Function:
     )
 
 
+#: The packages whose code derives a model and translates it to CasADi: a change to any of their
+#: files (an upgrade, a fix, a local edit) changes every cache key, so no cache ever serves
+#: functions derived by other code. Hand-bumped versions alone missed edits (issue 18).
+DERIVING_PACKAGES = ("switchpot.models", "switchpot.codegen")
+
+
+def _package_hash(package: str) -> str:
+    import importlib.util
+
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        raise CacheError(f"cannot find the code of {package} to key the model cache.")
+    (location,) = (Path(p) for p in spec.submodule_search_locations)
+    files = sorted(f for f in location.rglob("*.py") if "__pycache__" not in f.parts)
+    return _hash_files(files, location)
+
+
+def _hash_files(files: Sequence[Path], relative_to: Path | None) -> str:
+    import hashlib
+
+    digest = hashlib.sha256()
+    for file in files:
+        name = file.relative_to(relative_to) if relative_to is not None else Path(file.name)
+        digest.update(name.as_posix().encode() + b"\0" + file.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+@functools.cache
+def derivation_code_hash() -> str:
+    """The switchpot version and a SHA-256 of the source of each of :data:`DERIVING_PACKAGES`.
+
+    The same bytes give the same hash in every process, in a wheel or a checkout (files are
+    named relative to their package's folder). Computed once per process (~1 ms).
+    """
+    import switchpot
+
+    parts = [f"switchpot {switchpot.__version__}"]
+    parts += [f"{package} {_package_hash(package)}" for package in DERIVING_PACKAGES]
+    return "|".join(parts)
+
+
+def _definition_code_hash(model: VehicleModel) -> str:
+    """The source file of a model class defined outside :data:`DERIVING_PACKAGES` (another
+    package's subclass): its ``rhs`` may be derived by its own code."""
+    import inspect
+
+    cls = type(model)
+    if any(cls.__module__.startswith(p) for p in DERIVING_PACKAGES):
+        return ""
+    try:
+        source = inspect.getsourcefile(cls)
+    except TypeError:
+        return ""
+    if source is None or not Path(source).is_file():
+        return ""
+    return _hash_files([Path(source)], None)
+
+
 def cache_key(model: VehicleModel) -> str:
-    """Hash of the symbolic definition, parameter values, CasADi and codegen versions.
+    """Hash of the symbolic definition, parameter values, CasADi version and deriving code.
 
     Raises
     ------
@@ -326,7 +387,10 @@ def cache_key(model: VehicleModel) -> str:
             "sympy.srepr strings) which the model cache hashes; add it, as "
             "switchpot.models.helicopter.HelicopterModel does."
         ) from None
-    text = f"{fingerprint}|casadi {ca.__version__}|codegen {CODEGEN_VERSION}"
+    text = (
+        f"{fingerprint}|casadi {ca.__version__}|codegen {CODEGEN_VERSION}|"
+        f"{derivation_code_hash()}|{_definition_code_hash(model)}"
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 

@@ -26,7 +26,8 @@ from switchpot.models.parameters import PhysicalParameters
 
 Matrix = sp.ImmutableMatrix
 
-#: Bump when the derivation changes in a way that changes compiled results.
+#: Part of every model's fingerprint. The model cache also hashes this package's source
+#: (``codegen.compiled.DERIVING_PACKAGES``), so a change of the derivation needs no bump here.
 DERIVATION_VERSION = "1"
 
 

@@ -11,10 +11,31 @@ import pytest
 from switchpot import codegen, models
 
 
+def pytest_configure(config) -> None:
+    """The tests keep their own model cache (in pytest's cache folder, kept between runs), never
+    the user's: a user's stale or hand-edited entries cannot make a test pass, and the tests
+    cannot leave entries a user's runs would load. Subprocesses (the CLI tests) inherit it."""
+    import os
+    import tempfile
+
+    cache = getattr(config, "cache", None)
+    folder = (
+        cache.mkdir("switchpot-model-cache")
+        if cache is not None
+        else Path(tempfile.mkdtemp(prefix="switchpot-test-cache-"))
+    )
+    os.environ["SWITCHPOT_CACHE_DIR"] = str(folder)
+
+
 def pytest_report_header(config) -> str:
+    import os
+
     import switchpot
 
-    return f"switchpot {switchpot.__version__} imported from {Path(switchpot.__file__).parent}"
+    return (
+        f"switchpot {switchpot.__version__} imported from {Path(switchpot.__file__).parent}; "
+        f"model cache {os.environ.get('SWITCHPOT_CACHE_DIR')}"
+    )
 
 
 @functools.cache

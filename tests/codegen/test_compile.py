@@ -3,6 +3,8 @@ returns the same numbers, parameter sweeps need no regeneration."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -91,6 +93,104 @@ def test_cache_key_is_the_same_in_other_processes():
             cwd=os.path.dirname(os.path.abspath(__file__)),
         )
         assert out.stdout.strip() == here
+
+
+_FLIP_SCRIPT = """
+import json, sys
+import numpy as np
+from switchpot import codegen, models
+import switchpot.models.core as core
+compiled = codegen.compile(models.get("tricycle"))
+x = np.linspace(0.1, 0.7, len(compiled.state_names))
+u = np.linspace(-0.2, 0.3, len(compiled.input_names))
+print(json.dumps({"key": compiled.key, "from_cache": compiled.from_cache, "core": core.__file__,
+                  "xdot": np.array(compiled.dynamics(x, u)).ravel().tolist()}))
+"""
+
+
+def _package_copy(target: Path) -> Path:
+    """A copy of the imported switchpot in the wheel's layout (models/, codegen/ ... inside)."""
+    import importlib.util
+    import shutil
+
+    import switchpot
+
+    root = target / "site"
+    shutil.copytree(Path(switchpot.__file__).parent, root / "switchpot",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    for sub in ("models", "codegen", "nmpc", "scenarios"):
+        if not (root / "switchpot" / sub).is_dir():
+            (location,) = importlib.util.find_spec(f"switchpot.{sub}").submodule_search_locations
+            shutil.copytree(location, root / "switchpot" / sub,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+    return root
+
+
+def _run_copy(site: Path, cache: Path, cwd: Path) -> dict:
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(site), "SWITCHPOT_CACHE_DIR": str(cache)}
+    out = subprocess.run([sys.executable, "-c", _FLIP_SCRIPT], capture_output=True, text=True,
+                         env=env, check=True, cwd=cwd)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_a_change_of_the_deriving_code_is_not_served_from_a_warm_cache(tmp_path):
+    """Issue 18's blind spot: with a warm cache, flipping the sign of ``S^T M Sdot nu`` in the
+    reduction passed every model test (the old dynamics were served). Another process running
+    an unchanged copy of the package hits the entry this process wrote; a copy with the sign
+    flipped misses it, derives its own (different) dynamics and keys them apart."""
+    cache = tmp_path / "cache"
+    here = codegen.compile(models.get("tricycle"), cache_dir=cache)
+    same = _run_copy(_package_copy(tmp_path / "same"), cache, tmp_path)
+    assert same["core"].startswith(str(tmp_path / "same"))  # the copy ran, not the original
+    assert same["key"] == here.key and same["from_cache"]
+
+    flipped_site = _package_copy(tmp_path / "flipped")
+    core = flipped_site / "switchpot" / "models" / "core.py"
+    text = core.read_text()
+    term = "expr = self.S.T * self.M * self.Sdot * self.nu + self.S.T * V"
+    assert text.count(term) == 1
+    core.write_text(text.replace(term, term.replace("= self.S.T", "= -self.S.T")))
+    flipped = _run_copy(flipped_site, cache, tmp_path)
+    assert flipped["key"] != here.key and not flipped["from_cache"]
+    x = np.linspace(0.1, 0.7, len(here.state_names))
+    u = np.linspace(-0.2, 0.3, len(here.input_names))
+    original = np.array(here.dynamics(x, u)).ravel()
+    # the flipped derivation really differs here, so serving the old entry would have been wrong
+    assert np.max(np.abs(np.array(flipped["xdot"]) - original)) > 1e-3
+
+
+def test_the_tests_use_their_own_model_cache():
+    """tests/conftest.py points the model cache at pytest's own folder, not the user's."""
+    import os
+
+    assert codegen.default_cache_dir() == Path(os.environ["SWITCHPOT_CACHE_DIR"])
+    assert "switchpot-model-cache" in codegen.default_cache_dir().parts
+    assert codegen.default_cache_dir() != Path.home() / ".cache" / "switchpot"
+
+
+def test_cache_key_has_the_package_version_and_the_casadi_version(monkeypatch):
+    import casadi as ca
+
+    import switchpot
+    from switchpot.codegen import compiled
+
+    model = models.get("unicycle")
+    before = codegen.cache_key(model)
+    monkeypatch.setattr(switchpot, "__version__", switchpot.__version__ + ".post1")
+    compiled.derivation_code_hash.cache_clear()
+    try:
+        assert codegen.cache_key(model) != before
+    finally:
+        monkeypatch.undo()
+        compiled.derivation_code_hash.cache_clear()
+    assert codegen.cache_key(model) == before
+    monkeypatch.setattr(ca, "__version__", ca.__version__ + ".post1")
+    assert codegen.cache_key(model) != before
 
 
 def test_cache_key_changes_with_the_symbols_and_parameters():
