@@ -64,6 +64,35 @@ def test_node_weights_equal_their_closed_form():
     assert np.abs(quadrature_weights(N, T) - trapezoid).max() > 0.05 * T
 
 
+@pytest.mark.parametrize("order", [1, 2, 3, 4])
+def test_repeated_integral_weights_equal_quadrature_of_each_cardinal_function(order):
+    """Every entry of the node weights ``sinc_weights(N, T, r)`` (the matrices the NLPs use)
+    against adaptive quadrature of its own cardinal function, ``int_0^{t_j} (t_j - s)^(r-1) /
+    (r-1)! S_T(s - t_k) ds``, on a grid with ``T != 1`` (so a wrong power of ``T`` shows).
+    The weights are ``O(t^r)``; the tolerance is 1e-10 of the largest. A Cauchy formula without
+    its ``1/(r-1)!`` is off by 100 % or more (asserted); the trapezoid rule for order 1 by 9 % of
+    T (``test_node_weights_equal_their_closed_form``)."""
+    n, t = 12, 0.7
+    weights = sinc_weights(n, t, order)
+    nodes = t * np.arange(n + 1)
+    expected = np.zeros_like(weights)
+    for j in range(1, n + 1):
+        for k in range(n + 1):
+
+            def f(s: float, j: int = j, k: int = k) -> float:
+                return float(np.sinc((s - nodes[k]) / t)) * (nodes[j] - s) ** (
+                    order - 1
+                ) / math.factorial(order - 1)
+
+            expected[j, k] = quad(f, 0.0, nodes[j], limit=200, epsabs=1e-12, epsrel=1e-11)[0]
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(weights, expected, rtol=0, atol=1e-10 * scale)
+    assert np.all(weights[0] == 0.0)
+    if order > 2:
+        # the scale of the test: a missing 1/(r-1)! would be (r-1)! - 1 >= 100 % off
+        assert np.abs(weights * math.factorial(order - 1) - expected).max() > 0.5 * scale
+
+
 def test_integral_of_a_constant_converges_to_its_analytic_value():
     """A constant has infinitely many non-zero samples: on a grid padded by M nodes on both
     sides the integral over [0, t] tends to c t (the alternating tails make the error fall
