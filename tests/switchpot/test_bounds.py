@@ -328,3 +328,33 @@ def test_kp_interval_flips_exactly_at_the_edges_of_2_34_and_2_46(side, rng):
             assert gi.upper_kinetic == pytest.approx((U_KE_max - U_KE0) / U_sigma0, rel=1e-14)
             if not gi.feasible:
                 assert gi.binding == binding
+
+
+@pytest.mark.parametrize("side", [-1, 1])
+def test_the_gain_at_each_end_of_the_interval_meets_2_24_and_2_33_from_inside_only(side, rng):
+    """Gains a hair inside the interval (``pick(1e-9)``, ``pick(1 - 1e-9)``) satisfy (2.24)
+    ``Kp (1 - U_Sigma0) > U_KE0`` and (2.33) ``Kp U_Sigma0 + U_KE0 < U_KE_max``; the same gains
+    moved ``1e-9`` past the end they sit at break that condition (the ends are the conditions'
+    own boundaries, not values near them)."""
+    B, chi = 0.359, 24.8
+    checked = 0
+    for _ in range(50):
+        U_sigma0 = rng.uniform(0.05, 0.9)
+        U_KE_max = rng.uniform(0.01, 0.06)  # low enough that (2.33) sets the upper end
+        U_KE0 = rng.uniform(0, 0.5) * U_KE_max * (1 - U_sigma0)
+        gi = bounds.gain_interval(
+            U_sigma0, U_KE0, U_KE_max=U_KE_max, tau_max=TABLE.tau_max, B_norm=B, chi_m=chi
+        )
+        assert gi.feasible
+        if side < 0:
+            Kp = gi.pick(1e-9)
+            assert Kp * (1 - U_sigma0) > U_KE0
+            assert gi.lower * (1 - 1e-9) * (1 - U_sigma0) < U_KE0
+        else:
+            if gi.binding != "(2.34) kinetic energy":
+                continue
+            Kp = gi.pick(1 - 1e-9)
+            assert Kp * U_sigma0 + U_KE0 < U_KE_max
+            assert gi.upper * (1 + 1e-9) * U_sigma0 + U_KE0 > U_KE_max
+        checked += 1
+    assert checked >= 20
