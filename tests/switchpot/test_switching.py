@@ -70,10 +70,10 @@ def test_certificate_numbers_are_recomputed_from_the_trajectory():
     # no collision: the robot's disc never touches an obstacle
     scene = default_maze().scene
     assert (scene.clearance(result.x[:, :2]) > P.Ri).all()
-    # the robot never left its active bubble
-    for k in range(0, len(result.t), 7):
-        bubble = result.segments[result.segment_index[k]].bubble
-        assert math.hypot(result.x[k, 0] - bubble.x, result.x[k, 1] - bubble.y) < bubble.R
+    # the robot never left its active bubble, at any sample
+    frames = np.array([[s.bubble.x, s.bubble.y, s.bubble.R] for s in result.segments])
+    active = frames[result.segment_index]
+    assert (np.hypot(*(result.x[:, :2] - active[:, :2]).T) < active[:, 2]).all()
 
 
 def test_lyapunov_never_increases_inside_a_bubble():
@@ -85,12 +85,8 @@ def test_lyapunov_never_increases_inside_a_bubble():
     assert (dV < 0).mean() > 0.99  # strictly decreasing almost everywhere (Vdot = -Kd |nu|^2)
 
 
-def test_every_bubble_was_feasible_when_switched_to():
-    result = maze_run()
-    for s in result.segments:
-        assert (
-            0 < s.Kp <= P.tau_max / (navigator()._B_norm * navigator()._chi_m[(s.kind, s.bubble.R)])
-        )
+# (2.24), (2.33) and (2.45) at every switch, recomputed from the trajectory:
+# tests/switchpot/test_switch_conditions.py
 
 
 def test_find_free_bubble_contract():
