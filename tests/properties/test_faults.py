@@ -73,6 +73,18 @@ def audit(result: ExperimentResult, robot: int = 0) -> RobotCertificate:
     np.testing.assert_allclose(_kinetic(run.onboard_x[:, 3:5]), run.kinetic_energy, rtol=1e-9)
     kinetic = run.kinetic_energy.max() / P.U_KE_max
     assert c.max_kinetic_ratio == pytest.approx(kinetic, rel=1e-12)
+    # what was commanded: the integrations the guard let through start inside V < Kp and keep
+    # V from rising, so (2.45) and (2.33) bound them by 1 under every fault (measured: 0.946
+    # torque with noise, seed 2, in the 2.5 cm final bubble)
+    sent = run.onboard_sent
+    assert sent is not None and sent.shape == (len(run.tau),)
+    sent_torque = np.linalg.norm(run.tau[sent], axis=1).max(initial=0.0) / P.tau_max
+    sent_kinetic = run.kinetic_energy[sent].max(initial=0.0) / P.U_KE_max
+    assert c.max_sent_torque_ratio == pytest.approx(sent_torque, rel=1e-12)
+    assert c.max_sent_kinetic_ratio == pytest.approx(sent_kinetic, rel=1e-12)
+    assert sent_torque <= 1.0 and sent_kinetic <= 1.0
+    if not c.faults:
+        assert sent.all()  # the guard never rejects without a fault
     Kp = np.array([run.segments[j].Kp for j in run.segment_index])
     level = (run.lyapunov / Kp).max()
     assert c.max_lyapunov_level >= level * (1 - 1e-12)  # plus the levels the guard braked at
@@ -183,6 +195,26 @@ def test_localisation_noise_never_collides_and_reports_what_it_breaks(seed):
     # certificate must say so (and the guard must have braked), not hide it
     assert not c.bounds_hold
     assert "lyapunov_level" in c.violations and c.guard_stops > 0
+    # ... and how far: the onboard excesses (torque 57.6 / 287.7, U_KE 610 / 78 times their
+    # bounds, seeds 1 / 2) are all in integrations the guard rejected (audit: what was sent
+    # stays within 1), and the physical robot left its bubble by at most 2 noise deviations
+    # (measured 0.93 cm / none)
+    assert c.max_sent_torque_ratio <= 1.0 < c.max_torque_ratio
+    moving = run.plant_segment_index >= 0
+    frames = np.array([[s.bubble.x, s.bubble.y, s.bubble.R] for s in run.segments])
+    active = frames[run.plant_segment_index[moving]]
+    excursion = float(
+        (np.hypot(*(run.x[moving, :2] - active[:, :2]).T) - active[:, 2]).max()
+    )
+    assert excursion <= 2 * NOISE.position_noise
+    FAULT_TALLY[f"noise 1 cm, 1 deg (seed {seed}): how far"] = (
+        f"onboard |tau| {c.max_torque_ratio:.1f}x, U_KE {c.max_kinetic_ratio:.1f}x their bounds "
+        f"in integrations the guard rejected ({c.guard_stops} guard stops); sent |tau| "
+        f"{c.max_sent_torque_ratio:.3f}, U_KE {c.max_sent_kinetic_ratio:.3f}; plant left its "
+        "bubble by "
+        f"{100 * max(excursion, 0.0):.2f} cm"
+    )
+    record("fault runs", FAULT_TALLY)
     # the same seed gives the same run; another seed another one
     again = run_experiment.__wrapped__(dataclasses.replace(NOISE, seed=seed), 30.0).robots[0]
     np.testing.assert_array_equal(again.x, run.x[: len(again.x)])

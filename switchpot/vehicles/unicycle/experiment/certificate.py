@@ -30,6 +30,9 @@ class RobotCertificate:
         ``max |tau|_2 / |tau|max`` of the onboard model (<= 1).
     max_kinetic_ratio : float
         ``max U_KE / U_KE_max`` of the onboard model (<= 1).
+
+        Both include the onboard integrations the guard rejected (see ``guard_stops``): under
+        faults they report how far the model's own trajectories went, not what was commanded.
     max_plant_kinetic_ratio : float
         The same for the physical robot's speeds (<= 1).
     max_lyapunov_level : float
@@ -94,6 +97,10 @@ class RobotCertificate:
         measured state lay outside the level set ``V < Kp`` of its bubble (where containment
         and the torque bound are proven), or the onboard integration from it was not itself
         certified (``V`` rose, or it ended outside that set); 0 without faults.
+    max_sent_torque_ratio, max_sent_kinetic_ratio : float
+        ``max_torque_ratio`` and ``max_kinetic_ratio`` over the onboard integrations whose
+        set-points were sent (0 if none was): each started inside the level set ``V < Kp`` and
+        kept ``V`` from rising, so (2.45) and (2.33) bound them by 1 under any fault.
     stalled : bool
         The robot was stopped, while travelling, for making no progress: its centre moved less
         than ``Ri`` in ``ExperimentSettings.stall_time`` (a deadlock, or held by what it
@@ -129,6 +136,8 @@ class RobotCertificate:
     faults: tuple[str, ...] = ()
     guard_stops: int = 0
     stalled: bool = False
+    max_sent_torque_ratio: float = math.nan
+    max_sent_kinetic_ratio: float = math.nan
 
     @property
     def collision_free(self) -> bool:

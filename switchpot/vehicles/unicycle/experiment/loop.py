@@ -484,6 +484,7 @@ class Experiment:
                     setpoints.append(np.zeros(2))
                     continue
                 setpoint, certified = self._onboard(r, measured, t)
+                r.sent.append(certified)
                 if not certified:
                     # the model's own trajectory broke its bounds (recorded, so the certificate
                     # reports it): its speeds are not sent

@@ -82,6 +82,8 @@ class _Robot:
     heading_error: float = 0.0
     stop_levels: list[float] = dataclasses.field(default_factory=list)
     rejected: int = 0
+    # per onboard integration (one per entry of ``mon``): were its set-points sent?
+    sent: list[bool] = dataclasses.field(default_factory=list)
     # stall detection: (time, measured centre) at every decision, the next check, the verdict
     track: collections.deque[tuple[float, FloatArray]] = dataclasses.field(
         default_factory=collections.deque
@@ -157,6 +159,9 @@ def _robot_run(
     seg = np.concatenate(r.seg_index)
     Kp = np.array([r.segments[j].Kp for j in seg])
     V = MON[:, 2]
+    # the integrations whose set-points were sent (the guard rejected the others)
+    sent = np.repeat(np.array(r.sent, dtype=bool), [len(m) for m in r.mon])
+    MON_sent = MON[sent] if sent.any() else np.zeros((1, MON.shape[1]))
     # V must not increase between RK4 steps of one onboard integration (one sample)
     chunk = np.repeat(np.arange(len(r.mon)), [len(m) for m in r.mon])
     same = chunk[1:] == chunk[:-1]
@@ -220,6 +225,8 @@ def _robot_run(
         faults=f.describe(),
         guard_stops=len(r.stop_levels) + r.rejected,
         stalled=r.stalled,
+        max_sent_torque_ratio=float(MON_sent[:, 0].max() / p.tau_max),
+        max_sent_kinetic_ratio=float(MON_sent[:, 1].max() / p.U_KE_max),
         **torque_stats,
     )
     late_or_clipped = f.setpoint_limits is not None or f.setpoint_delay > 0
@@ -242,4 +249,5 @@ def _robot_run(
         certificate=certificate,
         applied_setpoints=np.array(r.applied) if late_or_clipped else None,
         measured=np.array(r.measured) if r.measured else None,
+        onboard_sent=sent,
     )

@@ -66,6 +66,9 @@ class RobotRun:
     measured : numpy.ndarray or None, shape (K, 3)
         The measured pose at the start of each period [m, m, rad]; ``None`` without noise (it is
         then the true pose, ``x[::plant_steps, :3]``).
+    onboard_sent : numpy.ndarray of bool, shape (M,), or None
+        Whether the onboard integration of each sample was sent as set-points (the guard
+        rejects integrations that broke their own bounds; ``None`` for results built without).
     """
 
     task: RobotTask
@@ -86,6 +89,7 @@ class RobotRun:
     certificate: RobotCertificate
     applied_setpoints: FloatArray | None = None
     measured: FloatArray | None = None
+    onboard_sent: NDArray[np.bool_] | None = None
 
     @property
     def name(self) -> str:
