@@ -173,8 +173,10 @@ def test_stop_command_of_fig_4_3(stop_runs, cz):
     run = stop_runs[cz]
     assert run.max_abs_alpha <= 20 * DEG
     assert np.abs(run.x[:, 7]).max() < 20 * DEG  # alpha_r inside the barrier
-    assert run.settling_time(run.x[:, V], 0.01) < 25.0
-    assert run.settling_time(wrap_angle(run.x[:, THETA] - math.pi / 6), 1 * DEG) < 25.0
+    # measured 8.43 s (cz = R) and 8.72 s (3R) to |v| < 1 cm/s, 0.53 s to 1 deg of heading:
+    # ceilings ~15 % above, floors ~15 % below (the dissertation's vehicle takes ~15 s)
+    assert 7.2 < run.settling_time(run.x[:, V], 0.01) < 10.0
+    assert 0.45 < run.settling_time(wrap_angle(run.x[:, THETA] - math.pi / 6), 1 * DEG) < 0.6
     assert abs(run.x[-1, V]) < 1e-3
     assert abs(wrap_angle(run.x[-1, THETA] - math.pi / 6)) < 1e-3
     assert run.real_time_factor > 50  # compiled loop (the benchmark measures it properly)
@@ -206,10 +208,15 @@ def test_step_to_7_m_s_of_fig_4_4(alpha_m_deg, plant):
         plant=plant,
     )
     assert run.max_abs_alpha <= alpha_m_deg * DEG
-    assert abs(run.x[-1, V] - 7.0) < 0.02
-    assert run.settling_time(run.x[:, V] - 7.0, 0.14) < 20.0
+    assert abs(run.x[-1, V] - 7.0) < 1e-6  # measured <= 1.4e-9 after 30 s
+    # to within 2 % of 7 m/s: measured 11.07 / 10.71 s (20 deg, nominal / mismatch) and
+    # 7.30 / 7.04 s (45 deg); floors and ceilings ~15 % outside. A larger alpha_m settles
+    # sooner here (the dissertation's text says the opposite: see the README's Fig. 4.4 status)
+    floor, ceiling = {20: (9.1, 12.7), 45: (6.0, 8.4)}[alpha_m_deg]
+    assert floor < run.settling_time(run.x[:, V] - 7.0, 0.14) < ceiling
     assert abs(wrap_angle(run.x[-1, THETA] - math.pi / 6)) < 1e-3
-    assert run.x[:, V].max() < 7.0 * 1.05  # reached without a large overshoot
+    # overshoot: measured 0.0005 % / 0.009 % (20 deg) and 1.25 % / 1.63 % (45 deg)
+    assert run.x[:, V].max() < 7.0 * {20: 1.001, 45: 1.025}[alpha_m_deg]
 
 
 def test_stop_command_with_model_mismatch():
@@ -218,7 +225,8 @@ def test_stop_command_with_model_mismatch():
         plant=MISMATCH,
     )
     assert run.max_abs_alpha <= 20 * DEG
-    assert abs(run.x[-1, V]) < 1e-3 and run.settling_time(run.x[:, V], 0.01) < 25.0
+    assert abs(run.x[-1, V]) < 1e-3
+    assert 6.8 < run.settling_time(run.x[:, V], 0.01) < 9.2  # measured 8.02 s
     assert abs(wrap_angle(run.x[-1, THETA] - math.pi / 6)) < 1e-3
 
 
