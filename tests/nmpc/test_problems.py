@@ -98,7 +98,8 @@ def test_new_goal_reuses_the_nlp(planner, plan):
     other = planner.plan(goal=(0.6, 1.2), warm=plan)
     assert planner.transcription._nlp is nlp_before
     assert other.success
-    assert np.hypot(other.nodes["xo"][-1] - 0.6, other.nodes["yo"][-1] - 1.2) < 1e-4
+    # a terminal equality, met to IPOPT's tolerance: 8.9e-10 m measured
+    assert np.hypot(other.nodes["xo"][-1] - 0.6, other.nodes["yo"][-1] - 1.2) < 1e-8
     assert other.result.iterations < plan.result.iterations
 
 

@@ -96,8 +96,9 @@ def test_failed_plans_lead_to_a_safe_stop(planner):
     tr = r.trajectory
     stopped = (tr.t >= p0.t_end) & (tr.t < p3.t_start)
     assert stopped.sum() > 100
-    assert np.abs(tr.state("v")[stopped]).max() < 1e-3
-    assert np.abs(tr.state("alpha")[stopped]).max() < 1e-4
+    # standing still: measured 1.0e-5 m/s and 1.2e-8 rad (the end of plan 0 is at rest)
+    assert np.abs(tr.state("v")[stopped]).max() < 5e-5
+    assert np.abs(tr.state("alpha")[stopped]).max() < 6e-8
     assert r.summary()["failed_plans"] == [1, 2]
     assert r.reached
     assert np.abs(tr.state("alpha")).max() <= r.alpha_max
