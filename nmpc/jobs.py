@@ -165,6 +165,7 @@ def nmpc_iwp(
     early_plan = early_planner.plan()
     summary["early_stop"] = _plan_summary(early_plan, parameters)
     summary["certificate"] = plan_certificate(summary["plan"], parameters)
+    summary["fig6_2"] = plots.interpolation_errors()
     if figures:
         out_dir.mkdir(parents=True, exist_ok=True)
         summary["figures"] = {

@@ -24,6 +24,29 @@ def runge(x: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + 25.0 * np.asarray(x, dtype=float) ** 2)
 
 
+def interpolation_errors(
+    samples: int = 15, function: Callable[[np.ndarray], np.ndarray] = runge
+) -> dict[str, float]:
+    """Fig. 6.2's comparison as numbers: the largest errors of the sinc and the Lagrange
+    interpolant of ``function`` on ``samples`` equispaced points of [-1, 1] (on 801 points).
+
+    Returns
+    -------
+    dict
+        ``samples``, ``sinc_max_error``, ``lagrange_max_error``.
+    """
+    nodes = np.linspace(-1.0, 1.0, samples)
+    x = np.linspace(-1.0, 1.0, 801)
+    f = function(x)
+    sinc_fit = interpolate(function(nodes), x, nodes[1] - nodes[0], t0=-1.0)
+    poly_fit = lagrange_interpolation_matrix(x, nodes) @ function(nodes)
+    return {
+        "samples": samples,
+        "sinc_max_error": float(np.abs(f - sinc_fit).max()),
+        "lagrange_max_error": float(np.abs(f - poly_fit).max()),
+    }
+
+
 def fig6_2(
     samples: int = 15, function: Callable[[np.ndarray], np.ndarray] = runge
 ) -> Figure:

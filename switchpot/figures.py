@@ -1,6 +1,7 @@
 """The reproduction report: regenerate every figure of the dissertation that the toolkit
-reproduces (``make figures`` / ``switchpot figures``) into one folder, with a ``REPORT.md``
-table of what was measured next to the dissertation's values.
+reproduces (``make figures`` / ``switchpot figures``) into one folder, with ``report.json`` and,
+for a full run, ``REPORT.md``: the README's reproduction table of what was measured next to the
+dissertation's values (:mod:`switchpot.reproduction`).
 
 Each entry runs one scenario or plot through the same functions the CLI uses, so the figures are
 the product's own output, not special-cased code; the entries are the figure sets the scenario
@@ -61,4 +62,12 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
         status = "error" if "error" in report[name] else f"{report[name]['seconds']:.1f} s"
         print(f"  {name:24s} {status}")
     write_atomically(out / "report.json", json.dumps(report, indent=1, default=str).encode())
+    from switchpot.reproduction import render_table
+
+    try:
+        table = render_table(report)
+    except KeyError:
+        table = None  # a partial run (--only) or a failed set: the table needs every one
+    if table is not None:
+        write_atomically(out / "REPORT.md", table.encode())
     return report

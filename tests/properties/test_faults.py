@@ -370,6 +370,7 @@ def test_several_robots_under_noise_report_every_contact():
         own = float(result.distances[:, i, others].min())
         assert c.min_robot_distance == pytest.approx(own)
         assert ("robot_distance" in c.violations) == (own <= 2 * P.Ri)
+    assert distance == pytest.approx(0.394, abs=0.001)  # README: 39.4 cm, inside contact
     FAULT_TALLY["3 robots, noise (120 s)"] = (
         f"min robot distance {100 * distance:.1f} cm (contact below {200 * P.Ri:.1f} cm)"
     )
@@ -405,6 +406,7 @@ def test_reserved_bubbles_keep_robots_apart_under_noise(seed):
     result = Experiment(compiled_model("unicycle"), known, settings=settings_).run(tasks)
     assert reserved_gaps(result).min() >= settings_.reservation_margin - 1e-12
     assert result.min_robot_distance() > 2 * P.Ri
+    assert 0.555 < result.min_robot_distance() < 0.675  # README: 56-67 cm over seeds 1-3
     for i in range(len(result.robots)):
         c = audit(result, i)
         assert c.min_clearance > 0 and "robot_distance" not in c.violations

@@ -364,3 +364,58 @@ def test_an_adaptive_sweep_runs_in_the_pool_as_it_runs_here(tmp_path):
     fixed = parse_spec(["random:2"], seed=2005, bubble_size="fixed")
     logged = {r["fingerprint"] for r in report.rows}
     assert not logged & {j.fingerprint for j in fixed}
+
+
+# -- the README's claims about the two settings ----------------------------------------------
+def test_adaptive_and_fixed_bubbles_give_the_same_maze_run():
+    """README: "maps the fixed bubble passes keep their route and the default maze is the same
+    run (237 s, 195 switches)": bit for bit."""
+    from switchpot.maps import default_maze
+    from switchpot.scenario import default_scenario
+
+    scenario = default_scenario()
+    runs = [
+        navigator(default_maze().scene, NavigationSettings(bubble_size=size)).run(
+            scenario.start, scenario.goal
+        )
+        for size in ("adaptive", "fixed")
+    ]
+    np.testing.assert_array_equal(runs[0].x, runs[1].x)
+    np.testing.assert_array_equal(runs[0].tau, runs[1].tau)
+    assert (round(float(runs[0].t[-1]), 2), runs[0].certificate.switches) == (237.0, 195)
+
+
+def test_a_shrinking_goal_bubble_on_the_maze_gives_the_readme_numbers():
+    """README: with ``goal_bubble="shrink"`` the maze takes 251 s and 199 switches and ends
+    0.7 cm from the goal (instead of 237 s, 195, 1.8 cm)."""
+    from switchpot.maps import default_maze
+    from switchpot.scenario import default_scenario
+
+    scenario = default_scenario()
+    settings = dataclasses.replace(ADAPTIVE, goal_bubble="shrink")
+    result = navigator(default_maze().scene, settings).run(scenario.start, scenario.goal)
+    c = result.certificate
+    assert c.holds, c.violations
+    assert (round(float(result.t[-1])), c.switches) == (251, 199)
+    assert round(100 * c.final_position_error, 1) == 0.7
+
+
+#: The 5 rooms of ``switchpot sweep random:1000 --seed 2005`` whose heading had not settled
+#: at 600 s with the full goal bubble, and whether "shrink" reaches their goals (README: 4 of 5,
+#: at 467, 189, 181 and 280 s; room 00053 circles the goal in small bubbles near a wall).
+SHRINK_ROOMS = {85: 467.0, 343: 189.0, 346: 181.0, 917: 280.0, 53: None}
+
+
+@pytest.mark.parametrize("room", list(SHRINK_ROOMS))
+def test_a_shrinking_goal_bubble_reaches_4_of_the_5_unsettled_rooms(room):
+    from switchpot.sweep import random_scenario, scene_seed
+
+    scenario = random_scenario(scene_seed(2005, room))
+    nav = navigator(scenario.scene, dataclasses.replace(ADAPTIVE, goal_bubble="shrink"))
+    result = nav.run(scenario.start, scenario.goal)
+    c = result.certificate
+    expected = SHRINK_ROOMS[room]
+    assert c.goal_reached == (expected is not None), c.violations
+    if expected is not None:
+        assert c.holds and round(c.time) == pytest.approx(expected, abs=1.0)
+    assert_safe(nav, result, scenario.scene)

@@ -32,6 +32,7 @@ from switchpot.vehicles.wheeled_pendulum.gains import (
 )
 
 __all__ = [
+    "fss_slope",
     "ALPHA",
     "ALPHADOT",
     "ALPHA_R",
@@ -122,6 +123,19 @@ def _fss_with_slope(compiled: CompiledModel) -> ca.Function:
     f = compiled.f_ss(a, w)
     return ca.Function("fss_slope", [a, w], [f, ca.jacobian(f, a)], ["alpha", "thetadot"],
                        ["f", "df"])
+
+
+def fss_slope(compiled: CompiledModel, thetadot: float = 0.0) -> float:
+    """``d f_ss / d alpha`` at ``alpha = 0`` [m/s^2/rad]: (4.55), 4.0393 for Table 4.1.
+
+    Parameters
+    ----------
+    compiled : CompiledModel
+        From :func:`compiled_pendulum`.
+    thetadot : float, optional
+        Turning speed [rad/s].
+    """
+    return float(_fss_with_slope(compiled)(0.0, thetadot)[1])
 
 
 def fss_inverse(

@@ -46,7 +46,7 @@ from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, Wheele
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles.wheeled_pendulum import plots as plots_iwp
-from switchpot.vehicles.wheeled_pendulum.control import THETA, V, compiled_pendulum
+from switchpot.vehicles.wheeled_pendulum.control import THETA, V, compiled_pendulum, fss_slope
 from switchpot.vehicles.wheeled_pendulum.gains import BUBBLE_GAINS, PositionGains
 from switchpot.vehicles.wheeled_pendulum.navigation import (
     MAZE_ROBOT_RADIUS,
@@ -394,5 +394,8 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
         "figures": written,
         "total_s": round(time.perf_counter() - t0, 3),
     }
+    if name == "iwp-velocity":
+        # Fig. 4.2 / (4.55): the slope of f_ss at alpha = 0 for Table 4.1 (cz = R)
+        summary["fss_slope_m_s2_per_rad"] = fss_slope(compiled_pendulum())
     json.dumps(summary)  # fail here, not in the caller, if something is not JSON-able
     return summary

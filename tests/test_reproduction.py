@@ -1,0 +1,68 @@
+"""The README's reproduction table is generated from a run, not typed: a fresh ``switchpot
+figures`` run renders exactly the table the README holds (so every number in it is measured),
+and ``figures/REPORT.md`` is that table."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+
+from switchpot import reproduction
+from switchpot.figures import make_figures
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory) -> tuple[dict, Path]:
+    """Every figure set, run once for this module (about 40 s)."""
+    out = tmp_path_factory.mktemp("figures")
+    return make_figures(out), out
+
+
+def test_the_readme_table_is_the_one_a_fresh_run_renders(report):
+    data, out = report
+    assert all("summary" in entry for entry in data.values()), {
+        name: entry.get("error") for name, entry in data.items() if "summary" not in entry
+    }
+    rendered = reproduction.render_table(data)
+    in_readme = reproduction.readme_table(README.read_text())
+    assert in_readme == rendered, (
+        "README.md's reproduction table is stale: run `switchpot figures --out figures` and "
+        "`python -m switchpot.reproduction figures/report.json README.md`"
+    )
+    assert (out / "REPORT.md").read_text() == rendered
+    assert json.loads((out / "report.json").read_text()).keys() == data.keys()
+
+
+def test_every_row_has_an_honest_status_and_reads_the_report(report):
+    data, _ = report
+    statuses = {"reproduced", "qualitative", "changed", "ours", "n/a"}
+    for row in reproduction.ROWS:
+        assert row.status.split(" ")[0] in statuses | {"reproduced /"}, row.item
+    # a measured cell follows its number: change one value, the table changes with it
+    changed = copy.deepcopy(data)
+    changed["fig3_6"]["summary"]["certificate"]["time"] = 999.0
+    assert "999.0 s" in reproduction.render_table(changed)
+    assert "999.0 s" not in reproduction.render_table(data)
+
+
+def test_a_missing_or_failed_figure_set_is_named():
+    with pytest.raises(KeyError, match="fig3_2_table3_2.*missing"):
+        reproduction.render_table({})
+    with pytest.raises(KeyError, match="failed"):
+        reproduction.render_table({"fig3_2_table3_2": {"error": "RuntimeError: boom"}})
+
+
+def test_update_readme_rewrites_only_the_table(tmp_path, report):
+    data, _ = report
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# title\n\n{reproduction.BEGIN}\n| old |\n{reproduction.END}\ntail\n")
+    assert reproduction.update_readme(readme, data) is True
+    text = readme.read_text()
+    assert text.startswith("# title\n\n") and text.endswith(f"{reproduction.END}\ntail\n")
+    assert reproduction.readme_table(text) == reproduction.render_table(data)
+    assert reproduction.update_readme(readme, data) is False
