@@ -273,8 +273,8 @@ ROWS: tuple[Row, ...] = (
         "changed (ours stops about twice as fast; bound held)"),
     Row("Fig. 4.4", _fig4_4, "bound respected; a larger alpha_m oscillates more, settles later",
         "changed (bound held; here the larger alpha_m settles sooner)"),
-    Row("Fig. 4.5", "`f_ss(alpha, thetadot)` for several turning speeds", "plot",
-        "changed (drawn at cz = R; the caption says 2R)"),
+    Row("Fig. 4.5", "`f_ss(alpha, thetadot)` for several turning speeds at `cz = 2R`, as the "
+        "caption", "plot", "reproduced"),
     Row("Fig. 4.6", _fig4_6, "converges", "reproduced"),
     Row("Table 4.2", "`PositionGains` (our values, documented)", "garbled", "ours"),
     Row("Table 5.1", _table5_1, "48.04, 2.41, -2.91, -0.69, ~2.9, ~-2.2", "reproduced"),

@@ -101,6 +101,7 @@ def plot_fss_thetadot(
     thetadots: Sequence[float] = (0.0, 1.25, 2.5, 3.75, 5.0),
     *,
     alpha_max: float = math.pi / 9,
+    cz_over_R: float = 2.0,
 ) -> Figure:
     """Fig. 4.5: ``f_ss(alpha_r, thetadot)`` (4.60) for several yaw rates, with ``+-alpha_max``
     and the points ``+-f_max = f_ss(+-alpha_max, 0)``.
@@ -113,23 +114,27 @@ def plot_fss_thetadot(
         Yaw rates [rad/s].
     alpha_max : float, optional
         Reference pitch bound [rad].
+    cz_over_R : float, optional
+        Height of the centre of mass as a multiple of the wheel radius: 2, the caption's
+        ``cz = 2R`` (Table 4.1's vehicle has ``cz = R``).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    p = compiled.parameter_values
+    R = float(compiled.parameter_values[compiled.parameter_names.index("R")])
+    p = compiled.parameter_vector(cz=cz_over_R * R)
     for w in thetadots:
         ax.plot(_GRID, _fss_curve(compiled, p, w), label=rf"$\dot\theta$ = {w:g} rad/s")
-    f_max = float(compiled.f_ss(alpha_max, 0.0))
+    f_max = float(compiled.parametric["f_ss"](alpha_max, 0.0, p))
     for s in (-1, 1):
         ax.axvline(s * alpha_max, color="0.4", lw=0.8, ls="--")
         ax.plot([s * alpha_max], [s * f_max], "ko")
     ax.annotate(r"$f_{max}$", (alpha_max, f_max), textcoords="offset points", xytext=(6, -12))
     ax.set_xlabel(r"$\alpha_r$ (rad)")
     ax.set_ylabel(r"$f_{ss}(\alpha_r, \dot\theta)$ (m/s$^2$)")
-    ax.set_title("Steady-state acceleration while turning (Fig. 4.5)")
+    ax.set_title(f"Steady-state acceleration while turning, cz = {cz_over_R:g} R (Fig. 4.5)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
