@@ -11,7 +11,8 @@ Layers (SPEC section 8, dissertation Sec. 5.3-5.4):
 
 * **LLC** (5.12), attitude on SO(3) without any angle parametrisation:
   ``Vr = 3 - tr(Rr^T R)``, ``s_delta = vee(Rr^T R - R^T Rr)``,
-  ``tau_cmd = -kr s_delta - Kw Omega`` with ``Kw = k_w Im`` (see :class:`HeliControlParameters`),
+  ``tau_cmd = -kr s_delta - Kw Omega`` with ``Kw = k_w Im`` (or ``k_w mu_min I3``: the field
+  ``damping`` of :class:`HeliControlParameters`),
   and the inversion ``tau_b(Tm, Tt, a, b) = tau_cmd`` by an unrolled Levenberg-Marquardt solve
   warm-started at the HLC's steady inputs; ``Tm`` leaves the HLC's value only when it must.
 * **HLC** (5.20)-(5.38): bubble potential ``Un``, desired force
@@ -301,7 +302,10 @@ class HelicopterController:
         M = ca.mtimes(R_r.T, R)
         s = _vee(M - M.T)
         Im = ca.DM(self.Im)
-        tau = -P.kr * s - P.k_w * ca.mtimes(Im, Om)
+        if P.damping == "inertia":
+            tau = -P.kr * s - P.k_w * ca.mtimes(Im, Om)  # the default: kept as it always was
+        else:
+            tau = -P.kr * s - ca.mtimes(ca.DM(P.damping_matrix(np.diag(self.Im))), Om)
         Vr = 3.0 - ca.trace(M)
         Wf = P.kr * Vr + 0.5 * ca.dot(Om, ca.mtimes(Im, Om))
         return ca.Function(

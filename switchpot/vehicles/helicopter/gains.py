@@ -9,9 +9,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from switchpot.errors import InvalidParameterError
 from switchpot.fields import check_fields, field
+
+FloatArray = NDArray[np.float64]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -26,11 +32,23 @@ class HeliControlParameters:
         28.087,
         gt=0,
         unit="1/s",
-        doc="Normalised angular damping: ``Kw = k_w Im`` [N m s]. Table 5.1's ``k_w = 28.087`` "
+        doc='Normalised angular damping: ``Kw = k_w Im`` [N m s] (``damping = "inertia"``; '
+        "see :attr:`damping` for the other reading). Table 5.1's ``k_w = 28.087`` "
         "equals ``4 / Ixx`` to 5 digits; read as ``k_w I3`` it would give a roll pole of about "
         "-197 1/s, which a zero-order hold at ``dTl = 0.03 s`` cannot follow (``k_w dTl / Ixx = "
         "5.9 > 2``: the sampled loop diverges). As ``k_w Im`` every axis gets a damping rate of "
         "28 1/s, ``k_w dTl = 0.84``, and the sampled loop of Fig. 5.7 is stable.",
+    )
+    damping: Literal["inertia", "isotropic"] = field(
+        "inertia",
+        choices=("inertia", "isotropic"),
+        doc='How Table 5.1\'s ``k_w`` makes the damping matrix of (5.12): ``"inertia"`` '
+        "(default) ``Kw = k_w Im`` (4.00, 7.62, 7.63 N m s: every axis damped at ``k_w`` 1/s); "
+        '``"isotropic"`` ``Kw = k_w mu_min I3`` with ``mu_min = min(Ixx, Iyy, Izz)`` (4.00 N m s '
+        "on every axis, 1.9 times less on pitch and yaw). Both have the same smallest "
+        "eigenvalue ``k_w mu_min`` and ``|Im^-1 Kw| = k_w``, so App. B's bounds "
+        "(:mod:`switchpot.vehicles.helicopter.sampling`) barely tell them apart; the "
+        "measured runs are in docs/DEVELOPMENT.md.",
     )
     delta_sq: float = field(
         0.5,
@@ -129,6 +147,14 @@ class HeliControlParameters:
             raise InvalidParameterError(
                 f"dTh = {self.dTh} s must be a whole multiple of dTl = {self.dTl} s."
             )
+
+    def damping_matrix(self, inertia: ArrayLike) -> FloatArray:
+        """``Kw`` of the attitude law (5.12) [N m s], shape (3, 3), for the principal inertias
+        ``inertia`` = ``(Ixx, Iyy, Izz)`` [kg m^2] (see :attr:`damping`)."""
+        inertia = np.asarray(inertia, dtype=float).reshape(3)
+        if self.damping == "inertia":
+            return self.k_w * np.diag(inertia)
+        return self.k_w * float(inertia.min()) * np.eye(3)
 
     @property
     def gamma_i(self) -> float:
