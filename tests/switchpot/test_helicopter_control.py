@@ -291,6 +291,8 @@ def test_single_bubble_fig_5_4(ctrl, sampled):
     assert cert["max_force_tilt_deg"] <= cert["gamma_i_deg"]
     assert cert["inputs_within_limits"]
     assert cert["max_llc_residual_Nm"] < 1e-9 and cert["max_hlc_residual"] < 1e-12
+    # Table 5.1's 0.03 s / 0.3 s are covered by App. B in the 2 m bubble (sampling.py).
+    assert cert["sample_times"]["holds"] if sampled else "sample_times" not in cert
 
 
 # -- the 3-D path ---------------------------------------------------------------------------------
@@ -345,6 +347,14 @@ def test_full_path(path_run, path, ctrl):
     yaw_error = (heading_of(run.X[-1, 6:15]) - path.headings[-1] + math.pi) % (2 * math.pi)
     assert abs(yaw_error - math.pi) < math.radians(0.5)
     assert cert["holds"]
+    # App. B's sample times (sampling.py): the path's smallest bubble (0.260 m) needs dTh <=
+    # 0.206 s, so Table 5.1's 0.3 s is not covered there; reported, not counted in holds.
+    if run.sampled:
+        entry = cert["sample_times"]
+        assert entry["Rb_m"] == pytest.approx(path.radii.min())
+        assert not entry["holds"] and entry["dTh_max_s"] == pytest.approx(0.2064, abs=1e-4)
+    else:
+        assert "sample_times" not in cert
 
 
 def test_kt_above_5_42_is_refused(path):

@@ -6,6 +6,8 @@ One module per role, each importing only those listed before it:
 
 * :mod:`.trim` -- the steady hover ``R f_b + m g e3 = 0``, ``tau_b = 0`` (:func:`hover_trim`);
 * :mod:`.gains` -- :class:`HeliControlParameters` (Table 5.1) and the bounds (5.42), (5.45);
+* :mod:`.sampling` -- App. B: the rates of Lemmas B.2-B.5, (B.31), (B.38) and the sample times
+  ``(dTl, dTh)`` they cover (:func:`appendix_b`, :class:`SampleTimeBounds`);
 * :mod:`.rotations` -- the map-to-NED map and the SO(3) helpers (numpy and CasADi SX);
 * :mod:`.control` -- :class:`HelicopterController`: the LLC (5.12), the HLC (5.20)-(5.38) and
   their compiled closed loops, continuous and sampled (Sec. 5.4.3);
@@ -43,6 +45,7 @@ from switchpot.vehicles.helicopter.rotations import (
     s_delta,
     vr_of,
 )
+from switchpot.vehicles.helicopter.sampling import SampleTimeBounds, appendix_b
 from switchpot.vehicles.helicopter.simulation import AttitudeRun, HeliRun, simulate_attitude
 from switchpot.vehicles.helicopter.trim import HoverTrim, hover_trim
 
@@ -56,7 +59,9 @@ __all__ = [
     "HeliRun",
     "HelicopterController",
     "HoverTrim",
+    "SampleTimeBounds",
     "TrimError",
+    "appendix_b",
     "certificate",
     "controller_for",
     "default_path_problem",

@@ -15,6 +15,7 @@ import numpy as np
 from switchpot.certificates import Check
 from switchpot.vehicles.helicopter.flight import HeliPath
 from switchpot.vehicles.helicopter.rotations import _tilt, heading_of
+from switchpot.vehicles.helicopter.sampling import appendix_b
 from switchpot.vehicles.helicopter.simulation import HeliRun
 
 
@@ -29,7 +30,8 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
         the switches and whether it dropped at each, the LLC/HLC solve residuals,
         ``min_clearance_margin`` (clearance of the centre of mass minus the half length, for a
         path) and ``holds``: all of reached, inside, no collision, inputs in range, tilt bound,
-        ``W_path`` dropping.
+        ``W_path`` dropping. A sampled run adds ``sample_times`` (:func:`sample_time_entry`),
+        which is not counted in ``holds``.
     """
     P, trim = run.params, run.trim
     U = run.U
@@ -107,4 +109,35 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
     out["holds"] = bool(all(c.holds for c in checks))
     out["violations"] = [c.name for c in checks if not c.holds]
     out["checks"] = [c.as_dict() for c in checks]
+    if run.sampled and run.inertia is not None:
+        out["sample_times"] = sample_time_entry(run)
     return out
+
+
+def sample_time_entry(run: HeliRun) -> dict[str, Any]:
+    """Whether App. B covers the run's ``(dTl, dTh)``, as a check table plus its numbers.
+
+    The HLC bounds are evaluated in the smallest bubble flown (its linearised stiffness grows
+    as ``1 / Rb^2``, so it needs the shortest ``dTh``). A statement about the theory, not a
+    bound the run measured: it is reported beside ``checks`` and does not count towards
+    ``holds`` (a pair outside the covered region may still fly well; the checks say whether
+    this run did).
+
+    Returns
+    -------
+    dict
+        :class:`~switchpot.certificates.Check` fields (``name = "sample_times"``, ``value`` =
+        :meth:`~switchpot.vehicles.helicopter.sampling.SampleTimeBounds.coverage`, ``limit =
+        1``, ``holds`` = covered) and the numbers of
+        :meth:`~switchpot.vehicles.helicopter.sampling.SampleTimeBounds.report`.
+    """
+    P = run.params
+    bounds = appendix_b(P, run.mass, run.inertia, float(np.min(run.radii)))
+    report = bounds.report(P.dTl, P.dTh)
+    check = Check(
+        "sample_times", report["coverage"], 1.0, bool(report["covered"]), "",
+        f"App. B covers dTl = {P.dTl:g} s, dTh = {P.dTh:g} s: each sampled loop decays at the "
+        f"rate App. B proves (lambda_f, lambda_s) and the LLC stays {bounds.separation:g}x "
+        "faster than the HLC",
+    )  # fmt: skip
+    return {**check.as_dict(), **report}

@@ -197,6 +197,11 @@ class HeliRun(SimulationResult):
     params : HeliControlParameters
     weight : float
         ``m g`` [N], for the input limits of Table 5.1.
+    mass : float
+        ``m`` [kg] (NaN when not given), and
+    inertia : tuple of float or None
+        ``(Ixx, Iyy, Izz)`` [kg m^2]: what App. B's sample-time bounds need
+        (:mod:`switchpot.vehicles.helicopter.sampling`).
     """
 
     # the common result face (switchpot.results): the plant's 18 states and the yaw reference
@@ -222,6 +227,8 @@ class HeliRun(SimulationResult):
     trim: HoverTrim
     params: HeliControlParameters
     weight: float
+    mass: float = math.nan
+    inertia: tuple[float, float, float] | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -359,4 +366,6 @@ def _fly(
         trim=ctrl.trim,
         params=P,
         weight=ctrl.weight,
+        mass=ctrl.m,
+        inertia=(float(ctrl.Im[0, 0]), float(ctrl.Im[1, 1]), float(ctrl.Im[2, 2])),
     )
