@@ -213,6 +213,12 @@ def _report(info: dict, out_dir: Path) -> int:
     for label, table in certificates.certificates_in(info):
         for check in table.get("checks", []):
             print(f"  {label + ': ' if label else ''}{certificates.describe(check)}")
+        # check-shaped entries beside ``checks`` (the helicopter's ``sample_times``: whether a
+        # theory covers the run) are shown but not part of the verdict
+        for value in table.values():
+            if isinstance(value, dict) and {"name", "value", "holds"} <= value.keys():
+                line = certificates.describe(value)
+                print(f"  {label + ': ' if label else ''}{line} (reported, not counted)")
     files = [str(f) for f in info.get("files", info.get("figures", []))]
     summary = out_dir / "summary.json"
     if str(summary) not in files:

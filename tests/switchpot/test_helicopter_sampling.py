@@ -244,3 +244,10 @@ def test_sampled_runs_report_the_sample_time_entry():
     assert (entry["dTl_s"], entry["dTh_s"], entry["Rb_m"]) == (0.03, 0.3, 2.0)
     assert "sample_times" not in [c["name"] for c in cert["checks"]]  # not counted in holds
     assert "sample_times" not in certificate(fly_bubble(ctrl, sampled=False, duration=0.3))
+
+
+def test_the_command_line_shows_the_entry_without_counting_it(tmp_path, capsys):
+    from switchpot.cli import main
+
+    assert main(["run", "heli-bubble", "--sampled", "--out", str(tmp_path)]) == 0
+    assert "sample_times: 0.4253 (limit 1) ok (reported, not counted)" in capsys.readouterr().out
