@@ -335,10 +335,13 @@ def largest_period(
         relative tolerance of the root).
     """
 
-    def margin(T: float) -> float:
-        return min(sampled_rate(T, *axis) for axis in axes) - required
+    distinct = sorted(set(axes))  # the HLC's three axes are one
 
-    grid = np.geomspace(1e-6, t_max, 4001)
+    def margin(T: float) -> float:
+        return min(sampled_rate(T, *axis) for axis in distinct) - required
+
+    # 100 points a decade: the rates are smooth in T, a crossing is then refined to 1e-13
+    grid = np.geomspace(1e-6, t_max, 801)
     for lo, hi in zip(grid[:-1], grid[1:], strict=True):
         if margin(hi) < 0.0:
             if margin(lo) < 0.0:  # the continuous loop itself is slower than required
