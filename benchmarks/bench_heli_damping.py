@@ -107,7 +107,9 @@ def main() -> None:
             f"  App. B: lambda_f certified {b.lambda_f_certified:.4f} 1/s at eps_f = {b.eps_f} "
             f"(best {b.lambda_f_best:.4f}); LLC sampled rate at 0.03 s "
             f"{b.fast_rate(0.03):.3f} 1/s; dTl_max {b.dTl_max:.4f} s; dTh_max {b.dTh_max:.2f} s"
-            f" (Rb 2 m), {small.dTh_max:.3f} s (Rb {small.Rb:.3f} m)"
+            f" (Rb 2 m), {small.dTh_max:.3f} s (Rb {small.Rb:.3f} m); region-wide dTl "
+            f"{b.dTl_region * 1e3:.3f} ms, dTh {b.dTh_region:.4f} s (Rb 2 m), "
+            f"{small.dTh_region:.4f} s (Rb {small.Rb:.3f} m)"
         )
         attitude(ctrl)
         for sampled in (False, True):

@@ -19,6 +19,7 @@ from switchpot.vehicles.helicopter.sampling import (
     appendix_b,
     attitude_eps_bound,
     attitude_rate,
+    emulation_factor,
     kv_of_eps,
     kv_upper_bound,
     sampled_rate,
@@ -251,3 +252,88 @@ def test_the_command_line_shows_the_entry_without_counting_it(tmp_path, capsys):
 
     assert main(["run", "heli-bubble", "--sampled", "--out", str(tmp_path)]) == 0
     assert "sample_times: 0.4253 (limit 1) ok (reported, not counted)" in capsys.readouterr().out
+
+
+# -- the region-wide (emulation) bounds ----------------------------------------------------------
+def test_region_wide_hold_bounds_of_table_5_1():
+    b = appendix_b(P0, M, INERTIA)
+    # LLC: a held torque is provably harmless only for 0.15 ms; HLC: 0.297 s in the 2 m bubble,
+    # 1 % short of Table 5.1's 0.3 s (0.122 s in the path's 0.26 m bubbles).
+    assert b.dTl_region == pytest.approx(1.5120e-4, rel=1e-3)
+    assert b.dTh_region == pytest.approx(0.29719, rel=1e-4)
+    assert appendix_b(P0, M, INERTIA, Rb=0.26).dTh_region == pytest.approx(0.12232, rel=1e-4)
+    assert not b.covers_region(0.03, 0.3) and b.covers_region(1e-4, 0.29)
+    iso = appendix_b(HeliControlParameters(damping="isotropic"), M, INERTIA)
+    assert iso.dTl_region == pytest.approx(3.627e-4, rel=1e-3)  # |Kw| 1.9x smaller
+    # the factor is 1 at the edge, below it inside
+    assert emulation_factor(b.dTh_region, b.lambda_s_certified, b.beta_s) == pytest.approx(1.0)
+    assert emulation_factor(0.5 * b.dTh_region, b.lambda_s_certified, b.beta_s) < 1.0
+
+
+def test_translation_hold_bound_against_the_exact_held_flight(rng):
+    """With the force held, ``v`` and ``xi`` are polynomials in time: ``Ws_x`` after the hold
+    never exceeds the bound of :func:`emulation_factor`."""
+    P, Rb = P0, 2.0
+    b = appendix_b(P, M, INERTIA)
+    lam, beta, eps, lu = b.lambda_s_certified, b.beta_s, P.eps_s, P.lambda_u
+
+    def W(rho, v):
+        n2 = rho @ rho
+        return P.kt * n2 / (n2 + lu * (1 - n2)) + 0.5 * M * v @ v + eps * M * rho @ v
+
+    checked = 0
+    for T in (0.5 * b.dTh_region, b.dTh_region):
+        bound = emulation_factor(T, lam, beta)
+        for _ in range(4000):
+            rho = rng.normal(size=3)
+            rho *= rng.uniform(0, 1) ** (1 / 3) / np.linalg.norm(rho)
+            v = rng.normal(size=3) * rng.uniform(0, 0.3)
+            n2 = rho @ rho
+            den = n2 + lu * (1 - n2)
+            a = -(P.kt / Rb * 2 * lu * rho / den**2 + P.kv * v) / M
+            s = np.linspace(0.0, T, 21)[:, None]
+            path = rho + (v * s + a * s**2 / 2) / Rb
+            if np.max(np.linalg.norm(path, axis=1)) >= 1.0:
+                continue  # the bound is for the bubble
+            assert W(path[-1], v + a * T) <= bound * W(rho, v) * (1 + 1e-12)
+            checked += 1
+    assert checked > 4000
+
+
+def held(x, tau, Im):
+    R, Om = x[:9].reshape(3, 3), x[9:]
+    hat = np.array([[0.0, -Om[2], Om[1]], [Om[2], 0.0, -Om[0]], [-Om[1], Om[0], 0.0]])
+    return np.concatenate([(R @ hat).ravel(), np.linalg.solve(Im, -np.cross(Om, Im @ Om) + tau)])
+
+
+def test_attitude_hold_bound_against_a_held_torque(rng):
+    """Rigid body from random states of the region, the LLC torque held for ``dTl_region``:
+    ``Wf_x`` does not grow (the factor there is 1)."""
+    P = P0
+    b = appendix_b(P, M, INERTIA)
+    Kw, Im = P.damping_matrix(INERTIA), np.diag(INERTIA)
+    lam, beta, eps = b.lambda_f_certified, b.beta_f, P.eps_f
+    T = b.dTl_region
+    bound = emulation_factor(T, lam, beta)
+    Rr = np.eye(3)
+
+    def W(R, Om):
+        s = _vee(Rr.T @ R - R.T @ Rr)
+        return P.kr * (3 - np.trace(Rr.T @ R)) + 0.5 * Om @ Im @ Om + eps * s @ Om
+
+    for _ in range(300):
+        axis = rng.normal(size=3)
+        R = Rotation.from_rotvec(rng.uniform(0, 1.2) * axis / np.linalg.norm(axis)).as_matrix()
+        Om = rng.normal(size=3) * rng.uniform(0, 10.0)
+        if P.kr * (3 - np.trace(R)) + 0.5 * Om @ Im @ Om >= 0.5 * b.region_Wf:
+            continue
+        tau = -P.kr * _vee(R - R.T) - Kw @ Om  # held for T
+        x, h = np.concatenate([R.ravel(), Om]), T / 20
+        for _ in range(20):  # RK4 on (R, Omega): R' = R S(Omega), Im Omega' = -Om x Im Om + tau
+            k1 = held(x, tau, Im)
+            k2 = held(x + h / 2 * k1, tau, Im)
+            k3 = held(x + h / 2 * k2, tau, Im)
+            k4 = held(x + h * k3, tau, Im)
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        W0, Rk, Ok = W(R, Om), x[:9].reshape(3, 3), x[9:]
+        assert W(Rk, Ok) <= bound * W0 + 1e-9

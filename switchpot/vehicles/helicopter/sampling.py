@@ -52,11 +52,15 @@ based on the exponential-decay constants ``lambda_s`` and ``lambda_f``". So:
   certified one). The two loops must also stay apart in time (Remark 5.9): the sampled LLC must
   be at least ``separation`` (default 10, a decade) times faster than the sampled HLC.
 
-This is a local statement (linearisation) with App. B's in-region rates as the yardstick. A
-Lyapunov-based emulation bound valid in the whole region (the held torque's drift bounded by
-the Lipschitz constants of (5.12), ``2 kr / mu_min`` and ``|Kw| / mu_min``, against the proved
-rate) is not implemented: estimated, it admits ``dTl`` of the order of 1e-4 s only, far below
-what the dissertation used, so it cannot be the rule it followed.
+This is a local statement (linearisation) with App. B's in-region rates as the yardstick.
+Beside it, a region-wide emulation bound (:func:`emulation_period`; reported, not used by
+:meth:`SampleTimeBounds.covers`): with the input held since ``t_k``, ``W' <= -lam W + beta (t -
+t_k) sup W`` (:func:`attitude_hold_constant`, :func:`translation_hold_constant` bound the
+drift of the held input through the lemmas' quadratic forms), so ``W`` contracts over a period
+``T`` from every state of the region while ``exp(-lam T) + u / (1 - u) <= 1``, ``u = beta T^2 /
+2``. For Table 5.1 it admits ``dTh <= 0.297 s`` in a 2 m bubble (1 % short of 0.3 s) but only
+``dTl <= 0.15 ms``: the LLC's proved rate (0.77 1/s) is tiny against its Lipschitz constants
+(``2 kr / mu_min = 351 1/s^2``), so a region-wide argument cannot have been the LLC's rule.
 
 Where the printed numbers stand against this reconstruction (Table 5.1, tested): at the
 printed ``eps_f = 0.1913`` Lemma B.3 certifies 0.774 1/s (``Kw = k_w Im``; 0.765 with ``k_w
@@ -88,13 +92,18 @@ __all__ = [
     "SampleTimeBounds",
     "appendix_b",
     "attitude_eps_bound",
+    "attitude_hold_constant",
     "attitude_rate",
     "best_rate",
+    "emulation_factor",
+    "emulation_period",
     "kv_of_eps",
     "kv_upper_bound",
     "largest_period",
+    "potential_hessian_bound",
     "sampled_rate",
     "translation_eps_bound",
+    "translation_hold_constant",
     "translation_rate",
 ]
 
@@ -350,6 +359,130 @@ def largest_period(
     return t_max
 
 
+# -- region-wide emulation bounds -----------------------------------------------------------------
+def _lower_form_constants(Q1: np.ndarray, a: np.ndarray) -> tuple[float, float, float]:
+    """``sqrt`` of ``max z_1^2``, ``max z_2^2`` and ``max (a . z)^2`` over ``z^T Q1 z <= 1``."""
+    Qi = np.linalg.inv(Q1)
+    return math.sqrt(Qi[0, 0]), math.sqrt(Qi[1, 1]), math.sqrt(float(a @ Qi @ a))
+
+
+def attitude_hold_constant(
+    eps: float, kr: float, damping: ArrayLike, inertia: ArrayLike, delta_sq: float
+) -> float:
+    """``beta_f`` [1/s^2]: with the LLC torque held since ``t_k``, ``|Wf_x' - Wf_x'|_cont| <=
+    beta_f (t - t_k) sup Wf_x`` in the region ``Wf < 4 kr (1 - delta^2)``.
+
+    ``Wf_x'`` gains ``(Omega + eps Im^-1 s_delta)^T (tau_k - tau)``; ``|s_delta - s_delta_k| <=
+    2 (t - t_k) sup |Omega|``, ``|Omega - Omega_k| <= (t - t_k) sup |Omega'|`` with ``Im Omega' =
+    -Omega x Im Omega + tau_k``; every norm is bounded by ``sqrt(Wf_x)`` through the lower form of
+    Lemma B.2, ``Wf_x >= kr x^2 + mu_min/2 y^2 - 2 eps x y``.
+
+    Parameters
+    ----------
+    eps, kr, damping, inertia, delta_sq
+        As :func:`attitude_rate`.
+
+    Returns
+    -------
+    float
+        ``beta_f`` (``inf`` when ``eps`` is outside Lemma B.2's bound).
+    """
+    Kw = np.asarray(damping, dtype=float).reshape(3)
+    I = np.asarray(inertia, dtype=float).reshape(3)  # noqa: E741 (the text's I)
+    mu_min, mu_max = float(I.min()), float(I.max())
+    if not 0.0 < eps < attitude_eps_bound(kr, mu_min):
+        return math.inf
+    Q1 = np.array([[kr, -eps], [-eps, mu_min / 2.0]])
+    cx, cy, ca = _lower_form_constants(Q1, np.array([2.0 * eps / mu_min, 1.0]))
+    omega_bar = math.sqrt(2.0 * 4.0 * kr * (1.0 - delta_sq) / mu_min)
+    norm_kw = float(np.max(Kw))
+    spin = (mu_max - mu_min) / 2.0 * omega_bar * cy  # |Omega x Im Omega| per sqrt(W)
+    return ca * (2.0 * kr * cy + norm_kw / mu_min * (spin + 2.0 * kr * cx + norm_kw * cy))
+
+
+def potential_hessian_bound(lambda_u: float) -> float:
+    """``max |d^2 Un / drho^2|`` over the closed unit ball (spectral norm), Un of (5.20).
+
+    ``Un = f(|rho|^2)``, ``f(n) = n / (lambda_u + (1 - lambda_u) n)``: the Hessian ``2 f' I + 4
+    f'' rho rho^T`` has the eigenvalues ``2 f'`` and ``2 f' + 4 f'' n``.
+    """
+    n = np.linspace(0.0, 1.0, 2001)
+    den = lambda_u + (1.0 - lambda_u) * n
+    f1 = lambda_u / den**2
+    f2 = -2.0 * lambda_u * (1.0 - lambda_u) / den**3
+    return float(np.max(np.maximum(np.abs(2.0 * f1), np.abs(2.0 * f1 + 4.0 * f2 * n))))
+
+
+def translation_hold_constant(
+    eps: float, kt: float, kv: float, m: float, Rb: float, lambda_u: float
+) -> float:
+    """``beta_s`` [1/s^2]: with the HLC force held since ``t_k`` (the LLC ideal), ``|Ws_x' -
+    Ws_x'|_cont| <= beta_s (t - t_k) sup Ws_x`` in the bubble.
+
+    ``Ws_x'`` gains ``(v + eps rho)^T (F_k - F)``, ``F = -kt / Rb dUn/drho - kv v``;
+    ``|dUn/drho(rho) - dUn/drho(rho_k)| <= H |rho - rho_k|`` (:func:`potential_hessian_bound`),
+    ``|rho - rho_k| <= (t - t_k) sup |v| / Rb``, ``|v - v_k| <= (t - t_k) |F_k| / m`` with
+    ``|dUn/drho| <= 2 |rho| / lambda_u`` (5.23); norms through ``Ws_x >= kt Un + m/2 |v|^2 - eps m
+    sqrt(Un) |v|`` and ``|rho| <= sqrt(Un)`` (5.21).
+
+    Parameters
+    ----------
+    eps, kt, kv, m, Rb, lambda_u
+        As :func:`translation_rate`.
+
+    Returns
+    -------
+    float
+        ``beta_s`` (``inf`` when ``eps`` is outside (B.31)).
+    """
+    if not 0.0 < eps < translation_eps_bound(kt, m):
+        return math.inf
+    Q1 = np.array([[kt, -eps * m / 2.0], [-eps * m / 2.0, m / 2.0]])
+    cr, cv, ca = _lower_form_constants(Q1, np.array([eps, 1.0]))
+    H = potential_hessian_bound(lambda_u)
+    return ca * (kt * H / Rb**2 * cv + kv / m * (2.0 * kt / (Rb * lambda_u) * cr + kv * cv))
+
+
+def emulation_factor(period: float, rate: float, beta: float) -> float:
+    """Bound on ``W(t_k + T) / W(t_k)`` of a loop with its input held for ``T`` [s].
+
+    From ``W' <= -rate W + beta (t - t_k) M``, ``M = sup W`` over the period: ``M <= W_k / (1 -
+    u)`` and ``W(t_k + T) <= W_k (exp(-rate T) + u / (1 - u))``, ``u = beta T^2 / 2``.
+
+    Parameters
+    ----------
+    period : float
+        ``T`` [s].
+    rate : float
+        Continuous rate of ``W`` [1/s] (:func:`attitude_rate`, :func:`translation_rate`).
+    beta : float
+        Hold constant [1/s^2] (:func:`attitude_hold_constant`, :func:`translation_hold_constant`).
+
+    Returns
+    -------
+    float
+        The factor (``inf`` when ``u >= 1``); below 1: the sampled loop contracts ``W``.
+    """
+    u = beta * period**2 / 2.0
+    return math.exp(-rate * period) + u / (1.0 - u) if u < 1.0 else math.inf
+
+
+def emulation_period(rate: float, beta: float) -> float:
+    """Largest hold ``T`` [s] with :func:`emulation_factor` ``<= 1`` (0 when ``rate <= 0``)."""
+    if not (rate > 0.0 and math.isfinite(beta)):
+        return 0.0
+    if beta <= 0.0:
+        return math.inf
+    top = math.sqrt(2.0 / beta) * (1.0 - 1e-12)  # u < 1 below it
+
+    def excess(T: float) -> float:
+        return emulation_factor(T, rate, beta) - 1.0
+
+    if excess(top) <= 0.0:
+        return top
+    return float(brentq(excess, 1e-12 * top, top, xtol=1e-16, rtol=1e-13))
+
+
 # -- the result -----------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class SampleTimeBounds:
@@ -406,6 +539,15 @@ class SampleTimeBounds:
         Largest LLC / HLC periods keeping ``lambda_f / 2`` / ``lambda_s / 2`` [s].
     separation : float
         Required ratio of the sampled LLC rate to the sampled HLC rate (Remark 5.9).
+    beta_f, beta_s : float
+        Hold constants [1/s^2] of :func:`attitude_hold_constant` (at ``eps_f``) and
+        :func:`translation_hold_constant` (at ``eps_s``, or ``eps_s_best`` when ``eps_s``
+        certifies nothing in this bubble).
+    dTl_region, dTh_region : float
+        Region-wide (emulation) bounds [s]: holding the LLC (HLC) input for at most this long
+        keeps ``Wf_x`` (``Ws_x``) contracting from every state of the region, at the certified
+        rates (:func:`emulation_period`). Sufficient and far more conservative than
+        ``dTl_max``, ``dTh_max``; reported, not used by :meth:`covers`.
     """
 
     damping: str
@@ -436,6 +578,10 @@ class SampleTimeBounds:
     dTl_max: float
     dTh_max: float
     separation: float
+    beta_f: float
+    beta_s: float
+    dTl_region: float
+    dTh_region: float
 
     def fast_rate(self, dt_low: float) -> float:
         """Slowest axis' rate of the LLC sampled every ``dt_low`` [s], [1/s] (state)."""
@@ -485,6 +631,10 @@ class SampleTimeBounds:
         """
         return self.coverage(dt_low, dt_high) <= 1.0
 
+    def covers_region(self, dt_low: float, dt_high: float) -> bool:
+        """Whether the region-wide emulation bounds cover ``(dt_low, dt_high)`` [s]."""
+        return 0.0 < dt_low <= self.dTl_region and 0.0 < dt_high <= self.dTh_region
+
     def report(self, dt_low: float, dt_high: float) -> dict[str, float | bool | str]:
         """JSON-able numbers of the pair ``(dt_low, dt_high)`` [s] against the bounds."""
         return {
@@ -504,6 +654,9 @@ class SampleTimeBounds:
             "separation_required": self.separation,
             "coverage": self.coverage(dt_low, dt_high),
             "covered": self.covers(dt_low, dt_high),
+            "dTl_region_max_s": self.dTl_region,
+            "dTh_region_max_s": self.dTh_region,
+            "covered_region_wide": self.covers_region(dt_low, dt_high),
         }
 
 
@@ -556,6 +709,12 @@ def appendix_b(
     r = P.eps_f / eps_f_max
     lam_f = min(P.lambda_f, lam_f_best)
     lam_s = min(P.lambda_s, lam_s_best)
+    lam_f_cert, lam_s_cert = f_rate(P.eps_f), s_rate(P.eps_s)
+    # the region-wide bounds at the printed weights, or the best when the printed one certifies
+    # nothing (a small bubble)
+    eps_s_hold, lam_s_hold = (P.eps_s, lam_s_cert) if lam_s_cert > 0 else (eps_s_best, lam_s_best)
+    beta_f = attitude_hold_constant(P.eps_f, P.kr, Kw, I, P.delta_sq)
+    beta_s = translation_hold_constant(eps_s_hold, P.kt, P.kv, m, Rb, P.lambda_u)
     fast = tuple((float(I[i]), 2.0 * P.kr, float(Kw[i])) for i in range(3))
     slow = ((m, 2.0 * P.kt / (P.lambda_u * Rb**2), P.kv),) * 3
     return SampleTimeBounds(
@@ -567,14 +726,14 @@ def appendix_b(
         Omega_max=math.sqrt(2.0 * region / mu_min),
         eps_f_max=eps_f_max,
         eps_f=P.eps_f,
-        lambda_f_certified=f_rate(P.eps_f),
+        lambda_f_certified=lam_f_cert,
         eps_f_best=eps_f_best,
         lambda_f_best=lam_f_best,
         start_Wf_max=region * (1.0 - r) / (1.0 + r) if r < 1.0 else 0.0,
         Rb=Rb,
         eps_s_max=eps_s_max,
         eps_s=P.eps_s,
-        lambda_s_certified=s_rate(P.eps_s),
+        lambda_s_certified=lam_s_cert,
         eps_s_best=eps_s_best,
         lambda_s_best=lam_s_best,
         kv_max=kv_upper_bound(P.kt, m, Rb, P.lambda_u),
@@ -587,4 +746,8 @@ def appendix_b(
         dTl_max=largest_period(lam_f / 2.0, list(fast)),
         dTh_max=largest_period(lam_s / 2.0, list(slow)),
         separation=separation,
+        beta_f=beta_f,
+        beta_s=beta_s,
+        dTl_region=emulation_period(lam_f_cert, beta_f),
+        dTh_region=emulation_period(lam_s_hold, beta_s),
     )
