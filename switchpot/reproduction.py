@@ -183,11 +183,18 @@ def _fig5_5_7(report: Report) -> str:
     sampled = _summary(report, "fig5_5b-5_7")
     c, p = s["certificate"], sampled["parameters"]
     drops = c["W_path_drops_at_switches"] and sampled["certificate"]["W_path_drops_at_switches"]
-    return (
+    text = (
         f"3-D path (spheres + terrain), {c['switches']} switches, `W_path` "
         f"{'drops at every switch' if drops else 'does not always drop'}, continuous and "
         f"sampled (LLC {p['dTl']:g} s, HLC {p['dTh']:g} s)"
     )
+    times = sampled["certificate"].get("sample_times")
+    if times is not None:
+        text += (
+            f"; App. B {'covers' if times['covered'] else 'does not cover'} that pair in the "
+            f"smallest bubble ({times['Rb_m']:.2f} m: `dTh` <= {times['dTh_max_s']:.3f} s)"
+        )
+    return text
 
 
 def _fig6_2(report: Report) -> str:
