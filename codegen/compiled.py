@@ -21,13 +21,11 @@ import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
-import sympy as sp
 
-from switchpot.codegen.translate import to_casadi
 from switchpot.errors import (
     ArgumentShapeError,
     CacheError,
@@ -35,7 +33,12 @@ from switchpot.errors import (
     ModelDefinitionError,
     shown,
 )
-from switchpot.models.core import VehicleModel
+
+if TYPE_CHECKING:
+    # symbols only where a model is derived (_build): a cache hit needs no sympy (0.3-0.6 s)
+    import sympy as sp
+
+    from switchpot.models.core import VehicleModel
 
 #: Bump when the compiled layout changes: invalidates every cache entry.
 CODEGEN_VERSION = "1"
@@ -244,6 +247,8 @@ def _identity_rows(W: sp.MatrixBase) -> list[int]:
 
 
 def _dynamics_expr(model: VehicleModel, table: dict[sp.Symbol, ca.SX]) -> ca.SX:
+    from switchpot.codegen.translate import to_casadi
+
     W, F = model.implicit_form()
     F_sx = to_casadi(F, table)
     plain = _identity_rows(W)
@@ -261,6 +266,8 @@ def _dynamics_expr(model: VehicleModel, table: dict[sp.Symbol, ca.SX]) -> ca.SX:
 
 
 def _build(model: VehicleModel, key: str) -> CompiledModel:
+    from switchpot.codegen.translate import to_casadi
+
     x, u, p, table = _symbols_for(model)
     parametric: dict[str, ca.Function] = {
         "dynamics": ca.Function(
@@ -455,6 +462,8 @@ def compile(  # noqa: A001 - the natural name for this entry point
     CacheError
         The cache folder cannot be written.
     """
+    from switchpot.models.core import VehicleModel  # imported already by what built ``model``
+
     if not isinstance(model, VehicleModel):
         hint = (
             f"switchpot.models.get({shown(model)})"

@@ -23,7 +23,7 @@ import dataclasses
 import importlib
 import importlib.metadata
 import inspect
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from switchpot.errors import (
     InvalidParameterError,
@@ -33,7 +33,9 @@ from switchpot.errors import (
     UnknownModelError,
     shown,
 )
-from switchpot.models.core import VehicleModel
+
+if TYPE_CHECKING:  # the symbolic core (sympy) is imported only by what builds a model
+    from switchpot.models.core import VehicleModel
 
 #: The entry point group in which an installed package declares its models: entry point name =
 #: model name, value = ``module:callable`` (see docs/ADDING_A_VEHICLE.md).
@@ -142,6 +144,8 @@ class ModelSource:
         function = self._load()
         _check_call(self, function, overrides)
         model = function(**overrides)
+        from switchpot.models.core import VehicleModel
+
         if not isinstance(model, VehicleModel):
             text = shown(model)
             text = text if len(text) <= 80 else text[:77] + "..."

@@ -27,19 +27,20 @@ import os
 import sys
 import textwrap
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Collection, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from switchpot import __version__, certificates, codegen, interrupts, models
+# Light imports only: `switchpot --help` and `--version` must answer at once (issue 17), so
+# NumPy, CasADi, sympy and the scenario kinds are imported by the commands that use them.
+# (`models` is the registry face: its symbolic core is imported on first use.)
+from switchpot import __version__, certificates, interrupts, models
 from switchpot.errors import SwitchpotError
-from switchpot.kinds import KINDS, builtins
-from switchpot.kinds.navigation import default_scenario
 from switchpot.outputs import check_output_folder
 
 if TYPE_CHECKING:
+    from switchpot.codegen import CompiledModel
+    from switchpot.models import VehicleModel
     from switchpot.scenario import AnyScenario, Scenario
 
 
@@ -64,7 +65,7 @@ def _cmd_models(args: argparse.Namespace) -> int:
     return 0
 
 
-def _model(spec: str) -> models.VehicleModel:
+def _model(spec: str) -> VehicleModel:
     """The model ``spec`` (a name, an entry point or ``module:callable``: the command line is
     the user's own, so imports are allowed), saying which module of theirs it imported."""
     source = models.locate(spec)
@@ -77,7 +78,9 @@ def _model(spec: str) -> models.VehicleModel:
 
 def _regen(
     specs: Sequence[str], cache_dir: str | None, rebuild: bool
-) -> list[codegen.CompiledModel]:
+) -> list[CompiledModel]:
+    from switchpot import codegen
+
     out = []
     for spec in specs or models.available():
         start = time.perf_counter()
@@ -98,6 +101,10 @@ def _cmd_regen(args: argparse.Namespace) -> int:
 
 
 def _cmd_codegen(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from switchpot import codegen
+
     check_output_folder(args.out)
     codegen.find_compiler()  # no compiler: exit 2 now, not after the model is compiled
     compiled = codegen.compile(_model(args.spec), cache_dir=args.cache_dir)
@@ -116,6 +123,8 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
 
 
 def _print_certificate(info: dict) -> bool:
+    import numpy as np
+
     c = info["certificate"]
     reported = info.get("vehicle", {}).get("goal_heading") == "reported"
     print(
@@ -225,6 +234,8 @@ def _report(info: dict, out_dir: Path) -> int:
 
 
 def _refuse_gif(what: str) -> None:
+    from switchpot.kinds import KINDS
+
     raise SwitchpotError(
         f"--gif: {what} draws no animation; leave --gif out ("
         + ", ".join(k.name for k in KINDS.values() if k.animates)
@@ -555,49 +566,43 @@ examples:
 """
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser (exposed for tests and documentation)."""
-    parser = argparse.ArgumentParser(
-        prog="switchpot",
-        description="Vehicle Lagrangians to certified switched-potential and sinc-NMPC "
-        "controllers.",
-        epilog="Exit codes: 0 ok, 2 bad input (message says what to fix), 3 certificate not met, "
-        "1 internal error.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    parser.add_argument("--version", action="version", version=f"switchpot {__version__}")
-    parser.add_argument(
-        "--cache-dir",
-        default=None,
-        help="compiled-model cache (default $SWITCHPOT_CACHE_DIR or ~/.cache/switchpot)",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+def _model_names() -> str:
+    return ", ".join(models.available())  # read from the registry: no model is imported
 
-    raw = argparse.RawDescriptionHelpFormatter
-    model_names = ", ".join(models.available())
-    specs = _fill(
-        "SPEC is a built-in name (" + model_names + "), the name of a model another "
+
+def _specs() -> str:
+    """What SPEC means, for the help of the commands that take one."""
+    return _fill(
+        "SPEC is a built-in name (" + _model_names() + "), the name of a model another "
         f"installed package declares (entry point group {models.ENTRY_POINT_GROUP}), or "
         "module:callable, a function of an importable module (on PYTHONPATH or installed; not "
         "a file path) that returns the model; see docs/ADDING_A_VEHICLE.md."
     )
+
+
+_RAW = argparse.RawDescriptionHelpFormatter
+
+
+def _add_models(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "models",
-        help="list the vehicle models and their default parameters",
+        help=line,
         description=_fill(
-            "List the vehicle models (" + model_names + ") with their parameter "
+            "List the vehicle models (" + _model_names() + ") with their parameter "
             "dataclass and default values (the dissertation's tables), then the models "
             f"installed packages declare (entry point group {models.ENTRY_POINT_GROUP}), read "
             "from their metadata without importing them."
         ),
         epilog="examples:\n  switchpot models\n\n" + _EXIT_CODES,
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.set_defaults(run=_cmd_models)
 
+
+def _add_regen(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "regen",
-        help="re-derive and recompile models into the cache",
+        help=line,
         description=_fill(
             "Re-derive models from their symbols (the nonholonomic reduction) and "
             "recompile them into the on-disk cache; prints each model's states, inputs and time. "
@@ -605,20 +610,20 @@ def build_parser() -> argparse.ArgumentParser:
             "picked up by --if-changed."
         )
         + "\n\n"
-        + specs,
+        + _specs(),
         epilog="examples:\n"
         "  switchpot regen                             every built-in model, from scratch\n"
         "  switchpot regen unicycle wheeled_pendulum   only these\n"
         "  switchpot regen --if-changed                only what changed since the last build\n"
         "  switchpot regen my_vehicles.rover:build     a model of your own (module:callable)\n"
         "  switchpot --cache-dir /tmp/c regen          into another cache\n\n" + _EXIT_CODES,
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.add_argument(
         "specs",
         nargs="*",
         metavar="SPEC",
-        help=f"models (default: the built-ins, {model_names})",
+        help=f"models (default: the built-ins, {_model_names()})",
     )
     p.add_argument(
         "--if-changed",
@@ -627,9 +632,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_cmd_regen)
 
+
+def _add_codegen(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "codegen",
-        help="write and build a C library of a compiled model",
+        help=line,
         description=_fill(
             "Generate C code of a compiled model's functions with CasADi, compile it "
             "into a shared library (needs a C compiler), load it back and check it against "
@@ -637,23 +644,29 @@ def build_parser() -> argparse.ArgumentParser:
             "model's name with characters other than letters, digits and _ replaced by _."
         )
         + "\n\n"
-        + specs,
+        + _specs(),
         epilog="examples:\n  switchpot codegen unicycle --out build/c\n"
         "  switchpot codegen helicopter --out build/heli\n"
         "  switchpot codegen my_vehicles.rover:build --out build/rover\n\n" + _EXIT_CODES,
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.add_argument(
         "spec",
         metavar="SPEC",
-        help=f"the model: {model_names}, an entry point's name or module:callable",
+        help=f"the model: {_model_names()}, an entry point's name or module:callable",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the .c and .so")
     p.set_defaults(run=_cmd_codegen)
 
+
+def _add_run(sub: argparse._SubParsersAction, line: str) -> None:
+    # the built-ins' names are the kinds' (every kind module, CasADi, imported: for `run` only)
+    from switchpot.kinds import builtins
+    from switchpot.kinds.navigation import default_scenario
+
     p = sub.add_parser(
         "run",
-        help="plan and simulate a scenario, write figures and a certificate",
+        help=line,
         # laid out already (the table of kinds): the raw formatter keeps it as written
         description=_RUN_DESCRIPTION.format(
             builtins=textwrap.fill(
@@ -700,10 +713,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_cmd_run)
 
+
+def _add_nmpc(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "nmpc",
-        help="sinc-collocation NMPC: the wheeled pendulum's plans and receding horizon, and a "
-        "plan for any vehicle",
+        help=line,
         description=_fill(
             "Action iwp: plan the Sec. 6.3 problem (rest to rest, Table 6.1) with IPOPT "
             "on the sinc grid and track the plan (Figs. 6.3-6.6); exit 3 unless IPOPT solved it "
@@ -728,7 +742,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--map scenarios/two_rooms.toml\n"
         "  switchpot nmpc plan --vehicle tricycle --goal 2 1 0 --state-bound beta -0.5 0.5\n\n"
         + _EXIT_CODES,
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.add_argument("action", choices=["iwp", "receding", "plan"], help="iwp, receding or plan")
     p.add_argument(
@@ -760,7 +774,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--vehicle",
         default=None,
         metavar="NAME",
-        help="plan: the vehicle, a registered model name (" + model_names + "; see "
+        help="plan: the vehicle, a registered model name (" + _model_names() + "; see "
         "switchpot models)",
     )
     p.add_argument(
@@ -823,11 +837,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_cmd_nmpc)
 
-    from switchpot.figures import PRODUCERS
+
+def _add_figures(sub: argparse._SubParsersAction, line: str) -> None:
+    from switchpot.figures import PRODUCERS  # the kinds' figure sets: for `figures` only
 
     p = sub.add_parser(
         "figures",
-        help="regenerate every reproduced figure of the dissertation",
+        help=line,
         description=_fill(
             "Run every reproduction of Chs. 3-6 into one folder, with report.json "
             "(each set's summary and time; a set that fails is reported and the others still run). "
@@ -841,15 +857,17 @@ def build_parser() -> argparse.ArgumentParser:
             "exit codes: 0 every set made, 2 bad input (an unknown set: nothing is made), 3 a "
             "set failed (see report.json), 1 internal error."
         ),
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.add_argument("--out", default="figures", metavar="DIR", help="output folder (figures)")
     p.add_argument("--only", nargs="*", metavar="NAME", help="a subset of the figure sets")
     p.set_defaults(run=_cmd_figures)
 
+
+def _add_examples(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "examples",
-        help="list the example scenario files, or copy them for editing",
+        help=line,
         description=_fill(
             "List the example scenario files shipped with switchpot (name, kind, what it "
             "shows); `switchpot run NAME` runs one. With --copy, copy them all into a folder "
@@ -858,7 +876,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         epilog="examples:\n  switchpot examples\n  switchpot examples --copy my_scenarios\n"
         "  switchpot run my_scenarios/two_rooms.toml\n\n" + _EXIT_CODES,
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.add_argument("--copy", default=None, metavar="DIR", help="copy the files into DIR")
     p.add_argument(
@@ -866,9 +884,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_cmd_examples)
 
+
+def _add_demo(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "demo",
-        help="the default job (what `make demo` runs)",
+        help=line,
         description=_fill(
             "Compile the four models (from the cache after the first time), then run "
             "the default maze scenario: the same as `switchpot regen --if-changed` followed by "
@@ -876,16 +896,118 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         epilog="examples:\n  switchpot demo\n  switchpot demo --gif --out out/demo\n\n"
         + _EXIT_CODES,
-        formatter_class=raw,
+        formatter_class=_RAW,
     )
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/maze)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
     p.set_defaults(run=_cmd_demo)
 
+
+def _add_sweep(sub: argparse._SubParsersAction, line: str) -> None:
+    # its one-line help is its own (tests/test_cli.py checks that it is the line below)
     from switchpot.sweep import add_sweep_subcommand
 
     add_sweep_subcommand(sub)
+
+
+#: Every command, in the order of ``switchpot --help``: its one-line help and the function that
+#: adds its parser in full (description, arguments, what it runs). Only the command being run is
+#: added in full (:func:`build_parser`): the others' descriptions need the scenario kinds, the
+#: figure sets or the sweep, which import CasADi, and ``switchpot --help`` must not wait for them.
+_COMMANDS: dict[str, tuple[str, Callable[[argparse._SubParsersAction, str], None]]] = {
+    "models": (
+        "list the vehicle models and their default parameters",
+        _add_models,
+    ),
+    "regen": (
+        "re-derive and recompile models into the cache",
+        _add_regen,
+    ),
+    "codegen": (
+        "write and build a C library of a compiled model",
+        _add_codegen,
+    ),
+    "run": (
+        "plan and simulate a scenario, write figures and a certificate",
+        _add_run,
+    ),
+    "nmpc": (
+        "sinc-collocation NMPC: the wheeled pendulum's plans and receding horizon, and a "
+        "plan for any vehicle",
+        _add_nmpc,
+    ),
+    "figures": (
+        "regenerate every reproduced figure of the dissertation",
+        _add_figures,
+    ),
+    "examples": (
+        "list the example scenario files, or copy them for editing",
+        _add_examples,
+    ),
+    "demo": (
+        "the default job (what `make demo` runs)",
+        _add_demo,
+    ),
+    "sweep": (
+        "run many scenarios or random scenes, tabulate their certificates (resumable)",
+        _add_sweep,
+    ),
+}
+
+
+def build_parser(commands: Collection[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser (exposed for tests and documentation).
+
+    Parameters
+    ----------
+    commands : collection of str, optional
+        The commands whose parsers are built in full; the others get their name and one-line
+        help only (all that ``switchpot --help`` shows of them). Default: every command.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    parser = argparse.ArgumentParser(
+        prog="switchpot",
+        description="Vehicle Lagrangians to certified switched-potential and sinc-NMPC "
+        "controllers.",
+        epilog="Exit codes: 0 ok, 2 bad input (message says what to fix), 3 certificate not met, "
+        "1 internal error.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"switchpot {__version__}")
+    parser.add_argument(
+        "--cache-dir",
+        default=None,
+        help="compiled-model cache (default $SWITCHPOT_CACHE_DIR or ~/.cache/switchpot)",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (line, add) in _COMMANDS.items():
+        if commands is None or name in commands:
+            add(sub, line)
+        else:
+            sub.add_parser(name, help=line)
     return parser
+
+
+def _command_in(argv: Sequence[str]) -> str | None:
+    """The command ``argv`` names (its first word that is one, skipping the value of
+    ``--cache-dir``, also abbreviated or given as ``--cache-dir=DIR``), or ``None`` (none, or
+    ``-h`` / ``--version`` before it: argparse answers those and stops)."""
+    skip = False
+    for word in argv:
+        if skip:
+            skip = False
+        elif word in ("--", "-h") or (
+            len(word) > 2 and ("--help".startswith(word) or "--version".startswith(word))
+        ):
+            return None
+        elif word.startswith("--c") and "--cache-dir".startswith(word):
+            skip = True  # its value follows
+        elif word in _COMMANDS:
+            return word
+    return None
 
 
 def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> int:
@@ -895,7 +1017,10 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
     has been interrupted, further signals are ignored until the report is out, and with
     ``restore_signals`` (for callers in the same process) the handlers are then put back.
     """
-    args = build_parser().parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(commands={_command_in(words)} - {None}).parse_args(words)
+    if not hasattr(args, "run"):  # not the command _command_in found: parse with every one
+        args = build_parser().parse_args(words)
     import matplotlib
 
     matplotlib.use("Agg")  # the CLI only writes files

@@ -294,3 +294,83 @@ def test_every_failed_summary_lists_its_violations(example, old, new, tmp_path):
     certificate = json.loads((tmp_path / "out" / "summary.json").read_text())["certificate"]
     assert certificate["holds"] is False
     assert certificate["violations"] == ["goal"]
+
+
+# -- start-up (issue 17): `switchpot --help` answers without the heavy libraries -----------------
+#: Modules that take 0.1-0.6 s each to import; none is needed to print help or the version.
+HEAVY_MODULES = ("sympy", "casadi", "scipy", "matplotlib")
+
+
+def _modules_after(code: str, cwd: Path) -> list[str]:
+    """The heavy modules a fresh interpreter holds after running ``code`` (with the switchpot
+    this test imports: the checkout's or the installed wheel's)."""
+    import subprocess
+    import sys
+
+    import switchpot
+
+    probe = (
+        code
+        + f"\nimport sys\nprint(sorted(m for m in {HEAVY_MODULES!r} if m in sys.modules))"
+    )
+    environment = {**os.environ, "PYTHONPATH": str(Path(switchpot.__file__).resolve().parents[1])}
+    done = subprocess.run(
+        [sys.executable, "-c", probe],
+        cwd=cwd,
+        env=environment,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    return eval(done.stdout.strip().splitlines()[-1])  # a list literal printed by the probe
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], [], ["-h", "run"]])
+def test_help_and_version_import_neither_sympy_nor_casadi(argv, tmp_path):
+    code = (
+        "from switchpot.cli import main\n"
+        f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass"  # argparse exits after help
+    )
+    assert _modules_after(code, tmp_path) == []
+
+
+def test_importing_the_command_line_and_the_faces_imports_no_heavy_module(tmp_path):
+    code = (
+        "import switchpot.cli\n"
+        "from switchpot import codegen, models\n"
+        "assert 'unicycle' in models.available()\n"
+        "codegen.default_cache_dir()"
+    )
+    assert _modules_after(code, tmp_path) == ["casadi"]  # codegen's functions are CasADi's
+    assert _modules_after("import switchpot.cli\nfrom switchpot import models", tmp_path) == []
+
+
+def test_the_light_parser_prints_the_same_help_as_the_full_one():
+    """`switchpot --help` is printed by a parser with the other commands' details left out: the
+    same text (the sweep's one-line help included, which lives in switchpot.sweep)."""
+    assert build_parser(commands=()).format_help() == build_parser().format_help()
+
+
+@pytest.mark.parametrize(
+    "argv, command",
+    [
+        (["run", "maze"], "run"),
+        (["--cache-dir", "run", "models"], "models"),  # a cache folder named "run"
+        (["--cache", "/tmp/c", "regen", "unicycle"], "regen"),
+        (["--cache-dir=/tmp/c", "sweep", "maze"], "sweep"),
+        (["-h"], None),
+        (["--vers", "run"], None),  # argparse prints the version and stops
+        (["--", "run"], None),
+    ],
+)
+def test_the_command_is_found_before_the_parser_is_built(argv, command):
+    from switchpot.cli import _command_in
+
+    assert _command_in(argv) == command
+
+
+def test_a_command_parsed_with_the_light_parser_runs(tmp_path, capsys):
+    # the global option's value looks like a command: the full parser is built for `examples`
+    assert main(["--cache-dir", str(tmp_path / "run"), "examples"]) == 0
+    assert "two_rooms" in capsys.readouterr().out

@@ -132,7 +132,7 @@ def test_the_command_line_exits_143_after_a_lost_sigterm(monkeypatch, capsys):
         return 0
 
     parser = cli.build_parser()
-    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+    monkeypatch.setattr(cli, "build_parser", lambda commands=None: parser)
     args = parser.parse_args(["examples"])
     monkeypatch.setattr(parser, "parse_args", lambda argv: args)
     monkeypatch.setattr(args, "run", lost_sigterm)

@@ -50,6 +50,7 @@ FLOORS: dict[str, int] = {
     "switchpot.figures": 6,
     "switchpot.sweep": 6,
     "switchpot.cli": 7,
+    "switchpot.__main__": 7,
 }
 
 
