@@ -12,7 +12,11 @@ alpha_hat_m``, and
 
 Maximisations are numerical (:func:`maximise`): the objective is a ``casadi.Function`` of a box
 variable ``z``, evaluated on a grid in one vectorised call (``Function.map``), then refined by
-``scipy.optimize.minimize`` (L-BFGS-B, exact CasADi gradient) from the best grid points.
+``scipy.optimize.minimize`` (L-BFGS-B, exact CasADi gradient) from the best grid points. Each
+result is kept on disk beside the model cache (:mod:`switchpot.codegen.records`), keyed by the
+objective itself (its serialised expression: the model's functions, the potential, the
+parameters and the radius are all in it), the box, the search settings and the library
+versions, so a later run loads the same float instead of searching again (0.1-0.3 s each).
 
 Everything here takes a compiled model and a potential and knows no vehicle. The unicycle's
 control entries of Table 3.1, its ``chi_m`` (Fig. 3.2) and its speed suprema (Table 3.2) are in
@@ -22,9 +26,11 @@ control entries of Table 3.1, its ``chi_m`` (Fig. 3.2) and its speed suprema (Ta
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -140,6 +146,11 @@ class Maximum:
     grid_points: int
 
 
+#: Bump when :func:`maximise` searches differently (grid, refinement): every kept maximum is
+#: then recomputed once.
+MAXIMISE_VERSION = "1"
+
+
 def maximise(
     fn: ca.Function,
     lower: Sequence[float],
@@ -147,6 +158,8 @@ def maximise(
     *,
     grid: int | Sequence[int] = 41,
     starts: int = 4,
+    cache: bool = True,
+    label: Mapping[str, Any] | None = None,
 ) -> Maximum:
     """Maximise a scalar ``fn(z)`` over the box ``lower <= z <= upper``: grid, then refine.
 
@@ -160,6 +173,14 @@ def maximise(
         Points per dimension of the uniform grid (bounds included).
     starts : int, optional
         Number of best grid points from which L-BFGS-B refines.
+    cache : bool, optional
+        Load the result from the disk cache when it was computed before, and keep it there
+        (default True; ``$SWITCHPOT_NO_GAIN_CACHE=1`` turns it off everywhere). The key is the
+        serialised ``fn`` with the box, the settings and the CasADi, SciPy and NumPy versions;
+        a loaded result is the computed one bit for bit.
+    label : mapping, optional
+        What the maximum is (``{"bound": "chi_m", "kind": "A", "R": 0.3, ...}``, JSON-able),
+        written into the record for a person reading the cache and part of its key.
 
     Returns
     -------
@@ -174,6 +195,29 @@ def maximise(
     lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
     d = lo.size
     counts = [int(grid)] * d if np.isscalar(grid) else [int(g) for g in grid]
+    from switchpot.codegen import records
+
+    path = None
+    if cache and records.enabled():
+        key = _maximum_key(fn, lo, hi, counts, int(starts), label)
+        if key is not None:
+            path = records.record_path("maxima", fn.name(), key)
+            kept = records.read_record(
+                path, lambda data: _maximum_from(data, key, lo, hi, counts)
+            )
+            if kept is not None:
+                return kept
+    found = _search(fn, lo, hi, counts, starts)
+    if path is not None:
+        records.write_record(path, _maximum_record(found, key, fn.name(), label))
+    return found
+
+
+def _search(
+    fn: ca.Function, lo: np.ndarray, hi: np.ndarray, counts: list[int], starts: int
+) -> Maximum:
+    """:func:`maximise`'s grid search and L-BFGS-B refinement (no cache)."""
+    d = lo.size
     axes = [np.linspace(a, b, g) for a, b, g in zip(lo, hi, counts, strict=True)]
     Z = np.stack(np.meshgrid(*axes, indexing="ij"), axis=0).reshape(d, -1)
     values = np.asarray(fn.map(Z.shape[1])(Z)).ravel()
@@ -202,6 +246,70 @@ def maximise(
             best_value, best_z = float(-res.fun), np.asarray(res.x, dtype=float)
     best_z.setflags(write=False)
     return Maximum(best_value, best_z, float(values[order[0]]), int(Z.shape[1]))
+
+
+def _maximum_key(
+    fn: ca.Function,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    counts: list[int],
+    starts: int,
+    label: Mapping[str, Any] | None,
+) -> str | None:
+    """The hash of everything :func:`maximise`'s result depends on, or ``None`` for an objective
+    CasADi cannot serialise (an external function): that one is always computed."""
+    import scipy  # the package alone (13 ms), for its version: optimize is imported on a miss
+
+    try:
+        expression = fn.serialize()
+    except RuntimeError:
+        return None
+    digest = hashlib.sha256()
+    for part in (
+        f"maximise {MAXIMISE_VERSION}",
+        f"casadi {ca.__version__} scipy {scipy.__version__} numpy {np.__version__}",
+        expression,
+        # repr: shortest round-trip form, so two boxes differing in the last bit differ here
+        repr((lo.tolist(), hi.tolist(), counts, starts)),
+        json.dumps(label or {}, sort_keys=True),
+    ):
+        digest.update(part.encode())
+        digest.update(b"\0")
+    return digest.hexdigest()[:32]
+
+
+def _maximum_record(
+    found: Maximum, key: str, name: str, label: Mapping[str, Any] | None
+) -> dict[str, Any]:
+    return {
+        "key": key,
+        "objective": name,
+        "label": dict(label or {}),
+        "value": found.value,
+        "argmax": found.argmax.tolist(),
+        "grid_value": found.grid_value,
+        "grid_points": found.grid_points,
+    }
+
+
+def _maximum_from(
+    data: dict[str, Any], key: str, lo: np.ndarray, hi: np.ndarray, counts: list[int]
+) -> Maximum:
+    """A kept maximum, checked against what its key promises (raises ``ValueError``,
+    ``KeyError`` or ``TypeError`` otherwise: the caller then recomputes it)."""
+    if data["key"] != key:
+        raise ValueError(f"its key is {data['key']!r}, not {key!r}")
+    numbers = (data["value"], data["grid_value"], *data["argmax"])
+    if not all(type(v) is float and math.isfinite(v) for v in numbers):  # noqa: E721
+        raise TypeError("value, grid_value and argmax must be finite floats")
+    argmax = np.array(data["argmax"], dtype=float)
+    slack = 1e-9 * (1 + np.maximum(np.abs(lo), np.abs(hi)))  # L-BFGS-B ends on the box
+    if argmax.shape != lo.shape or not np.all((lo - slack <= argmax) & (argmax <= hi + slack)):
+        raise ValueError(f"argmax {data['argmax']} is not a point of the box")
+    if data["grid_points"] != math.prod(counts) or not data["value"] >= data["grid_value"]:
+        raise ValueError("its grid size or grid value does not fit the search")
+    argmax.setflags(write=False)
+    return Maximum(data["value"], argmax, data["grid_value"], int(data["grid_points"]))
 
 
 # -- chi (2.41)-(2.45) -------------------------------------------------------------------------
@@ -281,6 +389,8 @@ def chi_m(
     potential_parameters: ArrayLike = (),
     grid: int | Sequence[int] = 41,
     starts: int = 4,
+    cache: bool = True,
+    label: Mapping[str, Any] | None = None,
 ) -> Maximum:
     """``chi_m`` (2.45): the maximum of ``chi`` over the closed bubble.
 
@@ -300,8 +410,8 @@ def chi_m(
         Box of ``z``, length ``d``.
     potential_parameters : array_like, optional
         Numeric ``theta_p`` (e.g. the bubble's ``R``).
-    grid, starts : optional
-        See :func:`maximise`.
+    grid, starts, cache, label : optional
+        See :func:`maximise` (the result is kept on disk unless ``cache=False``).
 
     Returns
     -------
@@ -312,7 +422,7 @@ def chi_m(
     z = ca.SX.sym("z", parametrisation.size1_in(0))
     theta = ca.DM(np.asarray(potential_parameters, dtype=float).reshape(-1, 1))
     objective = ca.Function("chi_of_z", [z], [chi(parametrisation(z), theta)[0]])
-    return maximise(objective, lower, upper, grid=grid, starts=starts)
+    return maximise(objective, lower, upper, grid=grid, starts=starts, cache=cache, label=label)
 
 
 def kinematic_speed_suprema(

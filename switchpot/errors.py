@@ -17,6 +17,7 @@ __all__ = [
     "ArgumentShapeError",
     "CCompilerError",
     "CacheError",
+    "CacheWarning",
     "CertificateMissingError",
     "ExampleError",
     "FlipCommandError",
@@ -131,6 +132,12 @@ class UnsupportedExpressionError(SwitchpotError):
 
 class CacheError(SwitchpotError):
     """The cache directory cannot be used (not writable, corrupt entry that cannot be replaced)."""
+
+
+class CacheWarning(UserWarning):
+    """A cache entry that was ignored (corrupt, of another shape) or could not be written: the
+    value is computed instead and the run goes on. A warning, not an error: nothing is wrong
+    with the input, only slower."""
 
 
 class ArgumentShapeError(SwitchpotError):

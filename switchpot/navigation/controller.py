@@ -138,7 +138,11 @@ def bubble_chi_m(
     maximised over ``eps in [0, eps_max]``, ``phi, theta in [-pi, pi]`` and every other
     coordinate up to its barrier (:data:`EXTRA_EDGE`), with ``mu`` of the same configurations.
 
-    Cached: each (kind, vehicle, parameters, R) is maximised once per process.
+    Cached: each (kind, vehicle, parameters, R) is maximised once per process, and once per
+    cache folder across processes (:func:`switchpot.bounds.maximise` keeps the result on disk,
+    keyed by the objective, which holds the model, the parameters and ``R``; the record's label
+    names the compiled model's cache key, the kind, ``R`` and the search settings). A run loads
+    the 13 maxima of the maze's adaptive bubbles in milliseconds instead of 2-4 s.
 
     Parameters
     ----------
@@ -167,19 +171,42 @@ def bubble_chi_m(
     extras = len(vehicle.layout.others)
     if grid is None:
         grid = (45, 49, 49) if vehicle.is_unicycle_like else (25, 25, 25)
-    samples = configuration_samples(vehicle, np.linspace(-np.pi, np.pi, 9))
+    grid = tuple(int(g) for g in grid) + (EXTRA_GRID,) * extras
+    mu_value = _chi_mu(vehicle)
+    alpha_hat_m = parameters.alpha_hat_m(kind)
     return chi_m(
         vehicle.model,
         centred_potential(kind, vehicle, parameters.gamma),
         lam=parameters.lam,
-        alpha_hat_m=parameters.alpha_hat_m(kind),
-        mu=mu(vehicle.model, samples),
+        alpha_hat_m=alpha_hat_m,
+        mu=mu_value,
         parametrisation=_parametrisation(vehicle, R),
         lower=(0.0, -np.pi, -np.pi) + (-EXTRA_EDGE,) * extras,
         upper=(eps_max, np.pi, np.pi) + (EXTRA_EDGE,) * extras,
         potential_parameters=[R],
-        grid=tuple(grid) + (EXTRA_GRID,) * extras,
+        grid=grid,
+        # for a person reading the cache (the objective alone already keys it)
+        label={
+            "bound": "chi_m (2.45)",
+            "model": vehicle.model.name,
+            "model_key": vehicle.model.key,
+            "kind": kind,
+            "R": R,
+            "eps_max": eps_max,
+            "grid": list(grid),
+            "lam": parameters.lam,
+            "gamma": parameters.gamma,
+            "alpha_hat_m": alpha_hat_m,
+            "mu": mu_value,
+        },
     )
+
+
+@functools.cache
+def _chi_mu(vehicle: PlanarVehicle) -> float:
+    """``mu`` over the configurations ``chi_m`` is maximised on: the same for every radius and
+    controller, so computed once per vehicle."""
+    return mu(vehicle.model, configuration_samples(vehicle, np.linspace(-np.pi, np.pi, 9)))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
