@@ -19,6 +19,7 @@ from switchpot.codegen.compiled import (
     cache_key,
     clear_cache,
     compile,
+    compile_named,
     default_cache_dir,
     safe_name,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "cache_key",
     "clear_cache",
     "compile",
+    "compile_named",
     "default_cache_dir",
     "export_c",
     "find_compiler",

@@ -26,6 +26,8 @@ from typing import TYPE_CHECKING, Any
 import casadi as ca
 import numpy as np
 
+from switchpot.codegen import records
+from switchpot.codegen.records import default_cache_dir, safe_name
 from switchpot.errors import (
     ArgumentShapeError,
     CacheError,
@@ -109,14 +111,6 @@ class CheckedFunction:
 
     def __repr__(self) -> str:
         return f"CheckedFunction({shown(self.function)})"
-
-
-def default_cache_dir() -> Path:
-    """``$SWITCHPOT_CACHE_DIR`` or ``~/.cache/switchpot``."""
-    env = os.environ.get("SWITCHPOT_CACHE_DIR")
-    if env:
-        return Path(env)
-    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "switchpot"
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -337,14 +331,6 @@ def cache_key(model: VehicleModel) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def safe_name(name: str) -> str:
-    """``name`` with every run of characters other than ``[A-Za-z0-9_]`` replaced by ``_``: a
-    model's name as it appears in the cache's folder names and in C file names. A model from
-    outside the package may be named ``"rover/v2"`` or ``"my rover"``; the built-ins' names
-    are unchanged (their cache entries stay valid)."""
-    return re.sub(r"[^0-9A-Za-z_]+", "_", name).strip("_") or "model"
-
-
 def _entry(cache_dir: Path, model: VehicleModel, key: str) -> Path:
     # the key tells models apart; the name is only there for a person reading the folder
     return cache_dir / f"{safe_name(model.name)}-{key}"
@@ -493,11 +479,120 @@ def compile(  # noqa: A001 - the natural name for this entry point
     return compiled
 
 
+#: Bump when what a recipe covers changes (see :func:`compile_named`).
+RECIPE_VERSION = "1"
+
+
+def compile_named(
+    name: str,
+    /,
+    *,
+    cache: bool = True,
+    cache_dir: str | os.PathLike | None = None,
+    **overrides: float,
+) -> CompiledModel:
+    """``compile(models.get(name, **overrides))``, without building the symbolic model (nor
+    importing sympy, 0.3-0.6 s) when the cache holds it.
+
+    The model cache is keyed by a hash of the symbolic definition, which takes sympy to compute.
+    For a registered model (one of :func:`switchpot.models.available`) a *recipe* record
+    (:mod:`switchpot.codegen.records`, folder ``recipes``) maps what the definition is made
+    from to that key: the model's name, the parameter values, the source of every file of the
+    ``switchpot.models`` package (the model's module, the reduction, the parameter sets), the
+    sympy, CasADi and codegen versions. A run finds its recipe, loads the entry it names
+    (checked as :func:`compile` checks it) and is done; anything else (no recipe, an edited
+    model file, a missing entry, another spec) goes through :func:`compile`, which then writes
+    the recipe. ``SWITCHPOT_NO_RECIPE_CACHE=1`` turns the recipes off.
+
+    Parameters
+    ----------
+    name : str
+        A model spec (:func:`switchpot.models.locate`): recipes serve the registered ones.
+    cache, cache_dir : optional
+        As in :func:`compile`.
+    **overrides : float
+        Physical parameters replacing the model's defaults.
+
+    Returns
+    -------
+    CompiledModel
+        The same functions :func:`compile` returns, ``parameters`` the model's parameter set.
+    """
+    from switchpot import models
+
+    if not cache or name not in models.available() or not records.enabled("recipes"):
+        return compile(models.get(name, **overrides), cache=cache, cache_dir=cache_dir)
+    parameters = models.default_parameters(name).replace(**overrides)
+    directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    path = records.record_path("recipes", name, _recipe(name, parameters), directory)
+    entry = records.read_record(path, lambda data: _recipe_entry(data, name))
+    if entry is not None:
+        key, folder = entry
+        hit = _load(directory / folder, key)
+        if hit is not None:
+            return dataclasses.replace(hit, parameters=parameters)
+    model = models.get(name, **overrides)
+    compiled = compile(model, cache_dir=cache_dir)
+    records.write_record(
+        path,
+        {"name": name, "key": compiled.key, "entry": _entry(directory, model, compiled.key).name},
+    )
+    return compiled
+
+
+def _recipe(name: str, parameters: Any) -> str:
+    """The hash of what the registered model ``name``'s definition is made from (no sympy)."""
+    import hashlib
+
+    import switchpot.models  # the registry face (imported already): its folder holds them all
+
+    folder = Path(switchpot.models.__file__).resolve().parent
+    digest = hashlib.sha256()
+    for part in (
+        f"recipe {RECIPE_VERSION}|{name}|{type(parameters).__qualname__}",
+        repr(sorted(parameters.as_dict().items())),  # repr: every bit of every value
+        f"casadi {ca.__version__}|codegen {CODEGEN_VERSION}|sympy {_sympy_version()}",
+    ):
+        digest.update(part.encode() + b"\0")
+    for source in sorted(folder.rglob("*.py")):
+        digest.update(source.relative_to(folder).as_posix().encode() + b"\0")
+        digest.update(source.read_bytes() + b"\0")
+    return digest.hexdigest()[:32]
+
+
+def _sympy_version() -> str:
+    """sympy's version without importing it (its ``.dist-info`` folder's name)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("sympy")
+    if spec is None or spec.origin is None:
+        return "none"
+    found = sorted(Path(spec.origin).parent.parent.glob("sympy-*.dist-info"))
+    if found:
+        return found[-1].name
+    import importlib.metadata
+
+    return importlib.metadata.version("sympy")
+
+
+def _recipe_entry(data: dict[str, Any], name: str) -> tuple[str, str]:
+    """The key and folder a recipe names, checked (``ValueError`` otherwise)."""
+    key, folder = data["key"], data["entry"]
+    if data["name"] != name or not re.fullmatch(r"[0-9a-f]{24}", key):
+        raise ValueError(f"it names model {data['name']!r} with key {key!r}")
+    if not re.fullmatch(r"[0-9A-Za-z_]+-" + key, folder):  # a folder _entry names, no path
+        raise ValueError(f"its entry {folder!r} is not the folder of key {key!r}")
+    return key, folder
+
+
 def clear_cache(cache_dir: str | os.PathLike | None = None) -> int:
-    """Remove every cache entry; returns how many were removed."""
+    """Remove every cache entry, and the records kept beside them (gain bounds, model recipes:
+    :mod:`switchpot.codegen.records`); returns how many model entries were removed."""
     directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     if not directory.is_dir():
         return 0
+    for kind in records.SWITCHES:
+        shutil.rmtree(directory / kind, ignore_errors=True)
     count = 0
     for child in directory.iterdir():
         if child.is_dir() and (child / "meta.json").exists():

@@ -1,9 +1,10 @@
-"""Small computed results kept on disk beside the model cache: JSON records keyed by a hash.
+"""The cache folder (:func:`default_cache_dir`), and the small computed results kept in it
+beside the models: JSON records keyed by a hash.
 
 The model cache (:mod:`switchpot.codegen.compiled`) keeps compiled functions; what is computed
 *from* them and costs seconds, such as the gain bounds' maximisations
 (:func:`switchpot.bounds.maximise`: ``chi_m`` for every bubble radius), is kept here, in one
-folder per kind of record under :func:`~switchpot.codegen.compiled.default_cache_dir`
+folder per kind of record under :func:`default_cache_dir`
 (``$SWITCHPOT_CACHE_DIR``, which ``switchpot --cache-dir`` sets). A record is one JSON file
 named by its kind, a readable name and its key.
 
@@ -15,13 +16,16 @@ The rules, so that a cache can only make a run faster, never wrong nor failed:
   shape, another key) is ignored with a :class:`~switchpot.errors.CacheWarning` and the value
   recomputed (and the record rewritten);
 - a folder that cannot be written costs a warning (once per folder and process), not the run;
-- ``SWITCHPOT_NO_GAIN_CACHE=1`` turns the records off (benchmarks measure the cold setup so).
+- ``SWITCHPOT_NO_GAIN_CACHE=1`` turns the gain bounds' records off (benchmarks measure the
+  cold setup so), ``SWITCHPOT_NO_RECIPE_CACHE=1`` the model recipes
+  (:func:`~switchpot.codegen.compiled.compile_named`).
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 import warnings
 from collections.abc import Callable
@@ -30,10 +34,23 @@ from typing import Any, TypeVar
 
 from switchpot.errors import CacheWarning
 
-__all__ = ["DISABLE_VARIABLE", "enabled", "read_record", "record_path", "write_record"]
+__all__ = [
+    "DISABLE_VARIABLE",
+    "SWITCHES",
+    "default_cache_dir",
+    "enabled",
+    "read_record",
+    "record_path",
+    "safe_name",
+    "write_record",
+]
 
-#: The environment variable that turns the records off when set to anything but "" or "0".
+#: The environment variable that turns the gain bounds' records off when set to anything but
+#: "" or "0" (``SWITCHPOT_NO_GAIN_CACHE=1``).
 DISABLE_VARIABLE = "SWITCHPOT_NO_GAIN_CACHE"
+
+#: Kind of record (its folder) -> the variable that turns it off.
+SWITCHES = {"maxima": DISABLE_VARIABLE, "recipes": "SWITCHPOT_NO_RECIPE_CACHE"}
 
 T = TypeVar("T")
 
@@ -42,9 +59,26 @@ T = TypeVar("T")
 _warned: set[Path] = set()
 
 
-def enabled() -> bool:
-    """Whether records are read and written (``$SWITCHPOT_NO_GAIN_CACHE`` unset, "" or "0")."""
-    return os.environ.get(DISABLE_VARIABLE, "") in ("", "0")
+def default_cache_dir() -> Path:
+    """``$SWITCHPOT_CACHE_DIR`` or ``~/.cache/switchpot``."""
+    env = os.environ.get("SWITCHPOT_CACHE_DIR")
+    if env:
+        return Path(env)
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "switchpot"
+
+
+def safe_name(name: str) -> str:
+    """``name`` with every run of characters other than ``[A-Za-z0-9_]`` replaced by ``_``: a
+    model's name as it appears in the cache's folder names and in C file names. A model from
+    outside the package may be named ``"rover/v2"`` or ``"my rover"``; the built-ins' names
+    are unchanged (their cache entries stay valid)."""
+    return re.sub(r"[^0-9A-Za-z_]+", "_", name).strip("_") or "model"
+
+
+def enabled(kind: str = "maxima") -> bool:
+    """Whether records of ``kind`` are read and written: its variable (:data:`SWITCHES`,
+    ``$SWITCHPOT_NO_GAIN_CACHE`` for the gain bounds) unset, "" or "0"."""
+    return os.environ.get(SWITCHES[kind], "") in ("", "0")
 
 
 def record_path(kind: str, name: str, key: str, cache_dir: str | os.PathLike | None = None) -> Path:
@@ -60,14 +94,12 @@ def record_path(kind: str, name: str, key: str, cache_dir: str | os.PathLike | N
     key : str
         The hash that identifies the record.
     cache_dir : path, optional
-        Default :func:`~switchpot.codegen.compiled.default_cache_dir`.
+        Default :func:`default_cache_dir`.
 
     Returns
     -------
     pathlib.Path
     """
-    from switchpot.codegen.compiled import default_cache_dir, safe_name
-
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     readable = "_".join(safe_name(part) for part in name.split("."))
     return folder / kind / f"{readable}-{key}.json"

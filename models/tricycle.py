@@ -24,12 +24,13 @@ and the certified torque bound (2.46) of any potential law becomes useless.
 from __future__ import annotations
 
 import dataclasses
-
-import sympy as sp
+from typing import TYPE_CHECKING
 
 from switchpot.fields import field
-from switchpot.models.core import NonholonomicModel, reduce_lagrangian
 from switchpot.models.parameters import PhysicalParameters
+
+if TYPE_CHECKING:
+    from switchpot.models.core import NonholonomicModel
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,6 +88,12 @@ def build(parameters: TricycleParameters = TRICYCLE_DEFAULT) -> NonholonomicMode
     NonholonomicModel
         State ``x = [x, y, theta, beta, v, betadot]``, input ``[tau_s, tau_m]`` [N m].
     """
+    # sympy here, not at import: the parameter set is read by the scenario files and the
+    # navigation without deriving anything (a cached model needs no symbols)
+    import sympy as sp
+
+    from switchpot.models.core import reduce_lagrangian
+
     x, y, th, be = sp.symbols("x y theta beta", real=True)
     xd, yd, thd, bed = sp.symbols("x_dot y_dot theta_dot beta_dot", real=True)
     v, betadot = sp.symbols("v betadot", real=True)

@@ -9,12 +9,13 @@ does for the tricycle (2.20): ``rw dphi_r = cos th dx + sin th dy + bw dth`` and
 from __future__ import annotations
 
 import dataclasses
-
-import sympy as sp
+from typing import TYPE_CHECKING
 
 from switchpot.fields import field
-from switchpot.models.core import NonholonomicModel, reduce_lagrangian
 from switchpot.models.parameters import PhysicalParameters
+
+if TYPE_CHECKING:
+    from switchpot.models.core import NonholonomicModel
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,6 +52,12 @@ def build(parameters: UnicycleParameters = UNICYCLE_TABLE_3_1) -> NonholonomicMo
     NonholonomicModel
         State ``x = [xc, yc, theta, v, thetadot]``, input ``[tau_r, tau_l]`` [N m].
     """
+    # sympy here, not at import: the parameter set is read by the scenario files and the
+    # navigation without deriving anything (a cached model needs no symbols)
+    import sympy as sp
+
+    from switchpot.models.core import reduce_lagrangian
+
     xc, yc, th = sp.symbols("xc yc theta", real=True)
     xd, yd, thd = sp.symbols("xc_dot yc_dot theta_dot", real=True)
     v, w = sp.symbols("v thetadot", real=True)

@@ -113,7 +113,13 @@ def test_global_cache_dir_reaches_run_and_is_restored(tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     arguments = ["--cache-dir", str(cache), "run", "two_rooms", "--no-progress"]
     assert main([*arguments, "--out", str(tmp_path / "out")]) == 0
-    assert [p.name.split("-")[0] for p in cache.iterdir()] == ["unicycle"]
+    entries = [p.name.split("-")[0] for p in cache.iterdir() if (p / "meta.json").exists()]
+    assert entries == ["unicycle"]
+    # the gain bounds and the model's recipe are kept beside it, not in the user's cache
+    assert {p.name for p in cache.iterdir() if not (p / "meta.json").exists()} == {
+        "maxima",
+        "recipes",
+    }
     assert not (tmp_path / "users_cache").exists()
     assert os.environ["SWITCHPOT_CACHE_DIR"] == str(tmp_path / "users_cache")
 
@@ -152,6 +158,7 @@ def test_a_bad_output_folder_is_refused_before_any_work(command, tmp_path, capsy
 
     # every command's work goes through compiling a model; none may start
     monkeypatch.setattr("switchpot.codegen.compile", no_work)
+    monkeypatch.setattr("switchpot.codegen.compile_named", no_work)
     for label, (folder, message) in _bad_output_folders(tmp_path).items():
         option = [str(folder)] if command[-1] == "--copy" else ["--out", str(folder)]
         assert main([*command, *option]) == 2, label

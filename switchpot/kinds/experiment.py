@@ -146,10 +146,10 @@ def read(source: str, data: dict, name: str) -> ExperimentScenario:
 def _run(
     scenario: ExperimentScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
-    from switchpot import codegen, models
+    from switchpot import codegen
     from switchpot.vehicles.unicycle.jobs import run_experiment_problem
 
-    model = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
+    model = codegen.compile_named("unicycle", **scenario.vehicle.as_dict())
     return run_experiment_problem(
         scenario.name,
         scenario.known,

@@ -90,7 +90,7 @@ def read(source: str, data: dict, name: str) -> HelicopterScenario:
 def _run(
     scenario: HelicopterScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
-    from switchpot import codegen, models
+    from switchpot import codegen
     from switchpot.vehicles.helicopter.jobs import run_heli_path
 
     return run_heli_path(
@@ -102,7 +102,7 @@ def _run(
         sampled=scenario.sampled if sampled is None else sampled,
         settings=scenario.settings,
         params=scenario.control,
-        compiled=codegen.compile(models.get("helicopter", **scenario.vehicle.as_dict())),
+        compiled=codegen.compile_named("helicopter", **scenario.vehicle.as_dict()),
         gif=gif,
         source=scenario.source,
     )
@@ -132,10 +132,10 @@ def _figures(name: str, sampled: bool):
 
 def _trim(out: Path) -> dict[str, Any]:
     """Table 5.1: the hover trim."""
-    from switchpot import codegen, models
+    from switchpot import codegen
     from switchpot.vehicles.helicopter import hover_trim
 
-    trim = hover_trim(codegen.compile(models.get("helicopter")))
+    trim = hover_trim(codegen.compile_named("helicopter"))
     return {
         "Tm": trim.Tm,
         "Tt": trim.Tt,

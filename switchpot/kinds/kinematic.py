@@ -85,7 +85,7 @@ def read(source: str, data: dict, name: str) -> KinematicScenario:
 def _run(
     scenario: KinematicScenario, out: Path, *, gif: bool, progress: bool, sampled: bool | None
 ) -> dict[str, Any]:
-    from switchpot import codegen, models
+    from switchpot import codegen
     from switchpot.vehicles.unicycle.jobs import run_kinematic_problem
 
     return run_kinematic_problem(
@@ -97,7 +97,7 @@ def _run(
         parameters=scenario.control,
         settings=scenario.settings,
         limits=scenario.limits,
-        model=codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict())),
+        model=codegen.compile_named("unicycle", **scenario.vehicle.as_dict()),
         source=scenario.source,
     )
 

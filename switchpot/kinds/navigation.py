@@ -142,14 +142,15 @@ def navigator_for(scenario: Scenario) -> Navigator:
     from switchpot import codegen
 
     if scenario.model == "unicycle" and scenario.layout == VehicleLayout():
-        compiled = codegen.compile(models.get("unicycle", **scenario.vehicle.as_dict()))
+        compiled = codegen.compile_named("unicycle", **scenario.vehicle.as_dict())
         return UnicycleNavigator(compiled, scenario.scene, scenario.control, scenario.settings)
     overrides = (
         scenario.vehicle.as_dict()
         if hasattr(scenario.vehicle, "as_dict")
         else dict(scenario.vehicle or {})
     )
-    compiled = codegen.compile(models.locate(scenario.model).build(**overrides))
+    # a registered model from the cache without sympy; another spec built, then compiled
+    compiled = codegen.compile_named(scenario.model, **overrides)
     vehicle = scenario.layout.vehicle(compiled, **scenario.profile.layout)
     return Navigator(vehicle, scenario.scene, scenario.control, scenario.settings)
 

@@ -135,9 +135,10 @@ class Navigator:
         return bubbles.step_limit(self.parameters, R)
 
     def prepare(self) -> None:
-        """Compile both closed loops and compute ``chi_m`` for the run and last bubbles (about
-        0.5 s; done once, before a run is timed; an adaptive navigator adds about 0.4 s per
-        extra bubble radius)."""
+        """Compile both closed loops and compute ``chi_m`` for the run and last bubbles (done
+        once, before a run is timed; the first time about 0.5 s, and an adaptive navigator
+        adds about 0.4 s per extra bubble radius; later runs load every ``chi_m`` from the
+        cache: :func:`switchpot.bounds.maximise`)."""
         for kind in ("A", "B"):
             self.loop(kind)
         needed = [

@@ -140,7 +140,7 @@ class NavigationSettings:
         le=MAX_BUBBLE_LEVELS,
         doc="Number of free radii of an adaptive bubble, equally spaced from "
         "``bubble_min_fraction R`` to ``R`` (so ``chi_m`` is computed for a few radii only: "
-        "about 0.4 s per extra radius, once per navigator).",
+        "about 0.4 s per extra radius, the first time: later runs load them from the cache).",
         why="each level costs one chi_m maximisation per controller",
     )
     bubble_preference: float = field(

@@ -63,9 +63,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
     if args.dask is None:
         # an unusable model cache fails here with exit 2, not in every worker as a crash row
-        from switchpot import codegen, models
+        from switchpot import codegen
 
-        codegen.compile(models.get(args.vehicle or "unicycle"))
+        codegen.compile_named(args.vehicle or "unicycle")
     if args.dask is not None and args.workers is not None:
         print(
             "switchpot sweep: --workers is ignored with --dask (the cluster's workers run the "

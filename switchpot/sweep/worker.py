@@ -74,8 +74,8 @@ _NAVIGATOR_CACHE_SIZE = 8
 
 @functools.lru_cache(maxsize=_NAVIGATOR_CACHE_SIZE)
 def _compiled_unicycle(vehicle: Any) -> Any:
-    from switchpot import codegen, models
-    return codegen.compile(models.get("unicycle", **vehicle.as_dict()))
+    from switchpot import codegen
+    return codegen.compile_named("unicycle", **vehicle.as_dict())
 
 
 def _prepared_navigator(scenario: Scenario) -> UnicycleNavigator:

@@ -58,10 +58,12 @@ def default_unicycle() -> CompiledModel:
     Returns
     -------
     CompiledModel
-        ``switchpot.codegen.compile(switchpot.models.get("unicycle"))``.
+        ``switchpot.codegen.compile(switchpot.models.get("unicycle"))`` (from the cache
+        without sympy when it holds it: :func:`switchpot.codegen.compile_named`).
     """
-    from switchpot import codegen, models
-    return codegen.compile(models.get("unicycle"))
+    from switchpot import codegen
+
+    return codegen.compile_named("unicycle")
 
 
 # -- Fig. 3.2, Table 3.2 ----------------------------------------------------------------------
