@@ -6,7 +6,8 @@ times from a folder outside the repository:
 
 - ``switchpot --version`` against ``python -c pass`` in the same environment (the baseline:
   the interpreter's own start-up), and ``import switchpot`` (the namespace alone) against
-  importing the CLI module, which loads CasADi and sympy through ``switchpot.codegen``;
+  importing the CLI module (which, since issue 17, loads neither CasADi nor sympy:
+  ``benchmarks/bench_startup.py`` times the start-up against the revision before);
 - the wheel's size and file count, the sdist's size.
 
 Run: ``python -m benchmarks.bench_package``.
