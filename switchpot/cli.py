@@ -980,7 +980,8 @@ def build_parser(commands: Collection[str] | None = None) -> argparse.ArgumentPa
     parser.add_argument(
         "--cache-dir",
         default=None,
-        help="compiled-model cache (default $SWITCHPOT_CACHE_DIR or ~/.cache/switchpot)",
+        help="cache of compiled models and gain bounds (default $SWITCHPOT_CACHE_DIR or "
+        "~/.cache/switchpot)",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (line, add) in _COMMANDS.items():
