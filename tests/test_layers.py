@@ -51,6 +51,7 @@ FLOORS: dict[str, int] = {
     "switchpot.reproduction": 6,
     "switchpot.sweep": 6,
     "switchpot.cli": 7,
+    "switchpot.__main__": 7,
 }
 
 
