@@ -561,12 +561,12 @@ def compile_named(
     The model cache is keyed by a hash of the symbolic definition, which takes sympy to compute.
     For a registered model (one of :func:`switchpot.models.available`) a *recipe* record
     (:mod:`switchpot.codegen.records`, folder ``recipes``) maps what the definition is made
-    from to that key: the model's name, the parameter values, the source of every file of the
-    ``switchpot.models`` package (the model's module, the reduction, the parameter sets), the
-    sympy, CasADi and codegen versions. A run finds its recipe, loads the entry it names
-    (checked as :func:`compile` checks it) and is done; anything else (no recipe, an edited
-    model file, a missing entry, another spec) goes through :func:`compile`, which then writes
-    the recipe. ``SWITCHPOT_NO_RECIPE_CACHE=1`` turns the recipes off.
+    from to that key: the model's name, the parameter values, :func:`derivation_code_hash` (the
+    source of ``switchpot.models`` and ``switchpot.codegen`` and the switchpot version, as the
+    model cache's key), the sympy, CasADi and codegen versions. A run finds its recipe, loads
+    the entry it names (checked as :func:`compile` checks it) and is done; anything else (no
+    recipe, an edited model file, a missing entry, another spec) goes through :func:`compile`,
+    which then writes the recipe. ``SWITCHPOT_NO_RECIPE_CACHE=1`` turns the recipes off.
 
     Parameters
     ----------
@@ -608,19 +608,15 @@ def _recipe(name: str, parameters: Any) -> str:
     """The hash of what the registered model ``name``'s definition is made from (no sympy)."""
     import hashlib
 
-    import switchpot.models  # the registry face (imported already): its folder holds them all
-
-    folder = Path(switchpot.models.__file__).resolve().parent
     digest = hashlib.sha256()
     for part in (
         f"recipe {RECIPE_VERSION}|{name}|{type(parameters).__qualname__}",
         repr(sorted(parameters.as_dict().items())),  # repr: every bit of every value
         f"casadi {ca.__version__}|codegen {CODEGEN_VERSION}|sympy {_sympy_version()}",
+        # the code the model cache's key hashes too (models, codegen, the switchpot version)
+        derivation_code_hash(),
     ):
         digest.update(part.encode() + b"\0")
-    for source in sorted(folder.rglob("*.py")):
-        digest.update(source.relative_to(folder).as_posix().encode() + b"\0")
-        digest.update(source.read_bytes() + b"\0")
     return digest.hexdigest()[:32]
 
 

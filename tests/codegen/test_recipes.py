@@ -62,16 +62,35 @@ def test_other_parameters_have_their_own_recipe(tmp_path, builds):
     assert len(builds) == 2
 
 
-def test_an_edited_model_file_changes_the_recipe(tmp_path, monkeypatch):
-    import switchpot.models as face
+def test_an_edited_model_or_codegen_file_changes_the_recipe(tmp_path):
+    """The recipe hashes the code the model cache's key hashes (``derivation_code_hash``): in
+    other processes, an unchanged copy of the package gives this process's recipe, a copy with
+    one comment added to ``models/unicycle.py`` or to ``codegen/translate.py`` another one."""
+    import os
+    import subprocess
+    import sys
 
-    before = compiled_module._recipe("unicycle", models.default_parameters("unicycle"))
-    copy = tmp_path / "models"
-    shutil.copytree(Path(face.__file__).parent, copy)
-    (copy / "unicycle.py").write_text((copy / "unicycle.py").read_text() + "\n# edited\n")
-    monkeypatch.setattr(face, "__file__", str(copy / "__init__.py"))
-    after = compiled_module._recipe("unicycle", models.default_parameters("unicycle"))
-    assert after != before
+    from tests.codegen.test_compile import _package_copy
+
+    script = (
+        "from switchpot import models; from switchpot.codegen import compiled; "
+        "print(compiled._recipe('unicycle', models.default_parameters('unicycle')))"
+    )
+    here = compiled_module._recipe("unicycle", models.default_parameters("unicycle"))
+
+    def recipe(name: str, edit: str | None) -> str:
+        site = _package_copy(tmp_path / name)
+        if edit is not None:
+            target = site / "switchpot" / edit
+            target.write_text(target.read_text() + "\n# edited\n")
+        env = {**os.environ, "PYTHONPATH": str(site)}
+        out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                             env=env, check=True, cwd=tmp_path)
+        return out.stdout.strip()
+
+    assert recipe("same", None) == here
+    assert recipe("model", "models/unicycle.py") != here
+    assert recipe("codegen", "codegen/translate.py") != here
 
 
 @pytest.mark.parametrize(
