@@ -11,7 +11,7 @@ WHEEL  := $(VENV)/.wheel-installed
 PACKAGE_FILES := $(shell find models codegen switchpot nmpc scenarios -type f \
                    -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install dist dev demo test lint bench regen figures clean
+.PHONY: install dist dev demo test lint bench regen figures notebooks clean
 
 # the dependencies and the development tools (switchpot itself: $(WHEEL))
 $(STAMP): pyproject.toml setup.py
@@ -58,6 +58,11 @@ regen: $(WHEEL)
 
 figures: $(WHEEL)
 	$(BIN)/switchpot figures --out figures
+
+# executes each notebook's source (notebooks/NN_name.py, jupytext) with the installed wheel and
+# stores its outputs in the paired notebooks/NN_name.ipynb (NB=05 for one of them)
+notebooks: $(WHEEL)
+	$(BIN)/python -m tests.test_notebooks $(NB)
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache out figures

@@ -1,0 +1,109 @@
+# ---
+# jupyter:
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 02 · Switched bounded potentials for the unicycle
+#
+# Controllers A and B of Ch. 3 as bounded potentials in a bubble, the torque bound `chi_m` of Fig.
+# 3.2, and the switching navigation of Alg. 3.5.1 through the default maze with a certificate of
+# every bound.
+
+# %%
+# %matplotlib inline
+import casadi as ca
+import matplotlib.pyplot as plt
+import numpy as np
+
+from switchpot.potentials import analytical_switch
+from switchpot.vehicles.unicycle import plots
+from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1 as P
+from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
+
+# %% [markdown]
+# ## The potentials
+# `U_Sigma = h_lam(U_inf)` with `h_lam(x) = x/(lam + x)` stays below 1 inside the bubble and tends
+# to 1 at its rim; shown at heading `theta = 0`.
+
+# %%
+q, R = ca.SX.sym('q', 3), ca.SX.sym('R')
+fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), subplot_kw={'projection': '3d'})
+r = np.linspace(0, 0.98, 40)[:, None] * P.R
+phi = np.linspace(-np.pi, np.pi, 60)[None, :]
+X, Y = r * np.cos(phi), r * np.sin(phi)
+for ax, (name, build) in zip(axes, [('A', potential_a), ('B', potential_b)], strict=True):
+    U = ca.Function('U', [q, R], [analytical_switch(build(q, R, P.gamma), P.lam)])
+    pts = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    Z = np.array(U.map(X.size)(pts, P.R)).reshape(X.shape)
+    assert (Z < 1).all() and Z.min() >= 0
+    ax.plot_surface(X, Y, Z, cmap='viridis')
+    ax.set_title(f'controller {name}: U_Sigma at theta = 0')
+
+# %% [markdown]
+# ## Fig. 3.2: the torque bound `chi_m`
+# The dissertation reports 30.74 (A) and 24.80 (B); in the last bubble of radius `(1 + delta) Ri`,
+# 82.04.
+
+# %%
+fig_a = plots.plot_chi('A')
+fig_b = plots.plot_chi('B')
+from switchpot.vehicles.unicycle.gains import unicycle_chi_m
+
+values = {'A': unicycle_chi_m('A').value, 'B': unicycle_chi_m('B').value,
+          'B last': unicycle_chi_m('B', R=P.R_last).value}
+print({k: round(v, 4) for k, v in values.items()})
+assert abs(values['B'] - 24.80) < 0.05 and abs(values['B last'] - 82.04) < 0.05
+
+# %% [markdown]
+# ## Navigating the default maze (Alg. 3.5.1)
+# The robot lives in a bubble of radius `Ro = 2 Ri`, switched every 0.15 s when the next one is
+# dynamically feasible; the closed loop between decisions is one compiled CasADi call.
+
+# %%
+from switchpot.kinds.navigation import navigate
+from switchpot.scenario import default_scenario
+
+scenario = default_scenario()
+result = navigate(scenario)
+print(f'real-time factor: {result.real_time_factor:.0f}')
+result.certificate.as_dict()
+
+# %%
+assert result.certificate.holds
+plots.plot_navigation_map(scenario.scene, result)
+plots.plot_limits(result);
+
+# %% [markdown]
+# ## Several robots under localisation noise (Sec. 3.6)
+# Three robots whose routes cross see each other only through their range sensors; with 1 cm / 1 deg
+# of noise on the measured pose that reactive avoidance can let two of them touch (the certificate
+# says so). With `reserve_bubbles=True` they share their active bubbles and switch only to bubbles
+# that stay `reservation_margin` off the others': each stays in its own, so no contact is possible.
+
+# %%
+import math
+
+from switchpot import codegen, models
+from switchpot.vehicles.unicycle import experiment_plots
+from switchpot.vehicles.unicycle.experiment import (
+    Experiment,
+    ExperimentSettings,
+    Faults,
+    multi_robot_problem,
+)
+
+unicycle = codegen.compile(models.get('unicycle'))
+known, tasks = multi_robot_problem()
+noise = Faults(position_noise=0.01, heading_noise=math.radians(1.0), seed=3)
+runs = {}
+for reserve in (False, True):
+    settings = ExperimentSettings(t_max=120.0, faults=noise, reserve_bubbles=reserve)
+    runs[reserve] = Experiment(unicycle, known, settings=settings).run(tasks)
+    print(f'reserve_bubbles={reserve}: closest approach '
+          f'{100 * runs[reserve].min_robot_distance():.1f} cm (contact below {200 * P.Ri:.1f} cm)')
+assert runs[True].min_robot_distance() > 2 * P.Ri
+experiment_plots.plot_robot_separation(runs[True]);
