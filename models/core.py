@@ -139,9 +139,10 @@ class NonholonomicModel(VehicleModel):
 
     Build it with :func:`reduce_lagrangian`. Derived quantities are lazy ``functools``
     cached properties: each is computed once, on first access.
+    The attributes below are those it adds to :class:`VehicleModel`'s.
 
-    Attributes (beyond :class:`VehicleModel`)
-    -----------------------------------------
+    Attributes
+    ----------
     coordinates : tuple of sympy.Symbol
         Configuration ``q``, shape ``(n,)``.
     velocities : tuple of sympy.Symbol

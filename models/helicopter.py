@@ -116,9 +116,10 @@ class HelicopterModel(VehicleModel):
 
     Build it with :func:`build`. The expressions are built on first use and cached (they are
     explicit, so this costs milliseconds).
+    The attributes below are those it adds to :class:`VehicleModel`'s.
 
-    Attributes (beyond :class:`VehicleModel`)
-    -----------------------------------------
+    Attributes
+    ----------
     direction : tuple of sympy.Symbol
         ``(G1, G2, G3)``: a free thrust direction, the argument of the ``*_G`` functions the
         attitude controller uses when it parametrises ``|G| = 1`` itself.

@@ -5,4 +5,6 @@ import sys
 
 from switchpot.sweep.cli import main
 
-sys.exit(main())
+# guarded, so that importing the module (as the docs' API discovery does) runs nothing
+if __name__ == "__main__":
+    sys.exit(main())

@@ -13,7 +13,7 @@ One module per role, each importing only those listed before it:
   decision, and their results :class:`AttitudeRun`, :class:`HeliRun`;
 * :mod:`.flight` -- paths (Alg. 1.2.1 shrunk and densified, Sec. 5.4.1), :func:`fly_bubble`,
   :func:`fly_path`, the ``heli-path`` problem and :class:`HeliPathSettings`;
-* :mod:`.certificate` -- what a flight shows, as a JSON-able dict.
+* :func:`certificate` (its own module) -- what a flight shows, as a JSON-able dict.
 
 Above them, and not imported here: :mod:`.plots` (figures, matplotlib) and :mod:`.jobs` (the
 built-in scenarios ``heli-bubble``, ``heli-path`` and files of kind ``helicopter``, which write

@@ -10,13 +10,14 @@ Modules
   coordinates, with gradients finite at the bubble centre;
 * :mod:`.control` - controllers A and B (:class:`UnicycleController`) on the general law of
   :mod:`switchpot.control`, and the kinematic law (3.26) with potential A or B;
-* :mod:`.settings` - :class:`NavigationSettings`;
-* :mod:`.bubbles` - ``FindFreeBubble`` (fixed and adaptive sizes), the adaptive bubble radii and
-  the gain ``CheckDynamicFeasibility`` certifies, as functions;
-* :mod:`.planning` - the plan (Alg. 1.2.1) for the robot's bubbles, :class:`NavigationError`;
+* :mod:`~switchpot.navigation.settings` - :class:`NavigationSettings`;
+* :mod:`~switchpot.navigation.bubbles` - ``FindFreeBubble`` (fixed and adaptive sizes), the
+  adaptive bubble radii and the gain ``CheckDynamicFeasibility`` certifies, as functions;
+* :mod:`~switchpot.navigation.planning` - the plan (Alg. 1.2.1) for the robot's bubbles,
+  :class:`NavigationError`;
 * :mod:`.navigation` - :class:`UnicycleNavigator`, the switching loop;
-* :mod:`.certificate`, :mod:`.results` - :class:`Certificate`, :class:`NavigationResult` and its
-  :class:`Segment`\\ s;
+* :mod:`~switchpot.navigation.certificate`, :mod:`~switchpot.navigation.results` -
+  :class:`Certificate`, :class:`NavigationResult` and its :class:`Segment`\\ s;
 * :mod:`.kinematic` - the kinematic unicycle switched on geometric feasibility (end of
   Sec. 3.5.1);
 * :mod:`.experiment` - the Sec. 3.6 experiment loop (range sensors, the physical robot, faults,

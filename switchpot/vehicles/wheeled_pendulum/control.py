@@ -1,12 +1,12 @@
 """The wheeled pendulum's control laws as CasADi functions (Secs. 4.4-4.6, SPEC 5).
 
-The compiled model (:func:`compiled_pendulum`) and its pitch zero, ``f_ss`` and its inverse
-(scipy for one value; an unrolled safeguarded Newton iteration inside compiled loops), the
-velocity and position laws of the augmented state ``xa = [x (7), alpha_r]`` (its indices are
-defined here) and the plant and augmented dynamics that close the loop. Everything here builds
-symbolic functions once; the loops that run them and the decisions between their calls are
-:mod:`.simulation`. The design choices are those of the package docstring
-(:mod:`switchpot.vehicles.wheeled_pendulum`).
+The compiled model (:func:`compiled_pendulum`) and its pitch zero, ``f_ss`` and its inverse (scipy
+for one value; an unrolled safeguarded Newton iteration inside compiled loops), the velocity and
+position laws of the augmented state ``xa = [x (7), alpha_r]`` (its indices are defined here) and
+the plant and augmented dynamics that close the loop. Everything here builds symbolic functions
+once; the loops that run them and the decisions between their calls are
+:mod:`~switchpot.vehicles.wheeled_pendulum.simulation`. The design choices are those of the package
+docstring (:mod:`switchpot.vehicles.wheeled_pendulum`).
 """
 
 from __future__ import annotations

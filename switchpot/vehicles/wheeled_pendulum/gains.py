@@ -1,12 +1,12 @@
 """Gains of the wheeled pendulum's controllers and the bounds that certify them (SPEC 5).
 
 The dataclasses of the lower level (4.49)/(4.78), the velocity controller (4.49)-(4.53) and the
-position controller (4.61)-(4.78), :data:`BUBBLE_GAINS` for crossing bubble chains, the
-certified interval of ``kSigma`` (:func:`k_sigma_interval`, design choice 3 of the package
-docstring, :mod:`switchpot.vehicles.wheeled_pendulum`) and the checks every controller starts
-with: the pitch limit and the height of the centre of mass. Apart from :mod:`.control` because
-these are plain numbers and their bounds: nothing here builds a CasADi expression, and the
-scenario files read these dataclasses.
+position controller (4.61)-(4.78), :data:`BUBBLE_GAINS` for crossing bubble chains, the certified
+interval of ``kSigma`` (:func:`k_sigma_interval`, design choice 3 of the package docstring,
+:mod:`switchpot.vehicles.wheeled_pendulum`) and the checks every controller starts with: the pitch
+limit and the height of the centre of mass. Apart from
+:mod:`~switchpot.vehicles.wheeled_pendulum.control` because these are plain numbers and their
+bounds: nothing here builds a CasADi expression, and the scenario files read these dataclasses.
 """
 
 from __future__ import annotations

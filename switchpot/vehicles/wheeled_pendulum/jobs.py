@@ -19,9 +19,10 @@ per second of the compiled loop, construction excluded).
 ``iwp-maze`` is one instance of :func:`run_crossing` (plan a map, cross it along bubbles, certify,
 write figures and ``summary.json``), which also runs the ``kind = "wheeled_pendulum"`` scenario
 files (:mod:`switchpot.scenario`) with their own map and :class:`CrossingSettings`
-(:mod:`.navigation`, with :data:`MAZE_ROBOT_RADIUS`). Apart from the controllers because here
-runs are drawn (:mod:`.plots`) and files written: no controller module imports this one (the
-CLI, :mod:`switchpot.runner` and :mod:`switchpot.figures` do).
+(:mod:`~switchpot.vehicles.wheeled_pendulum.navigation`, with :data:`MAZE_ROBOT_RADIUS`). Apart from
+the controllers because here runs are drawn (:mod:`~switchpot.vehicles.wheeled_pendulum.plots`) and
+files written: no controller module imports this one (the CLI, :mod:`switchpot.runner` and
+:mod:`switchpot.figures` do).
 """
 
 from __future__ import annotations

@@ -2,11 +2,11 @@
 docstring, :mod:`switchpot.vehicles.wheeled_pendulum`).
 
 :func:`centred_path` (the plan pulled to the middle of the free space),
-:func:`simulate_bubble_chain` (Alg. 3.5.1's moving bubble, the position controller as its
-potential) and :class:`CrossingSettings`, how a map is planned and crossed (the ``[pendulum]``
-table of a ``kind = "wheeled_pendulum"`` scenario file, the defaults those of ``iwp-maze``).
-Apart from :mod:`.simulation` because this works on a plan and a map, which the single-target
-runs there know nothing of.
+:func:`simulate_bubble_chain` (Alg. 3.5.1's moving bubble, the position controller as its potential)
+and :class:`CrossingSettings`, how a map is planned and crossed (the ``[pendulum]`` table of a
+``kind = "wheeled_pendulum"`` scenario file, the defaults those of ``iwp-maze``). Apart from
+:mod:`~switchpot.vehicles.wheeled_pendulum.simulation` because this works on a plan and a map, which
+the single-target runs there know nothing of.
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
 """Closed-loop runs of the wheeled pendulum: the result type, the loops and the drivers.
 
-:class:`PendulumRun` (one sampled run), the compiled closed loops (memoised per model, plant,
-limit, gains and step), the driver that runs them period by period with a Python decision
-between calls, the choice of ``kSigma`` and the terminal phases at a target (design choices 3
-and 4 of the package docstring, :mod:`switchpot.vehicles.wheeled_pendulum`), and
-:func:`simulate_velocity` (Sec. 4.5) and :func:`simulate_position` (Sec. 4.6). Apart from
-:mod:`.control` because here time passes and decisions are taken; the bubble-chain crossing
-built on these pieces is :mod:`.navigation`.
+:class:`PendulumRun` (one sampled run), the compiled closed loops (memoised per model, plant, limit,
+gains and step), the driver that runs them period by period with a Python decision between calls,
+the choice of ``kSigma`` and the terminal phases at a target (design choices 3 and 4 of the package
+docstring, :mod:`switchpot.vehicles.wheeled_pendulum`), and :func:`simulate_velocity` (Sec. 4.5) and
+:func:`simulate_position` (Sec. 4.6). Apart from :mod:`~switchpot.vehicles.wheeled_pendulum.control`
+because here time passes and decisions are taken; the bubble-chain crossing built on these pieces is
+:mod:`~switchpot.vehicles.wheeled_pendulum.navigation`.
 """
 
 from __future__ import annotations
