@@ -11,7 +11,7 @@ WHEEL  := $(VENV)/.wheel-installed
 PACKAGE_FILES := $(shell find models codegen switchpot nmpc scenarios -type f \
                    -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install dist dev demo test lint bench regen figures notebooks clean
+.PHONY: install dist dev demo test lint bench regen figures notebooks docs clean
 
 # the dependencies and the development tools (switchpot itself: $(WHEEL))
 $(STAMP): pyproject.toml setup.py
@@ -64,5 +64,12 @@ figures: $(WHEEL)
 notebooks: $(WHEEL)
 	$(BIN)/python -m tests.test_notebooks $(NB)
 
+# the documentation site, from the checkout's sources and the notebooks' stored outputs, into
+# docs/_build/html (tests/test_docs.py builds it too, with every warning an error)
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -b html docs docs/_build/html
+	@echo "open docs/_build/html/index.html"
+
 clean:
-	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache out figures
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache out figures \
+		docs/_build docs/api/generated docs/notebooks
