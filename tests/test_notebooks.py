@@ -97,8 +97,9 @@ def write(source: Path) -> Path:
     for cell in notebook.cells:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
-    # figures as PNG at 72 dpi (not the 100 of matplotlib): about half the bytes, still legible
-    execute(notebook, source.parent, extra_arguments=[STORED_FIGURES])
+    # figures as PNG at 72 dpi (not the 100 of matplotlib): about half the bytes, still legible;
+    # a cell's prints as one output, however the kernel happened to flush them
+    execute(notebook, source.parent, extra_arguments=[STORED_FIGURES], coalesce_streams=True)
     if errors(notebook):
         raise RuntimeError(f"{source.name} failed: {errors(notebook)[0].get('evalue')}")
     # as `jupytext --sync` stores it: the format is the pairing's (notebooks/jupytext.toml)
