@@ -5,7 +5,8 @@ Every sample period each robot measures its state, and every decision period it 
 decision of Alg. 3.5.1 and checks its new bubble; it then integrates the onboard model over one
 sample and sends the set-points to its plant (see :mod:`switchpot.vehicles.unicycle.experiment`
 for the whole loop, the faults and the safeguard). What the robots record while they run, and
-how that becomes each robot's result and certificate, is in :mod:`.records`.
+how that becomes each robot's result and certificate, is in
+:mod:`~switchpot.vehicles.unicycle.experiment.records`.
 """
 
 from __future__ import annotations
