@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 
 from switchpot.certificates import Check
+from switchpot.navigation.braking import BrakingRecord
 
 __all__ = ["Certificate"]
 
@@ -50,6 +51,13 @@ class Certificate:
     stalled : bool
         The run ended early because the robot made no progress (it stayed safely inside its
         bubble; ``goal_reached`` is then False).
+    braking : BrakingRecord or None
+        Remark 2.2's braking phase of a too-fast start (``fast_start="brake"``), ``None`` when
+        the run started in its first bubble. Its samples count in ``max_torque_ratio``,
+        ``min_clearance`` and ``max_lyapunov_increase`` (``V = U_KE`` while braking), not in
+        ``max_kinetic_ratio`` (the bound holds from the first switch on; the start's own
+        energy is ``braking.start_kinetic_ratio``); its own check ``braking_energy`` is among
+        :attr:`checks`.
     """
 
     max_torque_ratio: float
@@ -64,6 +72,7 @@ class Certificate:
     switches: int
     time: float
     stalled: bool = False
+    braking: BrakingRecord | None = None
 
     @property
     def lyapunov_monotone(self) -> bool:
@@ -97,12 +106,16 @@ class Certificate:
             out["lyapunov_increase"] = self.max_lyapunov_increase - self.lyapunov_tolerance
         if not self.goal_reached:
             out["goal"] = self.final_position_error or self.final_heading_error
+        if self.braking is not None and not self.braking.check.holds:
+            b = self.braking
+            out["braking_energy"] = b.max_kinetic_increase - b.kinetic_tolerance
         return out
 
     @property
     def checks(self) -> tuple[Check, ...]:
         """The parts of :attr:`holds`, as named checks (:mod:`switchpot.certificates`); their
         names are those of :attr:`violations`."""
+        braking = () if self.braking is None else (self.braking.check,)
         return (
             Check("torque", self.max_torque_ratio, 1.0, self.max_torque_ratio <= 1.0, "",
                   "max |tau|_2 / |tau|max <= 1"),
@@ -117,18 +130,23 @@ class Certificate:
                   "V = Kp U_Sigma + U_KE never rose within a bubble (relative increase)"),
             Check("goal", self.final_position_error, None, self.goal_reached, "m",
                   "the robot settled at the goal (position error shown)"),
+            *braking,
         )  # fmt: skip
 
     def as_dict(self) -> dict[str, float | bool | int]:
         out: dict = {name: getattr(self, name) for name in CERTIFICATE_COLUMNS}
         out["checks"] = [check.as_dict() for check in self.checks]
+        if self.braking is not None:
+            out["braking"] = self.braking.as_dict()
         return out
 
 
 #: The scalar entries of :meth:`Certificate.as_dict`, in its order: the fields, then the two
 #: verdicts (its ``checks`` list aside). A sweep's table has one column each.
+#: ``braking`` is a record, not a scalar: it is in :meth:`Certificate.as_dict` only when the start
+#: braked.
 CERTIFICATE_COLUMNS: tuple[str, ...] = (
-    *(field.name for field in dataclasses.fields(Certificate)),
+    *(field.name for field in dataclasses.fields(Certificate) if field.name != "braking"),
     "lyapunov_monotone",
     "holds",
 )

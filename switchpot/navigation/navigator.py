@@ -49,7 +49,7 @@ from numpy.typing import ArrayLike
 from switchpot.control import BubbleFrame
 from switchpot.errors import shown
 from switchpot.geometry import Scene
-from switchpot.navigation import bubbles
+from switchpot.navigation import braking, bubbles
 from switchpot.navigation.certificate import Certificate
 from switchpot.navigation.controller import bubble_controller
 from switchpot.navigation.parameters import UNICYCLE_CONTROL_TABLE_3_1, BubbleControlParameters
@@ -405,6 +405,27 @@ class Navigator:
         NavigationError
             The start state is infeasible in that bubble (too fast).
         """
+        bubble, Kp = self._first_bubble(x, plan, feasibility=feasibility)
+        if bubble is None:
+            centre = np.asarray(self._point(x), dtype=float)
+            raise NavigationError(
+                f"the start {centre.tolist()} has no free bubble: its clearance is below "
+                f"the smallest bubble's radius {self.min_bubble_radius:.3f} m."
+            )
+        if Kp is None:
+            raise NavigationError(
+                f"the start state ({self._speeds(x)}) is infeasible for the first bubble "
+                "((2.24)/(2.34)/(2.46)); start slower, or brake first "
+                '(NavigationSettings(fast_start="brake"), Remark 2.2).'
+            )
+        return Segment(0.0, "B", bubble, Kp, "run", True)
+
+    def _first_bubble(
+        self, x: np.ndarray, plan: BubbleChain, *, feasibility: Feasibility | None = None
+    ) -> tuple[BubbleFrame | None, float | None]:
+        """The first bubble for state ``x`` (centred on the robot, X axis at the first target,
+        controller B) and its certified gain: ``(None, None)`` when no bubble centred there is
+        free (adaptive sizes), ``(bubble, None)`` when the state is infeasible in it."""
         feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
         centre = np.asarray(self._point(x), dtype=float).copy()
         target = self.target(plan, centre)
@@ -412,18 +433,9 @@ class Navigator:
         if self.settings.bubble_size == "adaptive":
             R = self.largest_free_radius(centre)
             if R is None:
-                raise NavigationError(
-                    f"the start {centre.tolist()} has no free bubble: its clearance is below "
-                    f"the smallest bubble's radius {self.min_bubble_radius:.3f} m."
-                )
+                return None, None
         bubble = self._frame(centre, target, self._heading(x), R)
-        Kp = feasibility(x, bubble, "B")
-        if Kp is None:
-            raise NavigationError(
-                f"the start state ({self._speeds(x)}) is infeasible for the first bubble "
-                "((2.34)/(2.46)); start slower (brake first)."
-            )
-        return Segment(0.0, "B", bubble, Kp, "run", True)
+        return bubble, feasibility(x, bubble, "B")
 
     def decide(
         self,
@@ -607,14 +619,19 @@ class Navigator:
 
         self.prepare()
         started = time.perf_counter()
-        segments: list[Segment] = [self.first_segment(x, plan)]
+        chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
+        segments: list[Segment] = []
+        t = 0.0
+        if s.fast_start == "brake":
+            # Remark 2.2: brake until the first bubble is feasible (nothing when it already is)
+            x, t = self._brake(x, plan, segments, (chunks_x, chunks_tau, chunks_mon, chunks_seg))
+        else:
+            segments.append(self.first_segment(x, plan))
         # (time, centre) at every decision, to notice a robot that no longer makes progress
         track: collections.deque[tuple[float, np.ndarray]] = collections.deque(
-            [(0.0, self._point(x).copy())]
+            [(t, self._point(x).copy())]
         )
-        stalled, next_stall_check = False, 0.0
-        chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
-        t = 0.0
+        stalled, next_stall_check = False, t
         bar = None
         if progress:
             from tqdm import tqdm
@@ -672,6 +689,76 @@ class Navigator:
         times = np.arange(len(X)) * s.dt
         return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall, stalled)
 
+    def braking_loop(self) -> ClosedLoop:
+        """The compiled closed loop of the brake (Remark 2.2,
+        :func:`~switchpot.navigation.braking.braking_law`) over one decision period."""
+        if "brake" not in self._loops:
+            s, v = self.settings, self.vehicle
+            law = braking.braking_law(self.model, v.n, self.parameters.tau_max, s.dt)
+            self._loops["brake"] = braking.braking_loop(self.model, v.n, law, s.dt, s.steps)
+        return self._loops["brake"]
+
+    def _brake(
+        self, x: np.ndarray, plan: BubbleChain, segments: list[Segment], chunks: tuple
+    ) -> tuple[np.ndarray, float]:
+        """Brake from state ``x`` one decision period at a time until the first bubble (the one
+        :meth:`first_segment` uses, at the robot's position then) is feasible; append a segment
+        of kind ``"brake"`` per braking period, then the first bubble's, to ``segments``, and
+        the braking samples to ``chunks``. Returns the state and time at the switch.
+
+        Raises
+        ------
+        NavigationError
+            Braking would bring the robot's disc into an obstacle, the robot came to rest with
+            no feasible (or no free) bubble, or braking outlasted ``t_max``.
+        """
+        s, p = self.settings, self.parameters
+        chunks_x, chunks_tau, chunks_mon, chunks_seg = chunks
+        t = 0.0
+        loop = None
+        zero = np.zeros(1)
+        while True:
+            bubble, Kp = self._first_bubble(x, plan)
+            if Kp is not None:
+                segments.append(Segment(t, "B", bubble, Kp, "run", True))
+                return x, t
+            here = np.asarray(self._point(x), dtype=float).copy()
+            if float(np.abs(x[self.vehicle.n :]).max()) < s.settle_speed:
+                why = "no bubble centred there is free" if bubble is None else (
+                    "(2.24)/(2.34)/(2.46) still fail there"
+                )
+                raise NavigationError(
+                    f"braking from the too-fast start brought the robot to rest at "
+                    f"{here.round(3).tolist()} after {t:.3g} s, and {why}: no first bubble."
+                )
+            if t >= s.t_max:
+                raise NavigationError(
+                    f"braking from the too-fast start outlasted t_max = {s.t_max} s "
+                    f"({self._speeds(x)})."
+                )
+            if bubble is None:  # no free bubble here: record the brake around the robot
+                bubble = BubbleFrame(float(here[0]), float(here[1]), self._heading(x), p.R)
+            loop = loop or self.braking_loop()
+            X, TAU, MON, x_end = loop(x, zero)
+            # the braking trajectory is checked before it is kept: a start heading into an
+            # obstacle too fast to stop is refused, not simulated through the wall
+            clearance = self.scene.clearance(self._point(np.vstack([X.T, x_end]))) - p.Ri
+            if not np.isfinite(x_end).all() or float(clearance.min()) <= 0.0:
+                hit = int(np.argmax(clearance <= 0.0)) if (clearance <= 0.0).any() else 0
+                raise NavigationError(
+                    f"the start ({self._speeds(chunks_x[0][0] if chunks_x else x)}) is too "
+                    f"fast for its first bubble, and braking with |tau| <= "
+                    f"{braking.BRAKE_TORQUE_FRACTION:g} |tau|max would bring the robot's disc "
+                    f"into an obstacle at t = {t + hit * s.dt:.3g} s: start slower or farther "
+                    "from the obstacle."
+                )
+            segments.append(Segment(t, "brake", bubble, 0.0, "brake", False))
+            chunks_x.append(X.T)
+            chunks_tau.append(TAU.T)
+            chunks_mon.append(MON.T)
+            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            x, t = x_end, t + loop.period
+
     def _stalled(self, track: collections.deque[tuple[float, np.ndarray]], t: float) -> bool:
         """Whether the centre moved less than ``Ri`` during the last ``stall_time`` seconds;
         drops the samples older than that window from ``track`` (so each check is cheap)."""
@@ -684,6 +771,28 @@ class Navigator:
         spread = np.linalg.norm(recent - recent[-1], axis=1).max()
         return bool(spread < self.parameters.Ri)
 
+    def _braking_record(
+        self, times: np.ndarray, X: np.ndarray, MON: np.ndarray, braked: np.ndarray
+    ) -> braking.BrakingRecord:
+        """The braking phase's entries of the certificate, from its samples (``braked``, a
+        leading run of samples) and the first sample after it (the switch)."""
+        p = self.parameters
+        end = int(np.argmin(braked))  # the first sample of the first bubble
+        points = self._point(X[: end + 1])
+        U_KE = MON[: end + 1, 1]
+        rise = (U_KE[1:] - U_KE[:-1]) / np.maximum(np.abs(U_KE[:-1]), 1e-300)
+        return braking.BrakingRecord(
+            time=float(times[end]),
+            distance=float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum()),
+            start_kinetic_ratio=float(MON[0, 1] / p.U_KE_max),
+            switch_kinetic_ratio=float(MON[end, 1] / p.U_KE_max),
+            max_torque_ratio=float(MON[:end, 0].max() / p.tau_max),
+            min_clearance=float((self.scene.clearance(points) - p.Ri).min()),
+            max_kinetic_increase=max(float(rise.max()), 0.0),
+            kinetic_tolerance=1e-6,
+            decisions=int(round(times[end] / self.settings.decision_period)),
+        )
+
     def _result(
         self, times, X, TAU, MON, seg, segments, plan, goal, wall, stalled=False
     ) -> NavigationResult:
@@ -691,6 +800,14 @@ class Navigator:
         centres = np.array([[segments[i].bubble.x, segments[i].bubble.y] for i in seg])
         radii = np.array([segments[i].bubble.R for i in seg])
         rho_ratio = np.linalg.norm(self._point(X) - centres, axis=1) / radii
+        # Remark 2.2's braking phase runs in no bubble: its rho / R is undefined (NaN, so it
+        # neither leaves nor stays in one), and its start may exceed U_KE_max (that is why it
+        # brakes): the kinetic-energy bound holds from the first switch on, and the braking
+        # record reports the start's own energy
+        braked = np.array([sg.kind == "brake" for sg in segments])[seg]
+        rho_ratio[braked] = np.nan
+        bounded = ~braked
+        braking_record = self._braking_record(times, X, MON, braked) if braked.any() else None
         V = MON[:, 2]
         # V must not increase while the bubble and gain stay the same: compare consecutive
         # samples that belong to the same bubble (a "stay" decision keeps the bubble)
@@ -703,7 +820,7 @@ class Navigator:
         heading_error = abs(float(wrap_angle(self._heading(X[-1]) - goal[2])))
         certificate = Certificate(
             max_torque_ratio=float(MON[:, 0].max() / p.tau_max),
-            max_kinetic_ratio=float(MON[:, 1].max() / p.U_KE_max),
+            max_kinetic_ratio=float(MON[bounded, 1].max() / p.U_KE_max),
             min_clearance=float(clearance.min()),
             left_bubble=bool((rho_ratio >= 1.0).any()),
             max_lyapunov_increase=max(max_rise, 0.0),
@@ -720,6 +837,7 @@ class Navigator:
             switches=int(sum(s.switched for s in segments)) - 1,
             time=float(times[-1]),
             stalled=stalled,
+            braking=braking_record,
         )
         return NavigationResult(
             t=times,

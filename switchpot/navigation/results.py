@@ -25,13 +25,19 @@ __all__ = ["NavigationResult", "Segment"]
 
 @dataclasses.dataclass(frozen=True)
 class Segment:
-    """One decision period: which bubble and controller ran, and from when."""
+    """One decision period: which bubble and controller ran, and from when.
+
+    A period of Remark 2.2's brake (``NavigationSettings(fast_start="brake")``, before the
+    first bubble) has ``kind = mode = "brake"``, ``Kp = 0``, ``switched = False`` and as
+    ``bubble`` the first bubble that was found infeasible at its start (where the robot would
+    have started; it does not hold the robot).
+    """
 
     t0: float
     kind: str
     bubble: BubbleFrame
     Kp: float
-    mode: Literal["run", "goal", "final"]
+    mode: Literal["brake", "run", "goal", "final"]
     switched: bool
 
 
@@ -49,7 +55,8 @@ class NavigationResult(SimulationResult):
     tau : numpy.ndarray
         Inputs (the unicycle's wheel torques [N m]), shape ``(N, nu)``.
     kinetic_energy, lyapunov, rho_ratio : numpy.ndarray
-        ``U_KE`` [J], ``V`` and ``rho / R`` in the active bubble, shape ``(N,)``.
+        ``U_KE`` [J], ``V`` and ``rho / R`` in the active bubble, shape ``(N,)``. While the
+        start brakes (Remark 2.2) ``V = U_KE`` and ``rho / R`` is NaN (no bubble).
     segment_index : numpy.ndarray
         Index into ``segments`` of the segment active at each sample, shape ``(N,)``.
     segments : list of Segment
@@ -111,7 +118,8 @@ class NavigationResult(SimulationResult):
         return float(self.t[-1] - self.t[0]) / max(self.wall_time, 1e-12)
 
     def mode_times(self) -> dict[str, float]:
-        """Start time of each mode (``run``, ``goal``, ``final``) [s] (Fig. 3.6b's regions)."""
+        """Start time of each mode (``brake`` when the start braked, ``run``, ``goal``,
+        ``final``) [s] (Fig. 3.6b's regions)."""
         out: dict[str, float] = {}
         for s in self.segments:
             out.setdefault(s.mode, s.t0)

@@ -183,6 +183,20 @@ class NavigationSettings:
         "at most the steering range once it is at the goal).",
     )
 
+    fast_start: Literal["refuse", "brake"] = field(
+        "refuse",
+        choices=("refuse", "brake"),
+        doc='What a start too fast for its first bubble does (Remark 2.2: (2.24), (2.34) or '
+        '(2.46) fails for it). "refuse" (default): the run raises ``NavigationError``. '
+        '"brake": the robot brakes with the torque bound held (``tau = -0.95 |tau|max B M nu / '
+        "|B M nu|``, ``M = S^T M S``, which lowers ``U_KE``; "
+        ":func:`~switchpot.navigation.braking.braking_law`), one decision period at a time, "
+        "and switches to the first bubble as soon as CheckDynamicFeasibility certifies a gain "
+        "there; it refuses when braking would hit an obstacle or ends at rest without a "
+        "feasible bubble. The braking phase is in the result (segments of kind "
+        '``"brake"``) and its certificate (``braking``).',
+    )
+
     def __post_init__(self) -> None:
         check_fields(self, InvalidParameterError)
         # the whole numbers are counts (linspace, range): an integral float, which the
