@@ -91,7 +91,8 @@ class Certificate:
         (relative excess); ``clearance``: penetration into an obstacle [m]; ``left_bubble``:
         ``None`` (the run records that it left, not by how much); ``lyapunov_increase``: the
         largest increase minus its tolerance; ``goal``: the final position error [m] (or the
-        heading error [rad] when the position was reached).
+        heading error [rad] when the position was reached); ``braking_energy`` (a braked
+        start only): the largest relative rise of ``U_KE`` while braking minus its tolerance.
         """
         out: dict[str, float | None] = {}
         if not self.max_torque_ratio <= 1.0:

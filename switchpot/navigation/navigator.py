@@ -20,6 +20,11 @@ with a planar position and a heading), with a gain ``Kp`` from the certified int
    ``rho < delta Ri``, then controller B in a bubble of radius ``(1 + delta) Ri`` whose X axis
    is the goal heading, as soon as that is feasible.
 
+A start too fast for its first bubble is refused, or, with
+``NavigationSettings(fast_start="brake")``, braked first (Remark 2.2,
+:mod:`~switchpot.navigation.braking`): one decision period of the torque-bounded brake at a
+time, until ``CheckDynamicFeasibility`` certifies the first bubble at the robot's position then.
+
 Between decisions the closed loop runs inside one compiled CasADi function
 (:func:`switchpot.simulate.closed_loop`). The run returns the trajectory and a
 :class:`~switchpot.navigation.certificate.Certificate` of every bound.
@@ -592,7 +597,9 @@ class Navigator:
         ------
         NavigationError
             Start or goal too close to an obstacle for the robot's bubble, or a start state that
-            is infeasible in every bubble (too fast), or malformed ``start`` / ``goal``.
+            is infeasible in its first bubble (too fast; with ``fast_start="brake"``: braking
+            would touch an obstacle, or ended at rest with no feasible bubble), or malformed
+            ``start`` / ``goal``.
         SimulationError
             The closed loop diverged (a non-finite state).
         """
