@@ -113,6 +113,10 @@ def test_a_fast_start_brakes_then_switches_and_reaches_the_goal_with_every_bound
     assert b.distance == pytest.approx(path)
     assert np.isnan(result.rho_ratio[braking]).all() and not np.isnan(result.rho_ratio[end:]).any()
     assert b.min_clearance > 0 and c.min_clearance > 0
+    # the README's numbers
+    assert (b.time, b.decisions, round(100 * b.distance, 1)) == (0.75, 5, 19.9)
+    assert (round(b.start_kinetic_ratio, 1), round(b.switch_kinetic_ratio, 3)) == (16.7, 0.061)
+    assert round(float(result.t[-1]), 1) == 217.8
 
 
 def _conditions(nav, x, bubble):
