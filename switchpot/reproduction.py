@@ -256,8 +256,21 @@ def _fig6_7_8(report: Report) -> str:
     )
 
 
+def _fig1_2_3(report: Report) -> str:
+    s = _summary(report, "fig1_2-1_3")
+    ok = all(e["all_free"] and e["connected"] and e["ends_inside"] for e in s.values())
+    return (
+        f"bubble plans (Alg. 1.2.1) among circles and lines ({s['planar']['bubbles']} bubbles), "
+        f"spheres ({s['spatial']['bubbles']}) and spheres over a terrain of "
+        f"triangles ({s['terrain']['bubbles']}): "
+        + ("every bubble free, each overlapping the next" if ok else "a plan breaks its claims")
+    )
+
+
 #: The table, in the dissertation's order.
 ROWS: tuple[Row, ...] = (
+    Row("Figs. 1.2, 1.3", _fig1_2_3, "planar, spatial and terrain plans (C++)",
+        "qualitative (our own scenes and planner)"),
     Row("Table 3.1", "`UNICYCLE_TABLE_3_1`, `UNICYCLE_CONTROL_TABLE_3_1`", "parameters",
         "reproduced"),
     Row("Fig. 3.1, 3.4, 3.5", "bubble frames, `FindFreeBubble`, plan targets implemented",

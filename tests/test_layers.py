@@ -41,6 +41,7 @@ FLOORS: dict[str, int] = {
     "switchpot.simulate": 3,
     "switchpot.scenario_fields": 3,
     "switchpot.plots": 3,
+    "switchpot.plan_plots": 3,
     "switchpot.nmpc": 3,
     "switchpot.vehicles": 4,
     "switchpot.kinds": 5,

@@ -390,6 +390,29 @@ def _chi_figures(out: Path) -> dict[str, Any]:
     }
 
 
+def _plan_figures(out: Path) -> dict[str, Any]:
+    """Figs. 1.2 and 1.3: bubble plans (Alg. 1.2.1) among circles and lines (the maze), among
+    spheres, and over an uneven terrain of triangles, with what each plan claims measured."""
+    from switchpot import plan_plots
+    from switchpot.maps import MAZE_ROBOT_RADIUS, default_maze, random_spheres
+    from switchpot.outputs import save_figure
+    from switchpot.planner import plan_bubbles
+
+    problems = (
+        ("planar", "fig1_2a_planar", default_maze(), MAZE_ROBOT_RADIUS),
+        ("spatial", "fig1_2b_spatial", random_spheres(60, seed=3, coverage=0.12), 0.5),
+        ("terrain", "fig1_3_terrain",
+         random_spheres(6, seed=5, terrain_cells=14, terrain_amplitude=3.0), 0.5),
+    )
+    summary: dict[str, Any] = {}
+    for label, stem, (scene, start, goal), radius in problems:
+        plan = plan_bubbles(scene, start, goal, radius)
+        draw = plan_plots.plot_plan_2d if scene.dim == 2 else plan_plots.plot_plan_3d
+        save_figure(draw(scene, plan), out / "ch1_plans" / f"{stem}.png")
+        summary[label] = {"robot_radius_m": radius, **plan_plots.plan_summary(scene, plan)}
+    return summary
+
+
 def _maze_figures(out: Path) -> dict[str, Any]:
     """Fig. 3.6: the default maze."""
     return run_unicycle_scenario(default_scenario(), out / "fig3_6_maze")
@@ -407,7 +430,11 @@ KIND = Kind(
             scenario=default_scenario,
         ),
     ),
-    figure_sets={"fig3_2_table3_2": _chi_figures, "fig3_6": _maze_figures},
+    figure_sets={
+        "fig1_2-1_3": _plan_figures,
+        "fig3_2_table3_2": _chi_figures,
+        "fig3_6": _maze_figures,
+    },
     tables=(
         tables.START_POSE,
         tables.GOAL_POSE,

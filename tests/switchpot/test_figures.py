@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from switchpot.cli import main
@@ -54,3 +55,33 @@ def test_every_producer_is_registered_once_and_unknown_ones_are_refused(tmp_path
         make_figures(tmp_path / "a", ["fig9_9"])
     assert main(["figures", "--out", str(tmp_path / "b"), "--only", "fig9_9"]) == 2
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # nothing made
+
+
+def test_figs_1_2_and_1_3_plans_are_free_connected_and_drawn(tmp_path, rng):
+    """The three plans of Figs. 1.2 / 1.3 (maze, spheres, spheres over a terrain): the summary
+    says every bubble is free and each overlaps the next; checked here independently by random
+    points inside every bubble, none of which lies inside a circle or sphere (negative
+    clearance; walls and plates have no inside, so for them the summary's own check counts)."""
+    from switchpot.maps import default_maze, random_spheres
+    from switchpot.planner import plan_bubbles
+
+    report = make_figures(tmp_path, ["fig1_2-1_3"])["fig1_2-1_3"]["summary"]
+    assert set(report) == {"planar", "spatial", "terrain"}
+    for entry in report.values():
+        assert entry["all_free"] and entry["connected"] and entry["ends_inside"], entry
+        assert entry["bubbles"] >= 5
+    for stem in ("fig1_2a_planar", "fig1_2b_spatial", "fig1_3_terrain"):
+        assert (tmp_path / "ch1_plans" / f"{stem}.png").stat().st_size > 20_000
+    scene, start, goal = random_spheres(6, seed=5, terrain_cells=14, terrain_amplitude=3.0)
+    assert scene.triangles is not None and len(scene.triangles) > 100  # a real terrain
+    for (scene, start, goal), radius in (
+        (default_maze(), 0.203), (random_spheres(60, seed=3, coverage=0.12), 0.5),
+        (random_spheres(6, seed=5, terrain_cells=14, terrain_amplitude=3.0), 0.5),
+    ):  # fmt: skip
+        plan = plan_bubbles(scene, start, goal, radius)
+        for b in plan.bubbles:
+            d = scene.dim
+            direction = rng.normal(size=(200, d))
+            direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+            points = b.centre + direction * (b.radius * rng.uniform(0, 1, (200, 1)) ** (1 / d))
+            assert (scene.clearance(points) > -1e-9).all()
