@@ -93,7 +93,8 @@ def nmpc_iwp(
         ``tau_max``, ``terminal``, ``formulation``, ``check_points`` ...), and
         ``early_iterations`` (IPOPT budget of Fig. 6.4, default 10), ``perturbation``
         (relative error of the tracking plant's ``Iyy, Izz, cz``, default 0), ``figures``
-        (default True).
+        (default True), ``results`` (a dict that receives ``plan`` and ``tracked``, the
+        :class:`~switchpot.nmpc.tracking.TrackingResult` with feed-forward).
 
     Returns
     -------
@@ -116,7 +117,7 @@ def nmpc_iwp(
         raise ProblemDefinitionError(
             f"goal must be two finite numbers (x y) [m], got {shown(goal)}."
         )
-    extra = {"early_iterations", "perturbation", "figures"}
+    extra = {"early_iterations", "perturbation", "figures", "results"}
     unknown = sorted(set(options) - _PLAN_FIELDS - extra)
     if unknown:
         raise ProblemDefinitionError(
@@ -125,6 +126,8 @@ def nmpc_iwp(
     early = int(options.pop("early_iterations", 10))
     perturbation = float(options.pop("perturbation", 0.0))
     figures = bool(options.pop("figures", True))
+    # a caller's dict to receive the plan and the tracked loop (the run's trajectory files)
+    results = options.pop("results", None)
     parameters = dataclasses.replace(
         IWP_PLAN_TABLE_6_1, goal=(float(goal_arr[0]), float(goal_arr[1])), **options
     )
@@ -158,6 +161,8 @@ def nmpc_iwp(
             compiled, dataclasses.replace(gains, feedforward=False), plant_parameters=plant
         ),
     )
+    if isinstance(results, dict):
+        results.update(plan=plan, tracked=tracked)
     summary["tracking"] = tracked.summary()
     summary["tracking_without_feedforward"] = regulator.summary()
     summary["tracking_plant_perturbation"] = perturbation

@@ -6,7 +6,9 @@ Each vehicle keeps its own result dataclass with the fields its chapter talks ab
 ``HeliRun`` has ``t, X, U, monitors``...), and inherits :class:`SimulationResult`, which reads
 those fields through four class variables and gives every result the same vocabulary. A result
 saved with :meth:`SimulationResult.save` (``.npz`` or ``.csv``) can be re-plotted or compared
-without the Python objects that made it.
+without the Python objects that made it; every ``switchpot run`` writes it beside its
+``summary.json`` as ``trajectory.npz`` and ``trajectory.csv`` (:meth:`trajectory_files`), the CSV
+header giving each column's unit (:data:`UNITS`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,79 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-__all__ = ["SimulationResult"]
+__all__ = ["TRAJECTORY_FILES", "UNITS", "SimulationResult", "trajectory_files", "unit_of"]
+
+#: The names of the trajectory files every run writes beside its ``summary.json``.
+TRAJECTORY_FILES = ("trajectory.npz", "trajectory.csv")
+
+#: Said in a CSV header where a column's unit is not known: a wrong unit in a paper's data is
+#: worse than an admitted gap.
+UNKNOWN_UNIT = "unit unknown"
+
+#: Units of the signal names the vehicles share (SI; angles in rad). A result class adds or
+#: overrides its own in :attr:`SimulationResult.UNITS`.
+UNITS: Mapping[str, str] = {
+    "t": "s",
+    # planar positions and headings (unicycle, tricycle, pendulum, NMPC plans)
+    "x": "m", "y": "m", "xc": "m", "yc": "m", "xo": "m", "yo": "m",
+    "theta": "rad", "beta": "rad", "alpha": "rad", "alpha_r": "rad",
+    "v": "m/s", "thetadot": "rad/s", "betadot": "rad/s", "alphadot": "rad/s",
+    "alpha_r_dot": "rad/s",
+    "tau_r": "N m", "tau_l": "N m", "tau_s": "N m", "tau_m": "N m",
+    # navigation monitors
+    "kinetic_energy": "J", "lyapunov": "J", "rho_ratio": "1", "segment_index": "index",
+    "clearance": "m", "containment": "m", "rho": "m",
+    # the helicopter (NED position and velocity, rotation-matrix entries, body rates)
+    "px": "m", "py": "m", "pz": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s",
+    **{f"R{i}{j}": "1" for i in (1, 2, 3) for j in (1, 2, 3)},
+    "wx": "rad/s", "wy": "rad/s", "wz": "rad/s", "phi_r": "rad",
+    "Tm": "N", "Tt": "N", "a": "rad", "b": "rad", "bubble": "index",
+}  # fmt: skip
+
+
+def unit_of(name: str, units: Mapping[str, str] = UNITS) -> str:
+    """The unit of the column ``name`` (:data:`UNITS`), or ``"unit unknown"``; a name
+    prefixed by its robot's (``r1.xc``) has the unit of the bare name."""
+    return units.get(name) or units.get(name.rpartition(".")[2], UNKNOWN_UNIT)
+
+
+def trajectory_files(
+    columns: Mapping[str, np.ndarray], units: Mapping[str, str] = UNITS
+) -> dict[str, bytes]:
+    """The bytes of ``trajectory.npz`` and ``trajectory.csv`` for ``columns``.
+
+    Parameters
+    ----------
+    columns : mapping of str to numpy.ndarray
+        ``t`` first, then one array of the same length per signal.
+    units : mapping of str to str, optional
+        Column name -> unit, for the CSV header (``t [s], xc [m], ...``); a name it lacks is
+        written ``name [unit unknown]``.
+
+    Returns
+    -------
+    dict
+        ``{"trajectory.npz": ..., "trajectory.csv": ...}``: the NPZ keyed by the bare names,
+        the CSV headed by ``name [unit]``.
+    """
+    npz, csv_ = TRAJECTORY_FILES
+    header = [f"{name} [{unit_of(name, units)}]" for name in columns]
+    return {npz: _npz_bytes(columns), csv_: _csv_bytes(columns, header)}
+
+
+def _npz_bytes(columns: Mapping[str, np.ndarray]) -> bytes:
+    buffer = io.BytesIO()
+    np.savez(buffer, **columns)
+    return buffer.getvalue()
+
+
+def _csv_bytes(columns: Mapping[str, np.ndarray], header: list[str]) -> bytes:
+    text = io.StringIO()
+    writer = csv.writer(text)
+    writer.writerow(header)
+    # repr() of a float round-trips exactly: the CSV holds the same numbers as the NPZ
+    writer.writerows(zip(*(np.asarray(v).tolist() for v in columns.values()), strict=True))
+    return text.getvalue().encode()
 
 
 class SimulationResult:
@@ -42,6 +116,8 @@ class SimulationResult:
 
     #: The field that holds the monitors (a mapping name -> array), if any.
     MONITOR_FIELD: ClassVar[str] = ""
+    #: Units of this result's columns beyond (or instead of) the shared :data:`UNITS`.
+    UNITS: ClassVar[Mapping[str, str]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         # The common names are installed as properties on each result class, except where the
@@ -112,19 +188,50 @@ class SimulationResult:
         path = Path(path)
         columns = self.columns()
         if path.suffix == ".npz":
-            buffer = io.BytesIO()
-            np.savez(buffer, **columns)
-            data = buffer.getvalue()
+            data = _npz_bytes(columns)
         elif path.suffix == ".csv":
-            text = io.StringIO()
-            writer = csv.writer(text)
-            writer.writerow(columns)
-            writer.writerows(zip(*(v.tolist() for v in columns.values()), strict=True))
-            data = text.getvalue().encode()
+            data = _csv_bytes(columns, list(columns))
         else:
             raise ValueError(f"save {path}: give a .npz or .csv file name")
         write_atomically(path, data)
         return path
+
+    def trajectory_columns(self) -> dict[str, np.ndarray]:
+        """:meth:`columns`, with inputs held on ``[t_k, t_k+1)`` (one row fewer than the
+        times) given a last row of NaN: the trajectory files need one length."""
+        t, inputs = self.times, self.inputs
+        if inputs.ndim == 2 and inputs.shape[0] == t.size - 1:
+            padded = np.vstack([inputs, np.full((1, inputs.shape[1]), np.nan)])
+            columns = {"t": t}
+            columns.update({n: self.states[:, i] for i, n in enumerate(self.state_names)})
+            columns.update({n: padded[:, i] for i, n in enumerate(self.input_names)})
+            for name, values in self.monitors.items():
+                values = np.asarray(values, dtype=float)
+                if values.shape == t.shape and name not in columns:
+                    columns[name] = values
+            return columns
+        return self.columns()
+
+    def trajectory_files(self) -> dict[str, bytes]:
+        """The bytes of ``trajectory.npz`` and ``trajectory.csv`` (:func:`trajectory_files`):
+        every column of :meth:`trajectory_columns`, the CSV header with units."""
+        return trajectory_files(self.trajectory_columns(), {**UNITS, **self.UNITS})
+
+    def write_trajectory(self, folder: str | Path) -> list[Path]:
+        """Write ``trajectory.npz`` and ``trajectory.csv`` into ``folder`` atomically.
+
+        Returns
+        -------
+        list of Path
+            The two files.
+        """
+        from switchpot.outputs import write_atomically
+
+        written = []
+        for name, data in self.trajectory_files().items():
+            write_atomically(Path(folder) / name, data)
+            written.append(Path(folder) / name)
+        return written
 
     def plot(self):
         """States, inputs and monitors against time, one panel each; returns the figure."""

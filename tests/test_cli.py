@@ -264,7 +264,94 @@ def test_a_rerun_leaves_no_stale_animation_nor_a_killed_runs_staging_folder(tmp_
     leftover.mkdir(parents=True)
     (out / "navigation.gif").write_bytes(b"GIF89a from an earlier run")
     assert main(["run", "two_rooms", "--no-progress", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["limits.png", "map.png", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "limits.png", "map.png", "summary.json", "trajectory.csv", "trajectory.npz"
+    ]  # fmt: skip
+
+
+def _read_trajectory(out: Path) -> tuple[dict, list[str], dict]:
+    """``trajectory.npz`` as a dict, the CSV header, and the CSV columns by bare name."""
+    import csv
+
+    import numpy as np
+
+    with np.load(out / "trajectory.npz") as npz:
+        arrays = {name: npz[name] for name in npz.files}
+    with open(out / "trajectory.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    names = [column.split(" [", 1)[0] for column in header]
+    values = np.array(rows[1:], dtype=float)
+    return arrays, header, {name: values[:, i] for i, name in enumerate(names)}
+
+
+@pytest.mark.parametrize(
+    "scenario, edit, exit_code, first",
+    [
+        # navigation (the unicycle), the pendulum crossing (shortened: it exits 3, yet writes
+        # its data), the NMPC plan: each kind's own result object
+        ("two_rooms", None, 0, ["t [s]", "xc [m]", "yc [m]", "theta [rad]", "v [m/s]"]),
+        ("pendulum_corridor", ("duration = 200.0", "duration = 4.0"), 3,
+         ["t [s]", "xo [m]", "yo [m]", "theta [rad]", "alpha [rad]"]),
+        ("nmpc_plan", None, 0, ["t [s]", "xo [m]", "yo [m]", "theta [rad]", "alpha [rad]"]),
+    ],
+)  # fmt: skip
+def test_run_writes_the_trajectory_beside_the_summary(
+    scenario, edit, exit_code, first, tmp_path, monkeypatch
+):
+    """trajectory.npz and trajectory.csv hold the result's own arrays under its state and
+    input names, the CSV header with units; summary.json lists both files."""
+    import json
+
+    import numpy as np
+
+    from switchpot import examples
+    from switchpot.kinds import nmpc as nmpc_kind
+    from switchpot.results import SimulationResult
+
+    seen: dict = {}
+    files_of = SimulationResult.trajectory_files
+    columns_of = nmpc_kind.tracking_columns
+
+    def spy_result(self):
+        seen["columns"] = self.trajectory_columns()
+        seen["names"] = ("t", *self.state_names, *self.input_names)
+        return files_of(self)
+
+    def spy_nmpc(tracked):
+        columns, units = columns_of(tracked)
+        seen["columns"] = columns
+        seen["tracked"] = tracked
+        return columns, units
+
+    monkeypatch.setattr(SimulationResult, "trajectory_files", spy_result)
+    monkeypatch.setattr(nmpc_kind, "tracking_columns", spy_nmpc)
+    source = str(examples.path(scenario))
+    if edit is not None:
+        text = examples.path(scenario).read_text()
+        assert edit[0] in text
+        source = str(tmp_path / f"{scenario}.toml")
+        Path(source).write_text(text.replace(*edit))
+    out = tmp_path / "out"
+    assert main(["run", source, "--no-progress", "--out", str(out)]) == exit_code
+    arrays, header, csv_columns = _read_trajectory(out)
+    expected = seen["columns"]
+    assert header[: len(first)] == first
+    assert "unit unknown" not in " ".join(header[: len(first)])
+    assert list(arrays) == list(expected) == list(csv_columns)
+    for name, values in expected.items():
+        np.testing.assert_array_equal(arrays[name], values, err_msg=name)
+        # the CSV's decimal floats round-trip (repr): the same numbers, NaN where undefined
+        np.testing.assert_array_equal(csv_columns[name], values, err_msg=name)
+    if "tracked" in seen:  # NMPC: the tracked closed loop, states and torques
+        trajectory = seen["tracked"].trajectory
+        np.testing.assert_array_equal(arrays["t"], trajectory.t)
+        np.testing.assert_array_equal(arrays["alpha"], trajectory.state("alpha"))
+        np.testing.assert_array_equal(arrays["tau_r"][:-1], trajectory.tau[:, 0])
+    else:  # the result's state and input names are the columns after t
+        assert tuple(arrays)[: len(seen["names"])] == seen["names"]
+    files = json.loads((out / "summary.json").read_text())["files"]
+    assert str(out / "trajectory.npz") in files and str(out / "trajectory.csv") in files
 
 
 def test_codegen_without_a_c_compiler_is_refused_before_any_work(tmp_path, monkeypatch, capsys):

@@ -271,7 +271,8 @@ def run_unicycle_scenario(
     scenario: Scenario, out_dir: str | Path, *, gif: bool = False, progress: bool = False
 ) -> dict[str, Any]:
     """Plan, navigate and write ``map.png`` (Fig. 3.6a), ``limits.png`` (Fig. 3.6b),
-    ``summary.json`` and optionally ``navigation.gif`` into ``out_dir``.
+    ``trajectory.npz`` and ``trajectory.csv`` (:meth:`~switchpot.results.SimulationResult.
+    trajectory_files`), ``summary.json`` and optionally ``navigation.gif`` into ``out_dir``.
 
     Parameters
     ----------
@@ -299,6 +300,7 @@ def run_unicycle_scenario(
     outputs = {
         "map.png": figure_png(plots.plot_navigation_map(scenario.scene, result)),
         "limits.png": figure_png(plots.plot_limits(result)),
+        **result.trajectory_files(),  # t, the states, the torques, the monitors
     }
     names = [*outputs, *(["navigation.gif"] if gif else []), "summary.json"]
     info["files"] = [str(out / name) for name in names]

@@ -13,15 +13,18 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
+import numpy as np
+
 from switchpot import scenario_fields as check
 from switchpot.kinds.kind import Kind, Table
 from switchpot.outputs import write_atomically
+from switchpot.results import UNITS, UNKNOWN_UNIT, trajectory_files
 
 if TYPE_CHECKING:
     from switchpot.nmpc.jobs import PlanJobSettings
     from switchpot.nmpc.problems import IWPPlanParameters
 
-__all__ = ["KIND", "NmpcScenario", "run_nmpc_plan"]
+__all__ = ["KIND", "NmpcScenario", "run_nmpc_plan", "tracking_columns"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,7 +80,8 @@ def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]
     ----------
     scenario : NmpcScenario
     out_dir : path
-        Figs. 6.2-6.6 as PNG and ``summary.json``.
+        Figs. 6.2-6.6 as PNG, the tracked loop's ``trajectory.npz`` and ``trajectory.csv``
+        (:func:`tracking_columns`) and ``summary.json``.
 
     Returns
     -------
@@ -94,18 +98,60 @@ def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]
         for f in dataclasses.fields(scenario.plan)
         if f.name != "goal"
     }
+    results: dict[str, Any] = {}
     info = nmpc.nmpc_iwp(
         scenario.plan.goal,
         out,
         **options,
         early_iterations=scenario.job.early_iterations,
         perturbation=scenario.job.perturbation,
+        results=results,
     )
     # the verdict is nmpc's own (nmpc.jobs.plan_certificate), as for `switchpot nmpc iwp`
     info = {"scenario": scenario.name, "source": scenario.source, **info}
-    info["files"] = [*info.get("figures", {}).values(), str(out / "summary.json")]
+    columns, units = tracking_columns(results["tracked"])
+    trajectory = []
+    for name, data in trajectory_files(columns, units).items():
+        write_atomically(out / name, data)
+        trajectory.append(str(out / name))
+    info["files"] = [*info.get("figures", {}).values(), *trajectory, str(out / "summary.json")]
     write_atomically(out / "summary.json", json.dumps(info, indent=2, default=str).encode())
     return info
+
+
+def tracking_columns(tracked: Any) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """The columns of a tracked plan's trajectory files, and their units.
+
+    Parameters
+    ----------
+    tracked : switchpot.nmpc.tracking.TrackingResult
+        The plan followed by the simulated closed loop (feed-forward + PD).
+
+    Returns
+    -------
+    columns : dict of str to numpy.ndarray
+        ``t``, the simulated states (``xo, yo, theta, alpha, alphadot, v, thetadot``), the
+        torques ``tau_r, tau_l`` (held on ``[t_k, t_k+1)``: the last row is NaN) and the
+        tracking errors ``{state}_error`` (simulated minus planned).
+    units : dict of str to str
+        Column name -> unit (:data:`switchpot.results.UNITS`, the errors in their state's).
+    """
+    from switchpot.nmpc.problems import IWP_STATE
+
+    trajectory = tracked.trajectory
+    t = np.asarray(trajectory.t, dtype=float)
+    x = np.asarray(trajectory.x, dtype=float)
+    tau = np.asarray(trajectory.tau, dtype=float)
+    # the torque of the last interval ends at the last time: that sample has none of its own
+    tau = np.vstack([tau, np.full((t.size - tau.shape[0], tau.shape[1]), np.nan)])
+    columns = {"t": t}
+    columns.update({name: x[:, i] for i, name in enumerate(IWP_STATE)})
+    columns.update({"tau_r": tau[:, 0], "tau_l": tau[:, 1]})
+    units = dict(UNITS)
+    for name, error in tracked.errors.items():
+        columns[f"{name}_error"] = np.asarray(error, dtype=float)
+        units[f"{name}_error"] = UNITS.get(name, UNKNOWN_UNIT)
+    return columns, units
 
 
 def _run(

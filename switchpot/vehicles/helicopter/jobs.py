@@ -153,6 +153,7 @@ def _write_flight(
             made = plots_heli.animate_flight(run, Path(tmp) / "flight.gif", path=path)
             os.replace(made, out / "flight.gif")
         files.append(str(out / "flight.gif"))
+    files += [str(f) for f in run.write_trajectory(out)]
     info["files"] = files + [str(out / "summary.json")]
     write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
     return info

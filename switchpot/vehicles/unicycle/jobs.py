@@ -16,12 +16,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from switchpot.codegen.compiled import CompiledModel
 from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
 from switchpot.navigation.settings import NavigationSettings
+from switchpot.results import trajectory_files
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,
@@ -32,6 +34,31 @@ from switchpot.vehicles.unicycle.experiment import (
 )
 from switchpot.vehicles.unicycle.experiment.results import FloatArray
 from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1, UnicycleControlParameters
+
+#: The physical robot's states in :attr:`RobotRun.x`.
+PLANT_STATES = ("xc", "yc", "theta", "v", "thetadot")
+
+
+def experiment_columns(result: ExperimentResult) -> dict[str, np.ndarray]:
+    """The plant's trajectory of every robot, for ``trajectory.npz`` and ``trajectory.csv``.
+
+    Parameters
+    ----------
+    result : ExperimentResult
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``t`` (the plant samples, shared by the robots), then each robot's physical state
+        ``xc, yc, theta, v, thetadot``; with several robots each name is prefixed by the
+        robot's (``r1.xc``). The onboard torques live on another grid and are left out.
+    """
+    columns = {"t": np.asarray(result.t, dtype=float)}
+    several = len(result.robots) > 1
+    for robot in result.robots:
+        for i, state in enumerate(PLANT_STATES):
+            columns[f"{robot.name}.{state}" if several else state] = robot.x[:, i]
+    return columns
 
 
 def _summary(result: ExperimentResult) -> dict[str, Any]:
@@ -133,6 +160,9 @@ def run_experiment_problem(
         files.append(save_figure(plots.plot_robot_separation(result), out / "separation.png"))
     if gif:
         files.append(plots.animate_experiment(result, out / "experiment.gif"))
+    for file, data in trajectory_files(experiment_columns(result)).items():
+        write_atomically(out / file, data)
+        files.append(out / file)
     info["total_time_s"] = time.perf_counter() - started
     info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
     write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
@@ -247,6 +277,7 @@ def run_kinematic_problem(
     files = [
         save_figure(plots.plot_kinematic_map(scene, result), out / "map.png"),
         save_figure(plots.plot_kinematic_speeds(result), out / "speeds.png"),
+        *result.write_trajectory(out),
     ]
     info["total_time_s"] = time.perf_counter() - started
     info["files"] = [str(f) for f in files] + [str(out / "summary.json")]

@@ -330,6 +330,7 @@ def run_crossing(
             scene, chain, run, out_dir / f"{stem}.gif", robot_radius=s.robot_radius
         )
         written.append(str(path))
+    trajectory = [str(path) for path in run.write_trajectory(out_dir)]
     info = {
         "scenario": name,
         "source": source,
@@ -337,7 +338,7 @@ def run_crossing(
         "certificate": certificate,
         "plant": dict(plant or {}),
         "figures": written,
-        "files": [*written, str(out_dir / "summary.json")],
+        "files": [*written, *trajectory, str(out_dir / "summary.json")],
         "total_s": round(time.perf_counter() - t0, 3),
     }
     write_atomically(out_dir / "summary.json", json.dumps(info, indent=2).encode())

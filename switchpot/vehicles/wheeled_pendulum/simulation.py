@@ -93,6 +93,10 @@ class PendulumRun(SimulationResult):
     INPUT_NAMES: ClassVar[tuple[str, ...]] = ("tau_r", "tau_l")
     WALL_TIME_FIELD: ClassVar[str] = "wall_time_s"
     MONITOR_FIELD: ClassVar[str] = "monitor"
+    # the crossing's monitors beyond the shared units (V, kv_eff, k_sigma stay "unit unknown")
+    UNITS: ClassVar[dict[str, str]] = {
+        "bubble_x": "m", "bubble_y": "m", "bubble_R": "m", "alpha_star": "rad", "mode": "index"
+    }  # fmt: skip
 
     t: np.ndarray
     x: np.ndarray
