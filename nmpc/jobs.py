@@ -71,9 +71,10 @@ def path_deviation(plan: IWPPlan, samples: int = 1501) -> float:
 
 
 def _save(fig, out_dir: pathlib.Path, name: str) -> str:
-    path = out_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    return str(path)
+    from switchpot.outputs import save_figure
+
+    # atomically, in the format of the run (switchpot run --format)
+    return str(save_figure(fig, out_dir / f"{name}.png"))
 
 
 def nmpc_iwp(

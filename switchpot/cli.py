@@ -249,6 +249,32 @@ def _refuse_gif(what: str) -> None:
     )
 
 
+def _in_format(command):
+    """``command`` with its figures saved in ``--format`` (:func:`switchpot.outputs.
+    figure_format`): every runner's :func:`~switchpot.outputs.save_figure` follows it."""
+
+    def run(args: argparse.Namespace) -> int:
+        from switchpot.outputs import figure_format
+
+        with figure_format(args.format):
+            return command(args)
+
+    run.__doc__ = command.__doc__
+    return run
+
+
+def _add_format(p: argparse.ArgumentParser) -> None:
+    from switchpot.outputs import FIGURE_FORMATS
+
+    p.add_argument(
+        "--format",
+        choices=FIGURE_FORMATS,
+        default=FIGURE_FORMATS[0],
+        help="the figures' file format (default png; pdf and svg are vector graphics)",
+    )
+
+
+@_in_format
 def _cmd_run(args: argparse.Namespace) -> int:
     from switchpot import kinds
     from switchpot.scenario import resolve_any_scenario
@@ -498,6 +524,7 @@ def _cmd_examples(args: argparse.Namespace) -> int:
     return 0
 
 
+@_in_format
 def _cmd_figures(args: argparse.Namespace) -> int:
     from switchpot.figures import make_figures
 
@@ -698,6 +725,7 @@ def _add_run(sub: argparse._SubParsersAction, line: str) -> None:
     )
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default out/NAME)")
     p.add_argument("--gif", action="store_true", help="also write an animation")
+    _add_format(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--vehicle",
@@ -867,6 +895,7 @@ def _add_figures(sub: argparse._SubParsersAction, line: str) -> None:
     )
     p.add_argument("--out", default="figures", metavar="DIR", help="output folder (figures)")
     p.add_argument("--only", nargs="*", metavar="NAME", help="a subset of the figure sets")
+    _add_format(p)
     p.set_defaults(run=_cmd_figures)
 
 

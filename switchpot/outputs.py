@@ -1,5 +1,5 @@
 """Outputs written safely: output folders checked before any work, atomic file writes, figures
-saved as PNG.
+saved as PNG, PDF or SVG (:func:`figure_format`: ``switchpot run --format``).
 
 The ground floor of the package: it imports nothing of the project but the error base and the
 interrupt policy, so every module that writes a file can use it without importing the runners
@@ -8,8 +8,11 @@ above it.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 from switchpot import interrupts
@@ -87,12 +90,51 @@ def write_atomically(path: Path, data: bytes) -> None:
         raise
 
 
-def figure_png(fig) -> bytes:
-    """Render a matplotlib figure as PNG bytes and close it.
+#: The formats a figure can be saved in (``--format``); the first is the default.
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+#: The format of the figures being written; a context variable, so that a command sets it once
+#: (:func:`figure_format`) instead of every runner taking a parameter for it.
+_FORMAT: contextvars.ContextVar[str] = contextvars.ContextVar("figure_format", default="png")
+
+
+@contextlib.contextmanager
+def figure_format(name: str) -> Iterator[str]:
+    """Save the figures written inside the ``with`` block as ``name`` (``png``, ``pdf`` or
+    ``svg``): :func:`save_figure`, :func:`figure_bytes` and :func:`figure_name` follow it.
+
+    Raises
+    ------
+    ValueError
+        Not one of :data:`FIGURE_FORMATS`.
+    """
+    if name not in FIGURE_FORMATS:
+        raise ValueError(f"figure format {name!r}: give one of {', '.join(FIGURE_FORMATS)}")
+    token = _FORMAT.set(name)
+    try:
+        yield name
+    finally:
+        _FORMAT.reset(token)
+
+
+def current_figure_format() -> str:
+    """The format figures are saved in now (``"png"`` unless :func:`figure_format` says)."""
+    return _FORMAT.get()
+
+
+def figure_name(name: str | Path) -> Path:
+    """``name`` (``map.png``) with the suffix of the current figure format (``map.pdf``)."""
+    return Path(name).with_suffix("." + current_figure_format())
+
+
+def figure_bytes(fig, *, dpi: int = 110) -> bytes:
+    """Render a matplotlib figure in the current format (:func:`figure_format`) and close it.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
+    dpi : int, optional
+        Resolution of raster output (PNG, and the images inside a PDF or SVG).
 
     Returns
     -------
@@ -104,15 +146,29 @@ def figure_png(fig) -> bytes:
 
     buffer = io.BytesIO()
     try:
-        fig.savefig(buffer, format="png", dpi=110)
+        # no creation date in PDF and SVG: the same run writes the same bytes
+        metadata = {"png": None, "pdf": {"CreationDate": None}, "svg": {"Date": None}}
+        fmt = current_figure_format()
+        fig.savefig(buffer, format=fmt, dpi=dpi, metadata=metadata[fmt])
     finally:
         plt.close(fig)
     return buffer.getvalue()
 
 
-def save_figure(fig, path: Path) -> Path:
-    """Save a matplotlib figure as PNG atomically and close it."""
-    write_atomically(path, figure_png(fig))
+def figure_png(fig) -> bytes:
+    """Render a matplotlib figure as PNG bytes and close it (whatever the current format)."""
+    with figure_format("png"):
+        return figure_bytes(fig)
+
+
+def save_figure(fig, path: Path, *, dpi: int = 110) -> Path:
+    """Save a matplotlib figure atomically in the current format and close it.
+
+    ``path``'s suffix is replaced by the format's (``map.png`` is written ``map.pdf`` under
+    ``figure_format("pdf")``); the path written is returned.
+    """
+    path = figure_name(path)
+    write_atomically(path, figure_bytes(fig, dpi=dpi))
     return path
 
 

@@ -38,7 +38,7 @@ from switchpot.maps import default_maze
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.navigation import Navigator
 from switchpot.navigation.vehicle import NavigationProfile, VehicleLayout
-from switchpot.outputs import figure_png, remove_stale_staging, staging_prefix
+from switchpot.outputs import figure_bytes, figure_name, remove_stale_staging, staging_prefix
 from switchpot.scenario_fields import is_number
 from switchpot.scenario_fields import table as read_table
 from switchpot.vehicles.tricycle import TRICYCLE_PROFILE
@@ -297,9 +297,10 @@ def run_unicycle_scenario(
     info = summary(scenario, result, setup_time=max(total - result.wall_time, 0.0))
     # Everything is rendered before anything is written: a failure on the way leaves `out`
     # untouched instead of holding map.png without its summary.
+    figure = plots.plot_navigation_map(scenario.scene, result)
     outputs = {
-        "map.png": figure_png(plots.plot_navigation_map(scenario.scene, result)),
-        "limits.png": figure_png(plots.plot_limits(result)),
+        str(figure_name("map.png")): figure_bytes(figure),
+        str(figure_name("limits.png")): figure_bytes(plots.plot_limits(result)),
         **result.trajectory_files(),  # t, the states, the torques, the monitors
     }
     names = [*outputs, *(["navigation.gif"] if gif else []), "summary.json"]

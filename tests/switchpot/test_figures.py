@@ -54,3 +54,41 @@ def test_every_producer_is_registered_once_and_unknown_ones_are_refused(tmp_path
         make_figures(tmp_path / "a", ["fig9_9"])
     assert main(["figures", "--out", str(tmp_path / "b"), "--only", "fig9_9"]) == 2
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()  # nothing made
+
+
+#: The first bytes of each figure format (``--format``).
+MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
+
+
+@pytest.mark.parametrize("fmt", sorted(MAGIC))
+def test_save_figure_writes_the_current_format(fmt, tmp_path):
+    import matplotlib.pyplot as plt
+
+    from switchpot.outputs import figure_format, save_figure
+
+    with figure_format(fmt):
+        path = save_figure(plt.figure(), tmp_path / "f.png")
+    assert path == tmp_path / f"f.{fmt}"
+    assert path.read_bytes().startswith(MAGIC[fmt])
+    if fmt == "svg":
+        assert b"<svg" in path.read_bytes()[:1000]
+    assert save_figure(plt.figure(), tmp_path / "g.png").read_bytes().startswith(MAGIC["png"])
+
+
+def test_run_and_figures_take_a_format(tmp_path):
+    """`switchpot run --format pdf`: every figure is a PDF (no PNG left), listed in the summary;
+    `switchpot figures --format svg` likewise."""
+    out = tmp_path / "run"
+    assert main(["run", "two_rooms", "--no-progress", "--format", "pdf", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.glob("*.p*")) == ["limits.pdf", "map.pdf"]
+    for name in ("map.pdf", "limits.pdf"):
+        assert (out / name).read_bytes().startswith(MAGIC["pdf"])
+        assert str(out / name) in json.loads((out / "summary.json").read_text())["files"]
+    figures = tmp_path / "figures"
+    arguments = ["figures", "--format", "svg", "--only", "fig3_2_table3_2"]
+    assert main([*arguments, "--out", str(figures)]) == 0
+    drawn = sorted(figures.rglob("fig3_*"))
+    assert drawn and all(p.suffix == ".svg" for p in drawn)
+    assert all(p.read_bytes().startswith(MAGIC["svg"]) for p in drawn)
+    with pytest.raises(SystemExit):
+        main(["run", "maze", "--format", "jpg"])

@@ -27,7 +27,6 @@ files written: no controller module imports this one (the CLI, :mod:`switchpot.r
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import time
@@ -35,7 +34,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -82,16 +80,10 @@ POSITION_STARTS = {
 
 
 def _save(fig, out_dir: Path, name: str, written: list[str]) -> None:
-    from switchpot.outputs import write_atomically
+    from switchpot.outputs import save_figure
 
-    path = out_dir / name
-    buffer = io.BytesIO()
-    try:
-        fig.savefig(buffer, format="png", dpi=120)
-    finally:
-        plt.close(fig)
-    write_atomically(path, buffer.getvalue())  # an interrupted run leaves no half-written PNG
-    written.append(str(path))
+    # atomic (an interrupted run leaves no half-written figure), in the run's --format
+    written.append(str(save_figure(fig, out_dir / name, dpi=120)))
 
 
 def _seconds(value: float) -> float | None:
