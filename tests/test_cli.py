@@ -468,3 +468,20 @@ def test_a_command_parsed_with_the_light_parser_runs(tmp_path, capsys):
     # the global option's value looks like a command: the full parser is built for `examples`
     assert main(["--cache-dir", str(tmp_path / "run"), "examples"]) == 0
     assert "two_rooms" in capsys.readouterr().out
+
+
+def test_run_gif_is_a_small_labelled_animation(tmp_path):
+    """--gif: an animated GIF under 1 MB (the issue's bound) whose frames differ (the robot
+    moves, the clock counts); its cost is measured by benchmarks/bench_gif.py."""
+    from PIL import Image
+
+    out = tmp_path / "out"
+    assert main(["run", "two_rooms", "--gif", "--no-progress", "--out", str(out)]) == 0
+    gif = out / "navigation.gif"
+    assert gif.read_bytes().startswith(b"GIF89a")
+    assert gif.stat().st_size < 1_000_000
+    with Image.open(gif) as image:
+        assert image.n_frames == 80 and image.size == (576, 320)
+        first = image.convert("RGB").tobytes()
+        image.seek(image.n_frames - 1)
+        assert image.convert("RGB").tobytes() != first

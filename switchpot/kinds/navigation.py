@@ -311,7 +311,8 @@ def run_unicycle_scenario(
     with tempfile.TemporaryDirectory(prefix=staging_prefix(), dir=out) as tmp:
         staged = Path(tmp)
         if gif:  # the animation writes a file itself: stage it next to the others
-            plots.animate_navigation(scenario.scene, result, staged / "navigation.gif")
+            title = f"{scenario.name}: {scenario.model}, switched potentials (Alg. 3.5.1)"
+            plots.animate_navigation(scenario.scene, result, staged / "navigation.gif", title=title)
         for name, data in outputs.items():
             (staged / name).write_bytes(data)  # plain open(): the usual permissions
         for name in names:

@@ -6,6 +6,7 @@ and :func:`draw_run`, a robot's run on a map (shared with :mod:`.experiment_plot
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -14,6 +15,9 @@ from matplotlib.patches import Circle
 
 from switchpot.geometry import Scene
 from switchpot.plots import draw_plan, draw_scene
+
+if TYPE_CHECKING:
+    from PIL import Image
 
 __all__ = [
     "animate_navigation",
@@ -117,8 +121,22 @@ def plot_limits(result) -> Figure:
     return fig
 
 
-def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 120) -> Path:
-    """Write a GIF of the run (robot disc, heading and active bubble) to ``path``.
+def animate_navigation(
+    scene: Scene,
+    result,
+    path: str | Path,
+    *,
+    frames: int = 80,
+    fps: int = 10,
+    dpi: int = 80,
+    title: str = "switched-potential navigation",
+) -> Path:
+    """Write a GIF of the run to ``path``: the map with its plan, the robot's disc, heading,
+    path so far and active bubble, a title, axes in metres, a legend and the simulated time.
+
+    The frames are drawn by blitting onto one static background and share one palette, so the
+    animation costs a fraction of the run (about 1 s for the maze) and stays small (about
+    0.3 MB for the maze at the defaults; GIF stores only what changes between frames).
 
     Parameters
     ----------
@@ -127,43 +145,109 @@ def animate_navigation(scene: Scene, result, path: str | Path, *, frames: int = 
     path : path
         Output ``.gif``.
     frames : int, optional
-        Number of frames (sampled evenly over the run).
+        Number of frames (sampled evenly over the simulated time).
+    fps : int, optional
+        Frames per second of the animation.
+    dpi : int, optional
+        Pixels per inch of the 7.2 x 4 inch frame (80: 576 x 320 pixels).
+    title : str, optional
 
     Returns
     -------
     pathlib.Path
     """
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib import font_manager
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from PIL import Image, ImageDraw, ImageFont
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    # a Figure of its own on Agg (not pyplot): nothing to close, and blitting is Agg's
+    fig = Figure(figsize=(7.2, 4.0), dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
     draw_scene(ax, scene)
     draw_plan(ax, result.plan)
-    ax.set_aspect("equal")
     Ri = result.parameters.Ri
     points, headings = result.positions, result.x[:, result.heading]
-    robot = Circle(points[0], Ri, fill=False, color="tab:red", lw=1.5)
-    bubble = Circle(points[0], Ri, fill=False, color="tab:orange", lw=1)
+    ax.plot(*points[-1], "k*", ms=9, zorder=3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(title, fontsize=10)
+    # the moving artists are left out of the background and drawn over it in every frame
+    robot = Circle(points[0], Ri, fill=False, color="tab:red", lw=1.5, animated=True)
+    bubble = Circle(points[0], Ri, fill=False, color="tab:orange", lw=1.5, animated=True)
     ax.add_patch(robot)
     ax.add_patch(bubble)
-    (trail,) = ax.plot([], [], color="tab:red", lw=1)
-    (heading,) = ax.plot([], [], color="k", lw=1.5)
+    (trail,) = ax.plot([], [], color="tab:red", lw=1, animated=True)
+    (heading,) = ax.plot([], [], color="k", lw=1.5, animated=True)
+
+    ax.legend(
+        handles=[
+            Patch(color="0.45", label="obstacle"),
+            Line2D([], [], ls=":", color="tab:blue", label="plan (bubble chain)"),
+            Line2D([], [], color="tab:red", lw=1.5, label="robot (disc, heading)\nand its path"),
+            Line2D([], [], color="tab:orange", lw=1.5, label="active bubble\n(+ robot radius)"),
+            Line2D([], [], color="k", marker="*", ls="", label="goal"),
+        ],
+        # beside the map, where it hides nothing
+        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
+    )  # fmt: skip
+    fig.tight_layout()
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    width, height = canvas.get_width_height()
+    font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"), round(9 * dpi / 72))
     index = np.linspace(0, len(result.t) - 1, frames).astype(int)
 
-    def update(k):
-        i = index[k]
+    def frame(i: int) -> Image.Image:
         p, h = points[i], headings[i]
         robot.center = p
         seg = result.segments[result.segment_index[i]]
         bubble.center, bubble.radius = (seg.bubble.x, seg.bubble.y), seg.bubble.R + Ri
-        trail.set_data(points[: i + 1, 0], points[: i + 1, 1])
+        # the trail through every 10th sample: the same line at a tenth of the drawing cost
+        trail.set_data(points[: i + 1 : 10, 0], points[: i + 1 : 10, 1])
         heading.set_data([p[0], p[0] + Ri * np.cos(h)], [p[1], p[1] + Ri * np.sin(h)])
-        return robot, bubble, trail, heading
+        canvas.restore_region(background)
+        for artist in (bubble, trail, robot, heading):
+            ax.draw_artist(artist)
+        image = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3])
+        # the simulated time in the bottom-right margin, drawn by PIL in matplotlib's font: a
+        # matplotlib text would cost more than the rest of the frame
+        clock = f"simulated t = {result.t[i]:5.1f} s of {result.t[-1]:.1f} s"
+        ImageDraw.Draw(image).text((width - 6, height - 4), clock, fill="black", font=font,
+                                   anchor="rb")  # fmt: skip
+        return image
 
-    animation = FuncAnimation(fig, update, frames=frames, blit=True)
+    # one palette for every frame: no per-frame quantising, and unchanged pixels keep their
+    # index, so GIF stores only what moved
+    palette = _gif_palette(("tab:blue", "tab:red", "tab:orange", "tab:green"))
+    images = [frame(i).quantize(palette=palette, dither=Image.Dither.NONE) for i in index]
     path = Path(path)
-    animation.save(path, writer=PillowWriter(fps=12))
-    plt.close(fig)
+    images[0].save(
+        path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0
+    )
     return path
+
+
+def _gif_palette(colours: tuple[str, ...]) -> Image.Image:
+    """A palette image of a grey ramp and, for each of ``colours``, its blends with white and
+    black: what an antialiased drawing of those colours on white holds (an adaptive palette
+    built from one frame merges the orange into the red)."""
+    from matplotlib.colors import to_rgb
+    from PIL import Image
+
+    ramps = [np.linspace(0.0, 1.0, 40)[:, None] * np.ones(3)]
+    for colour in colours:
+        c = np.array(to_rgb(colour))
+        towards_white = c + np.linspace(0.0, 1.0, 24)[:, None] * (1.0 - c)
+        towards_black = c * np.linspace(0.3, 0.9, 8)[:, None]
+        ramps += [towards_white, towards_black]
+    rgb = np.round(255 * np.vstack(ramps)).astype(np.uint8)
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(rgb.ravel().tolist() + [0] * (768 - rgb.size))
+    return palette
 
 
 def plot_chi(
