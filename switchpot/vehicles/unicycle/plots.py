@@ -113,10 +113,12 @@ def plot_limits(result) -> Figure:
         if mode != "run":
             ax.axvline(t0, color="k", lw=0.8, ls="--")
             ax.text(t0, 1.02, mode, fontsize=8)
+    ax.axhline(1.0, color="tab:red", lw=0.8, ls=":", label="limit")
     ax.set_ylim(0, 1.1)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("fraction of limit")
-    ax.legend(loc="upper right")
+    # above the axes: inside, the legend covered the last mode's marker ("final")
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, frameon=False, fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -231,6 +233,23 @@ def animate_navigation(
     return path
 
 
+def _sector_ticks(ax, half_width: float) -> str:
+    """A polar sector ``[-half_width, half_width]`` [rad] of radius 1 with ticks that do not
+    collide: the radial tick labels run along the lower edge, where the edge's own angle label
+    and the outermost and innermost radii would sit on them, so those are left out (the title
+    gives the edges). Returns the edge angle as text (``"90°"``)."""
+    edge = float(np.degrees(half_width))
+    ax.set_thetamin(-edge)
+    ax.set_thetamax(edge)
+    step = 30.0 if edge > 45.0 else 15.0
+    angles = np.arange(-edge + step, edge - step / 2, step)
+    ax.set_thetagrids(angles, [f"{a:.0f}°" for a in angles])
+    ax.set_rlim(0.0, 1.0)
+    ax.set_rticks([0.25, 0.5, 0.75])
+    ax.tick_params(axis="y", labelsize=8)
+    return f"{edge:.0f}°"
+
+
 def _gif_palette(colours: tuple[str, ...]) -> Image.Image:
     """A palette image of a grey ramp and, for each of ``colours``, its blends with white and
     black: what an antialiased drawing of those colours on white holds (an adaptive palette
@@ -309,13 +328,12 @@ def plot_chi(
     fig = plt.figure(figsize=(5, 4.5))
     ax = fig.add_subplot(projection="polar")
     mesh = ax.pcolormesh(W, E, values, shading="auto", cmap="viridis")
-    ax.set_thetamin(-np.degrees(half_width))
-    ax.set_thetamax(np.degrees(half_width))
+    edge = _sector_ticks(ax, half_width)
     fig.colorbar(mesh, ax=ax, pad=0.1, label=r"$\chi(p)$ [1/m]")
     label = r"$(\theta-\phi)/2$" if kind == "A" else r"$\theta/4$ (max over $\phi$)"
     ax.set_title(
-        f"controller {kind}, R = {R:.4f} m: $\\chi_m$ = {best:.2f}\nangle: {label}, "
-        r"radius: $\epsilon$",
+        f"controller {kind}, R = {R:.4f} m: $\\chi_m$ = {best:.2f}\nangle: {label} "
+        rf"($\pm${edge}), radius: $\epsilon = \rho/R$",
         fontsize=9,
     )
     fig.tight_layout()
@@ -388,9 +406,11 @@ def plot_kinematic_speeds(kind: str, parameters=None, *, resolution: int = 81) -
     ):
         ax = fig.add_subplot(1, 2, i + 1, projection="polar")
         mesh = ax.pcolormesh(W, E, speeds[i], shading="auto", cmap="magma")
-        ax.set_thetamin(-np.degrees(half_width))
-        ax.set_thetamax(np.degrees(half_width))
+        edge = _sector_ticks(ax, half_width)
         fig.colorbar(mesh, ax=ax, pad=0.12, label=label)
-        ax.set_title(f"controller {kind}: sup = {sup:.6g}", fontsize=9)
+        ax.set_title(
+            f"controller {kind}: sup = {sup:.6g}\nangle to $\\pm${edge}, radius $\\epsilon$",
+            fontsize=9,
+        )
     fig.tight_layout()
     return fig

@@ -279,22 +279,31 @@ def plot_maze(
     -------
     matplotlib.figure.Figure
     """
-    fig, ax = plt.subplots(figsize=(7.0, 4.8))
+    fig, ax = plt.subplots(figsize=(8.6, 4.8))
     draw_scene(ax, scene)
     draw_plan(ax, chain)
-    ax.plot(run.x[:, 0], run.x[:, 1], color="tab:red", lw=1.3, label="pendulum")
-    for i in np.linspace(0, len(run.t) - 1, 9).astype(int):
+    ax.plot(run.x[:, 0], run.x[:, 1], color="tab:red", lw=1.3, label="pendulum's path")
+    shown = np.linspace(0, len(run.t) - 1, 9).astype(int)
+    for i in shown:
         ax.add_patch(Circle(run.x[i, :2], robot_radius, fill=False, color="tab:red", lw=0.6))
         bx, by, bR = (run.monitor[k][i] for k in ("bubble_x", "bubble_y", "bubble_R"))
         ax.add_patch(Circle((bx, by), bR, fill=False, color="tab:orange", lw=0.6))
+    # the circles drawn above, named once each in the legend
+    ring = {"ls": "", "marker": "o", "mfc": "none", "ms": 9, "mew": 0.8}
+    ax.plot([], [], color="tab:red", label=f"robot's disc (r = {robot_radius:g} m), "
+            f"{len(shown)} times", **ring)
+    ax.plot([], [], color="tab:orange", label="its active bubble then", **ring)  # fmt: skip
     ax.plot(*chain.start, "go", label="start")
     ax.plot(*chain.goal, "k*", ms=10, label="goal")
     ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
     ax.set_title(
         rf"IWP through {where}: max $|\alpha|$ = {math.degrees(run.max_abs_alpha):.1f} deg "
         rf"($\alpha_m$ = {math.degrees(run.alpha_m):.0f} deg), {run.duration:.0f} s"
     )
-    ax.legend(fontsize=7, loc="lower right")
+    # beside the map: inside it, it hid part of the maze
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.tight_layout()
     return fig
 
