@@ -230,8 +230,30 @@ def fig6_6(results: Sequence[TrackingResult], labels: Sequence[str] | None = Non
     return fig
 
 
+def shown_plans(count: int, plans: int) -> list[int]:
+    """The indices of the plans a receding-horizon figure draws: all of them up to ``plans``,
+    else ``plans`` spread evenly from the first to the last (a real-time run makes a hundred;
+    its first four alone showed the first seconds of it).
+
+    Parameters
+    ----------
+    count : int
+        Plans made.
+    plans : int
+        Plans to draw.
+
+    Returns
+    -------
+    list of int
+    """
+    if count <= plans:
+        return list(range(count))
+    return sorted({round(float(k)) for k in np.linspace(0, count - 1, plans)})
+
+
 def fig6_7(result: RecedingResult, state: str = "xo", plans: int = 4) -> Figure:
-    """Fig. 6.7: the first plans of the receding horizon for one state component.
+    """Fig. 6.7: plans of the receding horizon for one state component (the first ``plans``,
+    or ``plans`` spread over a longer run: :func:`shown_plans`).
 
     Each plan's prediction is drawn over its horizon; the dots are the estimated start states
     (step 3 of Sec. 6.4) and the shaded bands the computation intervals.
@@ -256,14 +278,16 @@ def fig6_7(result: RecedingResult, state: str = "xo", plans: int = 4) -> Figure:
     ax = fig.subplots()
     tr = result.trajectory
     ax.plot(tr.t, tr.x[:, i_state], "k", lw=1.5, label=f"{state}(t), simulated")
-    shown = result.plans[:plans]
-    for k, plan in enumerate(shown):
+    index = shown_plans(len(result.plans), plans)
+    shown = [result.plans[i] for i in index]
+    for k, (i, plan) in enumerate(zip(index, shown, strict=True)):
         t = np.linspace(plan.t_start, plan.t_end, 301)
-        label = f"plan starting at {plan.t_start:g} s"
+        label = f"plan {i} of {len(result.plans)}, from {plan.t_start:.1f} s"
         ax.plot(t, plan.dense(t)[state], color=f"C{k}", label=label)
         ax.plot(plan.t_start, plan.start[i_state], "o", color=f"C{k}")
-    for k, e in enumerate(result.events[:plans]):
-        # computation interval of plan k, in its colour, slightly below the next one
+    for k, i in enumerate(i for i in index if i < len(result.events)):
+        # computation interval of each plan drawn, in its colour, slightly below the next one
+        e = result.events[i]
         ax.axvspan(e.t_compute, e.t_start, ymin=0.0, ymax=0.04, color=f"C{k}", alpha=0.6)
     if shown:
         ax.set_xlim(0.0, shown[-1].t_end + 0.1 * result.horizon)
@@ -271,14 +295,17 @@ def fig6_7(result: RecedingResult, state: str = "xo", plans: int = 4) -> Figure:
     ax.set_ylabel(state)
     ax.legend(fontsize=7)
     fig.suptitle(
-        "Fig. 6.7: NMPC with computation delay (bars: computation of each plan, "
-        "dots: estimated start states)"
+        # two lines: in one, the title ran past the figure's edges
+        "Fig. 6.7: NMPC with computation delay\n(bars: computation of each plan, "
+        "dots: estimated start states)",
+        fontsize=10,
     )
     return fig
 
 
 def fig6_8(result: RecedingResult, plans: int = 4) -> Figure:
-    """Fig. 6.8: the first plans and the vehicle's path in the plane, with the way-points.
+    """Fig. 6.8: plans (the first ``plans``, or ``plans`` spread over a longer run:
+    :func:`shown_plans`) and the vehicle's path in the plane, with the way-points.
 
     Parameters
     ----------
@@ -294,10 +321,13 @@ def fig6_8(result: RecedingResult, plans: int = 4) -> Figure:
     fig = Figure(figsize=(6.5, 5.5), layout="constrained")
     ax = fig.subplots()
     tr = result.trajectory
-    for k, plan in enumerate(result.plans[:plans]):
+    count = len(result.plans)
+    for k, i in enumerate(shown_plans(count, plans)):
+        plan = result.plans[i]
         t = np.linspace(plan.t_start, plan.t_end, 301)
         d = plan.dense(t)
-        ax.plot(d["xo"], d["yo"], color=f"C{k}", lw=1, label=f"plan {k} ({plan.t_start:g} s)")
+        label = f"plan {i} of {count} ({plan.t_start:.1f} s)"
+        ax.plot(d["xo"], d["yo"], color=f"C{k}", lw=1, label=label)
         ax.plot(*plan.goal, "x", color=f"C{k}")
     ax.plot(tr.state("xo"), tr.state("yo"), "k", lw=1.5, label="simulated (perturbed plant)")
     wp = result.waypoints

@@ -15,14 +15,9 @@
 
 # %%
 # %matplotlib inline
-import casadi as ca
-import matplotlib.pyplot as plt
-import numpy as np
 
-from switchpot.potentials import analytical_switch
 from switchpot.vehicles.unicycle import plots
 from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1 as P
-from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
 
 # %% [markdown]
 # ## The potentials
@@ -30,18 +25,7 @@ from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
 # to 1 at its rim; shown at heading `theta = 0`.
 
 # %%
-q, R = ca.SX.sym('q', 3), ca.SX.sym('R')
-fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), subplot_kw={'projection': '3d'})
-r = np.linspace(0, 0.98, 40)[:, None] * P.R
-phi = np.linspace(-np.pi, np.pi, 60)[None, :]
-X, Y = r * np.cos(phi), r * np.sin(phi)
-for ax, (name, build) in zip(axes, [('A', potential_a), ('B', potential_b)], strict=True):
-    U = ca.Function('U', [q, R], [analytical_switch(build(q, R, P.gamma), P.lam)])
-    pts = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
-    Z = np.array(U.map(X.size)(pts, P.R)).reshape(X.shape)
-    assert (Z < 1).all() and Z.min() >= 0
-    ax.plot_surface(X, Y, Z, cmap='viridis')
-    ax.set_title(f'controller {name}: U_Sigma at theta = 0')
+plots.plot_potential_surfaces();
 
 # %% [markdown]
 # ## Fig. 3.2: the torque bound `chi_m`

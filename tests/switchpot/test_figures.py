@@ -92,3 +92,30 @@ def test_run_and_figures_take_a_format(tmp_path):
     assert all(p.read_bytes().startswith(MAGIC["svg"]) for p in drawn)
     with pytest.raises(SystemExit):
         main(["run", "maze", "--format", "jpg"])
+
+
+def test_u_sigma_surfaces_have_axis_labels():
+    from switchpot.vehicles.unicycle.plots import plot_potential_surfaces
+
+    fig = plot_potential_surfaces(rings=8, spokes=12)
+    for ax in fig.axes:
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m]", "y [m]")
+        assert "U_" in ax.get_zlabel()
+
+
+def test_polar_chi_map_keeps_radial_ticks_off_the_edge_labels():
+    """The sector's radial tick labels run along its -90 deg edge: neither that edge's angle
+    label nor the radii 0 and 1 are labelled there any more."""
+    from switchpot.vehicles.unicycle.plots import plot_chi
+
+    ax = plot_chi("A", resolution=21).axes[0]
+    angles = [t.get_text() for t in ax.xaxis.get_ticklabels() if t.get_text()]
+    assert "-90°" not in angles and "90°" not in angles and "0°" in angles
+    assert list(ax.get_yticks()) == [0.25, 0.5, 0.75]
+
+
+def test_receding_figures_spread_their_plans_over_the_run():
+    from switchpot.nmpc.plots import shown_plans
+
+    assert shown_plans(119, 4) == [0, 39, 79, 118]
+    assert shown_plans(3, 4) == [0, 1, 2]

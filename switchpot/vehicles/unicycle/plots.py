@@ -27,6 +27,7 @@ __all__ = [
     "plot_kinematic_speeds",
     "plot_limits",
     "plot_navigation_map",
+    "plot_potential_surfaces",
 ]
 
 
@@ -267,6 +268,47 @@ def _gif_palette(colours: tuple[str, ...]) -> Image.Image:
     palette = Image.new("P", (1, 1))
     palette.putpalette(rgb.ravel().tolist() + [0] * (768 - rgb.size))
     return palette
+
+
+def plot_potential_surfaces(parameters=None, *, rings: int = 40, spokes: int = 60) -> Figure:
+    """The bounded potentials ``U_Sigma = h_lam(U_inf)`` of controllers A and B over the
+    bubble, at heading ``theta = 0``, as two 3-D surfaces (below 1 inside, tending to 1 at the
+    rim).
+
+    Parameters
+    ----------
+    parameters : UnicycleControlParameters, optional
+        Default Table 3.1 (``R``, ``gamma``, ``lam``).
+    rings, spokes : int, optional
+        Grid of radii (up to ``0.98 R``) and angles.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import casadi as ca
+
+    from switchpot.potentials import analytical_switch
+    from switchpot.vehicles.unicycle.gains import UNICYCLE_CONTROL_TABLE_3_1
+    from switchpot.vehicles.unicycle.potentials import potential_a, potential_b
+
+    p = parameters or UNICYCLE_CONTROL_TABLE_3_1
+    q, R = ca.SX.sym("q", 3), ca.SX.sym("R")
+    r = np.linspace(0, 0.98, rings)[:, None] * p.R
+    phi = np.linspace(-np.pi, np.pi, spokes)[None, :]
+    X, Y = r * np.cos(phi), r * np.sin(phi)
+    points = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4), subplot_kw={"projection": "3d"})
+    for ax, (name, build) in zip(axes, (("A", potential_a), ("B", potential_b)), strict=True):
+        U = ca.Function("U", [q, R], [analytical_switch(build(q, R, p.gamma), p.lam)])
+        Z = np.array(U.map(X.size)(points, p.R)).reshape(X.shape)
+        ax.plot_surface(X, Y, Z, cmap="viridis", linewidth=0)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel(r"$U_\Sigma$ [1]")
+        ax.set_title(rf"controller {name}: $U_\Sigma$ at $\theta$ = 0, R = {p.R:.3f} m", fontsize=9)
+    fig.tight_layout()
+    return fig
 
 
 def plot_chi(
