@@ -21,7 +21,14 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-__all__ = ["TRAJECTORY_FILES", "UNITS", "SimulationResult", "trajectory_files", "unit_of"]
+__all__ = [
+    "TRAJECTORY_FILES",
+    "UNITS",
+    "SimulationResult",
+    "stacked_columns",
+    "trajectory_files",
+    "unit_of",
+]
 
 #: The names of the trajectory files every run writes beside its ``summary.json``.
 TRAJECTORY_FILES = ("trajectory.npz", "trajectory.csv")
@@ -34,6 +41,7 @@ UNKNOWN_UNIT = "unit unknown"
 #: overrides its own in :attr:`SimulationResult.UNITS`.
 UNITS: Mapping[str, str] = {
     "t": "s",
+    "run": "index",
     # planar positions and headings (unicycle, tricycle, pendulum, NMPC plans)
     "x": "m", "y": "m", "xc": "m", "yc": "m", "xo": "m", "yo": "m",
     "theta": "rad", "beta": "rad", "alpha": "rad", "alpha_r": "rad",
@@ -79,6 +87,29 @@ def trajectory_files(
     npz, csv_ = TRAJECTORY_FILES
     header = [f"{name} [{unit_of(name, units)}]" for name in columns]
     return {npz: _npz_bytes(columns), csv_: _csv_bytes(columns, header)}
+
+
+def stacked_columns(runs: Mapping[str, SimulationResult]) -> dict[str, np.ndarray]:
+    """The columns of several runs of one study stacked in one table (long format): a first
+    column ``run`` (the run's index in ``runs``), then the columns every run has, one row per
+    sample of each run in turn.
+
+    Parameters
+    ----------
+    runs : mapping of str to SimulationResult
+        Label -> run, in the order their index counts.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        For :func:`trajectory_files` (``run`` has the unit ``index``).
+    """
+    tables = [run.trajectory_columns() for run in runs.values()]
+    shared = [name for name in tables[0] if all(name in table for table in tables)]
+    index = [np.full(table["t"].size, float(i)) for i, table in enumerate(tables)]
+    columns = {"run": np.concatenate(index)}
+    columns.update({name: np.concatenate([t[name] for t in tables]) for name in shared})
+    return columns
 
 
 def _npz_bytes(columns: Mapping[str, np.ndarray]) -> bytes:

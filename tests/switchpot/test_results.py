@@ -136,3 +136,29 @@ def test_a_navigation_result_has_the_face_too():
     assert {"kinetic_energy", "lyapunov", "rho_ratio", "segment_index"} <= set(columns)
     np.testing.assert_array_equal(columns["thetadot"], result.x[:, 4])
     assert result.simulated_time_s == pytest.approx(float(result.t[-1]))
+
+
+def test_stacked_columns_and_trajectory_files_read_back(tmp_path):
+    """Several runs of a study in one long table (its ``run`` column), and the files' header:
+    ``name [unit]``, ``unit unknown`` where none is known, the NPZ under the bare names."""
+    from types import SimpleNamespace
+
+    from switchpot.results import stacked_columns, trajectory_files, unit_of
+
+    first = SimpleNamespace(trajectory_columns=lambda: {"t": np.arange(3.0), "xo": np.ones(3)})
+    second = SimpleNamespace(
+        trajectory_columns=lambda: {"t": np.arange(2.0), "xo": np.zeros(2), "extra": np.ones(2)}
+    )
+    columns = stacked_columns({"a": first, "b": second})
+    assert list(columns) == ["run", "t", "xo"]  # only what every run has
+    np.testing.assert_array_equal(columns["run"], [0, 0, 0, 1, 1])
+    np.testing.assert_array_equal(columns["t"], [0, 1, 2, 0, 1])
+    files = trajectory_files({**columns, "mystery": np.zeros(5)})
+    (tmp_path / "trajectory.csv").write_bytes(files["trajectory.csv"])
+    (tmp_path / "trajectory.npz").write_bytes(files["trajectory.npz"])
+    with open(tmp_path / "trajectory.csv", newline="") as fh:
+        header = next(csv.reader(fh))
+    assert header == ["run [index]", "t [s]", "xo [m]", "mystery [unit unknown]"]
+    with np.load(tmp_path / "trajectory.npz") as npz:
+        assert npz.files == ["run", "t", "xo", "mystery"]
+    assert unit_of("r1.xc") == "m"  # a robot's prefix keeps the bare name's unit

@@ -124,7 +124,7 @@ def _gain_study_summary(run: PendulumRun) -> dict:
     return {**_run_summary(run), "certificate": as_table([_pitch_check(run)])}
 
 
-def _velocity(out_dir: Path, written: list[str]) -> dict:
+def _velocity(out_dir: Path, written: list[str], runs_made: dict[str, PendulumRun]) -> dict:
     deg = math.radians
     runs, summary = {}, {}
     fig43 = {}
@@ -144,6 +144,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
             ),
         )
         summary[f"stop, {label}"] = s
+        runs_made[f"stop, {label}"] = run
     runs.update(fig43)
     fig44 = {}
     for am in (20, 45):
@@ -157,6 +158,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
             speed_settling_s_2pc=_seconds(run.settling_time(run.x[:, V] - 7.0, 0.14)),
         )
         summary[f"step to 7 m/s, alpha_m = {am} deg"] = s
+        runs_made[f"step to 7 m/s, alpha_m = {am} deg"] = run
     compiled = compiled_pendulum()
     _save(plots_iwp.plot_fss_cz(compiled), out_dir, "iwp_fss_cz.png", written)
     _save(
@@ -174,7 +176,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
     return summary
 
 
-def _position(out_dir: Path, written: list[str]) -> dict:
+def _position(out_dir: Path, written: list[str], runs_made: dict[str, PendulumRun]) -> dict:
     runs, summary = {}, {}
     for label, x0 in POSITION_STARTS.items():
         run = simulate_position(x0, (0.0, 0.0), 0.0, alpha_m=math.radians(20), duration=90.0)
@@ -188,6 +190,7 @@ def _position(out_dir: Path, written: list[str]) -> dict:
             events=len(run.events),
         )
         summary[label] = s
+        runs_made[label] = run
     compiled = compiled_pendulum()
     alpha_max = PositionGains().alpha_margin * math.radians(20)
     _save(plots_iwp.plot_position_paths(runs), out_dir, "iwp_position_paths.png", written)
@@ -358,7 +361,9 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
     dict
         JSON-able: ``scenario``, ``runs`` (per run: ``max_abs_alpha_deg``, ``alpha_m_deg``,
         ``alpha_within_limit``, final errors, settling times, ``real_time_factor`` ...),
-        ``figures`` (paths written), ``total_s`` (wall time including compilation).
+        ``figures`` (paths written), ``files`` (the figures, ``trajectory.npz`` and
+        ``trajectory.csv``: every run of the study stacked, its column ``run`` indexing
+        ``trajectory_runs``), ``total_s`` (wall time including compilation).
         ``iwp-maze`` is :func:`run_crossing` on the default maze: its summary also has
         ``certificate`` and ``files`` (it writes ``summary.json`` itself).
 
@@ -381,11 +386,24 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     t0 = time.perf_counter()
-    runs = _velocity(out_dir, written) if name == "iwp-velocity" else _position(out_dir, written)
+    from switchpot.outputs import write_atomically
+    from switchpot.results import UNITS, stacked_columns, trajectory_files
+
+    made: dict[str, PendulumRun] = {}
+    study = _velocity if name == "iwp-velocity" else _position
+    runs = study(out_dir, written, made)
+    # the study's runs in one long table: its column `run` indexes `trajectory_runs`
+    trajectory = []
+    units = {**UNITS, **PendulumRun.UNITS}
+    for file, data in trajectory_files(stacked_columns(made), units).items():
+        write_atomically(out_dir / file, data)
+        trajectory.append(str(out_dir / file))
     summary = {
         "scenario": name,
         "runs": runs,
+        "trajectory_runs": list(made),
         "figures": written,
+        "files": [*written, *trajectory],
         "total_s": round(time.perf_counter() - t0, 3),
     }
     if name == "iwp-velocity":
