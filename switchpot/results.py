@@ -61,7 +61,7 @@ UNITS: Mapping[str, str] = {
 
 def unit_of(name: str, units: Mapping[str, str] = UNITS) -> str:
     """The unit of the column ``name`` (:data:`UNITS`), or ``"unit unknown"``; a name
-    prefixed by its robot's (``r1.xc``) has the unit of the bare name."""
+    prefixed by its robot's (``robot 1.xc``) has the unit of the bare name."""
     return units.get(name) or units.get(name.rpartition(".")[2], UNKNOWN_UNIT)
 
 

@@ -51,7 +51,7 @@ def experiment_columns(result: ExperimentResult) -> dict[str, np.ndarray]:
     dict of str to numpy.ndarray
         ``t`` (the plant samples, shared by the robots), then each robot's physical state
         ``xc, yc, theta, v, thetadot``; with several robots each name is prefixed by the
-        robot's (``r1.xc``). The onboard torques live on another grid and are left out.
+        robot's (``robot 1.xc``). The onboard torques live on another grid and are left out.
     """
     columns = {"t": np.asarray(result.t, dtype=float)}
     several = len(result.robots) > 1

@@ -219,6 +219,8 @@ class KinematicResult(SimulationResult):
     INPUT_NAMES: ClassVar[tuple[str, ...]] = ("v", "thetadot")
     STATE_FIELD: ClassVar[str] = "q"
     INPUT_FIELD: ClassVar[str] = "nu"
+    #: ``potential`` is ``U_Sigma``, dimensionless in ``[0, 1)``.
+    UNITS: ClassVar[dict[str, str]] = {"potential": "1"}
 
     @property
     def monitors(self) -> dict[str, FloatArray]:
