@@ -30,6 +30,23 @@ def _run(out: Path, gif: bool) -> float:
     return time.perf_counter() - start
 
 
+def _animation_time() -> float:
+    """Median time of :func:`~switchpot.vehicles.unicycle.plots.animate_navigation` on the
+    maze's run, in this process [s]."""
+    from switchpot.kinds.navigation import default_scenario, navigate
+    from switchpot.vehicles.unicycle import plots
+
+    scenario = default_scenario()
+    result = navigate(scenario)
+    rounds = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(ROUNDS):
+            start = time.perf_counter()
+            plots.animate_navigation(scenario.scene, result, Path(tmp) / "navigation.gif")
+            rounds.append(time.perf_counter() - start)
+    return statistics.median(rounds)
+
+
 def main() -> None:
     header("navigation GIF: size and cost (switchpot run maze --gif vs without)")
     times: dict[bool, list[float]] = {False: [], True: []}
@@ -41,11 +58,18 @@ def main() -> None:
                 times[gif].append(_run(out / f"gif{gif}", gif))
         size = (out / "gifTrue" / "navigation.gif").stat().st_size
     plain, animated = (statistics.median(times[g]) for g in (False, True))
+    drawing = _animation_time()
     print(f"rounds: {ROUNDS}, interleaved; medians of whole processes")
     print(f"without --gif: {plain:6.2f} s   (all: {', '.join(f'{t:.2f}' for t in times[False])})")
     print(f"with --gif:    {animated:6.2f} s   (all: {', '.join(f'{t:.2f}' for t in times[True])})")
     print(f"ratio: {animated / plain:.2f}x (target <= 1.5x)")
     print(f"navigation.gif: {size / 1e6:.2f} MB (target < 1 MB)")
+    # the process times scatter by a second on a shared machine: the animation alone, in
+    # process, is the steadier measure of what it adds
+    print(
+        f"animate_navigation alone: {drawing:.2f} s (median of {ROUNDS}), "
+        f"{(plain + drawing) / plain:.2f}x the run without it"
+    )
 
 
 if __name__ == "__main__":

@@ -481,7 +481,7 @@ def test_run_gif_is_a_small_labelled_animation(tmp_path):
     assert gif.read_bytes().startswith(b"GIF89a")
     assert gif.stat().st_size < 1_000_000
     with Image.open(gif) as image:
-        assert image.n_frames == 80 and image.size == (576, 320)
+        assert image.n_frames == 64 and image.size == (576, 320)
         first = image.convert("RGB").tobytes()
         image.seek(image.n_frames - 1)
         assert image.convert("RGB").tobytes() != first

@@ -129,8 +129,8 @@ def animate_navigation(
     result,
     path: str | Path,
     *,
-    frames: int = 80,
-    fps: int = 10,
+    frames: int = 64,
+    fps: int = 8,
     dpi: int = 80,
     title: str = "switched-potential navigation",
 ) -> Path:
@@ -138,8 +138,8 @@ def animate_navigation(
     path so far and active bubble, a title, axes in metres, a legend and the simulated time.
 
     The frames are drawn by blitting onto one static background and share one palette, so the
-    animation costs a fraction of the run (about 1 s for the maze) and stays small (about
-    0.3 MB for the maze at the defaults; GIF stores only what changes between frames).
+    animation costs a fraction of the run (under 1 s for the maze) and stays small (about
+    0.15 MB for the maze at the defaults; GIF stores only what changes between frames).
 
     Parameters
     ----------
@@ -197,7 +197,9 @@ def animate_navigation(
         # beside the map, where it hides nothing
         loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
     )  # fmt: skip
-    fig.tight_layout()
+    # fixed margins (room for the labels and the legend at the right): tight_layout would cost
+    # a tenth of the animation
+    fig.subplots_adjust(left=0.08, right=0.74, bottom=0.13, top=0.92)
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)
     width, height = canvas.get_width_height()
