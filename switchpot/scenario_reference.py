@@ -41,7 +41,8 @@ kinds table (switchpot.kinds.KINDS) and the fields' declarations (switchpot.fiel
 edit by hand: tests/switchpot/test_scenario_reference.py fails while it is out of date. -->
 
 A scenario file (TOML) says what to run; `switchpot run FILE.toml` runs it
-(`switchpot.runner.run_scenario`) and writes its figures and `summary.json`. Its top-level
+(`switchpot.runner.run_scenario`) and writes its figures (`--format png|pdf|svg`), its
+trajectory (`trajectory.npz`, `trajectory.csv`) and `summary.json`. Its top-level
 `kind` (default `"navigation"`) chooses the format. Lengths are in m, angles in rad, times in s;
 every number must be finite. Every key is checked: a wrong one is refused (exit code 2, nothing
 written) with a message naming the file, the dotted key (`faults.obstacle.radius`,
