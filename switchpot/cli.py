@@ -550,7 +550,9 @@ _EXIT_CODES = _fill(
 )
 
 _RUN_DESCRIPTION = """\
-Plan, simulate and certify a scenario; write its figures and summary.json (the certificate).
+Plan, simulate and certify a scenario; write its figures (--format png, pdf or svg), its
+trajectory (trajectory.npz, trajectory.csv: named columns, units in the CSV header) and
+summary.json (the certificate).
 
 SCENARIO is a built-in name, the name of an example file shipped with switchpot
 (`switchpot examples` lists them) or the path of a TOML scenario file. Built-ins:
