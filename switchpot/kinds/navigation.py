@@ -38,7 +38,13 @@ from switchpot.maps import default_maze
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.navigation import Navigator
 from switchpot.navigation.vehicle import NavigationProfile, VehicleLayout
-from switchpot.outputs import figure_bytes, figure_name, remove_stale_staging, staging_prefix
+from switchpot.outputs import (
+    FIGURE_FORMATS,
+    figure_bytes,
+    figure_name,
+    remove_stale_staging,
+    staging_prefix,
+)
 from switchpot.scenario_fields import is_number
 from switchpot.scenario_fields import table as read_table
 from switchpot.vehicles.tricycle import TRICYCLE_PROFILE
@@ -320,6 +326,10 @@ def run_unicycle_scenario(
     if not gif:
         # an animation of an earlier run would pass for this run's
         (out / "navigation.gif").unlink(missing_ok=True)
+    for name in ("map", "limits"):  # so would its figures in another --format
+        for suffix in FIGURE_FORMATS:
+            if f"{name}.{suffix}" not in names:
+                (out / f"{name}.{suffix}").unlink(missing_ok=True)
     return info
 
 

@@ -76,9 +76,12 @@ def test_save_figure_writes_the_current_format(fmt, tmp_path):
 
 
 def test_run_and_figures_take_a_format(tmp_path):
-    """`switchpot run --format pdf`: every figure is a PDF (no PNG left), listed in the summary;
+    """`switchpot run --format pdf`: every figure is a PDF (no PNG, not even an earlier run's),
+    listed in the summary;
     `switchpot figures --format svg` likewise."""
     out = tmp_path / "run"
+    out.mkdir()
+    (out / "map.png").write_bytes(MAGIC["png"])  # an earlier run's, in another format
     assert main(["run", "two_rooms", "--no-progress", "--format", "pdf", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.glob("*.p*")) == ["limits.pdf", "map.pdf"]
     for name in ("map.pdf", "limits.pdf"):

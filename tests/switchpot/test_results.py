@@ -162,3 +162,21 @@ def test_stacked_columns_and_trajectory_files_read_back(tmp_path):
     with np.load(tmp_path / "trajectory.npz") as npz:
         assert npz.files == ["run", "t", "xo", "mystery"]
     assert unit_of("r1.xc") == "m"  # a robot's prefix keeps the bare name's unit
+
+
+def test_trajectory_columns_give_inputs_held_over_a_step_a_last_row_of_nan():
+    @dataclasses.dataclass(frozen=True)
+    class Held(SimulationResult):
+        STATE_NAMES = ("xc",)
+        INPUT_NAMES = ("tau_r",)
+        t: np.ndarray
+        x: np.ndarray
+        tau: np.ndarray
+        wall_time: float = 0.0
+
+    held = Held(np.arange(3.0), np.ones((3, 1)), np.full((2, 1), 2.0))
+    columns = held.trajectory_columns()
+    assert list(columns) == ["t", "xc", "tau_r"]
+    np.testing.assert_array_equal(columns["tau_r"], [2.0, 2.0, np.nan])
+    with pytest.raises(ValueError):
+        held.columns()  # the plain columns still refuse the mismatch
