@@ -38,7 +38,13 @@ from switchpot.maps import default_maze
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.navigation import Navigator
 from switchpot.navigation.vehicle import NavigationProfile, VehicleLayout
-from switchpot.outputs import figure_png, remove_stale_staging, staging_prefix
+from switchpot.outputs import (
+    FIGURE_FORMATS,
+    figure_bytes,
+    figure_name,
+    remove_stale_staging,
+    staging_prefix,
+)
 from switchpot.scenario_fields import is_number
 from switchpot.scenario_fields import table as read_table
 from switchpot.vehicles.tricycle import TRICYCLE_PROFILE
@@ -271,7 +277,8 @@ def run_unicycle_scenario(
     scenario: Scenario, out_dir: str | Path, *, gif: bool = False, progress: bool = False
 ) -> dict[str, Any]:
     """Plan, navigate and write ``map.png`` (Fig. 3.6a), ``limits.png`` (Fig. 3.6b),
-    ``summary.json`` and optionally ``navigation.gif`` into ``out_dir``.
+    ``trajectory.npz`` and ``trajectory.csv`` (:meth:`~switchpot.results.SimulationResult.
+    trajectory_files`), ``summary.json`` and optionally ``navigation.gif`` into ``out_dir``.
 
     Parameters
     ----------
@@ -296,9 +303,11 @@ def run_unicycle_scenario(
     info = summary(scenario, result, setup_time=max(total - result.wall_time, 0.0))
     # Everything is rendered before anything is written: a failure on the way leaves `out`
     # untouched instead of holding map.png without its summary.
+    figure = plots.plot_navigation_map(scenario.scene, result)
     outputs = {
-        "map.png": figure_png(plots.plot_navigation_map(scenario.scene, result)),
-        "limits.png": figure_png(plots.plot_limits(result)),
+        str(figure_name("map.png")): figure_bytes(figure),
+        str(figure_name("limits.png")): figure_bytes(plots.plot_limits(result)),
+        **result.trajectory_files(),  # t, the states, the torques, the monitors
     }
     names = [*outputs, *(["navigation.gif"] if gif else []), "summary.json"]
     info["files"] = [str(out / name) for name in names]
@@ -308,7 +317,8 @@ def run_unicycle_scenario(
     with tempfile.TemporaryDirectory(prefix=staging_prefix(), dir=out) as tmp:
         staged = Path(tmp)
         if gif:  # the animation writes a file itself: stage it next to the others
-            plots.animate_navigation(scenario.scene, result, staged / "navigation.gif")
+            title = f"{scenario.name}: {scenario.model}, switched potentials (Alg. 3.5.1)"
+            plots.animate_navigation(scenario.scene, result, staged / "navigation.gif", title=title)
         for name, data in outputs.items():
             (staged / name).write_bytes(data)  # plain open(): the usual permissions
         for name in names:
@@ -316,6 +326,10 @@ def run_unicycle_scenario(
     if not gif:
         # an animation of an earlier run would pass for this run's
         (out / "navigation.gif").unlink(missing_ok=True)
+    for name in ("map", "limits"):  # so would its figures in another --format
+        for suffix in FIGURE_FORMATS:
+            if f"{name}.{suffix}" not in names:
+                (out / f"{name}.{suffix}").unlink(missing_ok=True)
     return info
 
 

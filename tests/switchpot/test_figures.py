@@ -85,3 +85,71 @@ def test_figs_1_2_and_1_3_plans_are_free_connected_and_drawn(tmp_path, rng):
             direction /= np.linalg.norm(direction, axis=1, keepdims=True)
             points = b.centre + direction * (b.radius * rng.uniform(0, 1, (200, 1)) ** (1 / d))
             assert (scene.clearance(points) > -1e-9).all()
+
+
+#: The first bytes of each figure format (``--format``).
+MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
+
+
+@pytest.mark.parametrize("fmt", sorted(MAGIC))
+def test_save_figure_writes_the_current_format(fmt, tmp_path):
+    import matplotlib.pyplot as plt
+
+    from switchpot.outputs import figure_format, save_figure
+
+    with figure_format(fmt):
+        path = save_figure(plt.figure(), tmp_path / "f.png")
+    assert path == tmp_path / f"f.{fmt}"
+    assert path.read_bytes().startswith(MAGIC[fmt])
+    if fmt == "svg":
+        assert b"<svg" in path.read_bytes()[:1000]
+    assert save_figure(plt.figure(), tmp_path / "g.png").read_bytes().startswith(MAGIC["png"])
+
+
+def test_run_and_figures_take_a_format(tmp_path):
+    """`switchpot run --format pdf`: every figure is a PDF (no PNG, not even an earlier run's),
+    listed in the summary;
+    `switchpot figures --format svg` likewise."""
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "map.png").write_bytes(MAGIC["png"])  # an earlier run's, in another format
+    assert main(["run", "two_rooms", "--no-progress", "--format", "pdf", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.glob("*.p*")) == ["limits.pdf", "map.pdf"]
+    for name in ("map.pdf", "limits.pdf"):
+        assert (out / name).read_bytes().startswith(MAGIC["pdf"])
+        assert str(out / name) in json.loads((out / "summary.json").read_text())["files"]
+    figures = tmp_path / "figures"
+    arguments = ["figures", "--format", "svg", "--only", "fig3_2_table3_2"]
+    assert main([*arguments, "--out", str(figures)]) == 0
+    drawn = sorted(figures.rglob("fig3_*"))
+    assert drawn and all(p.suffix == ".svg" for p in drawn)
+    assert all(p.read_bytes().startswith(MAGIC["svg"]) for p in drawn)
+    with pytest.raises(SystemExit):
+        main(["run", "maze", "--format", "jpg"])
+
+
+def test_u_sigma_surfaces_have_axis_labels():
+    from switchpot.vehicles.unicycle.plots import plot_potential_surfaces
+
+    fig = plot_potential_surfaces(rings=8, spokes=12)
+    for ax in fig.axes:
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m]", "y [m]")
+        assert "U_" in ax.get_zlabel()
+
+
+def test_polar_chi_map_keeps_radial_ticks_off_the_edge_labels():
+    """The sector's radial tick labels run along its -90 deg edge: neither that edge's angle
+    label nor the radii 0 and 1 are labelled there any more."""
+    from switchpot.vehicles.unicycle.plots import plot_chi
+
+    ax = plot_chi("A", resolution=21).axes[0]
+    angles = [t.get_text() for t in ax.xaxis.get_ticklabels() if t.get_text()]
+    assert "-90°" not in angles and "90°" not in angles and "0°" in angles
+    assert list(ax.get_yticks()) == [0.25, 0.5, 0.75]
+
+
+def test_receding_figures_spread_their_plans_over_the_run():
+    from switchpot.nmpc.plots import shown_plans
+
+    assert shown_plans(119, 4) == [0, 39, 79, 118]
+    assert shown_plans(3, 4) == [0, 1, 2]

@@ -27,7 +27,6 @@ files written: no controller module imports this one (the CLI, :mod:`switchpot.r
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import time
@@ -35,7 +34,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -82,16 +80,10 @@ POSITION_STARTS = {
 
 
 def _save(fig, out_dir: Path, name: str, written: list[str]) -> None:
-    from switchpot.outputs import write_atomically
+    from switchpot.outputs import save_figure
 
-    path = out_dir / name
-    buffer = io.BytesIO()
-    try:
-        fig.savefig(buffer, format="png", dpi=120)
-    finally:
-        plt.close(fig)
-    write_atomically(path, buffer.getvalue())  # an interrupted run leaves no half-written PNG
-    written.append(str(path))
+    # atomic (an interrupted run leaves no half-written figure), in the run's --format
+    written.append(str(save_figure(fig, out_dir / name, dpi=120)))
 
 
 def _seconds(value: float) -> float | None:
@@ -132,7 +124,7 @@ def _gain_study_summary(run: PendulumRun) -> dict:
     return {**_run_summary(run), "certificate": as_table([_pitch_check(run)])}
 
 
-def _velocity(out_dir: Path, written: list[str]) -> dict:
+def _velocity(out_dir: Path, written: list[str], runs_made: dict[str, PendulumRun]) -> dict:
     deg = math.radians
     runs, summary = {}, {}
     fig43 = {}
@@ -152,6 +144,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
             ),
         )
         summary[f"stop, {label}"] = s
+        runs_made[f"stop, {label}"] = run
     runs.update(fig43)
     fig44 = {}
     for am in (20, 45):
@@ -165,6 +158,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
             speed_settling_s_2pc=_seconds(run.settling_time(run.x[:, V] - 7.0, 0.14)),
         )
         summary[f"step to 7 m/s, alpha_m = {am} deg"] = s
+        runs_made[f"step to 7 m/s, alpha_m = {am} deg"] = run
     compiled = compiled_pendulum()
     _save(plots_iwp.plot_fss_cz(compiled), out_dir, "iwp_fss_cz.png", written)
     _save(
@@ -182,7 +176,7 @@ def _velocity(out_dir: Path, written: list[str]) -> dict:
     return summary
 
 
-def _position(out_dir: Path, written: list[str]) -> dict:
+def _position(out_dir: Path, written: list[str], runs_made: dict[str, PendulumRun]) -> dict:
     runs, summary = {}, {}
     for label, x0 in POSITION_STARTS.items():
         run = simulate_position(x0, (0.0, 0.0), 0.0, alpha_m=math.radians(20), duration=90.0)
@@ -196,6 +190,7 @@ def _position(out_dir: Path, written: list[str]) -> dict:
             events=len(run.events),
         )
         summary[label] = s
+        runs_made[label] = run
     compiled = compiled_pendulum()
     alpha_max = PositionGains().alpha_margin * math.radians(20)
     _save(plots_iwp.plot_position_paths(runs), out_dir, "iwp_position_paths.png", written)
@@ -330,6 +325,7 @@ def run_crossing(
             scene, chain, run, out_dir / f"{stem}.gif", robot_radius=s.robot_radius
         )
         written.append(str(path))
+    trajectory = [str(path) for path in run.write_trajectory(out_dir)]
     info = {
         "scenario": name,
         "source": source,
@@ -337,7 +333,7 @@ def run_crossing(
         "certificate": certificate,
         "plant": dict(plant or {}),
         "figures": written,
-        "files": [*written, str(out_dir / "summary.json")],
+        "files": [*written, *trajectory, str(out_dir / "summary.json")],
         "total_s": round(time.perf_counter() - t0, 3),
     }
     write_atomically(out_dir / "summary.json", json.dumps(info, indent=2).encode())
@@ -365,7 +361,9 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
     dict
         JSON-able: ``scenario``, ``runs`` (per run: ``max_abs_alpha_deg``, ``alpha_m_deg``,
         ``alpha_within_limit``, final errors, settling times, ``real_time_factor`` ...),
-        ``figures`` (paths written), ``total_s`` (wall time including compilation).
+        ``figures`` (paths written), ``files`` (the figures, ``trajectory.npz`` and
+        ``trajectory.csv``: every run of the study stacked, its column ``run`` indexing
+        ``trajectory_runs``), ``total_s`` (wall time including compilation).
         ``iwp-maze`` is :func:`run_crossing` on the default maze: its summary also has
         ``certificate`` and ``files`` (it writes ``summary.json`` itself).
 
@@ -388,11 +386,24 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     t0 = time.perf_counter()
-    runs = _velocity(out_dir, written) if name == "iwp-velocity" else _position(out_dir, written)
+    from switchpot.outputs import write_atomically
+    from switchpot.results import UNITS, stacked_columns, trajectory_files
+
+    made: dict[str, PendulumRun] = {}
+    study = _velocity if name == "iwp-velocity" else _position
+    runs = study(out_dir, written, made)
+    # the study's runs in one long table: its column `run` indexes `trajectory_runs`
+    trajectory = []
+    units = {**UNITS, **PendulumRun.UNITS}
+    for file, data in trajectory_files(stacked_columns(made), units).items():
+        write_atomically(out_dir / file, data)
+        trajectory.append(str(out_dir / file))
     summary = {
         "scenario": name,
         "runs": runs,
+        "trajectory_runs": list(made),
         "figures": written,
+        "files": [*written, *trajectory],
         "total_s": round(time.perf_counter() - t0, 3),
     }
     if name == "iwp-velocity":
