@@ -41,11 +41,13 @@ def _imports(path: Path, modules: dict[str, Path]) -> set[str]:
 
 #: The ground floor: modules below ``models`` that every layer may import, and the only project
 #: modules each of them imports (the errors and the interrupt policy nothing, the field
-#: constraints only the errors).
+#: constraints only the errors, the outputs the errors and the interrupt policy).
 GROUND_FLOOR: dict[str, set[str]] = {
     "switchpot.errors": set(),
     "switchpot.fields": {"switchpot.errors"},
     "switchpot.interrupts": set(),
+    # atomic writes and the figure format (--format): nmpc saves its figures through it too
+    "switchpot.outputs": {"switchpot.interrupts", "switchpot.errors"},
 }
 
 def _graph() -> dict[str, set[str]]:
