@@ -7,10 +7,11 @@ a differential to the rear wheels). Kinematics (2.12): ``thetadot = v tan(beta) 
 Kinetic energy. The dissertation writes (2.15)-(2.18) in terms of ``v`` and ``thetadot``; here the
 frame's translational energy is written with the true velocity of its centre of mass ``C`` (a
 distance ``d`` ahead of ``O``), ``1/2 mp |d/dt (O + d e_heading)|^2``. On the constraint the two
-agree, but the physical form keeps the terms linear in the lateral slip velocity, which give the
-centripetal coupling ``-mp d thetadot^2`` of an offset centre of mass in the reduced dynamics
-(the form of (2.15) with ``v^2 = xdot^2 + ydot^2`` loses it). Wheel spins are eliminated with the
-rolling relations (2.14); wheel masses sit at the wheel centres.
+agree. Derived both ways, the reduced dynamics are identical (``benchmarks/bench_departures.py``,
+``docs/DEPARTURES.md`` entry 7: difference 0.0 at 200 random states): the departure is of form
+only; the physical form is kept because it is the one a user extending the model would write.
+Wheel spins are eliminated with the rolling relations (2.14); wheel masses sit at the wheel
+centres.
 
 The input map ``E`` comes from the virtual work (2.20) and equals (2.21).
 
