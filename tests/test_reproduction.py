@@ -51,10 +51,10 @@ def test_every_row_has_an_honest_status_and_reads_the_report(report):
 
 
 def test_a_missing_or_failed_figure_set_is_named():
-    with pytest.raises(KeyError, match="fig3_2_table3_2.*missing"):
+    with pytest.raises(KeyError, match="fig1_2-1_3.*missing"):
         reproduction.render_table({})
     with pytest.raises(KeyError, match="failed"):
-        reproduction.render_table({"fig3_2_table3_2": {"error": "RuntimeError: boom"}})
+        reproduction.render_table({"fig1_2-1_3": {"error": "RuntimeError: boom"}})
 
 
 def test_update_readme_rewrites_only_the_table(tmp_path, report):

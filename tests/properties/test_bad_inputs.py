@@ -563,8 +563,11 @@ def test_a_failure_while_writing_outputs_leaves_nothing_behind(tmp_path, monkeyp
     monkeypatch.undo()
     info = run_unicycle_scenario(scenario, out)
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["limits.png", "map.png", "summary.json"]  # no staging leftovers
-    assert [Path(f).name for f in info["files"]] == ["map.png", "limits.png", "summary.json"]
+    # no staging leftovers
+    assert names == ["limits.png", "map.png", "summary.json", "trajectory.csv", "trajectory.npz"]
+    assert [Path(f).name for f in info["files"]] == [
+        "map.png", "limits.png", "trajectory.npz", "trajectory.csv", "summary.json"
+    ]
     assert json.loads((out / "summary.json").read_text())["scenario"] == "maze"
     mode = (out / "summary.json").stat().st_mode & 0o777
     umask = os.umask(0)

@@ -139,7 +139,9 @@ def test_injected_obstacle_file_reaches_the_goal_without_touching_anything(tmp_p
     assert c["max_lyapunov_level"] < 1 and not c["left_bubble"]
     assert robot["sensed_points"] > 0 and info["source"] == str(OBSTACLE)
     assert info["faults"] == ["obstacle of radius 0.1 m in robot 0's next bubble at t >= 6 s"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["map.png", "speeds.png", "summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "map.png", "speeds.png", "summary.json", "trajectory.csv", "trajectory.npz"
+    ]
 
 
 def test_noisy_robots_never_touch_and_the_certificate_names_what_noise_broke(tmp_path, capsys):
@@ -182,7 +184,9 @@ def test_pendulum_file_crosses_the_corridor_within_its_pitch_limit(tmp_path, cap
     assert run["min_containment_margin_m"] >= 0 and run["final_goal_error_m"] <= 0.011
     assert info["plant"] == {"Iyy": 1.914}  # the model mismatch was applied
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["crossing.png", "crossing_signals.png", "summary.json"]
+    assert names == [
+        "crossing.png", "crossing_signals.png", "summary.json", "trajectory.csv", "trajectory.npz"
+    ]
 
 
 def test_helicopter_file_flies_the_room_without_collision(tmp_path, capsys):

@@ -244,7 +244,10 @@ def test_rows_have_every_certificate_field():
 
     from switchpot.vehicles.unicycle import Certificate
 
-    dummy = Certificate(**{f.name: 0 for f in dataclasses.fields(Certificate)})
+    # braking (Remark 2.2) is a record, not a scalar, and None for a start that did not brake
+    dummy = Certificate(
+        **{f.name: 0 for f in dataclasses.fields(Certificate) if f.name != "braking"}
+    )
     # every scalar entry is a column; the named checks are the summary's (a list, no column)
     assert tuple(dummy.as_dict()) == (*CERTIFICATE_COLUMNS, "checks")
 
