@@ -14,6 +14,17 @@ graph as constants, so no special function is ever evaluated inside the solver.
 Conventions: ``times`` is any 1-D array of instants [s]; a returned matrix has shape
 ``(len(times), N + 1)`` and maps the sample vector ``z_k`` (shape ``(N + 1,)``) to the values at
 ``times``. The samples outside ``0..N`` are taken as zero (the interpolant is *not* periodic).
+
+Start tails. Zero samples before ``t0`` are exact for a signal that *is* the finite sinc series
+(a pseudo-input) or that is zero before the start (a plan from rest), but not for a smooth
+signal that is not zero at ``t0`` (the speed of a plan that starts in motion): its series then
+rings near ``t0`` and its integral is off by about ``(ln 2 / pi^2) T z(t0) = 0.035 T z(t0)``
+(Gibbs at the jump the zero tail makes). :func:`start_tail_matrix` gives the contribution of
+the samples before ``t0`` of a smooth continuation instead,
+``z_{-m} = c0 + (-c1 m T + c2 (m T)^2 / 2) psi_m`` (``m >= 1``; value ``c0``, slope ``c1`` and
+curvature ``c2`` at ``t0``; the polynomial terms tapered by ``psi_m = exp(-(m /
+START_TAIL_TAPER)^2)`` so the series converges), as three columns that multiply
+``(c0, c1, c2)``.
 """
 
 from __future__ import annotations
@@ -23,12 +34,22 @@ import functools
 import math
 
 import numpy as np
-from scipy.special import comb, factorial, sici
+from scipy.special import comb, digamma, factorial, sici
 
 from switchpot.errors import GridError, shown
 
 #: Largest repeated-integration order supported (higher orders lose digits to cancellation).
 MAX_INTEGRATION_ORDER = 4
+
+#: Width of the taper of the slope and curvature terms of a start tail [sample spacings]
+#: (:func:`start_tail_matrix`). The polynomial continuation must decay for its sinc series to
+#: converge; measured on the IWP's warm re-plans (slope only) the integrals hardly depend on
+#: the width from 2 to 16 spacings (within 10 %), and the tail stays local to a few nodes.
+START_TAIL_TAPER = 4.0
+
+# Gauss-Legendre rule for the integral of the constant tail (per unit of t / T): its integrand
+# is analytic within distance 1 of [0, inf), so 20 points give machine precision.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
 
 
 def _check_grid(N: int, T: float) -> None:
@@ -376,6 +397,91 @@ def local_lagrange_matrix(
     return out
 
 
+def _constant_tail(x: np.ndarray) -> np.ndarray:
+    """``sum_{m >= 1} sinc(x + m)`` for ``x >= 0`` (units of ``T``), in closed form:
+    ``-sin(pi x) / pi * beta(x + 1)`` with ``beta(z) = sum_n (-1)^n / (z + n)`` through digamma
+    (the series itself converges only like ``1 / m``)."""
+    beta = 0.5 * (digamma((x + 2.0) / 2.0) - digamma((x + 1.0) / 2.0))
+    return -np.sin(np.pi * x) / np.pi * beta
+
+
+def _constant_tail_integral(x: np.ndarray) -> np.ndarray:
+    """``int_0^x`` of :func:`_constant_tail` (units of ``T``), Gauss-Legendre per unit
+    interval, for ``x >= 0`` elementwise."""
+    whole = np.floor(x).astype(int)
+    k = np.arange(int(whole.max(initial=0)) + 1)
+    s = (_GL_X + 1.0) / 2.0  # the rule on [0, 1]
+    unit = _constant_tail(k[:, None] + s[None, :]) @ _GL_W / 2.0
+    before = np.concatenate([[0.0], np.cumsum(unit)])[whole]
+    frac = x - whole
+    part = _constant_tail(whole[:, None] + frac[:, None] * s[None, :]) @ _GL_W * frac / 2.0
+    return before + part
+
+
+def start_tail_matrix(
+    times: np.ndarray | float,
+    T: float,
+    order: int = 0,
+    t0: float = 0.0,
+    taper: float = START_TAIL_TAPER,
+) -> np.ndarray:
+    """Contribution of a smooth continuation before ``t0`` to the sinc interpolant (module
+    docstring, "Start tails"), or to its integral from ``t0``.
+
+    The interpolant of samples ``z_0..z_N`` with a start tail of value ``c0``, slope ``c1`` and
+    curvature ``c2`` is ``sum_k z_k S_T(t - t_k) + sum_{m>=1} z_{-m} S_T(t - t0 + m T)`` with
+    ``z_{-m} = c0 + (-c1 m T + c2 (m T)^2 / 2) psi_m``; this returns the second sum's matrix,
+    ``tail(times) = matrix @ [c0, c1, c2]``. The constant is not tapered: for ``c1 = c2 = 0``
+    the tail is exact for a constant (``sum_k S_T(t - k T) = 1`` over all ``k``); the slope and
+    curvature make the continuation twice differentiable at ``t0``.
+
+    Parameters
+    ----------
+    times : array_like
+        Instants ``>= t0`` [s], shape ``(m,)``.
+    T : float
+        Sample spacing [s].
+    order : {0, 1}, optional
+        0: values of the tail; 1: its integral from ``t0``.
+    t0 : float, optional
+        First node [s].
+    taper : float, optional
+        Width of the taper ``psi_m = exp(-(m / taper)^2)`` [sample spacings].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(m, 3)``: columns for ``c0``, ``c1``, ``c2``, in [-], [s], [s^2] (order 0) or [s],
+        [s^2], [s^3] (order 1).
+
+    Raises
+    ------
+    GridError
+        Bad ``T``, ``order`` or ``taper``, or a time before ``t0``.
+    """
+    _check_grid(2, T)
+    if order not in (0, 1):
+        raise GridError(f"start-tail order {shown(order)} is not supported; use 0 or 1.")
+    if not (isinstance(taper, (int, float)) and math.isfinite(taper) and taper > 0):
+        raise GridError(f"taper = {shown(taper)} must be a positive number of sample spacings.")
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    x = (t - t0) / T
+    if t.ndim != 1 or np.any(x < -1e-12):
+        raise GridError(f"times must be a 1-D array of instants >= t0 = {t0} s.")
+    x = np.maximum(x, 0.0)
+    m = np.arange(1, int(math.ceil(6.5 * taper)) + 1)  # (m / taper)^2 > 42 beyond: negligible
+    psi = np.exp(-((m / taper) ** 2))
+    ghosts = np.column_stack([-m * T * psi, (m * T) ** 2 / 2.0 * psi])  # per unit c1, c2
+    if order == 0:
+        constant = _constant_tail(x)
+        poly = np.sinc(x[:, None] + m[None, :]) @ ghosts
+    else:
+        constant = T * _constant_tail_integral(x)
+        si = sici(math.pi * (x[:, None] + m[None, :]))[0] - sici(math.pi * m)[0][None, :]
+        poly = (T / math.pi) * si @ ghosts
+    return np.column_stack([constant, poly])
+
+
 @dataclasses.dataclass(frozen=True)
 class SincGrid:
     """The uniform collocation grid ``t_k = t0 + k T``, ``k = 0..N`` (6.3), and its weights.
@@ -427,6 +533,16 @@ class SincGrid:
     def derivative(self, times: np.ndarray | float, order: int = 1) -> np.ndarray:
         """:func:`derivative_matrix` on this grid, ``(m, N + 1)`` [1/s^order]."""
         return derivative_matrix(times, self.N, self.T, order, self.t0)
+
+    def start_tail(self, times: np.ndarray | float, order: int = 0) -> np.ndarray:
+        """:func:`start_tail_matrix` on this grid, ``(m, 3)``."""
+        return start_tail_matrix(times, self.T, order, self.t0)
+
+    @functools.cached_property
+    def start_tail_weights(self) -> np.ndarray:
+        """Integrals of the start tail from ``t0`` to every node, ``(N + 1, 3)`` [s, s^2, s^3]
+        (row 0 is zero): the start-tail columns beside :meth:`weights` ``(1)``."""
+        return start_tail_matrix(self.times, self.T, 1, self.t0)
 
 
 @functools.lru_cache(maxsize=64)

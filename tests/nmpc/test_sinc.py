@@ -21,6 +21,7 @@ from switchpot.nmpc.sinc import (
     local_lagrange_matrix,
     quadrature_weights,
     sinc_weights,
+    start_tail_matrix,
 )
 
 N, T = 30, 0.5
@@ -216,3 +217,56 @@ def test_local_lagrange_is_exact_for_cubics_and_sparse():
             local_lagrange_matrix(t, N, T, **bad)
     with pytest.raises(GridError, match="inside"):
         local_lagrange_matrix([N * T + 1.0], N, T)
+
+
+def test_start_tail_is_the_sum_of_the_samples_before_the_start():
+    """Columns of :func:`start_tail_matrix`: the constant tail against its (alternating, slowly
+    converging) series averaged over two partial sums, the polynomial ones against their finite
+    sums; the integrals against quadrature of the values."""
+    t = np.array([0.0, 0.1, 0.25, 0.5, 1.3, 7.7, 15.0])
+    x, m = t / T, np.arange(1, 200_001)
+    series = np.array([np.sinc(xi + m).sum() + 0.5 * np.sinc(xi + m[-1] + 1) for xi in x])
+    values = start_tail_matrix(t, T, 0)
+    assert values.shape == (t.size, 3)
+    assert np.allclose(values[:, 0], series, atol=1e-9)
+    k = np.arange(1, 27)
+    psi = np.exp(-((k / 4.0) ** 2))
+    for col, ghost in ((1, -k * T * psi), (2, (k * T) ** 2 / 2 * psi)):
+        assert np.allclose(values[:, col], np.sinc(x[:, None] + k) @ ghost, atol=1e-15)
+    integrals = start_tail_matrix(t, T, 1)
+    for j, tj in enumerate(t):
+        for col in range(3):
+            expected = quad(lambda s, c=col: start_tail_matrix([s], T, 0)[0, c], 0, tj,
+                            limit=200)[0]
+            assert integrals[j, col] == pytest.approx(expected, abs=1e-10)
+    assert np.all(integrals[0] == 0.0)
+
+
+def test_start_tail_integrates_a_signal_that_does_not_start_at_zero():
+    """A smooth signal with value, slope and curvature at t0: zero samples before the start
+    miss its integral by about 0.035 T z(t0); a tail of its value, slope and curvature each
+    cut that by about 10x (measured with N = 200, T = 0.5 s: 3.1e-2, 3.8e-3, 3.1e-4, 4.1e-5)."""
+    grid = SincGrid(200, T)
+    a, b, c, L = 1.0, 0.3, -0.2, 5.0
+
+    def f(t):
+        return (a + b * t + c * t**2 / 2) * np.exp(-((t / L) ** 2))
+
+    samples = f(grid.times)
+    derivs = [a, b, c - 2 * a / L**2]  # of f at 0: the window's own curvature too
+    t = np.linspace(0.0, 20.0, 9)
+    exact = np.array([quad(f, 0.0, ti)[0] for ti in t])
+    zero = grid.integration(t, 1) @ samples
+    tailed = zero + grid.start_tail(t, 1) @ derivs
+    assert np.abs(zero - exact).max() > 0.02
+    assert np.abs(tailed - exact).max() < 1.2e-4
+    assert np.allclose(grid.start_tail_weights, start_tail_matrix(grid.times, T, 1))
+
+
+def test_start_tail_refuses_bad_arguments():
+    with pytest.raises(GridError, match="order"):
+        start_tail_matrix([1.0], T, 2)
+    with pytest.raises(GridError, match="taper"):
+        start_tail_matrix([1.0], T, 0, taper=0.0)
+    with pytest.raises(GridError, match=">= t0"):
+        start_tail_matrix([-0.1], T, 0)
