@@ -17,6 +17,15 @@ the chain states, so its derivatives stay node-local. Between check points the o
 smaller (about ``1 / (c + 1)^2`` of the one between nodes) but not zero: a problem that needs
 the bound everywhere must also back it off (see ``bound_margin`` in :mod:`switchpot.nmpc.problems`).
 
+Start tails (``start_tails=True``). The integral form ``x_j = x_0 + sum_k W[j, k] f_k`` takes
+the samples of ``f`` before node 0 as zero, which is right for a plan from rest but not for one
+that starts in motion: the sinc series then rings near node 0 and misintegrates by about
+``0.035 T f_0`` (the IWP's warm re-plans ended centimetres off their goals). With start tails
+the dynamics and quadratures add the integral of a smooth continuation of each integrand
+before node 0 (:func:`~switchpot.nmpc.sinc.start_tail_matrix`): its value, slope and curvature
+at node 0 with the inputs at zero (as their sinc series are at the earlier nodes), node-local
+functions of node 0, so the NLP keeps its size and structure.
+
 Two formulations of the same NLP (``formulation=``):
 
 ``"condensed"`` (default)
@@ -189,6 +198,45 @@ class SincCollocation:
         nodes = [values_at(k, None) for k in range(K)]
         terminal = values_at(N, QN)
 
+        # -- start tails (OptimalControlProblem.start_tails): the integrands' continuation
+        # before node 0, as value, slope and curvature there. Before the grid the inputs and
+        # aux samples are zero at the nodes (their sinc series are), so the continuation's
+        # samples are the integrand with zero inputs, differentiated along the plan at node 0:
+        # the slow states move by their ode, the chain states by the next level (the input at
+        # the top). The inputs' own time derivative at node 0 is left out of the curvature:
+        # there the input series goes from u_0 to the zero samples before it within one
+        # sample, so its derivative describes that step, not the plan over the earlier nodes
+        # (measured on the benchmark's warm re-plans: no better end points with it, and the
+        # Fig. 6.3 plan would change, 21 IPOPT iterations instead of 19). So the tails are
+        # functions of node 0 alone: node-local like everything else.
+        z0 = ca.vertcat(x0, y0)
+        xdot0 = self._checked(pb.ode(nodes[0]), nx, "ode") if nx else ca.SX(0, 1)
+        ydot0_rows: list[ca.SX] = []
+        yddot0_rows: list[ca.SX] = []
+        row = 0
+        for i, r in enumerate(pb.input_orders):
+            for level in range(r):  # chain row `row` is the (r - level)-fold integral of u_i
+                ydot0_rows.append(y0[row + 1] if level + 1 < r else U[i, 0])
+                if level + 2 < r:
+                    yddot0_rows.append(y0[row + 2])
+                else:  # the input, or (top level) its derivative, left out (see above)
+                    yddot0_rows.append(U[i, 0] if level + 1 < r else ca.SX(0))
+                row += 1
+        zdot0 = ca.vertcat(xdot0, *ydot0_rows)
+        xddot0 = ca.jtimes(xdot0, z0, zdot0) if nx else ca.SX(0, 1)
+        zddot0 = ca.vertcat(xddot0, *yddot0_rows)
+        free0 = ca.vertcat(U[:, 0], A[:, 0])
+
+        def start_tail(actual: ca.SX) -> ca.SX:
+            """``(n, 3)``: value, slope [1/s] and curvature [1/s^2] of the continuation of
+            ``actual`` (the integrands at node 0, ``(n,)``)."""
+            value = ca.substitute(actual, free0, ca.DM.zeros(free0.numel()))
+            rate_sym = ca.SX.sym("rate", z0.numel())  # z0's rate, independent for d/dz0
+            rate = ca.jtimes(value, z0, rate_sym)
+            curvature = ca.jtimes(rate, ca.vertcat(z0, rate_sym), ca.vertcat(zdot0, zddot0))
+            slope = ca.substitute(rate, rate_sym, zdot0)
+            return ca.horzcat(value, slope, ca.substitute(curvature, rate_sym, zdot0))
+
         # -- check points between the nodes. Their signal values are constant linear maps of
         # (w, P), ``c = Lw w + Lp P``; lifting them as symbols ``C`` keeps every function of
         # them node-local (a 6x6 Hessian block per point for the IWP torque, instead of a dense
@@ -258,6 +306,8 @@ class SincCollocation:
             return sym
 
         W1 = ca.DM(grid.weights(1))
+        G1 = ca.DM(grid.start_tail_weights)  # (K, 3): the tails' integrals to every node
+        tails = ca.SX(nx + nq, 3)  # value, slope, curvature of each integrand's start tail
         g: list[ca.SX] = []
         lbg: list[np.ndarray] = []
         ubg: list[np.ndarray] = []
@@ -277,10 +327,20 @@ class SincCollocation:
         if nx:
             F = ca.horzcat(*[local(pb.ode(v), "ode", nx) for v in nodes])
             # integral form of (6.7): x_j - x_0 - sum_k W[j,k] f_k = 0, j = 1..N
-            add("dynamics", X - ca.repmat(x0, 1, N) - (W1[1:, :] @ F.T).T, 0.0, 0.0)
+            integral = (W1[1:, :] @ F.T).T
+            if pb.start_tails:
+                tx = ca.reshape(local(start_tail(xdot0), "ode start tail", 3 * nx), nx, 3)
+                integral += (G1[1:, :] @ tx.T).T
+                tails[:nx, :] = tx
+            add("dynamics", X - ca.repmat(x0, 1, N) - integral, 0.0, 0.0)
         if nq:
             G = ca.horzcat(*[local(pb.quadrature_rhs(v), "quadrature", nq) for v in nodes])
             Q = ca.repmat(q0, 1, K) + (W1 @ G.T).T
+            if pb.start_tails:
+                rhs0 = self._checked(pb.quadrature_rhs(nodes[0]), nq, "quadrature")
+                tq = ca.reshape(local(start_tail(rhs0), "quadrature start tail", 3 * nq), nq, 3)
+                Q += (G1 @ tq.T).T
+                tails[nx:, :] = tq
             # lifting q_N keeps the terminal functions local (2 variables, not all nodes)
             add("quadrature_end", QN - Q[:, N], 0.0, 0.0)
         else:
@@ -376,8 +436,11 @@ class SincCollocation:
         g_w = ca.substitute(g_lin, phi_sym, phi)
         cost_w = ca.substitute(cost, phi_sym, phi)
         Q_w = ca.substitute(Q, phi_sym, phi)
+        tails_w = ca.substitute(tails, phi_sym, phi)
         node_w = ca.Function(
-            "node_values_w", [w, P], [U, Xfull, A, Yfull, Q_w, cost_w, g_w, chain_tail]
+            "node_values_w",
+            [w, P],
+            [U, Xfull, A, Yfull, Q_w, cost_w, g_w, chain_tail, tails_w],
         )
         self._derivatives(w, P, phi, node_w, lifted, int(w_base.numel()))
         self.nz = int(z.numel())

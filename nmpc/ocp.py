@@ -192,6 +192,17 @@ class OptimalControlProblem:
         a bound that pins one node (an end condition such as ``v_N = 0``) does not spread over
         the interval.
         The split parts ``x_plus, x_minus`` of a split state are not defined at check points.
+    start_tails : bool
+        Integrate the slow states' ``ode`` and the quadratures with a smooth continuation of
+        their integrands before node 0 instead of zero samples there
+        (:func:`~switchpot.nmpc.sinc.start_tail_matrix`): with zero samples a plan that starts
+        in motion (a nonzero integrand at node 0) is integrated wrongly by about
+        ``0.035 T f_0`` (on the IWP's warm re-plans: centimetres at the end). The continuation
+        has the value of the integrand at node 0 with the inputs and aux samples set to zero
+        (their sinc series *are* zero at the earlier nodes) and its time derivatives along the
+        plan there (value, slope and curvature; :mod:`switchpot.nmpc.collocation`), functions
+        of node 0 only. Default False (the dissertation's transcription); a plan whose
+        integrands and their rates vanish at node 0 (from rest) is the same either way.
     """
 
     grid: SincGrid
@@ -211,6 +222,7 @@ class OptimalControlProblem:
     terminal_constraints: tuple[Constraint, ...] = ()
     bounds: Mapping[str, tuple[object, object]] = dataclasses.field(default_factory=dict)
     check_points: int = 0
+    start_tails: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.grid, SincGrid):

@@ -61,6 +61,11 @@ class SolveResult:
         Primal solution and multipliers, for warm starts.
     max_violation : float
         Largest violation of the bounds and constraints at the returned point.
+    start_tails : dict of str to numpy.ndarray
+        With ``problem.start_tails``: for each slow state and quadrature, the value and slope
+        ``(c0, c1, c2)`` (shape ``(3,)``; units of its integrand, per s, per s^2) of its
+        integrand's continuation before node 0
+        (:func:`~switchpot.nmpc.sinc.start_tail_matrix`); empty otherwise.
     """
 
     status: str
@@ -75,6 +80,7 @@ class SolveResult:
     lam_x: np.ndarray
     lam_g: np.ndarray
     max_violation: float
+    start_tails: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     def summary(self) -> dict[str, object]:
         """JSON-able summary (status, iterations, times in ms, cost)."""
@@ -344,6 +350,7 @@ class Transcription(SincCollocation):
             lam_x=np.array(sol["lam_x"]).ravel(),
             lam_g=np.array(sol["lam_g"]).ravel(),
             max_violation=self._violation(z, P, lbx, ubx, lbg, ubg),
+            start_tails=self.start_tails(z, P),
         )
 
     def samples(self, z: np.ndarray, parameters: np.ndarray) -> dict[str, np.ndarray]:
@@ -380,6 +387,29 @@ class Transcription(SincCollocation):
             out[f"{s}_plus"][1:] = z[idx[1:]]
             out[f"{s}_minus"][1:] = z[self._index[f"{s}_minus"][1:]]
         return out
+
+    def start_tails(self, z: np.ndarray, parameters: np.ndarray) -> dict[str, np.ndarray]:
+        """Start tails of the integrands for a decision vector ``z`` (see
+        :class:`SolveResult`).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            ``(nz,)`` decision vector.
+        parameters : numpy.ndarray
+            NLP parameter vector.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Slow-state or quadrature name -> ``(c0, c1, c2)``; empty without
+            ``problem.start_tails``.
+        """
+        pb = self.problem
+        if not pb.start_tails:
+            return {}
+        values = np.array(self._node_values(z, parameters)[8])
+        return {n: values[i].copy() for i, n in enumerate((*pb.states, *pb.quadratures))}
 
     def _violation(
         self,

@@ -76,7 +76,7 @@ def _double_integrator(grid: SincGrid, **kw) -> OptimalControlProblem:
 def test_derivatives_handed_to_ipopt_are_exact(formulation, check_points):
     """The structured gradient/Jacobian/Hessian equal CasADi's AD of the same NLP (a sparse
     gradient once reached IPOPT scrambled: this would catch it), also with the lifted
-    check-point values."""
+    check-point values and the start tails of a moving start."""
     import dataclasses
 
     from switchpot.nmpc.planners import WheeledPendulumPlanner
@@ -86,7 +86,9 @@ def test_derivatives_handed_to_ipopt_are_exact(formulation, check_points):
     tr = WheeledPendulumPlanner(pp, compiled_model("wheeled_pendulum")).transcription
     rng = np.random.default_rng(3)
     z = 0.1 * rng.standard_normal(tr.nz)
-    P = tr.parameter_vector(p=[0.5, 1.3])
+    # a moving, pitched start, so the start tails (IWPPlanParameters.start_tails) depend on
+    # the decisions too
+    P = tr.parameter_vector(x0=[0.2], y0=[0.3, 0.05, 0.02, -0.01], p=[0.5, 1.3])
     nlp = tr._nlp
     lam = ca.MX.sym("lam", nlp["g"].numel())
     sigma = ca.MX.sym("sigma")
