@@ -39,6 +39,13 @@ class IWPPlan:
     nodes : dict of str to numpy.ndarray
         Node samples of every IWP signal (the 7 states, ``thetaddot``, ``alphaddot``, ``vdot``,
         ``tau_r``, ``tau_l``), each ``(N + 1,)``.
+    maps : WheeledPendulumMaps or None
+        The planner's model maps (torques between the nodes).
+    start_tails : dict of str to numpy.ndarray
+        ``v, xo, yo`` -> value, slope and curvature ``(c0, c1, c2)`` of the continuation of their
+        integrands (``vdot``, ``v cos(theta)``, ``v sin(theta)``) before the start, when the
+        planner integrates with start tails (``IWPPlanParameters.start_tails``); empty: zero
+        samples before the start (:func:`~switchpot.nmpc.sinc.start_tail_matrix`).
     """
 
     result: SolveResult
@@ -48,6 +55,7 @@ class IWPPlan:
     goal: tuple[float, float]
     nodes: dict[str, np.ndarray]
     maps: WheeledPendulumMaps | None = dataclasses.field(default=None, repr=False, compare=False)
+    start_tails: dict[str, np.ndarray] = dataclasses.field(default_factory=dict, repr=False)
 
     @property
     def success(self) -> bool:
@@ -65,8 +73,9 @@ class IWPPlan:
 
         Chain states are the exact sinc integrals of the pseudo-inputs; ``v`` integrates the
         interpolated ``vdot`` samples; ``xo, yo`` integrate the interpolated ``v cos(theta),
-        v sin(theta)`` samples. Outside ``[t_start, t_end]`` the plan holds its end (at rest)
-        or start values, which is what the lower-level controller is given.
+        v sin(theta)`` samples (each with its start tail, as the NLP does). Outside
+        ``[t_start, t_end]`` the plan holds its end (at rest) or start values, which is what the
+        lower-level controller is given.
 
         Parameters
         ----------
@@ -83,6 +92,11 @@ class IWPPlan:
         g = SincGrid(self.grid.N, self.grid.T)
         S, I1, I2 = g.interpolation(tau), g.integration(tau, 1), g.integration(tau, 2)
         n, x0 = self.nodes, self.start
+        # the integrands' start tails, as in the NLP's dynamics and quadratures (zero if none)
+        tail = {name: np.zeros(tau.size) for name in ("v", "xo", "yo")}
+        if self.start_tails:
+            J = g.start_tail(tau, 1)
+            tail = {name: J @ self.start_tails[name] for name in tail}
         out = {
             "theta": x0[2] + x0[6] * tau + I2 @ n["thetaddot"],
             "thetadot": x0[6] + I1 @ n["thetaddot"],
@@ -90,9 +104,9 @@ class IWPPlan:
             "alpha": x0[3] + x0[4] * tau + I2 @ n["alphaddot"],
             "alphadot": x0[4] + I1 @ n["alphaddot"],
             "alphaddot": S @ n["alphaddot"],
-            "v": x0[5] + I1 @ n["vdot"],
-            "xo": x0[0] + I1 @ (n["v"] * np.cos(n["theta"])),
-            "yo": x0[1] + I1 @ (n["v"] * np.sin(n["theta"])),
+            "v": x0[5] + I1 @ n["vdot"] + tail["v"],
+            "xo": x0[0] + I1 @ (n["v"] * np.cos(n["theta"])) + tail["xo"],
+            "yo": x0[1] + I1 @ (n["v"] * np.sin(n["theta"])) + tail["yo"],
         }
         # outside the horizon: accelerations zero (held at rest / not started); the positions
         # were already frozen by clipping the time

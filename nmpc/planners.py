@@ -154,6 +154,7 @@ class WheeledPendulumPlanner:
             terminal_constraints=tuple(terminal),
             bounds=bounds,
             check_points=pp.check_points,
+            start_tails=pp.start_tails,
         )
 
     # -- solving ----------------------------------------------------------------------------
@@ -405,6 +406,7 @@ class WheeledPendulumPlanner:
             goal=goal,
             nodes=nodes,
             maps=self.maps,
+            start_tails=dict(result.start_tails),
         )
 
 

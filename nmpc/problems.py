@@ -170,6 +170,17 @@ class IWPPlanParameters:
         doc="Also require ``thetaddot = alphaddot = 0`` at the last node (not only zero speeds "
         "and pitch), so the plan arrives at rest with zero torque and its sinc tail is small.",
     )
+    start_tails: bool = field(
+        True,
+        flag=True,
+        doc="Integrate ``v`` and ``xo, yo`` with a smooth continuation of their integrands "
+        "before the start (``OptimalControlProblem.start_tails``) instead of zero samples there. "
+        "Without it a plan that starts in motion (a warm re-plan) is integrated wrongly near its "
+        "start: integrated by RK4 from their own inputs, the benchmark's late sliding-goal "
+        "re-plans end up to 22.7 mm from their goals, moving at 1.3 mm/s, against at most "
+        "0.19 mm and 2e-5 m/s with it (``tests/nmpc/test_exact_plans.py``). A plan from rest "
+        "barely changes: the Fig. 6.3 plan's cost by 5e-8 (relative), same 19 iterations.",
+    )
     terminal: str = field(
         "equality",
         choices=("weighted", "equality"),
