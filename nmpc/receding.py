@@ -38,6 +38,10 @@ from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWP_STATE, IWPPlanParame
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, Trajectory, hold_reference
 
 _FAST = [IWP_STATE.index(n) for n in ("theta", "alpha", "alphadot", "thetadot")]
+
+#: Largest yaw rate at which a vehicle at the last way-point is switched to holding [rad/s]:
+#: the hold's PD then brakes at most ``kv * 0.01 = 0.46 rad/s^2``; a faster turn is planned.
+HOLD_YAW_RATE = 0.01
 _SLOW = [IWP_STATE.index(n) for n in ("xo", "yo", "v")]
 
 
@@ -65,7 +69,9 @@ class RecedingOptions:
         Stop the run here [s]; default: the last way-point's time plus ``2 Tp``.
     goal_tolerance : float
         The run succeeds when the vehicle ends within this distance of the last way-point [m]
-        and at rest (``|v| < 1e-3 m/s``); planning stops once the estimate says so.
+        and at rest (``|v| < 1e-3 m/s``). Once it is there (and turning slower than
+        :data:`HOLD_YAW_RATE`) after the way-point trajectory is over, planning stops and the
+        vehicle holds where it is.
     fail_plans : tuple of int
         Indices of plans whose solve is forced to fail through an iteration cap of 1.
     unreachable_plans : tuple of int
@@ -345,12 +351,21 @@ def run_receding(
         t_next = t + (delay or 0.0)
         estimate = _estimate(running, trajectory.x[-1], t, t_next)
         goal = waypoint_goal(wps, Tp, t_next + Tp)
-        if t + Tp >= t_last and _arrived(trajectory.x[-1], wps[-1], opts.goal_tolerance):
+        here = trajectory.x[-1]
+        if (
+            t + Tp >= t_last
+            and _arrived(here, wps[-1], opts.goal_tolerance)
+            and abs(here[IWP_STATE.index("thetadot")]) < HOLD_YAW_RATE
+        ):
             # the way-point trajectory is over and the vehicle is there, at rest: no more plans
-            # (a plan for a 1 cm move would only turn it on the spot towards the point); let
-            # the running plan finish
-            if running is not None and running.t_end > t + eps:
-                segment = sim.simulate(trajectory.x[-1], running.dense, t, running.t_end - t)
+            # (a plan for a 1 cm move would only turn it on the spot towards the point), and it
+            # holds where it is (upright, its heading) instead of finishing the running plan:
+            # v is not fed back, so a plant with model error drifts while it follows a plan
+            # (Fig. 6.8's plant left the goal at 1.7 mm/s during a last 3 mm plan), not while
+            # it holds
+            t_hold = min(max(running.t_end if running is not None else t, t + period), t_max)
+            if t_hold > t + eps:
+                segment = sim.simulate(here, hold_reference(float(here[2])), t, t_hold - t)
                 trajectory = trajectory.concatenate(segment)
                 t = float(segment.t[-1])
             break

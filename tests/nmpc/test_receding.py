@@ -46,6 +46,18 @@ def test_fig_6_8_reaches_the_last_waypoint_with_the_perturbed_model(fig6_8):
     assert len(fig6_8.plans) >= 4
 
 
+def test_at_the_last_waypoint_the_vehicle_holds_instead_of_drifting(fig6_8):
+    """Once there, at rest, it holds (no plan is followed): the 1.5 % perturbed plant drifted at
+    1.7 mm/s, 2.1 cm in 15 s, while it finished a last 3 mm plan; holding, it creeps at
+    7.9e-5 m/s (measured: 0.8 mm from the way-point at the end)."""
+    tr = fig6_8.trajectory
+    holding = tr.t >= fig6_8.events[-1].t_compute + fig6_8.options.Tc
+    assert holding.sum() > 100
+    assert np.abs(tr.state("v")[holding]).max() < 2e-4
+    last = fig6_8.waypoints[-1]
+    assert np.hypot(tr.x[-1, 0] - last[0], tr.x[-1, 1] - last[1]) < 5e-3
+
+
 def test_plans_follow_the_delay_scheme(fig6_8):
     """Plan i is computed at i Tc for [(i+1) Tc, (i+1) Tc + Tp]; until the first plan is ready
     the vehicle stands still; every plan ends at rest; switching needs no stop."""
