@@ -1,7 +1,8 @@
 """Sinc-collocation NMPC (Ch. 6): cold and warm IPOPT solves of the Sec. 6.3 problem, the
 real-time ``Tc / Tp``, the bounds between the nodes (check points and back-off against the
 node-only transcription), and do-mpc (orthogonal collocation, same model, horizon, bounds and
-cost) on the same problem.
+cost) on the same problem; the accuracy of the plans between the nodes (each plan's own
+inputs integrated by RK4 through the model, with and without start tails).
 
 Run: ``python -m benchmarks.bench_nmpc``. do-mpc is imported lazily (``pip install do-mpc``);
 without it that section says so and the rest still runs. Every ratio is measured in the same
@@ -22,6 +23,7 @@ from benchmarks.common import best_time, header
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1
 from switchpot.nmpc.receding import SCENARIOS, run_receding
+from switchpot.nmpc.tracking import TrackingSimulator
 
 GOAL = IWP_PLAN_TABLE_6_1.goal
 
@@ -50,6 +52,7 @@ def sinc_solves(planner: WheeledPendulumPlanner) -> dict[str, float]:
     # previous plan (time-shifted primal, its IPOPT multipliers)
     times, iters = [], []
     p0 = plan
+    sequence = [plan]
     for k in range(1, 21):
         t1 = 0.5 * k
         x1 = p0.state_at(t1)
@@ -61,12 +64,30 @@ def sinc_solves(planner: WheeledPendulumPlanner) -> dict[str, float]:
         times.append(p1.result.solve_time)
         iters.append(p1.result.iterations)
         p0 = p1
+        sequence.append(p1)
     warm_med = statistics.median(times)
     print(
         f"warm re-plan (0.5 s shift, goal slides): {1e3 * warm_med:8.1f} ms median, "
         f"{1e3 * max(times):.1f} ms max over 20 ({statistics.median(iters):.0f} iterations "
         f"median, {max(iters)} max; target <= 30 ms)"
     )
+    miss, speed = replay_errors(planner, sequence)
+    print(
+        f"plans integrated by RK4 (1 ms) from their own inputs: end point {1e3 * miss[0]:.3f} "
+        f"mm from the goal cold, warm median {1e3 * statistics.median(miss[1:]):.3f} mm, max "
+        f"{1e3 * max(miss[1:]):.3f} mm (re-plan {int(np.argmax(miss[1:])) + 1}); largest of |v|, "
+        f"|thetadot|, |alpha|, |alphadot| at the end {max(speed):.1e} (target <= 1 mm, at rest)"
+    )
+    if planner.parameters.start_tails:
+        off = WheeledPendulumPlanner(
+            dataclasses.replace(planner.parameters, start_tails=False), planner.compiled
+        )
+        miss_off, speed_off = replay_errors(off, _warm_sequence(off, off.plan(), keep=True)[3])
+        print(
+            f"  same without start tails (zero samples before each plan's start): cold "
+            f"{1e3 * miss_off[0]:.3f} mm, warm max {1e3 * max(miss_off[1:]):.3f} mm, largest rest "
+            f"residual {max(speed_off):.1e}"
+        )
     x1 = plan.state_at(0.5)
     g = planner.continuation_guess(plan, x1, 0.5, (0.53, 1.315))
     w = plan.inputs_at(0.5)
@@ -127,10 +148,26 @@ CHECK_CONFIGS = (
 )
 
 
-def _warm_sequence(planner: WheeledPendulumPlanner, plan, n: int = 20) -> tuple[list, list, list]:
+def replay_errors(planner: WheeledPendulumPlanner, plans) -> tuple[list, list]:
+    """Each plan's own inputs integrated by RK4 (1 ms) through the planner's model from its
+    start (the feed-forward replay of :class:`TrackingSimulator`): distance of the end point to
+    the goal [m] and largest of ``|v|, |thetadot|, |alpha|, |alphadot|`` at the end."""
+    sim = TrackingSimulator(planner.compiled, dt=1e-3)
+    miss, speed = [], []
+    for p in plans:
+        x = sim.simulate(p.start, p.dense, p.t_start, p.grid.horizon).x[-1]
+        miss.append(float(np.hypot(x[0] - p.goal[0], x[1] - p.goal[1])))
+        speed.append(float(np.abs(x[3:]).max()))
+    return miss, speed
+
+
+def _warm_sequence(
+    planner: WheeledPendulumPlanner, plan, n: int = 20, *, keep: bool = False
+) -> tuple[list, list, list] | tuple[list, list, list, list]:
     """The receding-horizon re-plans of :func:`sinc_solves`: (solve times [s], iterations,
-    whole-plan peaks |tau|/tau_m)."""
+    whole-plan peaks |tau|/tau_m), and with ``keep`` the plans (the first one included)."""
     times, iters, peaks = [], [], []
+    plans = [plan]
     p0 = plan
     for k in range(1, n + 1):
         t1 = 0.5 * k
@@ -143,7 +180,8 @@ def _warm_sequence(planner: WheeledPendulumPlanner, plan, n: int = 20) -> tuple[
         iters.append(p1.result.iterations)
         peaks.append(p1.peak()[0] / planner.parameters.tau_norm)
         p0 = p1
-    return times, iters, peaks
+        plans.append(p1)
+    return (times, iters, peaks, plans) if keep else (times, iters, peaks)
 
 
 def check_point_comparison(planner: WheeledPendulumPlanner, rounds: int = 5) -> None:
