@@ -210,7 +210,8 @@ class SincCollocation:
         # Fig. 6.3 plan would change, 21 IPOPT iterations instead of 19). So the tails are
         # functions of node 0 alone: node-local like everything else.
         z0 = ca.vertcat(x0, y0)
-        xdot0 = self._checked(pb.ode(nodes[0]), nx, "ode") if nx else ca.SX(0, 1)
+        has_tails = pb.start_tails and (nx + nq) > 0
+        xdot0 = self._checked(pb.ode(nodes[0]), nx, "ode") if nx and has_tails else ca.SX(nx, 1)
         ydot0_rows: list[ca.SX] = []
         yddot0_rows: list[ca.SX] = []
         row = 0
@@ -223,7 +224,7 @@ class SincCollocation:
                     yddot0_rows.append(U[i, 0] if level + 1 < r else ca.SX(0))
                 row += 1
         zdot0 = ca.vertcat(xdot0, *ydot0_rows)
-        xddot0 = ca.jtimes(xdot0, z0, zdot0) if nx else ca.SX(0, 1)
+        xddot0 = ca.jtimes(xdot0, z0, zdot0) if nx and has_tails else ca.SX(nx, 1)
         zddot0 = ca.vertcat(xddot0, *yddot0_rows)
         free0 = ca.vertcat(U[:, 0], A[:, 0])
 
@@ -306,7 +307,8 @@ class SincCollocation:
             return sym
 
         W1 = ca.DM(grid.weights(1))
-        G1 = ca.DM(grid.start_tail_weights)  # (K, 3): the tails' integrals to every node
+        # (K, 3): the tails' integrals to every node
+        G1 = ca.DM(grid.start_tail_weights) if has_tails else ca.DM(K, 3)
         tails = ca.SX(nx + nq, 3)  # value, slope, curvature of each integrand's start tail
         g: list[ca.SX] = []
         lbg: list[np.ndarray] = []
