@@ -39,8 +39,11 @@ from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, Trajectory
 
 _FAST = [IWP_STATE.index(n) for n in ("theta", "alpha", "alphadot", "thetadot")]
 
-#: Largest yaw rate at which a vehicle at the last way-point is switched to holding [rad/s]:
-#: the hold's PD then brakes at most ``kv * 0.01 = 0.46 rad/s^2``; a faster turn is planned.
+#: A vehicle that has arrived at the last way-point holds there (instead of finishing the
+#: running plan) when within this fraction of ``goal_tolerance`` of it [-] ...
+HOLD_FRACTION = 0.1
+#: ... and turning slower than this [rad/s]: the hold's PD then brakes at most
+#: ``kv * 0.01 = 0.46 rad/s^2``.
 HOLD_YAW_RATE = 0.01
 _SLOW = [IWP_STATE.index(n) for n in ("xo", "yo", "v")]
 
@@ -69,9 +72,10 @@ class RecedingOptions:
         Stop the run here [s]; default: the last way-point's time plus ``2 Tp``.
     goal_tolerance : float
         The run succeeds when the vehicle ends within this distance of the last way-point [m]
-        and at rest (``|v| < 1e-3 m/s``). Once it is there (and turning slower than
-        :data:`HOLD_YAW_RATE`) after the way-point trajectory is over, planning stops and the
-        vehicle holds where it is.
+        and at rest (``|v| < 1e-3 m/s``). Once it is there after the way-point trajectory is
+        over, planning stops; the vehicle finishes the running plan, or holds where it is when
+        within :data:`HOLD_FRACTION` of this distance (turning slower than
+        :data:`HOLD_YAW_RATE`).
     fail_plans : tuple of int
         Indices of plans whose solve is forced to fail through an iteration cap of 1.
     unreachable_plans : tuple of int
@@ -352,20 +356,26 @@ def run_receding(
         estimate = _estimate(running, trajectory.x[-1], t, t_next)
         goal = waypoint_goal(wps, Tp, t_next + Tp)
         here = trajectory.x[-1]
-        if (
-            t + Tp >= t_last
-            and _arrived(here, wps[-1], opts.goal_tolerance)
-            and abs(here[IWP_STATE.index("thetadot")]) < HOLD_YAW_RATE
-        ):
+        if t + Tp >= t_last and _arrived(here, wps[-1], opts.goal_tolerance):
             # the way-point trajectory is over and the vehicle is there, at rest: no more plans
-            # (a plan for a 1 cm move would only turn it on the spot towards the point), and it
-            # holds where it is (upright, its heading) instead of finishing the running plan:
-            # v is not fed back, so a plant with model error drifts while it follows a plan
-            # (Fig. 6.8's plant left the goal at 1.7 mm/s during a last 3 mm plan), not while
-            # it holds
-            t_hold = min(max(running.t_end if running is not None else t, t + period), t_max)
-            if t_hold > t + eps:
-                segment = sim.simulate(here, hold_reference(float(here[2])), t, t_hold - t)
+            # (a plan for a 1 cm move would only turn it on the spot towards the point)
+            near = math.hypot(here[0] - wps[-1][0], here[1] - wps[-1][1])
+            hold = (
+                near <= HOLD_FRACTION * opts.goal_tolerance
+                and abs(here[IWP_STATE.index("thetadot")]) < HOLD_YAW_RATE
+            )
+            if hold:
+                # right at it: hold there (upright, its heading) rather than follow what is left
+                # of the running plan. v is not fed back, so a plant with model error drifts
+                # while it follows a plan: Fig. 6.8's plant, 2 mm from the way-point, left it at
+                # 1.7 mm/s through a last 3 mm plan (2.1 cm, not at rest at the end)
+                t_hold = min(max(running.t_end if running is not None else t, t + period), t_max)
+                ref = hold_reference(float(here[2]))
+            else:  # let the running plan finish: it still brings the vehicle closer
+                t_hold = running.t_end if running is not None else t
+                ref = running.dense if running is not None else None
+            if ref is not None and t_hold > t + eps:
+                segment = sim.simulate(here, ref, t, t_hold - t)
                 trajectory = trajectory.concatenate(segment)
                 t = float(segment.t[-1])
             break
