@@ -5,7 +5,9 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-# pytest-xdist workers for `make test` (CI has 2 cores)
+# pytest-xdist workers for `make test` (CI has 2 cores); --dist worksteal lets an idle worker take
+# queued tests from the busy one, so the long tests (docs build, figure report) don't end the run
+# alone on one core (455 s against 584 s for the same 1130 tests)
 TEST_WORKERS ?= 2
 WHEEL  := $(VENV)/.wheel-installed
 PACKAGE_FILES := $(shell find models codegen switchpot nmpc scenarios -type f \
@@ -43,7 +45,7 @@ demo: $(WHEEL)
 test: $(WHEEL)
 	$(BIN)/ruff check .
 	SWITCHPOT_WHEEL="$(abspath $(wildcard dist/switchpot-*.whl))" SWITCHPOT_SDIST="$(abspath $(wildcard dist/switchpot-*.tar.gz))" \
-		$(BIN)/pytest -q -n $(TEST_WORKERS)
+		$(BIN)/pytest -q -n $(TEST_WORKERS) --dist worksteal
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
