@@ -24,6 +24,18 @@ def runge(x: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + 25.0 * np.asarray(x, dtype=float) ** 2)
 
 
+def _interpolants(
+    samples: int, function: Callable[[np.ndarray], np.ndarray]
+) -> tuple[np.ndarray, ...]:
+    """Fig. 6.2's data: the nodes, 801 points of [-1, 1], ``function`` there, and its sinc and
+    Lagrange interpolants from ``samples`` equispaced nodes."""
+    nodes = np.linspace(-1.0, 1.0, samples)
+    x = np.linspace(-1.0, 1.0, 801)
+    sinc_fit = interpolate(function(nodes), x, nodes[1] - nodes[0], t0=-1.0)
+    poly_fit = lagrange_interpolation_matrix(x, nodes) @ function(nodes)
+    return nodes, x, function(x), sinc_fit, poly_fit
+
+
 def interpolation_errors(
     samples: int = 15, function: Callable[[np.ndarray], np.ndarray] = runge
 ) -> dict[str, float]:
@@ -35,11 +47,7 @@ def interpolation_errors(
     dict
         ``samples``, ``sinc_max_error``, ``lagrange_max_error``.
     """
-    nodes = np.linspace(-1.0, 1.0, samples)
-    x = np.linspace(-1.0, 1.0, 801)
-    f = function(x)
-    sinc_fit = interpolate(function(nodes), x, nodes[1] - nodes[0], t0=-1.0)
-    poly_fit = lagrange_interpolation_matrix(x, nodes) @ function(nodes)
+    _, x, f, sinc_fit, poly_fit = _interpolants(samples, function)
     return {
         "samples": samples,
         "sinc_max_error": float(np.abs(f - sinc_fit).max()),
@@ -64,12 +72,7 @@ def fig6_2(
     matplotlib.figure.Figure
         Top: ``f`` and both interpolants; bottom: their errors.
     """
-    nodes = np.linspace(-1.0, 1.0, samples)
-    T = nodes[1] - nodes[0]
-    x = np.linspace(-1.0, 1.0, 801)
-    f = function(x)
-    sinc_fit = interpolate(function(nodes), x, T, t0=-1.0)
-    poly_fit = lagrange_interpolation_matrix(x, nodes) @ function(nodes)
+    nodes, x, f, sinc_fit, poly_fit = _interpolants(samples, function)
     fig = Figure(figsize=(6.5, 5.5), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     top.plot(x, f, "k", label="f(x)")

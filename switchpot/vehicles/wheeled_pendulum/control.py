@@ -107,8 +107,7 @@ def pitch_zero(compiled: CompiledModel) -> float:
     check_centre_of_mass(compiled)
     x = np.zeros(7)
     ratio = float(compiled.g1_6(x)) / float(compiled.g1_5(x))
-    slope = float(_fss_with_slope(compiled)(0.0, 0.0)[1])
-    return math.sqrt(slope / abs(ratio))
+    return math.sqrt(fss_slope(compiled) / abs(ratio))
 
 
 # ------------------------------------------------------------------------------------------------
