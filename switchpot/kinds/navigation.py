@@ -404,22 +404,28 @@ def _chi_figures(out: Path) -> dict[str, Any]:
     }
 
 
-def _plan_figures(out: Path) -> dict[str, Any]:
-    """Figs. 1.2 and 1.3: bubble plans (Alg. 1.2.1) among circles and lines (the maze), among
-    spheres, and over an uneven terrain of triangles, with what each plan claims measured."""
-    from switchpot import plan_plots
+def plan_figure_problems() -> tuple[tuple[str, str, Any, float], ...]:
+    """The scenes of Figs. 1.2 and 1.3: ``(label, file stem, PlanningProblem, robot radius
+    [m])`` for the maze (circles and lines), spheres, and spheres over a terrain."""
     from switchpot.maps import MAZE_ROBOT_RADIUS, default_maze, random_spheres
-    from switchpot.outputs import save_figure
-    from switchpot.planner import plan_bubbles
 
-    problems = (
+    return (
         ("planar", "fig1_2a_planar", default_maze(), MAZE_ROBOT_RADIUS),
         ("spatial", "fig1_2b_spatial", random_spheres(60, seed=3, coverage=0.12), 0.5),
         ("terrain", "fig1_3_terrain",
          random_spheres(6, seed=5, terrain_cells=14, terrain_amplitude=3.0), 0.5),
-    )
+    )  # fmt: skip
+
+
+def _plan_figures(out: Path) -> dict[str, Any]:
+    """Figs. 1.2 and 1.3: bubble plans (Alg. 1.2.1) among circles and lines (the maze), among
+    spheres, and over an uneven terrain of triangles, with what each plan claims measured."""
+    from switchpot import plan_plots
+    from switchpot.outputs import save_figure
+    from switchpot.planner import plan_bubbles
+
     summary: dict[str, Any] = {}
-    for label, stem, (scene, start, goal), radius in problems:
+    for label, stem, (scene, start, goal), radius in plan_figure_problems():
         plan = plan_bubbles(scene, start, goal, radius)
         draw = plan_plots.plot_plan_2d if scene.dim == 2 else plan_plots.plot_plan_3d
         save_figure(draw(scene, plan), out / "ch1_plans" / f"{stem}.png")

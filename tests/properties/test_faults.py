@@ -91,10 +91,8 @@ def audit(result: ExperimentResult, robot: int = 0) -> RobotCertificate:
     # the physical robot: energy, containment in the active bubble, clearance
     plant_kinetic = _kinetic(run.x[:, 3:5]).max() / P.U_KE_max
     assert c.max_plant_kinetic_ratio == pytest.approx(plant_kinetic, rel=1e-12)
-    moving = run.plant_segment_index >= 0
-    bubbles = [run.segments[j].bubble for j in run.plant_segment_index[moving]]
-    centres = np.array([[b.x, b.y] for b in bubbles])
-    rho = np.linalg.norm(run.x[moving, :2] - centres, axis=1) / np.array([b.R for b in bubbles])
+    distance, radius = plant_in_bubble(run)
+    rho = distance / radius
     assert c.max_rho_ratio == pytest.approx(rho.max(), rel=1e-12)
     assert c.left_bubble == bool((rho >= 1).any())
     clearance = true_clearance(result, run)
@@ -124,6 +122,15 @@ def audit(result: ExperimentResult, robot: int = 0) -> RobotCertificate:
     assert c.bounds_hold == (not expected)
     assert c.as_dict()["violations"] == pytest.approx(c.violations)
     return c
+
+
+def plant_in_bubble(run: RobotRun) -> tuple[np.ndarray, np.ndarray]:
+    """At every plant sample of a travelling robot: its centre's distance from its active
+    bubble's centre and that bubble's radius [m] (a parked robot has no active bubble)."""
+    moving = run.plant_segment_index >= 0
+    frames = np.array([[s.bubble.x, s.bubble.y, s.bubble.R] for s in run.segments])
+    active = frames[run.plant_segment_index[moving]]
+    return np.hypot(*(run.x[moving, :2] - active[:, :2]).T), active[:, 2]
 
 
 def true_clearance(result: ExperimentResult, run: RobotRun) -> float:
@@ -200,12 +207,8 @@ def test_localisation_noise_never_collides_and_reports_what_it_breaks(seed):
     # stays within 1), and the physical robot left its bubble by at most 2 noise deviations
     # (measured 0.93 cm / none)
     assert c.max_sent_torque_ratio <= 1.0 < c.max_torque_ratio
-    moving = run.plant_segment_index >= 0
-    frames = np.array([[s.bubble.x, s.bubble.y, s.bubble.R] for s in run.segments])
-    active = frames[run.plant_segment_index[moving]]
-    excursion = float(
-        (np.hypot(*(run.x[moving, :2] - active[:, :2]).T) - active[:, 2]).max()
-    )
+    distance, radius = plant_in_bubble(run)
+    excursion = float((distance - radius).max())
     assert excursion <= 2 * NOISE.position_noise
     FAULT_TALLY[f"noise 1 cm, 1 deg (seed {seed}): how far"] = (
         f"onboard |tau| {c.max_torque_ratio:.1f}x, U_KE {c.max_kinetic_ratio:.1f}x their bounds "
@@ -411,13 +414,8 @@ def test_reserved_bubbles_keep_robots_apart_under_noise(seed):
         c = audit(result, i)
         assert c.min_clearance > 0 and "robot_distance" not in c.violations
         # how far the noise took the body out of its bubble [m]: less than half the margin
-        run = result.robots[i]
-        moving = run.plant_segment_index >= 0
-        bubbles = [run.segments[j].bubble for j in run.plant_segment_index[moving]]
-        out = np.linalg.norm(run.x[moving, :2] - [[b.x, b.y] for b in bubbles], axis=1) - [
-            b.R for b in bubbles
-        ]
-        assert out.max() < settings_.reservation_margin / 2
+        distance, radius = plant_in_bubble(result.robots[i])
+        assert (distance - radius).max() < settings_.reservation_margin / 2
     FAULT_TALLY[f"3 robots, noise, reserved bubbles (seed {seed})"] = (
         f"min robot distance {100 * result.min_robot_distance():.1f} cm, bubbles at least "
         f"{100 * reserved_gaps(result).min():.1f} cm apart"

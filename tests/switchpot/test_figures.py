@@ -59,26 +59,25 @@ def test_every_producer_is_registered_once_and_unknown_ones_are_refused(tmp_path
 
 def test_figs_1_2_and_1_3_plans_are_free_connected_and_drawn(tmp_path, rng):
     """The three plans of Figs. 1.2 / 1.3 (maze, spheres, spheres over a terrain): the summary
-    says every bubble is free and each overlaps the next; checked here independently by random
-    points inside every bubble, none of which lies inside a circle or sphere (negative
-    clearance; walls and plates have no inside, so for them the summary's own check counts)."""
-    from switchpot.maps import default_maze, random_spheres
+    says every bubble is free and each overlaps the next; checked here independently, with
+    everything Alg. 1.2.1 guarantees (``test_planner.assert_valid_chain``: free centres, the
+    overlaps, a free centre polyline, walls and plates included) and by random points inside
+    every bubble, none of which lies inside a circle or sphere (negative clearance)."""
+    from switchpot.kinds.navigation import plan_figure_problems
     from switchpot.planner import plan_bubbles
+    from tests.switchpot.test_planner import assert_valid_chain
 
     report = make_figures(tmp_path, ["fig1_2-1_3"])["fig1_2-1_3"]["summary"]
     assert set(report) == {"planar", "spatial", "terrain"}
     for entry in report.values():
         assert entry["all_free"] and entry["connected"] and entry["ends_inside"], entry
         assert entry["bubbles"] >= 5
-    for stem in ("fig1_2a_planar", "fig1_2b_spatial", "fig1_3_terrain"):
+    for _, stem, (scene, start, goal), radius in plan_figure_problems():
         assert (tmp_path / "ch1_plans" / f"{stem}.png").stat().st_size > 20_000
-    scene, start, goal = random_spheres(6, seed=5, terrain_cells=14, terrain_amplitude=3.0)
-    assert scene.triangles is not None and len(scene.triangles) > 100  # a real terrain
-    for (scene, start, goal), radius in (
-        (default_maze(), 0.203), (random_spheres(60, seed=3, coverage=0.12), 0.5),
-        (random_spheres(6, seed=5, terrain_cells=14, terrain_amplitude=3.0), 0.5),
-    ):  # fmt: skip
+        if stem == "fig1_3_terrain":
+            assert scene.triangles is not None and len(scene.triangles) > 100  # a real terrain
         plan = plan_bubbles(scene, start, goal, radius)
+        assert_valid_chain(plan, scene, start, goal, radius)
         for b in plan.bubbles:
             d = scene.dim
             direction = rng.normal(size=(200, d))

@@ -23,6 +23,7 @@ from switchpot.models.unicycle import UNICYCLE_TABLE_3_1
 from switchpot.scenario import default_scenario
 from switchpot.vehicles.unicycle import UNICYCLE_CONTROL_TABLE_3_1, UnicycleNavigator, gains
 from tests.conftest import compiled_model
+from tests.switchpot.test_bounds import _literal_polar
 
 #: the kinetic-energy bound of the run where (2.34) binds [J] (Table 3.1: 0.13644 J)
 LOW_U_KE_MAX = 0.03
@@ -38,18 +39,16 @@ def maze_run(case: str):
 
 
 def _bubble_potential(kind: str, x: np.ndarray, bubble, p) -> float:
-    """``U_Sigma`` of (3.15) / (3.19) as printed, in the bubble's polar coordinates."""
+    """``U_Sigma`` of (3.15) / (3.19) as printed (``test_bounds._literal_polar``), in the
+    bubble's polar coordinates."""
     c, s = math.cos(bubble.angle), math.sin(bubble.angle)
     dx, dy = x[0] - bubble.x, x[1] - bubble.y
     local = (c * dx + s * dy, -s * dx + c * dy)
-    eps = math.hypot(*local) / bubble.R
-    phi = math.atan2(local[1], local[0])
-    theta = float(potentials.wrap_angle(x[2] - bubble.angle))
-    radial = eps**2 / (1 - eps**2)
-    if kind == "A":
-        unbounded = radial + p.gamma * eps**2 * math.sin((theta - phi) / 2) ** 2
-    else:
-        unbounded = radial + p.gamma * math.sin(theta / 4) ** 2
+    polar = np.array([
+        math.hypot(*local), math.atan2(local[1], local[0]),
+        float(potentials.wrap_angle(x[2] - bubble.angle)),
+    ])  # fmt: skip
+    unbounded = _literal_polar(kind, polar, bubble.R, p.gamma)
     return float(potentials.analytical_switch(unbounded, p.lam))
 
 
