@@ -372,14 +372,12 @@ def test_adaptive_and_fixed_bubbles_give_the_same_maze_run():
     run (237 s, 195 switches)": bit for bit."""
     from switchpot.maps import default_maze
     from switchpot.scenario import default_scenario
+    from tests.switchpot.test_switching import maze_run  # the default (adaptive) maze run
 
+    assert NavigationSettings().bubble_size == "adaptive"
     scenario = default_scenario()
-    runs = [
-        navigator(default_maze().scene, NavigationSettings(bubble_size=size)).run(
-            scenario.start, scenario.goal
-        )
-        for size in ("adaptive", "fixed")
-    ]
+    fixed = navigator(default_maze().scene, NavigationSettings(bubble_size="fixed"))
+    runs = [maze_run(), fixed.run(scenario.start, scenario.goal)]
     np.testing.assert_array_equal(runs[0].x, runs[1].x)
     np.testing.assert_array_equal(runs[0].tau, runs[1].tau)
     assert (round(float(runs[0].t[-1]), 2), runs[0].certificate.switches) == (237.0, 195)

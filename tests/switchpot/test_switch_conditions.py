@@ -32,6 +32,10 @@ CASES = {"table_3_1": UNICYCLE_CONTROL_TABLE_3_1.U_KE_max, "low_energy": LOW_U_K
 
 @functools.cache
 def maze_run(case: str):
+    if case == "table_3_1":  # the default maze run test_switching.py makes (and pins)
+        from tests.switchpot.test_switching import maze_run as default_maze_run
+
+        return default_maze_run(), UNICYCLE_CONTROL_TABLE_3_1
     parameters = dataclasses.replace(UNICYCLE_CONTROL_TABLE_3_1, U_KE_max=CASES[case])
     scenario = default_scenario()
     navigator = UnicycleNavigator(compiled_model("unicycle"), default_maze().scene, parameters)
@@ -104,7 +108,9 @@ def test_the_kinetic_energy_bound_binds_in_the_low_energy_run_and_is_approached(
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_robot_never_leaves_its_active_bubble_at_any_step(case):
-    """Containment (2.24)'s promise, at every sample (not a subsample)."""
+    """Containment (2.24)'s promise, at every sample (not a subsample); the same check as
+    ``test_switching.test_certificate_numbers_are_recomputed_from_the_trajectory`` for Table
+    3.1, here also where the kinetic-energy bound binds."""
     result, _ = maze_run(case)
     frames = np.array([[s.bubble.x, s.bubble.y, s.bubble.R] for s in result.segments])
     active = frames[result.segment_index]
