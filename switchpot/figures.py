@@ -62,12 +62,10 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
         status = "error" if "error" in report[name] else f"{report[name]['seconds']:.1f} s"
         print(f"  {name:24s} {status}")
     write_atomically(out / "report.json", json.dumps(report, indent=1, default=str).encode())
-    from switchpot.reproduction import render_table
+    if all("summary" in report.get(name, {}) for name in PRODUCERS):
+        # the table reads every figure set: a partial run (--only) or a failed set writes none,
+        # and a row that cannot read its set is a bug that must show, not a skipped file
+        from switchpot.reproduction import render_table
 
-    try:
-        table = render_table(report)
-    except KeyError:
-        table = None  # a partial run (--only) or a failed set: the table needs every one
-    if table is not None:
-        write_atomically(out / "REPORT.md", table.encode())
+        write_atomically(out / "REPORT.md", render_table(report).encode())
     return report
