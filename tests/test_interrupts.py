@@ -79,12 +79,15 @@ def test_ctrl_c_during_ipopt_is_an_interrupt_not_a_failed_plan():
     planner = WheeledPendulumPlanner()
     planner.plan()
     statuses: list[str] = []
-    # most of each plan is the IPOPT solve, so the signal lands inside one
+    # most of each plan is the IPOPT solve, so the signal lands inside one; the timer starts
+    # once a plan has finished (started before the loop, a plan slower than 0.3 s on a loaded
+    # machine took the signal first and left no status to check)
     timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
     with pytest.raises(KeyboardInterrupt):
-        for _ in range(100):
+        for i in range(100):
             statuses.append(planner.plan().result.status)
+            if i == 0:
+                timer.start()
     timer.cancel()
     assert statuses and set(statuses) == {"Solve_Succeeded"}, statuses
     # the handler of the caller is back: a later solve runs as before
