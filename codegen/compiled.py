@@ -103,10 +103,11 @@ class CheckedFunction:
         if count != expected:
             entries = self._names.get(name)
             what = f" ({', '.join(entries)})" if entries else ""
+            # a single value is the dangerous case: CasADi would silently broadcast it
+            why = "; CasADi would broadcast a single value to all of them" if count == 1 else ""
             raise ArgumentShapeError(
                 f"{self.function.name()}(): {name} has {count} entr{'y' if count == 1 else 'ies'}, "
-                f"expected {expected}{what}; CasADi would broadcast a single value to all of "
-                "them."
+                f"expected {expected}{what}{why}; give {expected} values."
             )
 
     def __getattr__(self, item: str) -> object:
@@ -531,16 +532,34 @@ def compile(  # noqa: A001 - the natural name for this entry point
         hit = _load(entry, key)
         if hit is not None:
             return dataclasses.replace(hit, parameters=model.parameters)
+    if cache:
+        # a miss is about to derive the model (seconds): an unwritable cache is said first
+        _check_writable(entry.parent, directory)
     compiled = dataclasses.replace(_build(model, key), parameters=model.parameters)
     if cache:
         try:
             _save(compiled, entry)
         except OSError as exc:
-            raise CacheError(
-                f"cannot write the model cache at {directory} ({exc}); set SWITCHPOT_CACHE_DIR "
-                "to a writable folder or pass cache=False."
-            ) from exc
+            raise _unwritable(directory, exc) from exc
     return compiled
+
+
+def _unwritable(directory: Path, exc: OSError) -> CacheError:
+    return CacheError(
+        f"cannot write the model cache at {directory} ({exc}); give a writable folder with "
+        "`switchpot --cache-dir DIR` or $SWITCHPOT_CACHE_DIR (in Python: cache_dir=..., or "
+        "cache=False for no cache)."
+    )
+
+
+def _check_writable(folder: Path, directory: Path) -> None:
+    """Raise :class:`CacheError` unless a file can be created in ``folder``."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
+            pass
+    except OSError as exc:
+        raise _unwritable(directory, exc) from exc
 
 
 #: Bump when what a recipe covers changes (see :func:`compile_named`).

@@ -316,3 +316,18 @@ def test_parameter_vector_applies_the_parameter_sets_checks():
     with pytest.raises(models.InvalidParameterError, match="m = -1.0 must be > 0"):
         cm.parameter_vector(m=-1.0)
     assert cm.parameter_vector(m=20.0)[cm.parameter_names.index("m")] == 20.0
+
+
+def test_an_unwritable_cache_is_refused_before_the_model_is_derived(tmp_path, monkeypatch):
+    """A cache miss derives the model (seconds to minutes): an unwritable cache folder is said
+    first, naming the folder and the ways to give another, not after the derivation."""
+    from switchpot.codegen import compiled as compiled_module
+
+    def derivation(*args, **kwargs):
+        raise AssertionError("the model was derived before the cache folder was checked")
+
+    monkeypatch.setattr(compiled_module, "_build", derivation)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    with pytest.raises(codegen.CacheError, match=r"a_file/cache .*--cache-dir DIR.*cache=False"):
+        codegen.compile(models.get("unicycle"), cache_dir=blocker / "cache", rebuild=True)
