@@ -17,11 +17,13 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import logging
 import math
 import os
 import re
 import shutil
 import tempfile
+import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,6 +40,8 @@ from switchpot.errors import (
     ModelDefinitionError,
     shown,
 )
+
+_log = logging.getLogger(__name__)
 
 if TYPE_CHECKING:
     # symbols only where a model is derived (_build): a cache hit needs no sympy (0.3-0.6 s)
@@ -531,11 +535,19 @@ def compile(  # noqa: A001 - the natural name for this entry point
     if cache and not rebuild:
         hit = _load(entry, key)
         if hit is not None:
+            _log.debug("model %s: loaded from the cache (%s)", hit.name, entry)
             return dataclasses.replace(hit, parameters=model.parameters)
     if cache:
         # a miss is about to derive the model (seconds): an unwritable cache is said first
         _check_writable(entry.parent, directory)
+    started = time.perf_counter()
     compiled = dataclasses.replace(_build(model, key), parameters=model.parameters)
+    _log.info(
+        "model %s: derived and compiled in %.1f s%s",
+        compiled.name,
+        time.perf_counter() - started,
+        f" (cached in {entry})" if cache else "",
+    )
     if cache:
         try:
             _save(compiled, entry)
@@ -613,6 +625,7 @@ def compile_named(
         key, folder = entry
         hit = _load(directory / folder, key)
         if hit is not None:
+            _log.debug("model %s: loaded from the cache by its recipe (%s)", name, path.name)
             return dataclasses.replace(hit, parameters=parameters)
     model = models.get(name, **overrides)
     compiled = compile(model, cache_dir=cache_dir)

@@ -23,6 +23,8 @@ Examples
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
 import os
 import sys
 import textwrap
@@ -168,6 +170,7 @@ def _run_unicycle(
     if note:
         print(f"  {note}")
     info = run_unicycle_scenario(scenario, out_dir, gif=gif, progress=progress)
+    _SUMMARY["summary"] = info
     holds = _print_certificate(info)
     print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
     return 0 if holds else 3
@@ -200,6 +203,7 @@ def _report(info: dict, out_dir: Path) -> int:
 
     from switchpot.outputs import write_atomically
 
+    _SUMMARY["summary"] = info
     top = info.get("certificate", {})
     if "checks" not in top:  # a certificate of measured quantities only (no named checks yet)
         for key, value in top.items():
@@ -427,6 +431,7 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
         print(f"  failed plans (safe stops): {len(info.get('failed_plans', []))}")
         ok = bool(info.get("reached_last_waypoint")) and bool(info.get("pitch_bound_respected"))
     write_atomically(out_dir / "summary.json", json.dumps(info, indent=2, default=str).encode())
+    _SUMMARY["summary"] = info
     print(f"  wrote {out_dir}/summary.json and the figures")
     return 0 if ok else 3
 
@@ -471,6 +476,7 @@ def _nmpc_plan(args: argparse.Namespace) -> int:
         radius=args.radius,
         offset=args.offset,
     )
+    _SUMMARY["summary"] = info
     plan = info["plan"]
     if info["corridor_bubbles"]:
         print(
@@ -524,6 +530,23 @@ def _cmd_examples(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_schema(args: argparse.Namespace) -> int:
+    import json
+
+    from switchpot.outputs import write_atomically
+    from switchpot.scenario_schema import schema
+
+    document = schema(args.kind)
+    text = json.dumps(document, indent=2) + "\n"
+    if args.out:
+        write_atomically(Path(args.out), text.encode())
+        print(f"wrote the JSON Schema of kind = {args.kind!r} scenario files to {args.out}")
+    elif not getattr(args, "json", False):  # --json prints it once, as the summary
+        sys.stdout.write(text)
+    _SUMMARY["summary"] = document
+    return 0
+
+
 @_in_format
 def _cmd_figures(args: argparse.Namespace) -> int:
     from switchpot.figures import make_figures
@@ -531,6 +554,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     check_output_folder(args.out)
     print(f"switchpot figures -> {args.out}")
     report = make_figures(args.out, args.only or None)
+    _SUMMARY["summary"] = report
     failed = [name for name, entry in report.items() if "error" in entry]
     for name in failed:
         print(f"  {name}: {report[name]['error']}", file=sys.stderr)
@@ -922,6 +946,27 @@ def _add_examples(sub: argparse._SubParsersAction, line: str) -> None:
     p.set_defaults(run=_cmd_examples)
 
 
+def _add_schema(sub: argparse._SubParsersAction, line: str) -> None:
+    from switchpot.kinds import KINDS
+
+    p = sub.add_parser(
+        "schema",
+        help=line,
+        description=_fill(
+            "Print the JSON Schema (draft 2020-12) of a scenario file of kind KIND: every key "
+            "and table, each field's type, bounds, unit, meaning and default, as "
+            "docs/SCENARIO_FILES.md lists them. An editor's TOML support (Even Better TOML, "
+            "taplo) uses it for completion and validation as you type."
+        ),
+        epilog="examples:\n  switchpot schema navigation > navigation.schema.json\n"
+        "  switchpot schema helicopter --out helicopter.schema.json\n\n" + _EXIT_CODES,
+        formatter_class=_RAW,
+    )
+    p.add_argument("kind", choices=list(KINDS), metavar="KIND", help=", ".join(KINDS))
+    p.add_argument("--out", default=None, metavar="FILE", help="write it here (default: print)")
+    p.set_defaults(run=_cmd_schema)
+
+
 def _add_demo(sub: argparse._SubParsersAction, line: str) -> None:
     p = sub.add_parser(
         "demo",
@@ -981,6 +1026,10 @@ _COMMANDS: dict[str, tuple[str, Callable[[argparse._SubParsersAction, str], None
         "list the example scenario files, or copy them for editing",
         _add_examples,
     ),
+    "schema": (
+        "print the JSON Schema of a kind's scenario files (for editors)",
+        _add_schema,
+    ),
     "demo": (
         "the default job (what `make demo` runs)",
         _add_demo,
@@ -1020,13 +1069,104 @@ def build_parser(commands: Collection[str] | None = None) -> argparse.ArgumentPa
         help="cache of compiled models and gain bounds (default $SWITCHPOT_CACHE_DIR or "
         "~/.cache/switchpot)",
     )
+    _add_output_options(parser, argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (line, add) in _COMMANDS.items():
         if commands is None or name in commands:
             add(sub, line)
+            # before or after the command: `switchpot --json run maze`, `switchpot run maze -q`
+            _add_output_options(sub.choices[name], argparse.SUPPRESS)
         else:
             sub.add_parser(name, help=line)
     return parser
+
+
+#: What the command said it produced (its summary), for ``--json``.
+_SUMMARY: dict[str, object] = {}
+
+
+def _add_output_options(parser: argparse.ArgumentParser, default: object) -> None:
+    group = parser.add_argument_group("output")
+    loudness = group.add_mutually_exclusive_group()
+    loudness.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        default=default,
+        help="print errors only (no progress bars, no report lines, no warnings)",
+    )
+    loudness.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        default=default,
+        help="also print the library's log (cache hits, solver statistics, timings)",
+    )
+    group.add_argument(
+        "--json",
+        action="store_true",
+        default=default,
+        help="print the command's summary (summary.json, report.json) as JSON on standard "
+        "output, and nothing else there (the report lines go to standard error); an error is "
+        'printed as {"error": ..., "exit_code": ...}',
+    )
+
+
+class _LogFormatter(logging.Formatter):
+    """``switchpot: message`` (a warning or an error says so); ``--verbose`` adds the logger."""
+
+    def __init__(self, verbose: bool) -> None:
+        super().__init__()
+        self.verbose = verbose
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = record.getMessage()
+        if record.exc_info:
+            text += "\n" + self.formatException(record.exc_info)
+        if record.levelno >= logging.WARNING and not text.startswith("switchpot"):
+            text = f"switchpot: {record.levelname.lower()}: {text}"
+        elif self.verbose:
+            text = f"[{record.name}] {text}"
+        return text
+
+
+@contextlib.contextmanager
+def _output(quiet: bool, verbose: bool, as_json: bool):
+    """Where the command's report lines and the library's log go, for the command's duration:
+    the log (logger ``switchpot``, and Python warnings) on standard error at INFO (``-v``:
+    DEBUG, ``-q``: ERROR); the report lines on standard output, on standard error with
+    ``--json``, nowhere with ``--quiet``; no progress bars with ``--quiet``."""
+    logger = logging.getLogger("switchpot")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_LogFormatter(verbose))
+    previous = (logger.level, logger.propagate, os.environ.get("TQDM_DISABLE"))
+    logger.addHandler(handler)
+    logger.setLevel(logging.ERROR if quiet else logging.DEBUG if verbose else logging.INFO)
+    logger.propagate = False
+    logging.captureWarnings(True)
+    warnings_logger = logging.getLogger("py.warnings")
+    warnings_logger.addHandler(handler)
+    if quiet:
+        os.environ["TQDM_DISABLE"] = "1"  # tqdm reads it (the sweep's workers inherit it)
+    target = open(os.devnull, "w") if quiet else sys.stderr if as_json else None  # noqa: SIM115
+    try:
+        if target is None:
+            yield
+        else:
+            with contextlib.redirect_stdout(target):
+                yield
+    finally:
+        if quiet:
+            target.close()
+        logger.removeHandler(handler)
+        warnings_logger.removeHandler(handler)
+        logging.captureWarnings(False)
+        logger.setLevel(previous[0])
+        logger.propagate = previous[1]
+        if previous[2] is None:
+            os.environ.pop("TQDM_DISABLE", None)
+        else:
+            os.environ["TQDM_DISABLE"] = previous[2]
 
 
 def _command_in(argv: Sequence[str]) -> str | None:
@@ -1068,8 +1208,16 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
     if args.cache_dir:
         os.environ["SWITCHPOT_CACHE_DIR"] = str(args.cache_dir)
     handlers = interrupts.current_handlers()
+    quiet, verbose = getattr(args, "quiet", False), getattr(args, "verbose", False)
+    as_json = getattr(args, "json", False)
+    stdout = sys.stdout
+    _SUMMARY.clear()
+    error = None
     try:
-        with interrupts.signals_as_exceptions() as received:
+        with (
+            _output(quiet, verbose, as_json),
+            interrupts.signals_as_exceptions() as received,
+        ):
             try:
                 code = args.run(args)
                 interrupts.raise_if_pending()  # a signal whose exception compiled code lost
@@ -1080,7 +1228,8 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
     except SwitchpotError as exc:
         source = getattr(args, "source", None)
         where = f"{source}: " if source and str(source) not in str(exc) else ""
-        print(f"switchpot {args.command}: error: {where}{exc}", file=sys.stderr)
+        error = f"{where}{exc}"
+        print(f"switchpot {args.command}: error: {error}", file=sys.stderr)
         code = 2
     except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (interrupts.Terminated)
         interrupts.ignore_further()  # a second Ctrl-C must not cut the report short
@@ -1090,6 +1239,7 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
             "it",
             file=sys.stderr,
         )
+        error = interrupts.describe(interrupt)
         code = interrupts.exit_code(interrupt)
     finally:
         if previous_cache is None:
@@ -1098,6 +1248,17 @@ def main(argv: Sequence[str] | None = None, *, restore_signals: bool = True) -> 
             os.environ["SWITCHPOT_CACHE_DIR"] = previous_cache
     if code in interrupts.EXIT_CODES:
         interrupts.ignore_further()  # the process is ending: no traceback from a second signal
+    if as_json:
+        import json
+
+        document = (
+            {"command": args.command, "exit_code": code, "error": error}
+            if error is not None or ("summary" not in _SUMMARY and not hasattr(args, "summary"))
+            else _SUMMARY.get("summary", getattr(args, "summary", None))
+        )
+        stdout.write(json.dumps(document, indent=2, default=str) + "\n")
+        stdout.flush()
+    _SUMMARY.clear()
     if restore_signals:
         interrupts.restore(handlers)
     return code

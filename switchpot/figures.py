@@ -11,6 +11,7 @@ kinds declare (:mod:`switchpot.kinds`).
 from __future__ import annotations
 
 import json
+import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -18,6 +19,8 @@ from typing import Any
 
 from switchpot.kinds import KINDS
 from switchpot.outputs import write_atomically
+
+_log = logging.getLogger(__name__)
 
 #: name -> producer, from every kind's figure sets (:attr:`switchpot.kinds.Kind.figure_sets`,
 #: in the order of the kinds); each writes into the output folder and returns a JSON-able
@@ -60,7 +63,7 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
         except Exception as exc:  # noqa: BLE001 - a report lists failures, it does not stop
             report[name] = {"error": f"{type(exc).__name__}: {exc}"}
         status = "error" if "error" in report[name] else f"{report[name]['seconds']:.1f} s"
-        print(f"  {name:24s} {status}")
+        _log.info("  %-24s %s", name, status)
     write_atomically(out / "report.json", json.dumps(report, indent=1, default=str).encode())
     if all("summary" in report.get(name, {}) for name in PRODUCERS):
         # the table reads every figure set: a partial run (--only) or a failed set writes none,

@@ -125,8 +125,27 @@ def load_scenario_file(path: str | Path) -> AnyScenario:
         key, or values out of range (the message names the file and the key or table).
     """
     source, data, kind = _read(path)
-    name = check.name(source, "name", data.get("name", Path(path).stem))
-    return kinds.KINDS[kind].read(source, data, name)
+    return _read_all(source, data, kind, Path(path).stem)
+
+
+def _read_all(source: str, data: dict, kind: str, stem: str) -> AnyScenario:
+    """The kind's reader; when it refuses the file, its message gains every other problem the
+    kind's schema finds (:mod:`switchpot.scenario_schema`), so one round mends the file."""
+    try:
+        name = check.name(source, "name", data.get("name", stem))
+        return kinds.KINDS[kind].read(source, data, name)
+    except ScenarioError as first:
+        from switchpot.scenario_schema import problems
+
+        said = str(first)
+        others = [m for key, m in problems(kind, data, source) if f"`{key}`" not in said]
+        if not others:
+            raise
+        more = "\n".join(f"  - {m.removeprefix(source + ': ')}" for m in others)
+        raise ScenarioError(
+            f"{said}\n{source}: {len(others)} more problem{'s' if len(others) > 1 else ''} "
+            f"in this file:\n{more}"
+        ) from first
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -154,8 +173,7 @@ def load_scenario(path: str | Path) -> Scenario:
             f"is {shown(kind)}: only navigation scenarios are read here (and swept); run it with "
             "`switchpot run` (switchpot.scenario.load_scenario_file reads every kind).",
         )
-    name = check.name(source, "name", data.get("name", Path(path).stem))
-    return kinds.KINDS["navigation"].read(source, data, name)
+    return _read_all(source, data, kind, Path(path).stem)
 
 
 def _resolve(spec: str | None, load, others: Iterable[str] = ()) -> Any:

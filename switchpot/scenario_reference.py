@@ -48,7 +48,10 @@ every number must be finite. Every key is checked: a wrong one is refused (exit 
 written) with a message naming the file, the dotted key (`faults.obstacle.radius`,
 `robots[1].start`) and what was expected; an unknown key is reported with the known ones; a
 value out of its field's bounds is reported with the limit and the unit; a value a dataclass
-refuses (a rule across its fields) is reported with the file and the table.
+refuses (a rule across its fields) is reported with the file and the table. A file with several
+mistakes gets all of them in one message. `switchpot schema KIND` prints the JSON Schema of a
+kind's files (the same keys, types, bounds, units and defaults as below), for an editor's
+completion and validation.
 
 A table that fills a dataclass takes any subset of its fields (the others keep the defaults
 listed), each with its field's type: a number, a whole number, `true` / `false`, one of the

@@ -47,6 +47,7 @@ FLOORS: dict[str, int] = {
     "switchpot.kinds": 5,
     "switchpot.scenario": 6,
     "switchpot.scenario_reference": 6,
+    "switchpot.scenario_schema": 6,
     "switchpot.runner": 6,
     "switchpot.figures": 6,
     "switchpot.reproduction": 6,

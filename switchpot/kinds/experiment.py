@@ -16,7 +16,7 @@ from switchpot import scenario_fields as check
 from switchpot.errors import shown
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind, Table
+from switchpot.kinds.kind import Builtin, Kind, Table, numbers
 from switchpot.models.unicycle import UnicycleParameters
 from switchpot.vehicles.unicycle import UnicycleControlParameters
 
@@ -209,12 +209,23 @@ KIND = Kind(
             "[unknown]",
             "Optional: ``circles`` and ``segments`` (no ``bounds``) that only the range sensors "
             "see.",
+            schema=tables.map_schema(2, bounds=False),
         ),
         Table(
             "[[robots]]",
             "One table per robot, at least one: ``start`` and ``goal`` ``[x, y, theta]`` [m, m, "
             'rad] (at rest), and an optional ``name`` (default ``"robot <i + 1>"``, unique).',
             required=True,
+            schema={
+                "type": "object",
+                "properties": {
+                    "name": {"type": "string"},
+                    "start": numbers(3),
+                    "goal": numbers(3),
+                },
+                "required": ["start", "goal"],
+                "additionalProperties": False,
+            },
         ),
         Table(
             "[experiment]",

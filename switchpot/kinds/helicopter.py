@@ -18,7 +18,7 @@ import numpy as np
 from switchpot import scenario_fields as check
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind, Table
+from switchpot.kinds.kind import Builtin, Kind, Table, numbers
 
 if TYPE_CHECKING:
     from switchpot.models.helicopter import HelicopterParameters
@@ -173,12 +173,18 @@ KIND = Kind(
     },
     sampled=True,
     tables=(
-        Table("start", "The start ``[x, y, z]`` [m] (map coordinates, z up).", required=True),
-        Table("goal", "The goal ``[x, y, z]`` [m].", required=True),
+        Table(
+            "start",
+            "The start ``[x, y, z]`` [m] (map coordinates, z up).",
+            required=True,
+            schema=numbers(3),
+        ),
+        Table("goal", "The goal ``[x, y, z]`` [m].", required=True, schema=numbers(3)),
         Table(
             "sampled",
             "``true``: the LLC runs every ``dTl`` and the HLC every ``dTh``, inputs held "
             "(default ``false``: continuous; ``--sampled`` overrides it).",
+            schema={"type": "boolean"},
         ),
         tables.MAP_3D,
         tables.MAP_TERRAIN,

@@ -14,7 +14,17 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Builtin", "Kind", "Table", "resolve"]
+__all__ = ["Builtin", "Kind", "Table", "numbers", "resolve", "rows_of"]
+
+
+def numbers(count: int) -> dict[str, Any]:
+    """The JSON Schema of a list of ``count`` numbers (a point, a pose)."""
+    return {"type": "array", "items": {"type": "number"}, "minItems": count, "maxItems": count}
+
+
+def rows_of(count: int) -> dict[str, Any]:
+    """The JSON Schema of a list of rows of ``count`` numbers (circles, walls)."""
+    return {"type": "array", "items": numbers(count)}
 
 
 def resolve(spec: str) -> Any:
@@ -44,6 +54,9 @@ class Table:
         Fields of ``fills`` not set in this table (given elsewhere in the file).
     required : bool
         The file must give it.
+    schema : mapping
+        The JSON Schema of a key or table read by hand (:mod:`switchpot.scenario_schema`; a
+        table that :attr:`fills` a dataclass has its schema from the fields); empty: any value.
     """
 
     key: str
@@ -52,6 +65,7 @@ class Table:
     base: str | Callable[[], Any] = ""
     exclude: tuple[str, ...] = ()
     required: bool = False
+    schema: Mapping[str, Any] = dataclasses.field(default_factory=dict, compare=False)
 
     def dataclass(self) -> type | None:
         """The class of :attr:`fills` (imported now), or ``None``."""

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from switchpot import scenario_fields as check
-from switchpot.kinds.kind import Kind, Table
+from switchpot.kinds.kind import Kind, Table, numbers
 from switchpot.outputs import write_atomically
 from switchpot.results import UNITS, UNKNOWN_UNIT, trajectory_files
 
@@ -186,6 +186,7 @@ KIND = Kind(
             "goal",
             "The goal ``[x, y]`` [m], from rest at the origin with heading 0 (Table 6.1).",
             required=True,
+            schema=numbers(2),
         ),
         Table(
             "[plan]",

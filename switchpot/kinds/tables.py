@@ -18,7 +18,7 @@ from switchpot import scenario_fields as check
 from switchpot.errors import InvalidParameterError, ScenarioError, SwitchpotError, shown
 from switchpot.fields import check_fields, field
 from switchpot.geometry import Scene
-from switchpot.kinds.kind import Table
+from switchpot.kinds.kind import Table, numbers, rows_of
 from switchpot.models.unicycle import UNICYCLE_TABLE_3_1, UnicycleParameters
 from switchpot.vehicles.unicycle import (
     UNICYCLE_CONTROL_TABLE_3_1,
@@ -182,15 +182,34 @@ def map_3d(source: str, key: str, raw: Any) -> Scene:
 
 # -- the shared tables in the reference (docs/SCENARIO_FILES.md) ---------------------------------
 START_POSE = Table(
-    "start", "The start pose ``[x, y, theta]``: x [m], y [m], theta [rad].", required=True
+    "start",
+    "The start pose ``[x, y, theta]``: x [m], y [m], theta [rad].",
+    required=True,
+    schema=numbers(3),
 )
-GOAL_POSE = Table("goal", "The goal pose ``[x, y, theta]``.", required=True)
+GOAL_POSE = Table("goal", "The goal pose ``[x, y, theta]``.", required=True, schema=numbers(3))
+
+
+def map_schema(dimension: int, *, bounds: bool = True) -> dict[str, Any]:
+    """The JSON Schema of ``[map]`` (``[unknown]``: ``bounds=False``) in 2 or 3 dimensions."""
+    if dimension == 2:
+        properties = {"circles": rows_of(3), "segments": rows_of(4)}
+    else:
+        properties = {"spheres": rows_of(4), "segments": rows_of(6), "triangles": rows_of(9)}
+    if bounds:
+        properties["bounds"] = {
+            "type": "array", "items": numbers(dimension), "minItems": 2, "maxItems": 2
+        }
+    return {"type": "object", "properties": properties, "additionalProperties": False}
+
+
 MAP_2D = Table(
     "[map]",
     "The obstacles and walls: ``circles = [[x, y, r], ...]`` [m], ``segments = [[x1, y1, x2, "
     "y2], ...]`` (walls, of non-zero length), ``bounds = [[xmin, ymin], [xmax, ymax]]`` (the "
     "walls of the workspace); at least one of them.",
     required=True,
+    schema=map_schema(2),
 )
 MAP_3D = Table(
     "[map]",
@@ -199,6 +218,7 @@ MAP_3D = Table(
     "``bounds = [[xmin, ymin, zmin], [xmax, ymax, zmax]]`` [m], and ``[map.terrain]``; at least "
     "one of them.",
     required=True,
+    schema=map_schema(3),
 )
 MAP_TERRAIN = Table(
     "[map.terrain]",

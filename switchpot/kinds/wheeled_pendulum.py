@@ -17,7 +17,7 @@ import numpy as np
 from switchpot import scenario_fields as check
 from switchpot.geometry import Scene
 from switchpot.kinds import tables
-from switchpot.kinds.kind import Builtin, Kind, Table
+from switchpot.kinds.kind import Builtin, Kind, Table, numbers
 
 if TYPE_CHECKING:
     from switchpot.models.wheeled_pendulum import WheeledPendulumParameters
@@ -163,8 +163,13 @@ KIND = Kind(
         "ch4_maze": _figures("iwp-maze"),
     },
     tables=(
-        Table("start", "The start ``[x, y]`` [m]; the robot starts at rest.", required=True),
-        Table("goal", "The goal ``[x, y]`` [m].", required=True),
+        Table(
+            "start",
+            "The start ``[x, y]`` [m]; the robot starts at rest.",
+            required=True,
+            schema=numbers(2),
+        ),
+        Table("goal", "The goal ``[x, y]`` [m].", required=True, schema=numbers(2)),
         tables.MAP_2D,
         Table(
             "[pendulum]",
@@ -187,6 +192,7 @@ KIND = Kind(
             "[plant]",
             "The same fields as ``[vehicle]`` for the physical pendulum, where they differ "
             "(model mismatch; default: ``[vehicle]``'s values).",
+            schema={"type": "object"},
         ),
     ),
     example="""\

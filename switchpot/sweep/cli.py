@@ -107,6 +107,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             f"  certificate holds: {holds}/{len(report.rows)} ({100 * report.holds_fraction:.1f} %)"
         )
     print("  wrote " + ", ".join(str(f) for f in report.files))
+    # what `switchpot --json sweep` prints (the rows themselves are in the tables)
+    args.summary = {
+        "jobs": len(jobs),
+        "finished": len(report.rows),
+        "ran_now": report.ran,
+        "resumed": report.skipped,
+        "tally": dict(counts),
+        "certificate_holds": holds,
+        "wall_time_s": report.wall_time,
+        "executor": str(report.executor),
+        "files": [str(f) for f in report.files],
+    }
     return 0
 
 

@@ -12,6 +12,7 @@ process imports them by their module path.
 from __future__ import annotations
 
 import functools
+import logging
 import os
 import re
 import signal
@@ -22,6 +23,8 @@ from typing import TYPE_CHECKING, Any, Literal
 from switchpot.errors import SweepError, WorkerCrashed, shown
 from switchpot.sweep.jobs import Job
 from switchpot.sweep.worker import run_job, warm_up
+
+_log = logging.getLogger(__name__)
 
 if TYPE_CHECKING:
     from switchpot.scenario import Scenario
@@ -153,10 +156,10 @@ def _run_pool(jobs: list[Job], workers: int, fn: Callable[[Job], dict], sink: Ro
         if queue:
             in_flight = 2 * workers + 1
             suspects, queue = queue[:in_flight], queue[in_flight:]
-            print(
-                f"switchpot sweep: a worker process died; rerunning {len(suspects)} jobs one at "
-                "a time to find the one that crashed",
-                file=sys.stderr,
+            _log.warning(
+                "switchpot sweep: a worker process died; rerunning %d jobs one at a time to "
+                "find the one that crashed",
+                len(suspects),
             )
 
 

@@ -13,9 +13,9 @@ from __future__ import annotations
 import dataclasses
 import glob
 import hashlib
+import logging
 import math
 import os
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
@@ -24,6 +24,8 @@ import numpy as np
 
 from switchpot.errors import SweepError, shown
 from switchpot.fields import check_fields, field
+
+_log = logging.getLogger(__name__)
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
     from switchpot.scenario import Scenario
@@ -318,11 +320,12 @@ def _navigation_files(item: str, paths: list[str]) -> list[str]:
         else:
             skipped.append(f"{path} ({kind})")
     if skipped:
-        print(
-            f"switchpot sweep: {shown(item)}: leaving out {len(skipped)} file(s) of another kind "
-            f"(the sweep runs navigation scenarios; use switchpot run for these): "
-            + ", ".join(skipped),
-            file=sys.stderr,
+        _log.warning(
+            "switchpot sweep: %s: leaving out %d file(s) of another kind (the sweep runs "
+            "navigation scenarios; use switchpot run for these): %s",
+            shown(item),
+            len(skipped),
+            ", ".join(skipped),
         )
     if not kept:
         raise SweepError(

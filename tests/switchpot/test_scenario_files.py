@@ -110,14 +110,15 @@ def test_navigation_reader_refuses_other_kinds_and_the_sweep_says_why():
         parse_spec([str(PENDULUM)])
 
 
-def test_a_sweep_glob_keeps_the_navigation_files_and_names_the_others(capsys):
+def test_a_sweep_glob_keeps_the_navigation_files_and_names_the_others(caplog):
     from switchpot.sweep import SweepError, parse_spec
 
-    jobs = parse_spec([str(ROOT / "*.toml")])
+    with caplog.at_level("WARNING", logger="switchpot"):
+        jobs = parse_spec([str(ROOT / "*.toml")])
     assert {j.name for j in jobs} == {
         p.stem for p in ROOT.glob("*.toml") if scenario_kind(p) == "navigation"
     }
-    err = capsys.readouterr().err
+    err = caplog.text  # a warning of the library's log (the command line shows it)
     assert "three_robots_noise.toml (experiment)" in err and "helicopter" in err
     with pytest.raises(SweepError, match="no navigation scenario"):
         parse_spec([str(ROOT / "helicopter*.toml")])
