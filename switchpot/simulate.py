@@ -90,7 +90,11 @@ class ClosedLoop:
 
     @functools.cached_property
     def _fast(self) -> FastFunction:
-        return FastFunction(self.function)
+        # compiled C, cached on disk (the virtual machine when no compiler exists): ~4x faster,
+        # the same values to the bit (switchpot.codegen.native)
+        from switchpot.codegen.native import native
+
+        return FastFunction(native(self.function))
 
     def __call__(self, x0: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, ...]:
         """Run one period; returns numpy arrays ``(X, TAU, MON, x_end)``."""

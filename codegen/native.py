@@ -1,0 +1,168 @@
+"""CasADi functions as native code, compiled once and cached on disk beside the models.
+
+The closed loops of the simulations (:func:`switchpot.simulate.closed_loop`: controller ->
+dynamics -> RK4 over one decision period) are called thousands of times per run. CasADi's
+virtual machine evaluates them in ~50 us (the unicycle's 15-step loop); the same function as C,
+compiled by the system's compiler, takes ~13 us. :func:`native` generates that C
+(``casadi.CodeGenerator``), compiles it with ``-O2 -ffp-contract=off`` (no fused multiply-add:
+the compiled code rounds as the virtual machine does, so results are the same to the bit) and
+loads it back with ``casadi.external``. The library is kept in ``<model cache>/native/``, keyed
+by the serialised function, the CasADi version, the compiler and its flags: a function is
+compiled once per machine (1.5-3 s), then loaded in about a millisecond.
+
+Without a C compiler, or when compiling fails, :func:`native` warns once
+(:class:`~switchpot.errors.CacheWarning`) and returns the function itself: the run is slower,
+not different. ``SWITCHPOT_NO_NATIVE=1`` turns native code off (the virtual machine everywhere),
+for comparisons and debugging.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import logging
+import os
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi as ca
+
+from switchpot.codegen.cexport import find_compiler
+from switchpot.codegen.records import default_cache_dir
+from switchpot.errors import CacheWarning, CCompilerError
+
+__all__ = ["FLAGS", "enabled", "native"]
+
+_log = logging.getLogger(__name__)
+
+#: Compiler flags. ``-ffp-contract=off``: no fused multiply-add, which would round differently
+#: from CasADi's virtual machine on machines that have it.
+FLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
+
+#: Bump when how the library is generated or named changes.
+NATIVE_VERSION = "1"
+
+_loaded: dict[str, ca.Function] = {}
+_warned: set[str] = set()
+
+
+def enabled() -> bool:
+    """Whether :func:`native` compiles (``SWITCHPOT_NO_NATIVE`` unset or ``0``)."""
+    return os.environ.get("SWITCHPOT_NO_NATIVE", "0") in ("", "0")
+
+
+@functools.cache
+def _compiler_identity(compiler: str) -> str:
+    """The compiler's first ``--version`` line (part of the key: another compiler, another
+    library)."""
+    try:
+        done = subprocess.run(
+            [compiler, "--version"], capture_output=True, text=True, check=False, timeout=30
+        )
+    except (OSError, subprocess.SubprocessError):
+        return compiler
+    return (done.stdout.splitlines() or [compiler])[0]
+
+
+def _warn_once(reason: str, message: str) -> None:
+    if reason not in _warned:
+        _warned.add(reason)
+        warnings.warn(message, CacheWarning, stacklevel=3)
+
+
+def _key(function: ca.Function, compiler: str) -> str:
+    digest = hashlib.sha256()
+    for part in (
+        f"native {NATIVE_VERSION}|casadi {ca.__version__}|{_compiler_identity(compiler)}",
+        " ".join(FLAGS),
+        function.serialize(),
+    ):
+        digest.update(part.encode() + b"\0")
+    return digest.hexdigest()[:24]
+
+
+def native(function: ca.Function, *, cache_dir: str | os.PathLike | None = None) -> ca.Function:
+    """``function`` as compiled C, from the disk cache or compiled now.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Any CasADi function that code generation supports (SX, MX, ``mapaccum``).
+    cache_dir : path, optional
+        The model cache (default ``$SWITCHPOT_CACHE_DIR`` or ``~/.cache/switchpot``); the
+        libraries go into its ``native/`` folder.
+
+    Returns
+    -------
+    casadi.Function
+        The compiled function (same inputs, outputs and values), or ``function`` itself when
+        native code is off, no compiler exists, or compiling fails (with one warning).
+    """
+    if not enabled():
+        return function
+    try:
+        compiler = find_compiler()
+    except CCompilerError as exc:
+        _warn_once("compiler", f"{exc} The closed loops run in CasADi's virtual machine (slower).")
+        return function
+    key = _key(function, compiler)
+    if key in _loaded:
+        return _loaded[key]
+    name = f"switchpot_native_{key}"  # unique: two libraries never export the same symbol
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    library = folder / "native" / f"{name}.so"
+    if library.is_file():
+        try:
+            _loaded[key] = ca.external(name, str(library))
+            _log.debug("%s: native code loaded from %s", function.name(), library)
+            return _loaded[key]
+        except RuntimeError:  # truncated or foreign file: compile it again
+            _log.info("%s: the native library %s does not load; compiling it again",
+                      function.name(), library)
+    try:
+        compiled = _compile(function, name, library, compiler)
+    except (OSError, CCompilerError) as exc:
+        _warn_once(
+            "compile",
+            f"cannot compile the closed loop {function.name()} to native code ({exc}); it runs "
+            "in CasADi's virtual machine (slower). Set SWITCHPOT_NO_NATIVE=1 to skip trying.",
+        )
+        return function
+    _loaded[key] = compiled
+    return compiled
+
+
+def _compile(function: ca.Function, name: str, library: Path, compiler: str) -> ca.Function:
+    import time
+
+    started = time.perf_counter()
+    inputs = function.mx_in()
+    renamed = ca.Function(
+        name, inputs, function.call(inputs), function.name_in(), function.name_out()
+    )
+    library.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=".native-", dir=library.parent) as work:
+        generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+        generator.add(renamed)
+        generator.generate(work + os.sep)
+        staged = Path(work) / f"{name}.so"
+        done = subprocess.run(
+            [compiler, *FLAGS, str(Path(work) / f"{name}.c"), "-o", str(staged), "-lm"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        if done.returncode != 0:
+            raise CCompilerError(
+                f"{compiler} exited with {done.returncode}: {done.stderr.strip()[-400:]}"
+            )
+        os.replace(staged, library)  # atomic: another process loads a whole library or none
+    _log.info(
+        "%s: compiled to native code in %.1f s (%s)",
+        function.name(),
+        time.perf_counter() - started,
+        library,
+    )
+    return ca.external(name, str(library))
