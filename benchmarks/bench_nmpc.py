@@ -4,9 +4,15 @@ node-only transcription), and do-mpc (orthogonal collocation, same model, horizo
 cost) on the same problem; the accuracy of the plans between the nodes (each plan's own
 inputs integrated by RK4 through the model, with and without start tails).
 
-Run: ``python -m benchmarks.bench_nmpc``. do-mpc is imported lazily (``pip install do-mpc``);
-without it that section says so and the rest still runs. Every ratio is measured in the same
-run on the same machine.
+The solver section (issue 17) measures, interleaved in rounds, our planner with its two NLP
+solvers (``solver="dense"``, the default, and ``solver="ipopt"``) and CasADi's multiple-shooting
+transcription of the same problem solved by IPOPT, as SX and with CasADi's JIT (same dynamics,
+bounds, terminal rest at the goal, cost), and prints medians, iterations and the ratios.
+acados is not measured (see the section's note).
+
+Run: ``python -m benchmarks.bench_nmpc`` (``BENCH_NMPC_QUICK=1``: only the solver section, 3
+rounds). do-mpc is imported lazily (``pip install do-mpc``); without it that section says so and
+the rest still runs. Every ratio is measured in the same run on the same machine.
 """
 
 from __future__ import annotations
@@ -407,10 +413,257 @@ def do_mpc_comparison(planner: WheeledPendulumPlanner, sinc: dict[str, float]) -
         )
 
 
+class MultipleShooting:
+    """The Sec. 6.3 problem by CasADi multiple shooting + IPOPT: the peer of issue 17.
+
+    States ``x_k`` (the model's 7, :data:`~switchpot.nmpc.problems.IWP_STATE`) at the 31
+    nodes, inputs ``w_k = (thetaddot, alphaddot)`` held over each of the 30 intervals (RK4, 4
+    steps an interval, through the same inverse-feedback ``vdot``), speed slacks ``s_k >= |v_k|``
+    at nodes 1..30; bounds at the nodes as ours (``|tau|^2 <= tau_m^2``, pitch, yaw rate),
+    terminal rest at the goal (``v, alpha, alphadot, thetadot = 0``, position), cost
+    ``T sum(s_k) + effort T sum(|w_k|^2)``: 307 variables. ``jit``: the NLP's functions
+    compiled by CasADi's JIT (gcc -O1) before timing."""
+
+    def __init__(self, planner: WheeledPendulumPlanner, *, jit: bool) -> None:
+        pp = planner.parameters
+        N, T = pp.N, pp.T
+        self.N, self.T, self.pp = N, T, pp
+        x, w = ca.SX.sym("x", 7), ca.SX.sym("w", 2)
+        vdot = planner.maps.vdot(x, w)
+        f = ca.Function("f", [x, w], [ca.vertcat(
+            x[5] * ca.cos(x[2]), x[5] * ca.sin(x[2]), x[6], x[4], w[1], vdot, w[0])])
+        h = T / 4
+        xs = x
+        for _ in range(4):
+            k1 = f(xs, w)
+            k2 = f(xs + h / 2 * k1, w)
+            k3 = f(xs + h / 2 * k2, w)
+            k4 = f(xs + h * k3, w)
+            xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        step = ca.Function("step", [x, w], [xs])
+        X = ca.SX.sym("X", 7, N + 1)
+        W = ca.SX.sym("W", 2, N)
+        S = ca.SX.sym("S", N)
+        P = ca.SX.sym("P", 9)  # x0, goal
+        g, lbg, ubg = [X[:, 0] - P[:7]], [0.0] * 7, [0.0] * 7
+        for k in range(N):
+            g.append(X[:, k + 1] - step(X[:, k], W[:, k]))
+            lbg += [0.0] * 7
+            ubg += [0.0] * 7
+            tau = planner.maps.torque(X[:, k], W[:, k])
+            g.append(ca.sumsqr(tau))
+            lbg.append(-np.inf)
+            ubg.append(pp.tau_max**2)
+            g.append(ca.vertcat(X[5, k + 1] - S[k], -X[5, k + 1] - S[k]))
+            lbg += [-np.inf, -np.inf]
+            ubg += [0.0, 0.0]
+        g.append(ca.vertcat(X[0, N] - P[7], X[1, N] - P[8], X[3:, N][[0, 1, 2, 3]]))
+        lbg += [0.0] * 6
+        ubg += [0.0] * 6
+        cost = T * ca.sum1(S) + pp.effort_weight * T * ca.sumsqr(W)
+        z = ca.vertcat(ca.vec(X), ca.vec(W), S)
+        self.nz = int(z.numel())
+        lbx = np.full((7, N + 1), -np.inf)
+        ubx = np.full((7, N + 1), np.inf)
+        lbx[3], ubx[3] = -pp.alpha_max, pp.alpha_max
+        lbx[6], ubx[6] = -pp.thetadot_max, pp.thetadot_max
+        self.lbx = np.concatenate([lbx.ravel(order="F"), np.full(2 * N, -np.inf), np.zeros(N)])
+        self.ubx = np.concatenate([ubx.ravel(order="F"), np.full(2 * N, np.inf),
+                                   np.full(N, np.inf)])
+        self.lbg, self.ubg = np.array(lbg), np.array(ubg)
+        from switchpot.nmpc.transcription import COLD_OPTIONS, WARM_OPTIONS
+
+        extra = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}} if jit else {}
+        nlp = {"x": z, "p": P, "f": cost, "g": ca.vertcat(*g)}
+        self.cold = ca.nlpsol("ms_cold", "ipopt", nlp, {**COLD_OPTIONS, **extra})
+        self.warm = ca.nlpsol("ms_warm", "ipopt", nlp, {**COLD_OPTIONS, **WARM_OPTIONS, **extra})
+        self.planner = planner
+
+    def guess(self, x0: np.ndarray, goal) -> np.ndarray:
+        """Our cold guess (turn, then drive) at the nodes; positions from its speed."""
+        gs = self.planner.initial_guess(x0, goal)
+        N, T = self.N, self.T
+        X = np.zeros((7, N + 1))
+        X[2], X[3], X[5] = gs["theta"], gs["alpha"], gs["v"]
+        X[6] = np.gradient(gs["theta"], T)
+        X[4] = np.gradient(gs["alpha"], T)
+        X[0] = x0[0] + np.concatenate([[0], np.cumsum(T * X[5, :-1] * np.cos(X[2, :-1]))])
+        X[1] = x0[1] + np.concatenate([[0], np.cumsum(T * X[5, :-1] * np.sin(X[2, :-1]))])
+        W = np.vstack([gs["thetaddot"][:-1], gs["alphaddot"][:-1]])
+        return np.concatenate([X.ravel(order="F"), W.ravel(order="F"), np.abs(X[5, 1:])])
+
+    def solve(self, x0, goal, guess, warm=None):
+        args = {"x0": np.clip(guess, self.lbx, self.ubx), "p": np.r_[x0, goal], "lbx": self.lbx,
+                "ubx": self.ubx, "lbg": self.lbg, "ubg": self.ubg}
+        solver = self.cold
+        if warm is not None:
+            solver = self.warm
+            args["lam_x0"], args["lam_g0"] = warm
+        start = time.perf_counter()
+        sol = solver(**args)
+        elapsed = time.perf_counter() - start
+        st = solver.stats()
+        functions = sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
+        return {"z": np.array(sol["x"]).ravel(), "lam_x": np.array(sol["lam_x"]).ravel(),
+                "lam_g": np.array(sol["lam_g"]).ravel(), "f": float(sol["f"]),
+                "time": elapsed, "it": st["iter_count"], "status": st["return_status"],
+                "functions": functions}
+
+    def shifted(self, r: dict) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """The solution moved one interval earlier (the 0.5 s re-plan), last node repeated."""
+        N = self.N
+
+        def shift(v: np.ndarray, width: int, count: int) -> np.ndarray:
+            m = v.reshape(width, count, order="F")
+            return np.hstack([m[:, 1:], m[:, -1:]]).ravel(order="F")
+
+        z, lx = r["z"], r["lam_x"]
+        nX = 7 * (N + 1)
+        zs = np.concatenate([shift(z[:nX], 7, N + 1), shift(z[nX:nX + 2 * N], 2, N),
+                             shift(z[nX + 2 * N:], 1, N)])
+        lxs = np.concatenate([shift(lx[:nX], 7, N + 1), shift(lx[nX:nX + 2 * N], 2, N),
+                              shift(lx[nX + 2 * N:], 1, N)])
+        lg = r["lam_g"]
+        body = lg[7:7 + 10 * N].reshape(10, N, order="F")
+        lgs = np.concatenate([lg[:7], np.hstack([body[:, 1:], body[:, -1:]]).ravel(order="F"),
+                              lg[7 + 10 * N:]])
+        return zs, (lxs, lgs)
+
+    def node_state(self, z: np.ndarray, k: int) -> np.ndarray:
+        return z[7 * k:7 * (k + 1)].copy()
+
+
+def _ours_sequence(
+    planner: WheeledPendulumPlanner, n: int
+) -> tuple[float, int, list, list, object]:
+    plan = planner.plan()
+    times, its = [], []
+    p0 = plan
+    for k in range(1, n + 1):
+        t1 = 0.5 * k
+        x1 = p0.state_at(t1)
+        goal = (GOAL[0] + 0.03 * k, GOAL[1] + 0.015 * k)
+        guess = planner.continuation_guess(p0, x1, t1, goal)
+        p1 = planner.plan(x1, goal, t_start=t1, guess=guess, warm=p0, first_inputs=p0.inputs_at(t1))
+        assert p1.success, p1.result.status
+        times.append(p1.result.solve_time)
+        its.append(p1.result.iterations)
+        p0 = p1
+    return plan.result.solve_time, plan.result.iterations, times, its, plan
+
+
+def _ms_sequence(ms: MultipleShooting, n: int) -> tuple[float, int, list, list, dict]:
+    x0 = np.zeros(7)
+    r = ms.solve(x0, GOAL, ms.guess(x0, GOAL))
+    cold = r
+    times, its = [], []
+    for k in range(1, n + 1):
+        x1 = ms.node_state(r["z"], 1)
+        goal = (GOAL[0] + 0.03 * k, GOAL[1] + 0.015 * k)
+        z, duals = ms.shifted(r)
+        z[:7] = x1
+        r = ms.solve(x1, goal, z, duals)
+        times.append(r["time"])
+        its.append(r["it"])
+    return cold["time"], cold["it"], times, its, cold
+
+
+def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
+    """Ours (dense, IPOPT) and CasADi multiple shooting + IPOPT (SX, JIT), interleaved."""
+    print("\n-- NLP solvers (issue 17): ours vs CasADi multiple shooting + IPOPT, interleaved --")
+    print(f"{rounds} rounds; each round: every solver once cold (Table 6.1 plan), then "
+          f"{warm_plans} warm re-plans 0.5 s apart with the goal sliding (3, 1.5) cm each "
+          "(ours: continuation guess, first inputs fixed, multipliers; multiple shooting: its "
+          "solution shifted one interval, its multipliers)")
+    dense = WheeledPendulumPlanner()
+    compiled_note = ("compiled node-local functions, loaded from the disk cache"
+                     if dense.transcription._dense.nlp.compiled else
+                     "node-local functions in CasADi's VM (no compiler, or SWITCHPOT_NO_NATIVE)")
+    ipopt = WheeledPendulumPlanner(dataclasses.replace(dense.parameters, solver="ipopt"),
+                                   dense.compiled)
+    t0 = time.perf_counter()
+    ms_sx = MultipleShooting(dense, jit=False)
+    t_sx = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    ms_jit = MultipleShooting(dense, jit=True)
+    t_jit = time.perf_counter() - t0
+    print(f"build: multiple shooting SX {1e3 * t_sx:.0f} ms, with JIT {1e3 * t_jit:.0f} ms "
+          f"(compiling every time: CasADi's JIT keeps nothing on disk); ours "
+          f"{1e3 * dense.transcription.build_time:.0f} ms ({compiled_note})")
+    solvers = {
+        "ours, dense IP (default)": lambda: _ours_sequence(dense, warm_plans),
+        "ours, IPOPT (solver='ipopt')": lambda: _ours_sequence(ipopt, warm_plans),
+        "multiple shooting, IPOPT, SX": lambda: _ms_sequence(ms_sx, warm_plans),
+        "multiple shooting, IPOPT, JIT": lambda: _ms_sequence(ms_jit, warm_plans),
+    }
+    for run in solvers.values():  # warm-up: first calls load libraries
+        run()
+    cold = {k: [] for k in solvers}
+    warm = {k: [] for k in solvers}
+    its = {}
+    last = {}
+    for _ in range(rounds):
+        for name, run in solvers.items():
+            c, ci, ws, wi, first = run()
+            cold[name].append(c)
+            warm[name].append(statistics.median(ws))
+            its[name] = (ci, statistics.median(wi))
+            last[name] = first
+    ref = "multiple shooting, IPOPT, SX"
+    ref_jit = "multiple shooting, IPOPT, JIT"
+    print(f"{'solver':32s} {'vars':>5s} {'cold ms':>8s} {'it':>3s} {'warm ms':>8s} {'it':>5s} "
+          f"{'cold x SX':>9s} {'warm x SX':>9s} {'cold x JIT':>10s} {'warm x JIT':>10s}")
+    for name in solvers:
+        nz = ms_sx.nz if name.startswith("multiple") else dense.transcription.nz
+        rc = statistics.median(b / a for a, b in zip(cold[name], cold[ref], strict=True))
+        rw = statistics.median(b / a for a, b in zip(warm[name], warm[ref], strict=True))
+        rcj = statistics.median(b / a for a, b in zip(cold[name], cold[ref_jit], strict=True))
+        rwj = statistics.median(b / a for a, b in zip(warm[name], warm[ref_jit], strict=True))
+        print(f"{name:32s} {nz:5d} {1e3 * statistics.median(cold[name]):8.1f} "
+              f"{its[name][0]:3d} {1e3 * statistics.median(warm[name]):8.1f} {its[name][1]:5.1f} "
+              f"{rc:9.2f} {rw:9.2f} {rcj:10.2f} {rwj:10.2f}")
+    print("x SX / x JIT: how many times faster than that peer (median of per-round ratios); "
+          "targets: cold <= 30 ms and >= 6x SX, warm <= 8 ms and >= 15x SX")
+    pd, pi = last["ours, dense IP (default)"], last["ours, IPOPT (solver='ipopt')"]
+    end = np.array(pd.summary()["end_point"])
+    print(f"same plan: cost dense {pd.result.cost:.7f}, IPOPT {pi.result.cost:.7f} (relative "
+          f"{(pd.result.cost - pi.result.cost) / pi.result.cost:.1e}); end point "
+          f"({end[0]:.6f}, {end[1]:.6f}); max |tau|/tau_m at the nodes "
+          f"{pd.summary()['max_torque_norm_Nm'] / dense.parameters.tau_norm:.6f} vs "
+          f"{pi.summary()['max_torque_norm_Nm'] / dense.parameters.tau_norm:.6f}")
+    m = last[ref]
+    print(f"multiple shooting plan cost {m['f']:.4f} (its own rectangle-rule cost; ours "
+          f"{pd.result.cost:.4f}), {m['status']}")
+    # where the time goes
+    r = dense.plan().result
+    t = r.solver_timing
+    print(f"ours, dense, one cold solve {1e3 * r.solve_time:.1f} ms: derivatives "
+          f"{1e3 * t['derivatives']:.1f} ms, line-search evaluations {1e3 * t['fg']:.1f} ms, "
+          f"KKT assembly + LAPACK factorisations {1e3 * t['factorizations']:.1f} ms, the rest "
+          f"(NumPy steps, Python) "
+          f"{1e3 * (t['total'] - t['derivatives'] - t['fg'] - t['factorizations']):.1f} ms")
+    r = ipopt.plan().result
+    t = r.solver_timing
+    print(f"ours, IPOPT, one cold solve {1e3 * r.solve_time:.1f} ms: IPOPT's own wall time "
+          f"{1e3 * t['total']:.1f} ms, of which function evaluations {1e3 * t['functions']:.1f} "
+          f"ms (the rest is IPOPT with MUMPS on the dense KKT)")
+    m = ms_sx.solve(np.zeros(7), GOAL, ms_sx.guess(np.zeros(7), GOAL))
+    mj = ms_jit.solve(np.zeros(7), GOAL, ms_jit.guess(np.zeros(7), GOAL))
+    print(f"multiple shooting cold: SX {1e3 * m['time']:.1f} ms of which functions "
+          f"{1e3 * m['functions']:.1f} ms; JIT {1e3 * mj['time']:.1f} ms of which functions "
+          f"{1e3 * mj['functions']:.1f} ms")
+    print("acados: not measured here (comma-deps-acados needs its own environment with an "
+          "older CasADi; not tried in this session)")
+
+
 def main() -> None:
     header("nmpc: sinc-collocation NMPC of the IWP (Sec. 6.3, Table 6.1)")
     # other jobs on the machine inflate wall times: say how busy it was
     print("load average (1, 5, 15 min): {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+    if os.environ.get("BENCH_NMPC_QUICK"):
+        solver_comparison(rounds=3)
+        return
+    solver_comparison()
     planner = WheeledPendulumPlanner()
     sinc = sinc_solves(planner)
     realtime_ratio(planner)

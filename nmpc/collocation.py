@@ -508,6 +508,9 @@ class SincCollocation:
             ),
         }
         self._node_values = ca.Function("node_values", [zm, Pm], list(node_w(wm, Pm)))
+        # what the dense interior-point solver evaluates (nmpc.condensed, nmpc.interior)
+        self._dense_parts = {"w": w, "P": P, "phi": phi, "M": M, "Np": Np, "C": C, "D": D,
+                             "E": E, "c_f": c_f}
 
     @staticmethod
     def _checked(expr: ca.SX, n: int, what: str) -> ca.SX:

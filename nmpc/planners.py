@@ -64,7 +64,7 @@ class WheeledPendulumPlanner:
         self.grid = SincGrid(parameters.N, parameters.T)
         options = {"ipopt.max_iter": parameters.max_iter, **(ipopt_options or {})}
         self.transcription = Transcription(
-            self.problem(), options, formulation=parameters.formulation
+            self.problem(), options, formulation=parameters.formulation, solver=parameters.solver
         )
 
     # -- the problem ------------------------------------------------------------------------

@@ -192,7 +192,15 @@ class IWPPlanParameters:
         choices=FORMULATIONS,
         doc="NLP formulation of :class:`~switchpot.nmpc.transcription.Transcription`.",
     )
-    max_iter: int = field(200, integer=True, doc="IPOPT iteration cap.")
+    max_iter: int = field(200, integer=True, doc="Iteration cap of the NLP solver.")
+    solver: str = field(
+        "dense",
+        choices=("dense", "ipopt"),
+        doc="NLP solver: ``dense`` (default), IPOPT's interior-point algorithm on dense linear "
+        "algebra with compiled derivatives (:mod:`switchpot.nmpc.interior`; about 3x faster on "
+        "the Table 6.1 plan, the same plans to solver tolerance), re-solving with IPOPT when it "
+        "does not converge; ``ipopt``: IPOPT with MUMPS through CasADi, as before.",
+    )
     check_points: int = field(
         0,
         integer=True,

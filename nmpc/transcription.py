@@ -26,8 +26,14 @@ import numpy as np
 
 from switchpot.errors import ProblemDefinitionError, shown
 from switchpot.nmpc.collocation import FORMULATIONS, SincCollocation, _vector
+from switchpot.nmpc.interior import single_blas_thread
 from switchpot.nmpc.ocp import OptimalControlProblem
 from switchpot.nmpc.solver_interrupts import signals_after_solve
+
+#: The NLP solvers of :class:`Transcription`: ``"ipopt"`` (IPOPT with MUMPS, through CasADi)
+#: and ``"dense"`` (:class:`~switchpot.nmpc.interior.DenseInteriorPoint`: IPOPT's algorithm on
+#: dense linear algebra with compiled derivatives, IPOPT as its fallback).
+SOLVERS = ("ipopt", "dense")
 
 #: IPOPT return statuses that count as a usable plan.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -66,6 +72,9 @@ class SolveResult:
         ``(c0, c1, c2)`` (shape ``(3,)``; units of its integrand, per s, per s^2) of its
         integrand's continuation before node 0
         (:func:`~switchpot.nmpc.sinc.start_tail_matrix`); empty otherwise.
+    solver : str
+        Who solved it: ``"ipopt"``, ``"dense"``, or ``"dense+ipopt"`` (the dense solver did not
+        converge and IPOPT solved again; ``status`` and ``iterations`` are IPOPT's).
     """
 
     status: str
@@ -81,6 +90,10 @@ class SolveResult:
     lam_g: np.ndarray
     max_violation: float
     start_tails: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    solver: str = "ipopt"
+    #: where the solve's time went [s]: the dense solver's ``derivatives``, ``fg``,
+    #: ``factorizations``, ``total``; IPOPT's ``total`` (its wall time) and ``functions``
+    solver_timing: dict[str, float] = dataclasses.field(default_factory=dict)
 
     def summary(self) -> dict[str, object]:
         """JSON-able summary (status, iterations, times in ms, cost)."""
@@ -135,6 +148,11 @@ class Transcription(SincCollocation):
         ``{"ipopt.max_iter": 5}``).
     formulation : {"condensed", "lifted"}, optional
         See :mod:`switchpot.nmpc.collocation`.
+    solver : {"ipopt", "dense"}, optional
+        :data:`SOLVERS`; default IPOPT. ``"dense"`` solves with
+        :class:`~switchpot.nmpc.interior.DenseInteriorPoint` (same tolerances and iteration cap
+        as the IPOPT options) and re-solves with IPOPT when it does not converge, so a failure
+        is reported with IPOPT's status.
 
     Attributes
     ----------
@@ -156,11 +174,15 @@ class Transcription(SincCollocation):
         ipopt_options: Mapping[str, object] | None = None,
         *,
         formulation: str = "condensed",
+        solver: str = "ipopt",
     ) -> None:
         if formulation not in FORMULATIONS:
             raise ProblemDefinitionError(
                 f"formulation {shown(formulation)} unknown; use one of {FORMULATIONS}."
             )
+        if solver not in SOLVERS:
+            raise ProblemDefinitionError(f"solver {shown(solver)} unknown; use one of {SOLVERS}.")
+        self.solver = solver
         self.problem = problem
         self.grid = problem.grid
         self.formulation = formulation
@@ -170,7 +192,38 @@ class Transcription(SincCollocation):
         self._build()
         self._solver("cold")
         self._solver("warm")  # built now, so a real-time loop never pays for it mid-run
+        self._dense = None
+        if solver == "dense":
+            from switchpot.nmpc.condensed import CondensedNLP
+            from switchpot.nmpc.interior import DenseInteriorPoint
+
+            self._dense = DenseInteriorPoint(CondensedNLP(**self._dense_parts))
         self.build_time = time.perf_counter() - start
+
+    def _dense_options(self, warm: bool):
+        """The dense solver's options from the IPOPT ones (tolerances, iteration cap); a warm
+        start like :data:`WARM_OPTIONS`."""
+        from switchpot.nmpc.interior import InteriorPointOptions
+
+        o = self._options
+        common = {
+            "tol": float(o["ipopt.tol"]),
+            "constr_viol_tol": float(o["ipopt.constr_viol_tol"]),
+            "max_iter": int(o["ipopt.max_iter"]),
+        }
+        if not warm:
+            return InteriorPointOptions(**common)
+        push = WARM_OPTIONS["ipopt.warm_start_bound_push"]
+        return InteriorPointOptions(
+            **common,
+            warm_start=True,
+            mu_init=float(WARM_OPTIONS["ipopt.mu_init"]),
+            bound_push=push,
+            bound_frac=WARM_OPTIONS["ipopt.warm_start_bound_frac"],
+            slack_bound_push=WARM_OPTIONS["ipopt.warm_start_slack_bound_push"],
+            slack_bound_frac=WARM_OPTIONS["ipopt.warm_start_slack_bound_frac"],
+            mult_bound_push=WARM_OPTIONS["ipopt.warm_start_mult_bound_push"],
+        )
 
     def _solver(self, kind: str) -> ca.Function:
         if kind not in self._solvers:
@@ -330,11 +383,35 @@ class Transcription(SincCollocation):
             args["lam_g0"] = warm.lam_g
         else:
             solver = self._solver("cold")
+        used = "ipopt"
         start = time.perf_counter()
         with signals_after_solve():  # Ctrl-C is an interrupt, not a failed plan
-            sol = solver(**args)
+            sol = None
+            if self._dense is not None:
+                with single_blas_thread():
+                    dense = self._dense.solve(
+                        z0, P, lbx, ubx, lbg, ubg,
+                        lam_x0=args.get("lam_x0"), lam_g0=args.get("lam_g0"),
+                        options=self._dense_options(warm is not None),
+                    )
+                used = "dense"
+                if dense.success:
+                    sol = {"x": dense.x, "f": dense.f, "lam_x": dense.lam_x,
+                           "lam_g": dense.lam_g}
+                    stats = {"return_status": dense.status, "iter_count": dense.iterations,
+                             "t_wall_total": dense.timing["total"]}
+                    timing = dense.timing
+                else:
+                    used = "dense+ipopt"  # IPOPT solves again and reports its status
+            if sol is None:
+                sol = solver(**args)
+                stats = solver.stats()
+                timing = {
+                    "total": float(stats.get("t_wall_total", 0.0)),
+                    "functions": float(sum(v for k, v in stats.items()
+                                           if k.startswith("t_wall_nlp_"))),
+                }
         elapsed = time.perf_counter() - start
-        stats = solver.stats()
         z = np.array(sol["x"]).ravel()
         status = str(stats.get("return_status", "unknown"))
         return SolveResult(
@@ -351,6 +428,8 @@ class Transcription(SincCollocation):
             lam_g=np.array(sol["lam_g"]).ravel(),
             max_violation=self._violation(z, P, lbx, ubx, lbg, ubg),
             start_tails=self.start_tails(z, P),
+            solver=used,
+            solver_timing=timing,
         )
 
     def samples(self, z: np.ndarray, parameters: np.ndarray) -> dict[str, np.ndarray]:

@@ -211,7 +211,7 @@ def _fig6_3(report: Report) -> str:
         f"end point error {_tiny(p['end_point_error_m'])} m, max deviation from the segment "
         f"{100 * p['path_deviation_m']:.2f} cm, final `theta` {p['final_theta']:.4f} rad, max "
         f"`|alpha|` {p['max_abs_alpha']:.4f} rad, `v` peaks {p['max_abs_v']:.2f} m/s, "
-        f"{'at rest' if p['at_rest_at_end'] else 'moving'} at the end, {p['iterations']} IPOPT "
+        f"{'at rest' if p['at_rest_at_end'] else 'moving'} at the end, {p['iterations']} NLP "
         "iterations"
     )
 

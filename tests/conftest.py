@@ -25,6 +25,10 @@ def pytest_configure(config) -> None:
         else Path(tempfile.mkdtemp(prefix="switchpot-test-cache-"))
     )
     os.environ["SWITCHPOT_CACHE_DIR"] = str(folder)
+    # the dense NLP solver's functions run in CasADi's VM in the tests (the same numbers to the
+    # bit): compiled, each of the suite's problem variants would compile for seconds on a fresh
+    # cache; tests/nmpc/test_dense_solver.py compiles one in a subprocess
+    os.environ.setdefault("SWITCHPOT_NO_NATIVE_NLP", "1")
 
 
 def pytest_report_header(config) -> str:

@@ -1,0 +1,302 @@
+"""The condensed sinc NLP evaluated on dense arrays, for :mod:`switchpot.nmpc.interior`.
+
+:mod:`switchpot.nmpc.collocation` writes every nonlinear function of the NLP node-locally in the
+lifted variables ``w = M z + Np P`` and couples the nodes by constant maps:
+``f = c_f^T phi(w)``, ``g = C phi(w) + D w + E P``. Here the node-local part ``phi`` with its
+sparse Jacobian and Hessian blocks is one small SX function (compiled to C and cached on disk by
+:func:`compiled_function` when a compiler is there), and the
+condensation with the constant maps is NumPy / SciPy: the rows of ``M`` are unit rows
+(``w_r = z_j``) or the dense sinc rows ``B`` (the chain states, check values), which act on a
+few columns of ``z`` (the input samples), so
+
+``J = C (Jw_I P_I + Jw_B B) + D M``, ``H = H_II + H_IB B + B^T H_BI + B^T H_BB B``
+
+with the sparse node-local blocks ``Jw_*``, ``H_**`` and the dense ``B`` restricted to its
+columns: about 0.3 MFlop a Hessian for the IWP, against CasADi's generic sparse products of
+``M^T H_w M`` (3x slower, and a C file that takes a minute to compile).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sparse
+
+from switchpot.codegen.cexport import find_compiler
+from switchpot.codegen.records import default_cache_dir
+from switchpot.errors import CacheWarning, CCompilerError
+
+#: Compiler flags of the compiled NLP functions (part of their key). ``-O1``: ``-O2`` takes 3x
+#: as long on these long straight-line functions for 10 % less run time;
+#: ``-ffp-contract=off``: no fused multiply-add, so the compiled code rounds as CasADi's
+#: virtual machine does (same numbers to the bit, compiled or not).
+FLAGS = ("-O1", "-ffp-contract=off", "-fPIC", "-shared")
+#: Bump when how the libraries are generated or named changes.
+NATIVE_VERSION = "1"
+#: What this process did with compiled NLP functions: libraries ``"built"`` and ``"loaded"``
+#: from the disk cache (tests read it).
+COUNTS = {"built": 0, "loaded": 0}
+_loaded: dict[str, ca.Function] = {}
+
+
+def native_enabled() -> bool:
+    """Whether the NLP functions are compiled: ``SWITCHPOT_NO_NATIVE`` (all native code) and
+    ``SWITCHPOT_NO_NATIVE_NLP`` (these functions only; the test suite sets it, so that its
+    many problem variants do not each compile for seconds) unset, "" or "0"."""
+    return all(os.environ.get(v, "0") in ("", "0")
+               for v in ("SWITCHPOT_NO_NATIVE", "SWITCHPOT_NO_NATIVE_NLP"))
+
+
+def library_path(function: ca.Function, cache_dir: str | os.PathLike | None = None) -> Path:
+    """Where :func:`compiled_function` keeps the library of ``function``: the model cache's
+    ``nlp/`` folder, named by a SHA-256 of the serialised function, the CasADi version, the
+    compiler and :data:`FLAGS`."""
+    digest = hashlib.sha256()
+    for part in (f"nlp {NATIVE_VERSION}|casadi {ca.__version__}|{find_compiler()}",
+                 " ".join(FLAGS), function.serialize()):
+        digest.update(part.encode() + b"\0")
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    return folder / "nlp" / f"switchpot_nlp_{digest.hexdigest()[:24]}.so"
+
+
+def compiled_function(
+    function: ca.Function, cache_dir: str | os.PathLike | None = None
+) -> ca.Function:
+    """``function`` compiled to C, from the disk cache (a few ms) or compiled now (seconds),
+    or ``function`` itself when compiling is off or fails (one
+    :class:`~switchpot.errors.CacheWarning`: slower, the same numbers)."""
+    if not native_enabled():
+        return function
+    try:
+        library = library_path(function, cache_dir)
+    except CCompilerError as exc:
+        warnings.warn(f"{exc} The NLP runs in CasADi's virtual machine.", CacheWarning,
+                      stacklevel=2)
+        return function
+    name = library.stem
+    if name in _loaded:
+        return _loaded[name]
+    if library.is_file():
+        try:
+            _loaded[name] = ca.external(name, str(library))
+        except RuntimeError:  # truncated or foreign: compile again
+            pass
+        else:
+            COUNTS["loaded"] += 1
+            return _loaded[name]
+    try:
+        inputs = function.mx_in()
+        renamed = ca.Function(name, inputs, function.call(inputs), function.name_in(),
+                              function.name_out())
+        library.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix=".nlp-", dir=library.parent) as work:
+            generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+            generator.add(renamed)
+            generator.generate(work + os.sep)
+            staged = Path(work) / f"{name}.so"
+            done = subprocess.run(
+                [find_compiler(), *FLAGS, str(Path(work) / f"{name}.c"), "-o", str(staged),
+                 "-lm"], capture_output=True, text=True, check=False,
+            )
+            if done.returncode != 0:
+                raise CCompilerError(done.stderr.strip()[-400:])
+            os.replace(staged, library)  # atomic: another process loads all of it or nothing
+        _loaded[name] = ca.external(name, str(library))
+    except (OSError, RuntimeError, CCompilerError) as exc:
+        warnings.warn(
+            f"cannot compile {function.name()} ({exc}); the NLP runs in CasADi's virtual "
+            "machine (slower). SWITCHPOT_NO_NATIVE=1 skips trying.",
+            CacheWarning,
+            stacklevel=2,
+        )
+        return function
+    COUNTS["built"] += 1
+    return _loaded[name]
+
+
+def _csc(pattern: ca.Sparsity) -> sparse.csc_matrix:
+    """A SciPy CSC matrix with CasADi's sparsity (same nonzero order: column-major)."""
+    colind, row = pattern.get_ccs()
+    return sparse.csc_matrix(
+        (np.zeros(len(row)), np.asarray(row, dtype=np.int32), np.asarray(colind, dtype=np.int32)),
+        shape=pattern.shape,
+    )
+
+
+def _dense(m: ca.DM) -> np.ndarray:
+    return np.array(ca.densify(m), dtype=float).reshape(m.shape)
+
+
+class CondensedNLP:
+    """``f, g`` and their exact derivatives (dense) of the condensed NLP.
+
+    Parameters
+    ----------
+    w, P, phi : casadi.SX
+        Lifted variables, NLP parameters and the node-local functions ``phi(w, P)``.
+    M, Np : casadi.DM
+        ``w = M z + Np P``.
+    C, D, E, c_f : casadi.DM
+        ``g = C phi + D w + E P``, ``f = c_f^T phi``.
+    name : str
+        Name of the compiled library (its cache entry is keyed by the functions themselves).
+    compiled : bool
+        Compile the node-local functions to C (cached on disk); else CasADi's virtual machine.
+    """
+
+    def __init__(
+        self,
+        w: ca.SX,
+        P: ca.SX,
+        phi: ca.SX,
+        M: ca.DM,
+        Np: ca.DM,
+        C: ca.DM,
+        D: ca.DM,
+        E: ca.DM,
+        c_f: ca.DM,
+        *,
+        name: str = "sinc_nlp",
+        compiled: bool = True,
+    ) -> None:
+        Md = _dense(M)
+        nw, nz = Md.shape
+        self.nz, self.np, self.m = nz, int(P.numel()), int(C.shape[0])
+        # unit rows w_r = z_j and the dense rest B (rows of M with anything else)
+        unit = (np.count_nonzero(Md, axis=1) == 1) & np.isclose(Md.max(axis=1, initial=0), 1.0)
+        unit &= np.count_nonzero(Md == 1.0, axis=1) == 1
+        rows_i = np.flatnonzero(unit)
+        cols_i = np.argmax(Md[rows_i], axis=1)
+        if np.unique(cols_i).size != cols_i.size:  # a z column used twice as a unit row
+            keep = np.unique(cols_i, return_index=True)[1]
+            rows_i, cols_i = rows_i[keep], cols_i[keep]
+            unit = np.zeros(nw, dtype=bool)
+            unit[rows_i] = True
+        rows_b = np.flatnonzero(~unit)
+        cols_b = np.flatnonzero(np.any(Md[rows_b] != 0, axis=0)) if rows_b.size else np.zeros(
+            0, dtype=int
+        )
+        self._rows_i, self._cols_i, self._rows_b, self._cols_b = rows_i, cols_i, rows_b, cols_b
+        self._B = np.ascontiguousarray(Md[np.ix_(rows_b, cols_b)])
+        self._Np = sparse.csr_matrix(_dense(Np))
+        self._C = sparse.csr_matrix(_dense(C))
+        self._D = sparse.csr_matrix(_dense(D))
+        self._E = sparse.csr_matrix(_dense(E))
+        self._DM = _dense(ca.mtimes(D, M))
+        self._c_f = _dense(c_f).ravel()
+        # node-local functions: values; Jacobian blocks wrt the unit and the B rows of w;
+        # Hessian blocks II, IB, BB of mu^T phi
+        mu = ca.SX.sym("mu", phi.numel())
+        w_i, w_b = w[rows_i.tolist()], w[rows_b.tolist()]
+        J_i, J_b = ca.jacobian(phi, w_i), ca.jacobian(phi, w_b)
+        lag = ca.dot(mu, phi)
+        g_i, g_b = ca.gradient(lag, w_i), ca.gradient(lag, w_b)
+        H_ii = ca.jacobian(g_i, w_i)
+        H_ib = ca.jacobian(g_i, w_b)
+        H_bb = ca.jacobian(g_b, w_b)
+        self._patterns = [J_i.sparsity(), J_b.sparsity(), H_ii.sparsity(), H_ib.sparsity(),
+                          H_bb.sparsity()]
+        # common subexpressions merged (CasADi's cse): 94k -> 53k instructions for the IWP, the
+        # same operations on the same values (the same numbers to the bit)
+        values = ca.Function(f"{name}_phi", [w, P], [phi], {"cse": True})
+        local = ca.Function(
+            f"{name}_local",
+            [w, P, mu],
+            [phi, *[ca.densify(e.nz[:]) if e.nnz() else ca.SX(0, 1)
+                    for e in (J_i, J_b, H_ii, H_ib, H_bb)]],
+            {"cse": True},
+        )
+        functions = [values, local]
+        if compiled:
+            functions = [compiled_function(f) for f in functions]
+        self.compiled = functions[1] is not local
+        self._values = _Buffered(functions[0])
+        self._local = _Buffered(functions[1])
+        self._mats = [_csc(p) for p in self._patterns]
+        # scatter positions of the unit-row blocks into dense arrays
+        ccs = self._patterns[0].get_ccs()
+        r, c = self._triplet(ccs)
+        self._jflat = r * nz + cols_i[c]
+        r, c = self._triplet(self._patterns[2].get_ccs())
+        self._hflat = cols_i[r] * nz + cols_i[c]
+        self._ix_ib = np.ix_(cols_i, cols_b)
+        self._ix_bi = np.ix_(cols_b, cols_i)
+        self._ix_bb = np.ix_(cols_b, cols_b)
+
+    @staticmethod
+    def _triplet(ccs: tuple[list[int], list[int]]) -> tuple[np.ndarray, np.ndarray]:
+        colind, row = ccs
+        col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
+        return np.asarray(row, dtype=np.int64), col
+
+    def lifted(self, z: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """``w = M z + Np P``."""
+        w = self._Np @ p
+        w[self._rows_i] += z[self._cols_i]
+        if self._rows_b.size:
+            w[self._rows_b] += self._B @ z[self._cols_b]
+        return w
+
+    def fg(self, z: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray]:
+        """Objective and constraints at ``z``."""
+        w = self.lifted(z, p)
+        (phi,) = self._values(w, p)
+        phi = phi.ravel()
+        g = self._C @ phi + self._D @ w + self._E @ p
+        return float(self._c_f @ phi), g
+
+    def derivatives(
+        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Gradient of ``f`` (nz,), Jacobian of ``g`` (m, nz) and Hessian of
+        ``f + lam_g^T g`` (nz, nz) at ``z``, dense."""
+        w = self.lifted(z, p)
+        mu = self._c_f + self._C.T @ lam_g
+        phi, *nzs = self._local(w, p, mu)
+        for mat, data in zip(self._mats, nzs, strict=True):
+            mat.data[:] = data.ravel()
+        J_i, J_b, H_ii, H_ib, H_bb = self._mats
+        nz = self.nz
+        B = self._B
+        # d phi / d z
+        dphi = np.zeros((phi.size, nz))
+        dphi.flat[self._jflat] = nzs[0].ravel()
+        if B.size:
+            dphi[:, self._cols_b] += J_b @ B
+        grad = dphi.T @ self._c_f
+        jac = self._C @ dphi + self._DM
+        hess = np.zeros((nz, nz))
+        hess.flat[self._hflat] = nzs[2].ravel()
+        if B.size:
+            T = H_ib @ B
+            hess[self._ix_ib] += T
+            hess[self._ix_bi] += T.T
+            hess[self._ix_bb] += B.T @ (H_bb @ B)
+        return grad, jac, hess
+
+
+class _Buffered:
+    """A ``casadi.Function`` called through its zero-copy buffer (dense in, dense out)."""
+
+    def __init__(self, function: ca.Function) -> None:
+        self.function = function
+        self._buffer, self._evaluate = function.buffer()
+        self.args = [np.zeros(function.nnz_in(i)) for i in range(function.n_in())]
+        self.res = [np.zeros(function.nnz_out(i)) for i in range(function.n_out())]
+        for i, a in enumerate(self.args):
+            self._buffer.set_arg(i, memoryview(a))
+        for i, r in enumerate(self.res):
+            self._buffer.set_res(i, memoryview(r))
+
+    def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
+        for slot, value in zip(self.args, args, strict=True):
+            slot[:] = value
+        self._evaluate()
+        return [r.copy() for r in self.res]

@@ -1,0 +1,165 @@
+"""The dense interior-point solver (issue 17, item 1): the same plans as IPOPT, IPOPT's status on
+failure, and its compiled functions built once and loaded from the disk cache by a second process.
+
+No timings are asserted (the benchmark measures them: ``benchmarks/bench_nmpc.py``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from switchpot.errors import ProblemDefinitionError
+from switchpot.nmpc.planners import UnicyclePlanner, WheeledPendulumPlanner
+from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWP_STATE, UnicyclePlanParameters
+from switchpot.nmpc.transcription import Transcription
+from tests.conftest import compiled_model
+
+#: Relative difference of the two solvers' plan costs: both stop at IPOPT's tol = 1e-6 on a
+#: cost that is flat along re-timings of the path (measured: 3.6e-6 on the Table 6.1 plan).
+COST_TOLERANCE = 2e-5
+
+
+@pytest.fixture(scope="module")
+def planners():
+    compiled = compiled_model("wheeled_pendulum")
+    dense = WheeledPendulumPlanner(IWP_PLAN_TABLE_6_1, compiled)
+    ipopt = WheeledPendulumPlanner(
+        dataclasses.replace(IWP_PLAN_TABLE_6_1, solver="ipopt"), compiled
+    )
+    return dense, ipopt
+
+
+def assert_within_bounds(plan, parameters) -> None:
+    tol = 1e-6
+    tau = np.hypot(plan.nodes["tau_r"], plan.nodes["tau_l"])
+    assert tau.max() <= parameters.tau_max * (1 + tol)
+    assert np.abs(plan.nodes["alpha"]).max() <= parameters.alpha_max * (1 + tol)
+    assert np.abs(plan.nodes["thetadot"]).max() <= parameters.thetadot_max * (1 + tol)
+    assert np.hypot(*(np.array(plan.summary()["end_point"]) - plan.goal)) < 1e-6
+    for name in ("v", "alpha", "alphadot", "thetadot"):
+        assert abs(plan.nodes[name][-1]) < 1e-6, name
+
+
+def test_dense_is_the_default_and_gives_ipopts_cold_plan(planners):
+    dense, ipopt = planners
+    assert IWP_PLAN_TABLE_6_1.solver == "dense"
+    a, b = dense.plan(), ipopt.plan()
+    assert a.success and b.success
+    assert (a.result.solver, b.result.solver) == ("dense", "ipopt")
+    assert abs(a.result.cost - b.result.cost) <= COST_TOLERANCE * b.result.cost
+    np.testing.assert_allclose(a.summary()["end_point"], b.summary()["end_point"], atol=1e-6)
+    assert_within_bounds(a, dense.parameters)
+    # the same plan, not only the same cost: the node samples agree to solver tolerance
+    for name in ("theta", "v", "xo", "yo"):
+        np.testing.assert_allclose(a.nodes[name], b.nodes[name], atol=5e-3)
+
+
+def test_dense_warm_re_plans_match_ipopts_from_the_same_start(planners):
+    """Warm re-plans (continuation guess, first inputs fixed, multipliers) of one IPOPT plan."""
+    dense, ipopt = planners
+    p0 = ipopt.plan()
+    for k in (1, 4):
+        t1 = 0.5 * k
+        x1 = p0.state_at(t1)
+        goal = (IWP_PLAN_TABLE_6_1.goal[0] + 0.03 * k, IWP_PLAN_TABLE_6_1.goal[1] + 0.015 * k)
+        plans = []
+        for pl in (dense, ipopt):
+            guess = pl.continuation_guess(p0, x1, t1, goal)
+            plans.append(pl.plan(x1, goal, t_start=t1, guess=guess, warm=p0,
+                                 first_inputs=p0.inputs_at(t1)))
+        a, b = plans
+        assert a.success and b.success and a.result.solver == "dense"
+        assert abs(a.result.cost - b.result.cost) <= COST_TOLERANCE * b.result.cost
+        assert_within_bounds(a, dense.parameters)
+        np.testing.assert_allclose(a.nodes["thetaddot"][0], p0.inputs_at(t1)[0], atol=1e-9)
+
+
+def test_a_failed_dense_solve_reports_ipopts_status(planners):
+    dense, _ = planners
+    capped = WheeledPendulumPlanner(
+        dataclasses.replace(dense.parameters, max_iter=1), dense.compiled
+    )
+    plan = capped.plan()
+    assert not plan.success
+    assert plan.result.status == "Maximum_Iterations_Exceeded"
+    assert plan.result.solver == "dense+ipopt"
+    far = dense.plan(goal=(1e3, 0.0))  # far beyond what Tp allows
+    assert not far.success
+    assert far.result.solver == "dense+ipopt"
+    assert far.result.status in ("Infeasible_Problem_Detected", "Restoration_Failed",
+                                 "Maximum_Iterations_Exceeded", "Local_Infeasibility")
+
+
+def test_dense_solver_with_check_points_and_lifted(planners):
+    """The condensation handles the check values (extra dense rows) and the lifted NLP."""
+    dense, _ = planners
+    for change in ({"check_points": 1}, {"formulation": "lifted"}):
+        pp = dataclasses.replace(dense.parameters, **change)
+        a = WheeledPendulumPlanner(pp, dense.compiled).plan()
+        b = WheeledPendulumPlanner(dataclasses.replace(pp, solver="ipopt"), dense.compiled).plan()
+        assert a.success and a.result.solver == "dense", change
+        assert abs(a.result.cost - b.result.cost) <= COST_TOLERANCE * b.result.cost, change
+
+
+def test_unknown_solver_is_refused():
+    planner = UnicyclePlanner(UnicyclePlanParameters(N=6))
+    with pytest.raises(ProblemDefinitionError, match="solver"):
+        Transcription(planner.problem(), solver="snopt")
+
+
+def test_iwp_state_order_is_what_the_bounds_read():
+    assert IWP_STATE.index("alpha") == 3 and IWP_STATE.index("thetadot") == 6
+
+
+_SECOND_PROCESS = textwrap.dedent(
+    """
+    import json, warnings
+    from switchpot.nmpc import condensed
+    from switchpot.nmpc.planners import UnicyclePlanner
+    from switchpot.nmpc.problems import UnicyclePlanParameters
+    from switchpot.nmpc.transcription import Transcription
+    warnings.simplefilter("error")  # a failed compilation would warn
+    pl = UnicyclePlanner(UnicyclePlanParameters(N=8))
+    tr = Transcription(pl.problem(), solver="dense")
+    r = tr.solve(tr.parameter_vector(x0=[0, 0, 0], p=[0.4, 0.2, 0]),
+                 guess={"xc": [0.2] * 9, "yc": [0.1] * 9})
+    print(json.dumps({"counts": condensed.COUNTS, "compiled": tr._dense.nlp.compiled,
+                      "status": r.status, "solver": r.solver}))
+    """
+)
+
+
+def test_compiled_functions_are_built_once_and_loaded_by_a_second_process(tmp_path):
+    """The first process compiles the NLP's node-local functions into the cache's ``nlp/``
+    folder; a second one, with the same problem, loads them and compiles nothing."""
+    pytest.importorskip("casadi")
+    from switchpot.codegen import find_compiler
+
+    try:
+        find_compiler()
+    except Exception:
+        pytest.skip("no C compiler")
+    env = {**os.environ, "SWITCHPOT_CACHE_DIR": str(tmp_path)}
+    env.pop("SWITCHPOT_NO_NATIVE", None)
+    env.pop("SWITCHPOT_NO_NATIVE_NLP", None)
+    runs = []
+    for _ in range(2):
+        done = subprocess.run([sys.executable, "-c", _SECOND_PROCESS], env=env,
+                              capture_output=True, text=True, check=False, timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    first, second = runs
+    assert first["compiled"] and second["compiled"]
+    assert first["counts"] == {"built": 2, "loaded": 0}
+    assert second["counts"] == {"built": 0, "loaded": 2}
+    assert first["status"] == second["status"] == "Solve_Succeeded"
+    libraries = sorted(p.name for p in (tmp_path / "nlp").glob("*.so"))
+    assert len(libraries) == 2
