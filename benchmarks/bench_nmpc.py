@@ -17,9 +17,11 @@ the rest still runs. Every ratio is measured in the same run on the same machine
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import statistics
+import tempfile
 import time
 
 import casadi as ca
@@ -422,7 +424,7 @@ class MultipleShooting:
     at nodes 1..30; bounds at the nodes as ours (``|tau|^2 <= tau_m^2``, pitch, yaw rate),
     terminal rest at the goal (``v, alpha, alphadot, thetadot = 0``, position), cost
     ``T sum(s_k) + effort T sum(|w_k|^2)``: 307 variables. ``jit``: the NLP's functions
-    compiled by CasADi's JIT (gcc -O1) before timing."""
+    compiled by CasADi's JIT (its default flags) before timing."""
 
     def __init__(self, planner: WheeledPendulumPlanner, *, jit: bool) -> None:
         pp = planner.parameters
@@ -473,10 +475,14 @@ class MultipleShooting:
         self.lbg, self.ubg = np.array(lbg), np.array(ubg)
         from switchpot.nmpc.transcription import COLD_OPTIONS, WARM_OPTIONS
 
-        extra = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}} if jit else {}
+        # CasADi's JIT as it comes (its shell compiler's default flags), its C files written in
+        # a temporary folder
+        extra = {"jit": True, "compiler": "shell"} if jit else {}
         nlp = {"x": z, "p": P, "f": cost, "g": ca.vertcat(*g)}
-        self.cold = ca.nlpsol("ms_cold", "ipopt", nlp, {**COLD_OPTIONS, **extra})
-        self.warm = ca.nlpsol("ms_warm", "ipopt", nlp, {**COLD_OPTIONS, **WARM_OPTIONS, **extra})
+        with tempfile.TemporaryDirectory() as work, contextlib.chdir(work):
+            self.cold = ca.nlpsol("ms_cold", "ipopt", nlp, {**COLD_OPTIONS, **extra})
+            self.warm = ca.nlpsol("ms_warm", "ipopt", nlp,
+                                  {**COLD_OPTIONS, **WARM_OPTIONS, **extra})
         self.planner = planner
 
     def guess(self, x0: np.ndarray, goal) -> np.ndarray:

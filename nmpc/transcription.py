@@ -207,7 +207,10 @@ class Transcription(SincCollocation):
 
         o = self._options
         common = {
-            "tol": float(o["ipopt.tol"]),
+            # a tenth of IPOPT's tol: at the same tol the predictor-corrector stops further from
+            # the optimum than IPOPT does (Table 6.1 plan, against IPOPT at tol 1e-10: cost
+            # 3.4e-6 off, IPOPT 2e-7); at a tenth 1.5e-7, in 13 iterations instead of 11
+            "tol": 0.1 * float(o["ipopt.tol"]),
             "constr_viol_tol": float(o["ipopt.constr_viol_tol"]),
             "max_iter": int(o["ipopt.max_iter"]),
         }

@@ -22,9 +22,10 @@ from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWP_STATE, UnicyclePlanP
 from switchpot.nmpc.transcription import Transcription
 from tests.conftest import compiled_model
 
-#: Relative difference of the two solvers' plan costs: both stop at IPOPT's tol = 1e-6 on a
-#: cost that is flat along re-timings of the path (measured: 3.6e-6 on the Table 6.1 plan).
-COST_TOLERANCE = 2e-5
+#: Relative difference of the two solvers' plan costs: IPOPT stops at tol = 1e-6, the dense
+#: solver at a tenth of it, on a cost that is flat along re-timings of the path (measured on the
+#: Table 6.1 plan: 3.8e-7; each within 2e-7 of the optimum).
+COST_TOLERANCE = 1e-5
 
 
 @pytest.fixture(scope="module")
