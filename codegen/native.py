@@ -33,7 +33,7 @@ from switchpot.codegen.cexport import find_compiler
 from switchpot.codegen.records import default_cache_dir
 from switchpot.errors import CacheWarning, CCompilerError
 
-__all__ = ["FLAGS", "enabled", "native"]
+__all__ = ["COUNTS", "FLAGS", "enabled", "native"]
 
 _log = logging.getLogger(__name__)
 
@@ -44,6 +44,8 @@ FLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
 #: Bump when how the library is generated or named changes.
 NATIVE_VERSION = "1"
 
+#: What this process did: libraries ``"built"`` (compiled) and ``"loaded"`` from the disk cache.
+COUNTS = {"built": 0, "loaded": 0}
 _loaded: dict[str, ca.Function] = {}
 _warned: set[str] = set()
 
@@ -72,18 +74,23 @@ def _warn_once(reason: str, message: str) -> None:
         warnings.warn(message, CacheWarning, stacklevel=3)
 
 
-def _key(function: ca.Function, compiler: str) -> str:
+def _key(function: ca.Function, compiler: str, flags: tuple[str, ...]) -> str:
     digest = hashlib.sha256()
     for part in (
         f"native {NATIVE_VERSION}|casadi {ca.__version__}|{_compiler_identity(compiler)}",
-        " ".join(FLAGS),
+        " ".join(flags),
         function.serialize(),
     ):
         digest.update(part.encode() + b"\0")
     return digest.hexdigest()[:24]
 
 
-def native(function: ca.Function, *, cache_dir: str | os.PathLike | None = None) -> ca.Function:
+def native(
+    function: ca.Function,
+    *,
+    cache_dir: str | os.PathLike | None = None,
+    flags: tuple[str, ...] = FLAGS,
+) -> ca.Function:
     """``function`` as compiled C, from the disk cache or compiled now.
 
     Parameters
@@ -93,6 +100,9 @@ def native(function: ca.Function, *, cache_dir: str | os.PathLike | None = None)
     cache_dir : path, optional
         The model cache (default ``$SWITCHPOT_CACHE_DIR`` or ``~/.cache/switchpot``); the
         libraries go into its ``native/`` folder.
+    flags : tuple of str, optional
+        Compiler flags (part of the key); default :data:`FLAGS`. Keep ``-ffp-contract=off``
+        for the virtual machine's values to the bit.
 
     Returns
     -------
@@ -105,9 +115,11 @@ def native(function: ca.Function, *, cache_dir: str | os.PathLike | None = None)
     try:
         compiler = find_compiler()
     except CCompilerError as exc:
-        _warn_once("compiler", f"{exc} The closed loops run in CasADi's virtual machine (slower).")
+        _warn_once(
+            "compiler", f"{exc} Compiled functions run in CasADi's virtual machine (slower)."
+        )
         return function
-    key = _key(function, compiler)
+    key = _key(function, compiler, flags)
     if key in _loaded:
         return _loaded[key]
     name = f"switchpot_native_{key}"  # unique: two libraries never export the same symbol
@@ -116,25 +128,29 @@ def native(function: ca.Function, *, cache_dir: str | os.PathLike | None = None)
     if library.is_file():
         try:
             _loaded[key] = ca.external(name, str(library))
+            COUNTS["loaded"] += 1
             _log.debug("%s: native code loaded from %s", function.name(), library)
             return _loaded[key]
         except RuntimeError:  # truncated or foreign file: compile it again
             _log.info("%s: the native library %s does not load; compiling it again",
                       function.name(), library)
     try:
-        compiled = _compile(function, name, library, compiler)
-    except (OSError, CCompilerError) as exc:
+        compiled = _compile(function, name, library, compiler, flags)
+    except (OSError, RuntimeError, CCompilerError) as exc:
         _warn_once(
             "compile",
-            f"cannot compile the closed loop {function.name()} to native code ({exc}); it runs "
-            "in CasADi's virtual machine (slower). Set SWITCHPOT_NO_NATIVE=1 to skip trying.",
+            f"cannot compile {function.name()} to native code ({exc}); it runs in CasADi's "
+            "virtual machine (slower). Set SWITCHPOT_NO_NATIVE=1 to skip trying.",
         )
         return function
     _loaded[key] = compiled
+    COUNTS["built"] += 1
     return compiled
 
 
-def _compile(function: ca.Function, name: str, library: Path, compiler: str) -> ca.Function:
+def _compile(
+    function: ca.Function, name: str, library: Path, compiler: str, flags: tuple[str, ...]
+) -> ca.Function:
     import time
 
     started = time.perf_counter()
@@ -149,7 +165,7 @@ def _compile(function: ca.Function, name: str, library: Path, compiler: str) -> 
         generator.generate(work + os.sep)
         staged = Path(work) / f"{name}.so"
         done = subprocess.run(
-            [compiler, *FLAGS, str(Path(work) / f"{name}.c"), "-o", str(staged), "-lm"],
+            [compiler, *flags, str(Path(work) / f"{name}.c"), "-o", str(staged), "-lm"],
             capture_output=True,
             text=True,
             check=False,

@@ -18,107 +18,41 @@ columns: about 0.3 MFlop a Hessian for the IWP, against CasADi's generic sparse 
 
 from __future__ import annotations
 
-import hashlib
 import os
-import subprocess
-import tempfile
-import warnings
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import scipy.sparse as sparse
 
-from switchpot.codegen.cexport import find_compiler
-from switchpot.codegen.records import default_cache_dir
-from switchpot.errors import CacheWarning, CCompilerError
+from switchpot.codegen import native as native_code
 
 #: Compiler flags of the compiled NLP functions (part of their key). ``-O1``: ``-O2`` takes 3x
 #: as long on these long straight-line functions for 10 % less run time;
 #: ``-ffp-contract=off``: no fused multiply-add, so the compiled code rounds as CasADi's
 #: virtual machine does (same numbers to the bit, compiled or not).
 FLAGS = ("-O1", "-ffp-contract=off", "-fPIC", "-shared")
-#: Bump when how the libraries are generated or named changes.
-NATIVE_VERSION = "1"
-#: What this process did with compiled NLP functions: libraries ``"built"`` and ``"loaded"``
-#: from the disk cache (tests read it).
-COUNTS = {"built": 0, "loaded": 0}
-_loaded: dict[str, ca.Function] = {}
+#: What this process did with native libraries (:data:`switchpot.codegen.native.COUNTS`):
+#: ``"built"`` and ``"loaded"`` from the disk cache (tests read it).
+COUNTS = native_code.COUNTS
 
 
 def native_enabled() -> bool:
     """Whether the NLP functions are compiled: ``SWITCHPOT_NO_NATIVE`` (all native code) and
     ``SWITCHPOT_NO_NATIVE_NLP`` (these functions only; the test suite sets it, so that its
     many problem variants do not each compile for seconds) unset, "" or "0"."""
-    return all(os.environ.get(v, "0") in ("", "0")
-               for v in ("SWITCHPOT_NO_NATIVE", "SWITCHPOT_NO_NATIVE_NLP"))
-
-
-def library_path(function: ca.Function, cache_dir: str | os.PathLike | None = None) -> Path:
-    """Where :func:`compiled_function` keeps the library of ``function``: the model cache's
-    ``nlp/`` folder, named by a SHA-256 of the serialised function, the CasADi version, the
-    compiler and :data:`FLAGS`."""
-    digest = hashlib.sha256()
-    for part in (f"nlp {NATIVE_VERSION}|casadi {ca.__version__}|{find_compiler()}",
-                 " ".join(FLAGS), function.serialize()):
-        digest.update(part.encode() + b"\0")
-    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    return folder / "nlp" / f"switchpot_nlp_{digest.hexdigest()[:24]}.so"
+    return native_code.enabled() and os.environ.get("SWITCHPOT_NO_NATIVE_NLP", "0") in ("", "0")
 
 
 def compiled_function(
     function: ca.Function, cache_dir: str | os.PathLike | None = None
 ) -> ca.Function:
-    """``function`` compiled to C, from the disk cache (a few ms) or compiled now (seconds),
-    or ``function`` itself when compiling is off or fails (one
-    :class:`~switchpot.errors.CacheWarning`: slower, the same numbers)."""
+    """``function`` compiled to C (:func:`switchpot.codegen.native.native`, with :data:`FLAGS`):
+    from the disk cache (a few ms) or compiled now (seconds), or ``function`` itself when
+    compiling is off or fails (one :class:`~switchpot.errors.CacheWarning`: slower, the same
+    numbers)."""
     if not native_enabled():
         return function
-    try:
-        library = library_path(function, cache_dir)
-    except CCompilerError as exc:
-        warnings.warn(f"{exc} The NLP runs in CasADi's virtual machine.", CacheWarning,
-                      stacklevel=2)
-        return function
-    name = library.stem
-    if name in _loaded:
-        return _loaded[name]
-    if library.is_file():
-        try:
-            _loaded[name] = ca.external(name, str(library))
-        except RuntimeError:  # truncated or foreign: compile again
-            pass
-        else:
-            COUNTS["loaded"] += 1
-            return _loaded[name]
-    try:
-        inputs = function.mx_in()
-        renamed = ca.Function(name, inputs, function.call(inputs), function.name_in(),
-                              function.name_out())
-        library.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(prefix=".nlp-", dir=library.parent) as work:
-            generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-            generator.add(renamed)
-            generator.generate(work + os.sep)
-            staged = Path(work) / f"{name}.so"
-            done = subprocess.run(
-                [find_compiler(), *FLAGS, str(Path(work) / f"{name}.c"), "-o", str(staged),
-                 "-lm"], capture_output=True, text=True, check=False,
-            )
-            if done.returncode != 0:
-                raise CCompilerError(done.stderr.strip()[-400:])
-            os.replace(staged, library)  # atomic: another process loads all of it or nothing
-        _loaded[name] = ca.external(name, str(library))
-    except (OSError, RuntimeError, CCompilerError) as exc:
-        warnings.warn(
-            f"cannot compile {function.name()} ({exc}); the NLP runs in CasADi's virtual "
-            "machine (slower). SWITCHPOT_NO_NATIVE=1 skips trying.",
-            CacheWarning,
-            stacklevel=2,
-        )
-        return function
-    COUNTS["built"] += 1
-    return _loaded[name]
+    return native_code.native(function, cache_dir=cache_dir, flags=FLAGS)
 
 
 def _csc(pattern: ca.Sparsity) -> sparse.csc_matrix:

@@ -139,8 +139,9 @@ _SECOND_PROCESS = textwrap.dedent(
 
 
 def test_compiled_functions_are_built_once_and_loaded_by_a_second_process(tmp_path):
-    """The first process compiles the NLP's node-local functions into the cache's ``nlp/``
-    folder; a second one, with the same problem, loads them and compiles nothing."""
+    """The first process compiles the NLP's node-local functions into the cache's
+    ``native/`` folder (switchpot.codegen.native); a second one, with the same problem, loads
+    them and compiles nothing."""
     pytest.importorskip("casadi")
     from switchpot.codegen import find_compiler
 
@@ -162,5 +163,5 @@ def test_compiled_functions_are_built_once_and_loaded_by_a_second_process(tmp_pa
     assert first["counts"] == {"built": 2, "loaded": 0}
     assert second["counts"] == {"built": 0, "loaded": 2}
     assert first["status"] == second["status"] == "Solve_Succeeded"
-    libraries = sorted(p.name for p in (tmp_path / "nlp").glob("*.so"))
+    libraries = sorted(p.name for p in (tmp_path / "native").glob("*.so"))
     assert len(libraries) == 2
