@@ -141,12 +141,12 @@ def nmpc_iwp(
         "goal": [float(goal_arr[0]), float(goal_arr[1])],
         "build_time_ms": 1e3 * build,
         "cost_choice": COST_CHOICE,
-        "plan": _plan_summary(plan, parameters),
+        "plan": plan_summary(plan, parameters),
     }
     if not plan.success and parameters.terminal == "equality":
         # the end point cannot be reached: the weighted norm gives the closest feasible plan
         closest = WheeledPendulumPlanner(dataclasses.replace(parameters, terminal="weighted"))
-        summary["closest_plan"] = _plan_summary(closest.plan(), parameters)
+        summary["closest_plan"] = plan_summary(closest.plan(), parameters)
     compiled = planner.compiled
     names = compiled.parameter_names
     overrides = {
@@ -169,7 +169,7 @@ def nmpc_iwp(
     summary["tracking_plant_perturbation"] = perturbation
     early_planner = WheeledPendulumPlanner(dataclasses.replace(parameters, max_iter=early))
     early_plan = early_planner.plan()
-    summary["early_stop"] = _plan_summary(early_plan, parameters)
+    summary["early_stop"] = plan_summary(early_plan, parameters)
     summary["certificate"] = plan_certificate(summary["plan"], parameters)
     summary["fig6_2"] = plots.interpolation_errors()
     if figures:
@@ -251,7 +251,21 @@ def plan_certificate(plan: dict[str, object], parameters: IWPPlanParameters) -> 
     }
 
 
-def _plan_summary(plan: IWPPlan, parameters: IWPPlanParameters) -> dict[str, object]:
+def plan_summary(plan: IWPPlan, parameters: IWPPlanParameters) -> dict[str, object]:
+    """One plan as JSON-able numbers: :meth:`IWPPlan.summary` and what the plan's verdict
+    (:func:`plan_certificate`) reads: the end-point error, the path deviation, the pitch and
+    torque peaks on the whole plan against the bounds of ``parameters``, at rest at the end.
+
+    Parameters
+    ----------
+    plan : IWPPlan
+    parameters : IWPPlanParameters
+        The bounds the plan was solved under (``alpha_max``, ``tau_norm``, ``check_points``).
+
+    Returns
+    -------
+    dict
+    """
     out = plan.summary()
     goal = np.asarray(plan.goal)
     end = np.asarray(out["end_point"])

@@ -10,6 +10,7 @@ guesses, and plans per start state and goal (:class:`~switchpot.nmpc.plan.IWPPla
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Mapping, Sequence
@@ -158,8 +159,15 @@ class WheeledPendulumPlanner:
         )
 
     # -- solving ----------------------------------------------------------------------------
-    def check_start(self, x0: np.ndarray) -> np.ndarray:
+    def check_start(self, x0: np.ndarray, alpha_max: float | None = None) -> np.ndarray:
         """Validate a start state (7,); raises on states that violate the bounds by construction.
+
+        Parameters
+        ----------
+        x0 : numpy.ndarray
+            Start state (7,).
+        alpha_max : float, optional
+            The pitch bound of the solve [rad]; default ``parameters.alpha_max``.
 
         Raises
         ------
@@ -171,10 +179,11 @@ class WheeledPendulumPlanner:
             raise InfeasibleProblemError(
                 f"start state must be 7 finite numbers {IWP_STATE}, got {shown(x0)}."
             )
-        if abs(x[3]) > self.parameters.alpha_max:
+        bound = self.parameters.alpha_max if alpha_max is None else alpha_max
+        if abs(x[3]) > bound:
             raise InfeasibleProblemError(
                 f"start pitch |alpha| = {abs(x[3]):.4f} rad exceeds alpha_max = "
-                f"{self.parameters.alpha_max:.4f} rad: no plan can satisfy the pitch bound."
+                f"{bound:.4f} rad: no plan can satisfy the pitch bound."
             )
         return x
 
@@ -317,9 +326,12 @@ class WheeledPendulumPlanner:
         b = np.concatenate([b_v[1:], 100.0 * b_end, np.zeros(grid.N + 1)])
         return np.linalg.lstsq(A, b, rcond=None)[0]
 
-    def parameter_vector(self, x0: np.ndarray, goal: Sequence[float]) -> np.ndarray:
-        """NLP parameter vector for start state ``x0`` (7,) and absolute goal (2,) [m]."""
-        x = self.check_start(x0)
+    def parameter_vector(
+        self, x0: np.ndarray, goal: Sequence[float], alpha_max: float | None = None
+    ) -> np.ndarray:
+        """NLP parameter vector for start state ``x0`` (7,) and absolute goal (2,) [m]
+        (``alpha_max``: the solve's pitch bound, for :meth:`check_start`)."""
+        x = self.check_start(x0, alpha_max)
         goal = np.asarray(goal, dtype=float).reshape(-1)
         if goal.size != 2 or not np.all(np.isfinite(goal)):
             raise ProblemDefinitionError(f"goal must be two finite numbers [m], got {goal}.")
@@ -339,6 +351,7 @@ class WheeledPendulumPlanner:
         warm: IWPPlan | SolveResult | None = None,
         guess: Mapping[str, np.ndarray] | np.ndarray | None = None,
         first_inputs: Sequence[float] | None = None,
+        alpha_max: float | None = None,
     ) -> IWPPlan:
         """Plan from ``x0`` to ``goal``.
 
@@ -356,21 +369,35 @@ class WheeledPendulumPlanner:
             Primal initial guess (e.g. a time-shifted previous plan); overrides ``warm.z``.
         first_inputs : sequence of float, optional
             Fix ``[thetaddot_0, alphaddot_0]`` (continuity with the plan being replaced).
+        alpha_max : float, optional
+            The pitch bound of this solve [rad], in ``(0, pi/2)`` like
+            ``IWPPlanParameters.alpha_max`` (its default): a per-solve bound, so the NLP is not
+            rebuilt and ``warm`` may come from a plan under another bound. Backed off by the
+            parameters' ``margin`` where it is enforced, as the default is.
 
         Returns
         -------
         IWPPlan
             Check ``plan.success`` / ``plan.result.status``: a failed solve is reported, not
             raised.
+
+        Raises
+        ------
+        InfeasibleProblemError
+            ``alpha_max`` outside ``(0, pi/2)``, or the start pitch beyond it.
         """
-        x = np.zeros(7) if x0 is None else self.check_start(np.asarray(x0, dtype=float))
+        bounds: dict[str, tuple[object, object]] = {}
+        if alpha_max is not None:
+            # the field's own check (and error) for the bound
+            pp = dataclasses.replace(self.parameters, alpha_max=float(alpha_max))
+            keep = (1.0 - pp.margin) * pp.alpha_max
+            bounds["alpha"] = (-keep, keep)
+        x = np.zeros(7) if x0 is None else self.check_start(x0, alpha_max)
         if goal is None:
             goal = (x[0] + self.parameters.goal[0], x[1] + self.parameters.goal[1])
-        P = self.parameter_vector(x, goal)
-        bounds = None
+        P = self.parameter_vector(x, goal, alpha_max)
         if first_inputs is not None:
             w0 = np.asarray(first_inputs, dtype=float).reshape(2)
-            bounds = {}
             for name, value in zip(("thetaddot", "alphaddot"), w0, strict=True):
                 lo, hi = self.transcription.problem.bounds.get(name, (-np.inf, np.inf))
                 lo = np.broadcast_to(np.asarray(lo, dtype=float), (self.grid.N + 1,)).copy()
@@ -381,7 +408,11 @@ class WheeledPendulumPlanner:
         if guess is None and warm_result is None:
             guess = self.initial_guess(x, goal)
         result = self.transcription.solve(
-            P, guess=guess, warm=warm_result, bounds=bounds, free_start=first_inputs is not None
+            P,
+            guess=guess,
+            warm=warm_result,
+            bounds=bounds or None,
+            free_start=first_inputs is not None,
         )
         return self._plan_from(result, x, (float(goal[0]), float(goal[1])), t_start)
 

@@ -91,12 +91,21 @@ def fig6_2(
     return fig
 
 
-def _plan_panels(plan: IWPPlan, title: str) -> Figure:
+def _plan_panels(
+    plan: IWPPlan, title: str, figure: Figure | None = None, alpha_max: float | None = None
+) -> Figure:
     t = np.linspace(plan.t_start, plan.t_end, 601)
     d = plan.dense(t)
     n, tk = plan.nodes, plan.t_start + plan.grid.times
-    fig = Figure(figsize=(8.0, 6.0), layout="constrained")
+    if figure is None:
+        fig = Figure(figsize=(8.0, 6.0), layout="constrained")
+    else:
+        fig = figure
+        fig.clear()
     (ax_xy, ax_a), (ax_th, ax_v) = fig.subplots(2, 2)
+    if alpha_max is not None:
+        for bound in (-alpha_max, alpha_max):
+            ax_a.axhline(bound, color="k", lw=0.8, ls=":")
     ax_xy.plot(d["xo"], d["yo"], "C0")
     ax_xy.plot(n["xo"], n["yo"], "o", mfc="none", color="C0")
     ax_xy.plot(*plan.goal, "k*", ms=10, label="goal")
@@ -118,7 +127,9 @@ def _plan_panels(plan: IWPPlan, title: str) -> Figure:
     return fig
 
 
-def fig6_3(plan: IWPPlan) -> Figure:
+def fig6_3(
+    plan: IWPPlan, *, figure: Figure | None = None, alpha_max: float | None = None
+) -> Figure:
     """Fig. 6.3: the planned x-y path and ``alpha(t)``, ``theta(t)``, ``v(t)``; circles mark the
     collocation nodes, joined by the band-limited sinc interpolant.
 
@@ -126,16 +137,23 @@ def fig6_3(plan: IWPPlan) -> Figure:
     ----------
     plan : IWPPlan
         A converged plan.
+    figure : matplotlib.figure.Figure, optional
+        Draw into this figure (cleared first) instead of a new one: a figure redrawn in place.
+    alpha_max : float, optional
+        The pitch bound [rad], drawn as dotted lines on the ``alpha`` panel.
 
     Returns
     -------
     matplotlib.figure.Figure
+        ``figure`` when given.
     """
     r = plan.result
     return _plan_panels(
         plan,
         f"Fig. 6.3: planned trajectory ({r.status}, {r.iterations} IPOPT iterations, "
         f"{1e3 * r.solve_time:.0f} ms)",
+        figure,
+        alpha_max,
     )
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from switchpot.errors import NmpcError, ProblemDefinitionError
-from switchpot.nmpc.jobs import _plan_summary
+from switchpot.nmpc.jobs import plan_summary
 from switchpot.nmpc.ocp import MAX_CHECK_POINTS, Constraint, OptimalControlProblem, check_times
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, auto_bound_margin
@@ -46,7 +46,7 @@ def test_no_check_points_reproduces_the_node_only_plan(node_only):
     plan = node_only.plan()
     assert plan.success
     assert plan.result.cost == pytest.approx(1.3979757, rel=1e-6)  # before check points existed
-    s = _plan_summary(plan, pp)
+    s = plan_summary(plan, pp)
     assert s["check_points"] == 0 and s["bound_margin"] == 0.0
     assert s["normalised_torque_max_nodes"] <= 1 + TOL
     assert s["normalised_torque_max_dense"] > 1.02  # Fig. 6.5: 1.029

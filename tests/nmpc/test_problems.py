@@ -146,6 +146,27 @@ def test_start_violating_the_pitch_bound_is_rejected(planner):
         planner.plan(np.zeros(5))
 
 
+def test_a_pitch_bound_per_solve(planner, plan):
+    """``plan(alpha_max=...)`` bounds one solve without rebuilding the NLP: the default's value
+    gives the default plan, a tighter one binds at the nodes, and the start is checked against
+    the solve's bound (its field's own check for one outside (0, pi/2))."""
+    same = planner.plan(alpha_max=IWP_PLAN_TABLE_6_1.alpha_max)
+    assert same.result.iterations == plan.result.iterations
+    np.testing.assert_allclose(same.result.z, plan.result.z, rtol=0, atol=1e-12)
+    tight = planner.plan(alpha_max=0.01, warm=plan)
+    assert tight.success, tight.result.status
+    alpha = np.abs(tight.nodes["alpha"]).max()
+    # binds (0.0196 without it), to the tolerance the torque bound is checked with above
+    assert 0.01 * (1 - 1e-4) <= alpha <= 0.01 * (1 + 1e-6)
+    x0 = np.zeros(7)
+    x0[3] = 0.02  # within pi/9, beyond 0.01
+    with pytest.raises(InfeasibleProblemError, match="alpha_max = 0.0100"):
+        planner.plan(x0, alpha_max=0.01)
+    for bad in (0.0, math.pi / 2, float("nan")):
+        with pytest.raises(InfeasibleProblemError, match="alpha_max"):
+            planner.plan(alpha_max=bad)
+
+
 def test_table_6_1_defaults():
     pp = IWPPlanParameters()
     assert (pp.N, pp.T, pp.goal, pp.kp, pp.kv) == (30, 0.5, (0.5, 1.3), 828.42, 46.052)
