@@ -155,10 +155,11 @@ def figure_bytes(fig, *, dpi: int = 110) -> bytes:
     return buffer.getvalue()
 
 
-def figure_png(fig) -> bytes:
-    """Render a matplotlib figure as PNG bytes and close it (whatever the current format)."""
+def figure_png(fig, *, dpi: int = 110) -> bytes:
+    """Render a matplotlib figure as PNG bytes at ``dpi`` and close it (whatever the current
+    format)."""
     with figure_format("png"):
-        return figure_bytes(fig)
+        return figure_bytes(fig, dpi=dpi)
 
 
 def save_figure(fig, path: Path, *, dpi: int = 110) -> Path:

@@ -5,7 +5,8 @@ Everything runs on the compiled model (``switchpot.codegen.compile(models.get("h
 One module per role, each importing only those listed before it:
 
 * :mod:`.trim` -- the steady hover ``R f_b + m g e3 = 0``, ``tau_b = 0`` (:func:`hover_trim`);
-* :mod:`.gains` -- :class:`HeliControlParameters` (Table 5.1) and the bounds (5.42), (5.45);
+* :mod:`.gains` -- :class:`HeliControlParameters` (Table 5.1) and the bounds (5.25), (5.42),
+  (5.45);
 * :mod:`.sampling` -- App. B: the rates of Lemmas B.2-B.5, (B.31), (B.38) and the sample times
   ``(dTl, dTh)`` they cover (:func:`appendix_b`, :class:`SampleTimeBounds`);
 * :mod:`.rotations` -- the map-to-NED map and the SO(3) helpers (numpy and CasADi SX);
@@ -37,7 +38,13 @@ from switchpot.vehicles.helicopter.flight import (
     fly_path,
     plan_heli_path,
 )
-from switchpot.vehicles.helicopter.gains import HeliControlParameters, kt_upper_bound, tilt_limit
+from switchpot.vehicles.helicopter.gains import (
+    HeliControlParameters,
+    kt_lower_bound,
+    kt_upper_bound,
+    normalised_potential,
+    tilt_limit,
+)
 from switchpot.vehicles.helicopter.rotations import (
     MAP_TO_NED,
     heading_of,
@@ -69,7 +76,9 @@ __all__ = [
     "fly_path",
     "heading_of",
     "hover_trim",
+    "kt_lower_bound",
     "kt_upper_bound",
+    "normalised_potential",
     "plan_heli_path",
     "rotation_angle",
     "s_delta",

@@ -1,5 +1,5 @@
 """Control gains and sample times of the hover-mode helicopter, and the closed-form bounds on
-them (Table 5.1, (5.42), (5.45)).
+them (Table 5.1, (5.25), (5.42), (5.45)).
 
 Apart from the controller because the scenario reader (``switchpot.scenario``) builds them and
 a bound can be checked without building any CasADi function.
@@ -197,6 +197,53 @@ def kt_upper_bound(m: float, g: float, Rb: float, beta_h: float, lambda_u: float
         Bound on ``kt`` [J].
     """
     return beta_h * m * g * Rb * lambda_u / (2.0 * (1.0 + lambda_u + lambda_u**2))
+
+
+def normalised_potential(n2: float | FloatArray, lambda_u: float) -> float | FloatArray:
+    """``Un`` of (5.20) at ``n2 = |rho|^2`` (``rho`` the offset from the centre over ``Rb``):
+    ``n2 / (n2 + lambda_u (1 - n2))``, 0 at the centre, 1 on the boundary.
+
+    Parameters
+    ----------
+    n2 : float or numpy.ndarray
+        ``|p - c|^2 / Rb^2``.
+    lambda_u : float
+        See :class:`HeliControlParameters`.
+
+    Returns
+    -------
+    float or numpy.ndarray
+    """
+    return n2 / (n2 + lambda_u * (1.0 - n2))
+
+
+def kt_lower_bound(m: float, speed: float, rho_ratio: float, lambda_u: float) -> float:
+    """Smallest ``kt`` with which a start can stay in its bubble, (5.25).
+
+    ``kt (1 - Un(rho0)) > 1/2 m |v0|^2``: the bubble's Lyapunov function ``Ws = 1/2 m |v|^2 +
+    kt Un`` starts below ``kt``, its value on the boundary; ``kt`` must exceed the bound
+    returned (strictly).
+
+    Parameters
+    ----------
+    m : float
+        Mass [kg].
+    speed : float
+        ``|v0|`` [m/s].
+    rho_ratio : float
+        ``|p0 - c| / Rb`` of the start.
+    lambda_u : float
+        See :class:`HeliControlParameters`.
+
+    Returns
+    -------
+    float
+        [J]; ``inf`` for a start on or outside the boundary.
+    """
+    n2 = float(rho_ratio) ** 2
+    if n2 >= 1.0:
+        return math.inf
+    return 0.5 * m * float(speed) ** 2 / (1.0 - float(normalised_potential(n2, lambda_u)))
 
 
 def tilt_limit(beta_h: float) -> float:

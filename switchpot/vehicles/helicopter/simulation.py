@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from switchpot.errors import HelicopterControlError, HeliGainError
 from switchpot.results import SimulationResult
 from switchpot.vehicles.helicopter.control import MONITOR_NAMES, HelicopterController
-from switchpot.vehicles.helicopter.gains import HeliControlParameters
+from switchpot.vehicles.helicopter.gains import HeliControlParameters, normalised_potential
 from switchpot.vehicles.helicopter.rotations import (
     MAP_TO_NED,
     FloatArray,
@@ -268,8 +268,7 @@ class HeliRun(SimulationResult):
 def _ws(ctrl: HelicopterController, x: FloatArray, centre: FloatArray, Rb: float) -> float:
     P = ctrl.params
     rho = (x[0:3] - centre) / Rb
-    n2 = float(rho @ rho)
-    Un = n2 / (n2 + P.lambda_u * (1.0 - n2))
+    Un = normalised_potential(float(rho @ rho), P.lambda_u)
     return 0.5 * ctrl.m * float(x[3:6] @ x[3:6]) + P.kt * Un
 
 

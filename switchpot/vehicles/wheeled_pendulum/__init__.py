@@ -88,7 +88,8 @@ Modules
 * :mod:`.control` - the compiled model, ``f_ss`` and its inverse, the velocity and position laws,
   the plant and augmented dynamics, the state indices;
 * :mod:`.simulation` - :class:`PendulumRun`, the compiled loops and their driver,
-  :func:`simulate_velocity`, :func:`simulate_position`;
+  :func:`simulate_velocity`, :func:`simulate_position` (and the ``kSigma`` it certifies,
+  :func:`k_sigma_certified`);
 * :mod:`.navigation` - bubble chains: :func:`centred_path`, :func:`simulate_bubble_chain`,
   :class:`CrossingSettings`;
 * :mod:`.plots` - the figures of Ch. 4 and of the crossing;
@@ -141,6 +142,7 @@ from switchpot.vehicles.wheeled_pendulum.navigation import (
 from switchpot.vehicles.wheeled_pendulum.simulation import (
     DEFAULT_DT,
     PendulumRun,
+    k_sigma_certified,
     simulate_position,
     simulate_velocity,
 )
@@ -174,6 +176,7 @@ __all__ = [
     "fss_inverse",
     "fss_inverse_function",
     "fss_inverse_sx",
+    "k_sigma_certified",
     "k_sigma_interval",
     "max_potential_slope",
     "pitch_zero",

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from switchpot.codegen.compiled import CompiledModel
-from switchpot.errors import PendulumControlError, PitchIneffectiveError, PitchLimitError
+from switchpot.errors import PendulumControlError, PitchIneffectiveError, PitchLimitError, shown
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.potentials import wrap_angle
 from switchpot.results import SimulationResult
@@ -52,6 +52,7 @@ from switchpot.vehicles.wheeled_pendulum.gains import (
 __all__ = [
     "DEFAULT_DT",
     "PendulumRun",
+    "k_sigma_certified",
     "simulate_position",
     "simulate_velocity",
 ]
@@ -375,6 +376,41 @@ class _Terminal:
         return APPROACH if self.phase == "approach" else TERMINAL
 
 
+def k_sigma_certified(
+    x0: ArrayLike,
+    target: ArrayLike = (0.0, 0.0),
+    *,
+    alpha_m: float,
+    gains: PositionGains = PositionGains(),  # noqa: B008 (frozen, immutable)
+    parameters: WheeledPendulumParameters = WHEELED_PENDULUM_TABLE_4_1,
+) -> tuple[float, float, float]:
+    """The certified interval of ``kSigma`` at the start of :func:`simulate_position` and the
+    gain that run picks in it (design choice 3).
+
+    Parameters
+    ----------
+    x0, target, alpha_m, gains, parameters
+        As for :func:`simulate_position`.
+
+    Returns
+    -------
+    (k_lo, k_hi, k_chosen) : tuple of float
+        ``k_lo <= kSigma <= k_hi`` keeps (4.76) feasible with ``kv = 0`` all along
+        (:func:`~switchpot.vehicles.wheeled_pendulum.gains.k_sigma_interval`; ``k_lo = 0``:
+        no bubble to stay in); ``k_chosen = min(k_sigma_safety k_hi, k_sigma_max)`` [1/s^2].
+
+    Raises
+    ------
+    PitchLimitError, PitchIneffectiveError
+        As :func:`simulate_position`.
+    """
+    alpha_m, compiled = _checked_setup(alpha_m, parameters)
+    xa0 = _initial_state(x0, alpha_m)
+    gain = _Gain(compiled, alpha_m, gains)
+    _, k_lo, k_hi = gain.interval(xa0, np.asarray(target, dtype=float).reshape(2))
+    return float(k_lo[0]), float(k_hi[0]), float(gain.choose(k_hi)[0])
+
+
 def simulate_position(
     x0: ArrayLike,
     target: ArrayLike = (0.0, 0.0),
@@ -389,6 +425,7 @@ def simulate_position(
     decision_period: float = 0.1,
     reschedule: bool = True,
     stop_when_done: bool = True,
+    k_sigma: float | None = None,
 ) -> PendulumRun:
     """Run the position controller of Sec. 4.6 and its terminal manoeuvre to ``heading``.
 
@@ -421,6 +458,10 @@ def simulate_position(
         Allow ``kSigma`` to increase at decisions (design choice 3).
     stop_when_done : bool, optional
         End the run once the terminal manoeuvre is complete.
+    k_sigma : float, optional
+        A fixed ``kSigma`` [1/s^2], kept for the whole run (no rescheduling), in or out of its
+        certified interval (:func:`k_sigma_certified`): to see what a gain does. Default: the
+        certified choice of design choice 3, raised at decisions when ``reschedule``.
 
     Returns
     -------
@@ -433,6 +474,8 @@ def simulate_position(
         ``alpha_m`` outside ``(0, pi/2)`` or ``|alpha(0)| >= alpha_m``.
     PitchIneffectiveError
         ``cz <= 0`` in the controller model.
+    PendulumControlError
+        ``k_sigma`` not a positive number.
     """
     alpha_m, compiled = _checked_setup(alpha_m, parameters)
     xa0 = _initial_state(x0, alpha_m)
@@ -442,13 +485,19 @@ def simulate_position(
     loop = _position_loop(compiled, _plant_key(plant), alpha_m, gains, dt, steps)
     build = time.perf_counter() - t_build
     gain = _Gain(compiled, alpha_m, gains)
-    k_sigma = float(gain.choose(gain.interval(xa0, target)[2])[0])
+    fixed = k_sigma is not None
+    if fixed:
+        k_sigma = float(k_sigma)
+        if not (math.isfinite(k_sigma) and k_sigma > 0.0):
+            raise PendulumControlError(f"k_sigma = {shown(k_sigma)} must be finite and > 0.")
+    else:
+        k_sigma = float(gain.choose(gain.interval(xa0, target)[2])[0])
     terminal = _Terminal(target, heading, gains)
     events: list = [(0.0, f"approach, kSigma = {k_sigma:.4g}")]
 
     def decide(t: float, xa: np.ndarray):
         nonlocal k_sigma
-        if t > 0 and terminal.phase == "approach" and reschedule:
+        if t > 0 and terminal.phase == "approach" and reschedule and not fixed:
             k_new = float(gain.choose(gain.interval(xa, target)[2])[0])
             if k_new > 1.1 * k_sigma:
                 k_sigma = k_new
