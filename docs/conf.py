@@ -74,6 +74,9 @@ napoleon_custom_sections = [("Attributes", "params_style")]
 # README.md and the docs link to their own sections (#batch-runs-switchpot-sweep)
 myst_heading_anchors = 4
 nb_execution_mode = "off"
+# the explorers' controls (switchpot.explore) are stored without widget state, which works only
+# in a running kernel: the page shows their plain-text stand-in, not an empty widget
+nb_mime_priority_overrides = [("html", "application/vnd.jupyter.widget-view+json", None)]
 
 # -- HTML -----------------------------------------------------------------------------------------
 html_theme = "furo"

@@ -91,3 +91,32 @@ for reserve in (False, True):
           f'{100 * runs[reserve].min_robot_distance():.1f} cm (contact below {200 * P.Ri:.1f} cm)')
 assert runs[True].min_robot_distance() > 2 * P.Ri
 experiment_plots.plot_robot_separation(runs[True]);
+
+# %% [markdown]
+# ## Explore: a room, a bubble size, a controller
+#
+# With ipywidgets (`pip install 'switchpot[notebooks]'`) the next cell shows a room seed (the
+# random rooms of `switchpot sweep random:N`), the bubble size and the controller (the dynamic A/B
+# switching above, or the kinematic law (3.26) switched on geometric feasibility); each change
+# plans the chain of bubbles, drives the robot through it and shows the map and the certificate's
+# checks. The cells after it call the same callback with set values: room 0 has no path for the
+# fixed bubble (the planner says so), adaptive bubbles pass it.
+
+# %%
+from IPython.display import display
+
+from switchpot.explore.navigation import NavigationExplorer
+
+rooms = NavigationExplorer()
+rooms.widgets(seed=2)
+
+# %%
+fixed = rooms.update(0, bubble_size='fixed')
+print(fixed.text)
+assert fixed.plan is None and 'no path' in fixed.error
+
+# %%
+adaptive = rooms.update(0, bubble_size='adaptive')
+print(adaptive.text)
+assert adaptive.holds
+display(adaptive.figure)

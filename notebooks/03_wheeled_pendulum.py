@@ -141,3 +141,35 @@ print(f'{maze.duration:.0f} s simulated in {maze.wall_time_s:.2f} s, max |alpha|
       f'{math.degrees(maze.max_abs_alpha):.1f} deg, min clearance '
       f"{maze.monitor['clearance'].min():.3f} m (robot radius 0.3 m)")
 plots_iwp.plot_maze(scene, chain, maze, robot_radius=0.3);
+
+# %% [markdown]
+# ## Explore: `kSigma` against its certified interval
+#
+# With ipywidgets (`pip install 'switchpot[notebooks]'`) the next cell shows a `kSigma` slider
+# with the interval certified at the start beside it (design choice 3: `kSigma <= k_hi` keeps
+# (4.76) solvable inside the pitch bound with `kv = 0`, all the way), and the pitch limit; each
+# change runs the position controller from (2, 1) with that `kSigma` for the whole run. The cells
+# after it: the controller's own choice, then 20 times the certified bound, which is flagged: the
+# reference pitch sits on its bound `alpha_max` for seconds and the robot overshoots the target
+# before it settles.
+
+# %%
+from IPython.display import display
+
+from switchpot.explore.pendulum import PendulumGainExplorer
+
+tuner = PendulumGainExplorer()
+tuner.widgets(alpha_m=20 * DEG)
+
+# %%
+k_lo, k_hi, chosen = tuner.certified(20 * DEG)
+certified = tuner.update(chosen, 20 * DEG)
+print(certified.text)
+assert certified.gain.inside and certified.reached and certified.saturated_s == 0.0
+display(certified.figure)
+
+# %%
+outside = tuner.update(20 * k_hi, 20 * DEG)
+print(outside.text)
+assert not outside.gain.inside and outside.saturated_s > 0.0
+display(outside.figure)

@@ -109,3 +109,37 @@ plots_heli.plot_path_3d(path, runs['continuous']);
 plots_heli.plot_states(runs['sampled'])
 plots_heli.plot_inputs(runs['sampled'])
 plots_heli.plot_lyapunov(runs['sampled']);
+
+# %% [markdown]
+# ## Explore: `kt` and `kv` against their certified intervals
+#
+# With ipywidgets (`pip install 'switchpot[notebooks]'`) the next cell shows `kt` and `kv` sliders
+# with their certified intervals beside them (`kt` above (5.25) for the start of Fig. 5.4 and at
+# most (5.42) for its bubble, `kv` below (B.38)), and continuous or sampled control; each change
+# flies the bubble of Fig. 5.4 and shows its states and certificate. The cells after it: Table
+# 5.1's gains; a `kv` beyond (B.38), which is flagged and flies, but so overdamped that it has not
+# arrived after 40 s; a `kt` beyond (5.42), which the flight refuses.
+
+# %%
+from IPython.display import display
+
+from switchpot.explore.helicopter import HelicopterGainExplorer
+
+flights = HelicopterGainExplorer(ctrl.compiled)
+flights.widgets()
+
+# %%
+table = flights.update(P.kt, P.kv)
+print(table.text)
+assert not table.flagged and table.certificate['holds']
+
+# %%
+damped = flights.update(P.kt, 3.0)
+print(damped.text)
+assert damped.flagged == ('kv',) and not damped.certificate['reached']
+display(damped.figure)
+
+# %%
+steep = flights.update(2.0, P.kv)
+print(steep.text)
+assert 'kt' in steep.flagged and steep.run is None and '(5.42)' in steep.error

@@ -145,3 +145,37 @@ stop = scenario('safe_stop')
 for e in stop.events[:4]:
     print(f'plan {e.index} at {e.t_compute:4.1f} s: {e.status:28s} -> {e.reason}')
 assert stop.reached
+
+# %% [markdown]
+# ## Explore: drag the goal and the pitch bound
+#
+# With ipywidgets (`pip install 'switchpot[notebooks]'`) the next cell shows sliders for the goal
+# and the pitch bound: each release re-plans warm from the last plan that solved (the NLP is not
+# rebuilt: the goal is a parameter, the bound a per-solve bound) and redraws, with IPOPT's status,
+# iterations and time, the bounds that bind and the plan's verdict. The cell after it calls the
+# same callback with set values, so this page reads without a kernel: at the Table 6.1 bound the
+# torque bound binds and the pitch stays near 1 deg; at 0.01 rad the pitch bound binds instead; at
+# 0 rad the planner refuses the bound.
+
+# %%
+from switchpot.explore.nmpc import PlanExplorer
+
+explorer = PlanExplorer(checked)   # the planner with check points, built above
+explorer.widgets()
+
+# %%
+import math
+
+wide = explorer.update(1.0, 0.5, math.pi / 9)
+print(wide.text)
+assert wide.success and wide.warm and wide.certificate['holds'] and 'pitch' not in wide.active
+display(wide.figure)
+
+# %%
+tight = explorer.update(1.0, 0.5, 0.01)
+print(tight.text)
+assert tight.success and tight.warm and tight.certificate['holds'] and 'pitch' in tight.active
+display(tight.figure)
+
+# %%
+print(explorer.update(1.0, 0.5, 0.0).text)

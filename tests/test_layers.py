@@ -8,7 +8,8 @@ floor to a higher one (module-level or lazy alike).
                 scenario_fields, plots: no vehicle; and nmpc beside it (floors 0-2 only)
     4 vehicles  one wing per vehicle
     5 kinds     one plug-in per scenario kind
-    6 apps      the TOML reader, the runner, the sweep, the reproduction report and table
+    6 apps      the TOML reader, the runner, the sweep, the reproduction report and table, the
+                notebooks' interactive explorers
     7 cli       the command line
 
 A new module must be given its floor here: the test fails for a module it cannot place.
@@ -51,6 +52,7 @@ FLOORS: dict[str, int] = {
     "switchpot.figures": 6,
     "switchpot.reproduction": 6,
     "switchpot.sweep": 6,
+    "switchpot.explore": 6,
     "switchpot.cli": 7,
     "switchpot.__main__": 7,
 }

@@ -98,12 +98,22 @@ def write(source: Path) -> Path:
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
     # figures as PNG at 72 dpi (not the 100 of matplotlib): about half the bytes, still legible;
-    # a cell's prints as one output, however the kernel happened to flush them
-    execute(notebook, source.parent, extra_arguments=[STORED_FIGURES], coalesce_streams=True)
+    # a cell's prints as one output, however the kernel happened to flush them; no widget state
+    # (the explorers' controls, switchpot.explore): it would store a copy of their figure, which
+    # the next cells show anyway, and a widget works only in a running kernel
+    execute(
+        notebook,
+        source.parent,
+        extra_arguments=[STORED_FIGURES],
+        coalesce_streams=True,
+        store_widget_state=False,
+    )
     if errors(notebook):
         raise RuntimeError(f"{source.name} failed: {errors(notebook)[0].get('evalue')}")
-    # as `jupytext --sync` stores it: the format is the pairing's (notebooks/jupytext.toml)
+    # as `jupytext --sync` stores it: the format is the pairing's (notebooks/jupytext.toml); and
+    # no widget state kept from an earlier run (see above)
     notebook.metadata.pop("jupytext", None)
+    notebook.metadata.pop("widgets", None)
     nbformat.write(notebook, target)
     return target
 
