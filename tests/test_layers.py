@@ -4,7 +4,7 @@ floor to a higher one (module-level or lazy alike).
     0 ground    errors, fields, interrupts, outputs, certificates, results, examples, the face
     1 models    symbolic vehicle definitions
     2 codegen   sympy -> CasADi, the model cache
-    3 core      bounds, potentials, control, planner, geometry, maps, simulate,
+    3 core      bounds, potentials, control, planner, geometry, maps, simulate, two_time_scale,
                 scenario_fields, plots: no vehicle; and nmpc beside it (floors 0-2 only)
     4 vehicles  one wing per vehicle
     5 kinds     one plug-in per scenario kind
@@ -39,6 +39,7 @@ FLOORS: dict[str, int] = {
     "switchpot.maps": 3,
     "switchpot.navigation": 3,
     "switchpot.simulate": 3,
+    "switchpot.two_time_scale": 3,
     "switchpot.scenario_fields": 3,
     "switchpot.plots": 3,
     "switchpot.plan_plots": 3,

@@ -15,7 +15,7 @@ import numpy as np
 from switchpot.certificates import Check
 from switchpot.vehicles.helicopter.flight import HeliPath
 from switchpot.vehicles.helicopter.rotations import _tilt, heading_of
-from switchpot.vehicles.helicopter.sampling import appendix_b
+from switchpot.vehicles.helicopter.sampling import SampleTimeBounds, appendix_b
 from switchpot.vehicles.helicopter.simulation import HeliRun
 
 
@@ -30,8 +30,9 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
         the switches and whether it dropped at each, the LLC/HLC solve residuals,
         ``min_clearance_margin`` (clearance of the centre of mass minus the half length, for a
         path) and ``holds``: all of reached, inside, no collision, inputs in range, tilt bound,
-        ``W_path`` dropping. A sampled run adds ``sample_times`` (:func:`sample_time_entry`),
-        which is not counted in ``holds``.
+        ``W_path`` dropping; ``time_scales`` (:func:`time_scale_entry`, Sec. 2.4's separation)
+        and, for a sampled run, ``sample_times`` (:func:`sample_time_entry`), neither counted
+        in ``holds``.
     """
     P, trim = run.params, run.trim
     U = run.U
@@ -109,12 +110,45 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
     out["holds"] = bool(all(c.holds for c in checks))
     out["violations"] = [c.name for c in checks if not c.holds]
     out["checks"] = [c.as_dict() for c in checks]
-    if run.sampled and run.inertia is not None:
-        out["sample_times"] = sample_time_entry(run)
+    if run.inertia is not None:
+        bounds = _bounds(run)
+        out["time_scales"] = time_scale_entry(run, bounds)
+        if run.sampled:
+            out["sample_times"] = sample_time_entry(run, bounds)
     return out
 
 
-def sample_time_entry(run: HeliRun) -> dict[str, Any]:
+def _bounds(run: HeliRun) -> SampleTimeBounds:
+    """App. B in the smallest bubble flown (its linearised HLC stiffness grows as ``1 / Rb^2``,
+    so it needs the shortest ``dTh``)."""
+    return appendix_b(run.params, run.mass, run.inertia, float(np.min(run.radii)))
+
+
+def time_scale_entry(run: HeliRun, bounds: SampleTimeBounds | None = None) -> dict[str, Any]:
+    """Sec. 2.4's separation of the run's two loops, as a check table plus its numbers.
+
+    The rates of :meth:`~switchpot.vehicles.helicopter.sampling.SampleTimeBounds.time_scales`
+    (the continuous loops' linearisations) and, beside them, App. B's (``lambda_f_appendix_b``,
+    ``lambda_s_appendix_b`` and their ratio ``eps_appendix_b``). A statement about the design,
+    like :func:`sample_time_entry`: reported beside ``checks``, not counted in ``holds``.
+
+    Parameters
+    ----------
+    run : HeliRun
+    bounds : SampleTimeBounds, optional
+        App. B for the run (default: in its smallest bubble).
+    """
+    bounds = _bounds(run) if bounds is None else bounds
+    return {
+        **bounds.time_scales().report(),
+        "Rb_m": bounds.Rb,
+        "lambda_f_appendix_b": bounds.lambda_f,
+        "lambda_s_appendix_b": bounds.lambda_s,
+        "eps_appendix_b": bounds.lambda_s / bounds.lambda_f,
+    }
+
+
+def sample_time_entry(run: HeliRun, bounds: SampleTimeBounds | None = None) -> dict[str, Any]:
     """Whether App. B covers the run's ``(dTl, dTh)``, as a check table plus its numbers.
 
     The HLC bounds are evaluated in the smallest bubble flown (its linearised stiffness grows
@@ -132,7 +166,7 @@ def sample_time_entry(run: HeliRun) -> dict[str, Any]:
         :meth:`~switchpot.vehicles.helicopter.sampling.SampleTimeBounds.report`.
     """
     P = run.params
-    bounds = appendix_b(P, run.mass, run.inertia, float(np.min(run.radii)))
+    bounds = _bounds(run) if bounds is None else bounds
     report = bounds.report(P.dTl, P.dTh)
     check = Check(
         "sample_times", report["coverage"], 1.0, bool(report["covered"]), "",

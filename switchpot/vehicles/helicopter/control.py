@@ -44,6 +44,7 @@ from switchpot.errors import (
     shown,
 )
 from switchpot.simulate import ClosedLoop, closed_loop
+from switchpot.two_time_scale import TwoLevelController
 from switchpot.vehicles.helicopter.gains import HeliControlParameters, kt_upper_bound
 from switchpot.vehicles.helicopter.rotations import (
     FloatArray,
@@ -367,6 +368,24 @@ class HelicopterController:
             ["u", "Vr", "Wf", "residual"],
         )  # fmt: skip
 
+    # -- the two levels -----------------------------------------------------------------------
+    def levels(self, theta: ca.SX) -> TwoLevelController:
+        """Sec. 2.4's composition (Fig. 2.4) in bubble ``theta``: the HLC (slow, the potential
+        ``Un``) makes the reference ``(R_r, u_ss)`` from ``x_aug[19]``, the LLC (fast, the
+        attitude) tracks it.
+
+        Returns
+        -------
+        TwoLevelController
+            ``x_aug -> (hlc outputs, llc outputs)`` (:attr:`hlc`'s and :attr:`llc`'s, as lists);
+            ``.fast(x_aug, hlc outputs)`` alone serves the sampled loop, whose LLC runs on a
+            held reference.
+        """
+        return TwoLevelController(
+            lambda x: list(self.hlc(x[0:3], x[3:6], x[18], theta)),
+            lambda x, reference: list(self.llc(x[0:18], reference[0], reference[1])),
+        )
+
     # -- closed loops -------------------------------------------------------------------------
     @functools.cached_property
     def _dynamics_aug(self) -> ca.Function:
@@ -394,8 +413,7 @@ class HelicopterController:
         ``w = [Tm, Tt, a, b, phi_r', *MONITOR_NAMES]``.
         """
         x, theta = ca.SX.sym("x", NX_AUG), ca.SX.sym("theta", NTHETA)
-        hlc_out = self.hlc(x[0:3], x[3:6], x[18], theta)
-        llc_out = self.llc(x[0:18], hlc_out[0], hlc_out[1])
+        hlc_out, llc_out = self.levels(theta)(x)
         return ca.Function(
             "continuous_controller", [x, theta], [self._controller_outputs(x, hlc_out, llc_out)]
         )
@@ -427,7 +445,8 @@ class HelicopterController:
         dt = P.dt
         f = self._dynamics_aug
         x0, theta = ca.SX.sym("x", NX_AUG), ca.SX.sym("theta", NTHETA)
-        hlc_out = list(self.hlc(x0[0:3], x0[3:6], x0[18], theta))
+        levels = self.levels(theta)
+        hlc_out = levels.slow(x0)  # sampled once, held for dTh
         R_r0, f_d = hlc_out[0], hlc_out[3]
         # The yaw compensator (5.36) runs at the LLC rate: its rate phi_r' is the HLC's (held),
         # and the LLC turns the held Rr about the commanded force by the yaw advanced since the
@@ -443,7 +462,7 @@ class HelicopterController:
             hlc_out[0] = ca.mtimes(
                 ca.SX.eye(3) + ca.sin(turn) * N + (1.0 - ca.cos(turn)) * ca.mtimes(N, N), R_r0
             )
-            llc_out = self.llc(xk[0:18], hlc_out[0], hlc_out[1])
+            llc_out = levels.fast(xk, hlc_out)
             w = self._controller_outputs(xk, hlc_out, llc_out)
             for _ in range(P.steps_per_llc):
                 # The state-based monitors (Ws, Un, rho) are recomputed at every fine step; the

@@ -86,6 +86,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq, minimize_scalar
 
+from switchpot.two_time_scale import FastSubsystem, SecondOrderLoop, SlowSubsystem, TwoTimeScale
 from switchpot.vehicles.helicopter.gains import HeliControlParameters
 
 __all__ = [
@@ -634,6 +635,37 @@ class SampleTimeBounds:
     def covers_region(self, dt_low: float, dt_high: float) -> bool:
         """Whether the region-wide emulation bounds cover ``(dt_low, dt_high)`` [s]."""
         return 0.0 < dt_low <= self.dTl_region and 0.0 < dt_high <= self.dTh_region
+
+    def time_scales(self) -> TwoTimeScale:
+        """Sec. 2.4's form of the helicopter (continuous loops, linearised as :attr:`fast_axes`,
+        :attr:`slow_axes`).
+
+        Fast: the attitude ``(R, Omega)``, attitude-controlled by the LLC (5.12), one channel per
+        body axis ``I_i th'' = -2 kr th - Kw_i th'``. Slow: the position, driven by the bubble
+        potential ``Un`` (5.20) through the HLC's reference attitude (5.24), ``m xi'' = -2 kt /
+        (lambda_u Rb^2) xi - kv v`` with the LLC ideal. Table 5.1: ``lambda_f = 10.43`` 1/s (the
+        yaw axis), ``lambda_s = kv / (2 m) = 0.0909`` 1/s in every bubble (underdamped),
+        ``eps = 0.0087``. App. B's Lyapunov rates, the text's ``lambda_f``, ``lambda_s``, are
+        lower bounds far below these (for Table 5.1 their ratio is
+        :data:`~switchpot.two_time_scale.SEPARATION_LIMIT`).
+        """
+        fast = FastSubsystem(
+            ("R", "Omega"),
+            "attitude-controlled",
+            tuple(
+                SecondOrderLoop(stiffness, damping, inertia, name=f"{axis} (5.12)")
+                for axis, (inertia, stiffness, damping) in zip(
+                    ("roll", "pitch", "yaw"), self.fast_axes, strict=True
+                )
+            ),
+        )
+        mass, stiffness, damping = self.slow_axes[0]  # the three translation axes are equal
+        slow = SlowSubsystem(
+            ("p", "v"),
+            "Un = |rho|^2 / (|rho|^2 + lambda_u (1 - |rho|^2)) (5.20), f_d (5.24)",
+            (SecondOrderLoop(stiffness, damping, mass, name="translation (5.24)"),),
+        )
+        return TwoTimeScale(fast, slow)
 
     def report(self, dt_low: float, dt_high: float) -> dict[str, float | bool | str]:
         """JSON-able numbers of the pair ``(dt_low, dt_high)`` [s] against the bounds."""

@@ -131,6 +131,8 @@ from switchpot.vehicles.wheeled_pendulum.gains import (
     check_pitch_limit,
     k_sigma_interval,
     max_potential_slope,
+    position_time_scales,
+    velocity_time_scales,
 )
 from switchpot.vehicles.wheeled_pendulum.navigation import (
     MAZE_ROBOT_RADIUS,
@@ -179,8 +181,10 @@ __all__ = [
     "pitch_zero",
     "plant_dynamics",
     "position_law",
+    "position_time_scales",
     "simulate_bubble_chain",
     "simulate_position",
     "simulate_velocity",
     "velocity_law",
+    "velocity_time_scales",
 ]

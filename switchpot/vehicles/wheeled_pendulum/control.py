@@ -23,7 +23,9 @@ from switchpot.codegen.compiled import CompiledModel
 from switchpot.models import wheeled_pendulum_feedback as feedback
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.potentials import safe_norm, wrap_angle
+from switchpot.two_time_scale import TwoLevelController
 from switchpot.vehicles.wheeled_pendulum.gains import (
+    LowerLevelGains,
     PositionGains,
     VelocityGains,
     check_centre_of_mass,
@@ -293,21 +295,32 @@ def velocity_law(
     check_centre_of_mass(compiled)
     lo = gains.lower
     xa, th = ca.SX.sym("xa", 8), ca.SX.sym("theta", 2)
-    x, theta, alpha, alphadot, v, thetadot, alpha_r = _split(xa)
-    w1 = -lo.kqv * thetadot - lo.kq * wrap_angle(theta - th[1])
-    w2 = -lo.kav * alphadot - lo.ka * (alpha - alpha_r)
-    tau = compiled.tau_from_w(x, ca.vertcat(w1, w2))
     fs = _fss_with_slope(compiled)
-    f, _ = fs(alpha_r, 0.0)
     slope0 = float(fs(0.0, 0.0)[1])
     kr, kv = gains.resolve(slope0, alpha_m)
-    # f_ss / alpha_r is smooth (f_ss is odd); its value at 0 is the slope (4.55)
-    small = ca.fabs(alpha_r) < 1e-6
-    ratio = ca.if_else(small, slope0, f / ca.if_else(small, 1.0, alpha_r))
-    barrier = (alpha_m**2 - alpha_r**2) ** 2
-    alpha_r_dot = (-kr * f - kv * barrier * (v - th[0]) * ratio) * ca.exp(
-        -gains.k_hat * ca.fabs(alphadot)
-    )
+
+    def slow(state: ca.SX) -> tuple[ca.SX, ca.SX]:
+        # (4.50)-(4.53): the reference pitch alpha_r is the higher level's state; the level
+        # hands it to the lower one and drives it at alpha_r'
+        _, _, _, alphadot, v, _, alpha_r = _split(state)
+        f, _ = fs(alpha_r, 0.0)
+        # f_ss / alpha_r is smooth (f_ss is odd); its value at 0 is the slope (4.55)
+        small = ca.fabs(alpha_r) < 1e-6
+        ratio = ca.if_else(small, slope0, f / ca.if_else(small, 1.0, alpha_r))
+        barrier = (alpha_m**2 - alpha_r**2) ** 2
+        alpha_r_dot = (-kr * f - kv * barrier * (v - th[0]) * ratio) * ca.exp(
+            -gains.k_hat * ca.fabs(alphadot)
+        )
+        return alpha_r, alpha_r_dot
+
+    def fast(state: ca.SX, reference: tuple[ca.SX, ca.SX]) -> ca.SX:
+        # (4.49): the feedback-linearised pitch tracks alpha_r, the heading its command
+        x, theta, alpha, alphadot, _, thetadot, _ = _split(state)
+        w1 = lo.heading_loop.law(wrap_angle(theta - th[1]), thetadot)
+        w2 = lo.pitch_loop.law(alpha - reference[0], alphadot)
+        return compiled.tau_from_w(x, ca.vertcat(w1, w2))
+
+    (_, alpha_r_dot), tau = TwoLevelController(slow, fast)(xa)
     return ca.Function(
         "velocity_law", [xa, th], [ca.vertcat(tau, alpha_r_dot)], ["xa", "theta"], ["ua"]
     )
@@ -353,10 +366,36 @@ def position_law(
     alpha_m = check_pitch_limit(alpha_m)
     check_centre_of_mass(compiled)
     alpha_max = gains.alpha_margin * alpha_m
-    lo, sig, c = gains.lower, gains.sigma, gains.yaw_weight
-    max_potential_slope(sig)  # validates sigma
+    max_potential_slope(gains.sigma)  # validates sigma
     xa, th = ca.SX.sym("xa", 8), ca.SX.sym("theta", len(POSITION_THETA))
-    x, theta, alpha, alphadot, v, thetadot, alpha_r = _split(xa)
+    levels = TwoLevelController(
+        lambda state: _position_higher_level(compiled, alpha_max, gains, state, th),
+        lambda state, reference: _position_lower_level(compiled, gains.lower, state, reference),
+    )
+    (_, _, alpha_r_dot, (rho, V_sigma, kv_eff, alpha_star)), tau = levels(xa)
+    law = ca.Function(
+        "position_law", [xa, th], [ca.vertcat(tau, alpha_r_dot)], ["xa", "theta"], ["ua"]
+    )
+    ua = ca.SX.sym("ua", 3)
+    v, thetadot = xa[V], xa[THETADOT]
+    V_total = V_sigma + 0.5 * v**2 + 0.5 * gains.yaw_weight * thetadot**2
+    monitor = ca.Function(
+        "position_monitor",
+        [xa, ua, th],
+        [ca.vertcat(rho, V_total, ca.if_else(th[3] > 0.5, 0.0, kv_eff), alpha_star)],
+    )
+    return law, monitor
+
+
+def _position_higher_level(
+    compiled: CompiledModel, alpha_max: float, gains: PositionGains, xa: ca.SX, th: ca.SX
+) -> tuple[ca.SX, ...]:
+    """The position controller's higher level (4.61)-(4.77) and its terminal phase: the pitch
+    reference ``alpha_r`` handed to the lower level (the state, following ``alpha_r*`` at the
+    gated rate of design choice 1), the yaw input ``w1``, ``alpha_r'``, and ``(rho, V_Sigma,
+    kv_eff, alpha_r*)`` for the monitor."""
+    lo, sig, c = gains.lower, gains.sigma, gains.yaw_weight
+    _, theta, _, alphadot, v, thetadot, alpha_r = _split(xa)
     k_sigma, gamma, terminal = th[4], th[5], th[3] > 0.5
     ex, ey = xa[XO] - th[0], xa[YO] - th[1]
     cth, sth = ca.cos(theta), ca.sin(theta)
@@ -395,19 +434,18 @@ def position_law(
     )
     gate = ca.exp(-((alphadot / gains.eps) ** 2))
     alpha_r_dot = gains.tracking_rate * gate * (alpha_star - alpha_r)
-    w2 = -lo.kav * alphadot - lo.ka * (alpha - alpha_r)
-    tau = compiled.tau_from_w(x, ca.vertcat(w1, w2))
-    law = ca.Function(
-        "position_law", [xa, th], [ca.vertcat(tau, alpha_r_dot)], ["xa", "theta"], ["ua"]
-    )
-    ua = ca.SX.sym("ua", 3)
-    V_total = V_sigma + 0.5 * v**2 + 0.5 * c * thetadot**2
-    monitor = ca.Function(
-        "position_monitor",
-        [xa, ua, th],
-        [ca.vertcat(rho, V_total, ca.if_else(terminal, 0.0, kv_eff), alpha_star)],
-    )
-    return law, monitor
+    return alpha_r, w1, alpha_r_dot, (rho, V_sigma, kv_eff, alpha_star)
+
+
+def _position_lower_level(
+    compiled: CompiledModel, lower: LowerLevelGains, xa: ca.SX, reference: tuple[ca.SX, ...]
+) -> ca.SX:
+    """(4.78): the feedback-linearised pitch tracks the higher level's ``alpha_r``; ``w1`` is
+    the higher level's; the torques by the inverse feedback."""
+    x, _, alpha, alphadot, *_ = _split(xa)
+    alpha_r, w1 = reference[0], reference[1]
+    w2 = lower.pitch_loop.law(alpha - alpha_r, alphadot)
+    return compiled.tau_from_w(x, ca.vertcat(w1, w2))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -26,6 +26,13 @@ from switchpot.errors import (
     shown,
 )
 from switchpot.fields import check_fields, field
+from switchpot.two_time_scale import (
+    FastSubsystem,
+    FirstOrderLoop,
+    SecondOrderLoop,
+    SlowSubsystem,
+    TwoTimeScale,
+)
 
 __all__ = [
     "BUBBLE_GAINS",
@@ -36,6 +43,8 @@ __all__ = [
     "check_pitch_limit",
     "k_sigma_interval",
     "max_potential_slope",
+    "position_time_scales",
+    "velocity_time_scales",
 ]
 
 def check_pitch_limit(alpha_m: float) -> float:
@@ -125,6 +134,18 @@ class LowerLevelGains:
                     f"{2.0 * math.sqrt(k):.6g} 1/s (critically or over-damped)."
                 )
 
+    @property
+    def pitch_loop(self) -> SecondOrderLoop:
+        """``alphaddot = w2 = -kav alphadot - ka (alpha - alpha_r)`` (4.49): poles ``-20, -50``
+        1/s with the defaults."""
+        return SecondOrderLoop(self.ka, self.kav, name="pitch alpha (4.49)")
+
+    @property
+    def heading_loop(self) -> SecondOrderLoop:
+        """``thetaddot = w1 = -kqv thetadot - kq (theta - theta_d)`` (4.49): poles ``-10, -10``
+        1/s with the defaults."""
+        return SecondOrderLoop(self.kq, self.kqv, name="heading theta (4.49)")
+
 
 @dataclasses.dataclass(frozen=True)
 class VelocityGains:
@@ -167,6 +188,13 @@ class VelocityGains:
         kr = self.kr if self.kr is not None else 2.0 * self.zeta * self.omega / slope
         kv = self.kv if self.kv is not None else (self.omega / (slope * alpha_m**2)) ** 2
         return float(kr), float(kv)
+
+    def speed_loop(self, slope: float, alpha_m: float) -> SecondOrderLoop:
+        """The linearised speed loop ``s^2 + kr c s + kv alpha_m^4 c^2`` (an ideal lower level:
+        ``vdot = c alpha_r``) for the slope ``c`` [m/s^2/rad] and the limit ``alpha_m`` [rad]:
+        natural frequency ``omega``, damping ratio ``zeta`` unless ``kr``, ``kv`` are given."""
+        kr, kv = self.resolve(slope, alpha_m)
+        return SecondOrderLoop(kv * alpha_m**4 * slope**2, kr * slope, name="speed v (4.53)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -279,6 +307,20 @@ class PositionGains:
         """Weight of the bubbles' heading term, ``c * heading_stiffness`` [m^2/s^2]."""
         return self.yaw_weight * self.heading_stiffness
 
+    def radial_loops(self, k_sigma: float) -> tuple[SecondOrderLoop, SecondOrderLoop]:
+        """The position loop linearised along the heading line at ``kSigma`` [1/s^2], with an
+        ideal lower level (``vdot`` = the right side of (4.76)): stiffness ``2 kSigma / (sigma +
+        1)`` facing the target (``xi = 1``) and ``2 kSigma / (sigma - 1)`` backing onto it
+        (``xi = -1``), damping ``kv = 2 zeta_v sqrt(2 kSigma / (sigma + 1))`` (critical facing
+        the target)."""
+        forward = 2.0 * k_sigma / (self.sigma + 1.0)
+        kv = 2.0 * self.zeta_v * math.sqrt(forward)
+        return (
+            SecondOrderLoop(forward, kv, name="radial, facing the target (4.76)"),
+            SecondOrderLoop(2.0 * k_sigma / (self.sigma - 1.0), kv,
+                            name="radial, backing onto the target (4.76)"),
+        )  # fmt: skip
+
 
 #: Gains for crossing bubble chains: a rounder potential (``sigma = 6``: the level sets of (4.73)
 #: are nearly circles, so the certified radius is close to ``rho0`` whatever the heading), a
@@ -372,3 +414,54 @@ def k_sigma_interval(
     if scalar:
         return float(k_lo[0]), float(k_hi[0])
     return k_lo, k_hi
+
+
+def velocity_time_scales(gains: VelocityGains, slope: float, alpha_m: float) -> TwoTimeScale:
+    """Sec. 2.4's form of the velocity controller (4.49)-(4.53).
+
+    Fast: the pitch ``alpha``, feedback-linearised (``alphaddot = w2``), tracking the higher
+    level's state ``alpha_r`` through :attr:`LowerLevelGains.pitch_loop`. Slow: the speed ``v``,
+    driven by the barrier potential (4.50) through ``alpha_r``
+    (:meth:`VelocityGains.speed_loop`). Defaults: ``lambda_f = 20``, ``lambda_s = 1`` 1/s,
+    ``eps = 0.05``.
+
+    Parameters
+    ----------
+    gains : VelocityGains
+    slope : float
+        ``f_ss'(0)`` (4.55) [m/s^2/rad].
+    alpha_m : float
+        Pitch limit [rad].
+    """
+    fast = FastSubsystem(("alpha",), "feedback-linearised", (gains.lower.pitch_loop,))
+    slow = SlowSubsystem(
+        ("v",),
+        "V = 1/2 kv (v - v_d)^2 + 1/(2 (alpha_m^2 - alpha_r^2)) (4.50)",
+        (gains.speed_loop(slope, alpha_m),),
+    )
+    return TwoTimeScale(fast, slow)
+
+
+def position_time_scales(gains: PositionGains) -> TwoTimeScale:
+    """Sec. 2.4's form of the position controller (4.61)-(4.78) at its largest ``kSigma``.
+
+    Fast: the pitch ``alpha``, feedback-linearised, following the higher level's ``alpha_r*`` in
+    series through the gated lag of ``alpha_r`` (rate ``tracking_rate``, design choice 1 of
+    :mod:`switchpot.vehicles.wheeled_pendulum`) and :attr:`LowerLevelGains.pitch_loop`. Slow: the
+    position, driven by (4.73) (:meth:`PositionGains.radial_loops` at ``k_sigma_max``: a decision
+    never picks a larger ``kSigma``, and the loop is fastest there). Defaults: ``lambda_f = 8``,
+    ``lambda_s = sqrt(2/3) = 0.816`` 1/s, ``eps = 0.102``; :data:`BUBBLE_GAINS`: ``lambda_s =
+    sqrt(4/7) = 0.756``, ``eps = 0.0945``.
+    """
+    fast = FastSubsystem(
+        ("alpha",),
+        "feedback-linearised",
+        (FirstOrderLoop(gains.tracking_rate, "alpha_r follows alpha_r* (gated)"),
+         gains.lower.pitch_loop),
+    )  # fmt: skip
+    slow = SlowSubsystem(
+        ("xo", "yo"),
+        "V_Sigma = kSigma rho^2 / (sigma + cos(theta - phi)) (4.73)",
+        gains.radial_loops(gains.k_sigma_max),
+    )
+    return TwoTimeScale(fast, slow)

@@ -46,7 +46,13 @@ from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
 from switchpot.vehicles.wheeled_pendulum import plots as plots_iwp
 from switchpot.vehicles.wheeled_pendulum.control import THETA, V, compiled_pendulum, fss_slope
-from switchpot.vehicles.wheeled_pendulum.gains import BUBBLE_GAINS, PositionGains
+from switchpot.vehicles.wheeled_pendulum.gains import (
+    BUBBLE_GAINS,
+    PositionGains,
+    VelocityGains,
+    position_time_scales,
+    velocity_time_scales,
+)
 from switchpot.vehicles.wheeled_pendulum.navigation import (
     MAZE_ROBOT_RADIUS,
     CrossingSettings,
@@ -331,6 +337,9 @@ def run_crossing(
         "source": source,
         "runs": {label: summary},
         "certificate": certificate,
+        # Sec. 2.4's separation of the two levels (a statement about the gains, beside the
+        # certificate's checks of the run)
+        "time_scales": position_time_scales(gains).report(),
         "plant": dict(plant or {}),
         "figures": written,
         "files": [*written, *trajectory, str(out_dir / "summary.json")],
@@ -409,5 +418,12 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
     if name == "iwp-velocity":
         # Fig. 4.2 / (4.55): the slope of f_ss at alpha = 0 for Table 4.1 (cz = R)
         summary["fss_slope_m_s2_per_rad"] = fss_slope(compiled_pendulum())
+    # Sec. 2.4's separation of the study's two levels, for its default gains (the velocity
+    # controller's speed loop is (omega, zeta) whatever the model and alpha_m)
+    summary["time_scales"] = (
+        velocity_time_scales(VelocityGains(), summary["fss_slope_m_s2_per_rad"], math.radians(20))
+        if name == "iwp-velocity"
+        else position_time_scales(PositionGains())
+    ).report()
     json.dumps(summary)  # fail here, not in the caller, if something is not JSON-able
     return summary
