@@ -126,6 +126,19 @@ def _fig3_8_10(report: Report) -> str:
     )
 
 
+def _fig3_8_own(report: Report) -> str:
+    robot = _summary(report, "fig3_8_own")["robots"][0]
+    c = robot["certificate"]
+    table_3_1 = _summary(report, "fig3_8_experiment")["robots"][0]["certificate"]
+    return (
+        f"the Fig. 3.8 loop with `U_KE_max` = 0.00375 J, `delta` = 0.5, stall stop off: goal "
+        f"{'reached' if robot['reached'] else 'missed'} at {c['time']:.1f} s "
+        f"({c['time'] / table_3_1['time']:.1f}x the Table 3.1 run), {c['switches']} switches, "
+        f"final error {100 * c['final_position_error']:.1f} cm, max `U_KE/U_KE_max` "
+        f"{c['max_kinetic_ratio']:.3f}, max `|tau|` ratio {c['max_torque_ratio']:.4f}"
+    )
+
+
 def _fig4_2(report: Report) -> str:
     slope = _summary(report, "fig4_2-4_4")["fss_slope_m_s2_per_rad"]
     return f"`f_ss` for `cz` in -0.75R..10R; slope (4.55) = {slope:.5f} m/s^2/rad at `cz = R`"
@@ -284,8 +297,10 @@ ROWS: tuple[Row, ...] = (
         "qualitative (our own maze: the original map is only a figure)"),
     Row("Fig. 3.7", "camera localisation", "photo", "n/a"),
     Row("Figs. 3.8-3.10", _fig3_8_10, "experiments",
-        "changed (simulated, Table 3.1 limits: the text's U_KE_max = 0.00375 J, delta = 0.5 of "
-        "Fig. 3.8 are not used)"),
+        "changed (simulated, Table 3.1 limits; Fig. 3.8's own in the next row)"),
+    Row("Fig. 3.8, its limits", _fig3_8_own,
+        "`U_KE_max` = 0.00375 J, `delta` = 0.5: a short trip (about 0.5 m in 120 s, hardware)",
+        "changed (simulated on our maze; no stall stop, as in the text)"),
     Row("Table 4.1", "`WHEELED_PENDULUM_TABLE_4_1` (`cz = R`, `g = 9.81`); gains re-tuned "
         "(table garbled)", "parameters", "reproduced / gains ours"),
     Row("Fig. 4.2", _fig4_2, "4.0393", "reproduced"),

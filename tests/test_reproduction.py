@@ -66,3 +66,32 @@ def test_update_readme_rewrites_only_the_table(tmp_path, report):
     assert text.startswith("# title\n\n") and text.endswith(f"{reproduction.END}\ntail\n")
     assert reproduction.readme_table(text) == reproduction.render_table(data)
     assert reproduction.update_readme(readme, data) is False
+
+
+def test_the_report_has_fig3_8_with_its_own_limits_and_every_separation(report):
+    data, _ = report
+    own = data["fig3_8_own"]["summary"]
+    robot = own["robots"][0]
+    c = robot["certificate"]
+    # docs/DEPARTURES.md 5: 1321.2 s, 1592 switches, 7.6 cm (within delta Ri), KE ratio 0.866
+    assert robot["reached"] and c["holds"] and not c["stalled"]
+    assert (c["time"], c["switches"]) == (1321.2, 1592)
+    assert c["final_position_error"] == pytest.approx(0.0755, abs=5e-4)
+    assert c["final_position_error"] < 0.5 * c["robot_radius"]  # delta Ri
+    assert c["max_kinetic_ratio"] == pytest.approx(0.8658, abs=5e-4)
+    assert own["settings"]["t_max"] == own["settings"]["stall_time"] == 3000.0
+    assert [Path(f).name for f in own["files"]][:2] == ["map.png", "speeds.png"]
+    # Sec. 2.4's separation beside each underactuated set's certificate (not counted in holds)
+    eps = {
+        "fig4_2-4_4": data["fig4_2-4_4"]["summary"]["time_scales"],
+        "fig4_5-4_6": data["fig4_5-4_6"]["summary"]["time_scales"],
+        "ch4_maze": data["ch4_maze"]["summary"]["time_scales"],
+        **{name: data[name]["summary"]["certificate"]["time_scales"]
+           for name in ("fig5_4", "fig5_5-5_6", "fig5_5b-5_7")},
+    }  # fmt: skip
+    assert all(entry["holds"] and entry["value"] == entry["eps"] for entry in eps.values())
+    assert eps["fig4_2-4_4"]["eps"] == pytest.approx(0.05)
+    assert eps["fig4_5-4_6"]["eps"] == pytest.approx((2.0 / 3.0) ** 0.5 / 8.0)
+    assert eps["ch4_maze"]["eps"] == pytest.approx((4.0 / 7.0) ** 0.5 / 8.0)
+    for name in ("fig5_4", "fig5_5-5_6", "fig5_5b-5_7"):
+        assert eps[name]["eps"] == pytest.approx(0.0087164, rel=1e-4)

@@ -182,6 +182,22 @@ def _figures(name: str):
     return run
 
 
+def _fig3_8_own(out: Path) -> dict[str, Any]:
+    """Fig. 3.8 with its own limits (``U_KE_max = 0.00375 J``, ``delta = 0.5``:
+    :func:`~switchpot.vehicles.unicycle.experiment.fig3_8_limits`), the ``experiment`` problem
+    otherwise; about 40 s (1321 s simulated)."""
+    from switchpot import codegen, models
+    from switchpot.vehicles.unicycle.experiment import experiment_problem, fig3_8_limits
+    from switchpot.vehicles.unicycle.jobs import run_experiment_problem
+
+    known, unknown, task = experiment_problem()
+    control, settings = fig3_8_limits()
+    return run_experiment_problem(
+        "experiment (Fig. 3.8's limits)", known, unknown, [task], out / "fig3_8_own",
+        parameters=control, settings=settings, model=codegen.compile(models.get("unicycle")),
+    )  # fmt: skip
+
+
 KIND = Kind(
     name="experiment",
     scenario_type=ExperimentScenario,
@@ -201,6 +217,7 @@ KIND = Kind(
     ),
     figure_sets={
         "fig3_8_experiment": _figures("experiment"),
+        "fig3_8_own": _fig3_8_own,
         "fig3_9_10_multi_robot": _figures("multi-robot"),
     },
     tables=(

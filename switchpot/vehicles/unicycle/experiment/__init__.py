@@ -95,6 +95,7 @@ from switchpot.vehicles.unicycle.experiment.plant import (
 )
 from switchpot.vehicles.unicycle.experiment.problems import (
     experiment_problem,
+    fig3_8_limits,
     multi_robot_problem,
 )
 from switchpot.vehicles.unicycle.experiment.results import ExperimentResult, RobotRun
@@ -127,6 +128,7 @@ __all__ = [
     "cast_rays_in_scene",
     "dynamic_speed_loop_plant",
     "experiment_problem",
+    "fig3_8_limits",
     "multi_robot_problem",
     "sensed_obstacles",
     "speed_loop_plant",

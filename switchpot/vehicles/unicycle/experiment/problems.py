@@ -1,6 +1,6 @@
 """The built-in problems of the Sec. 3.6 loop: the ``experiment`` maze with circles the planner
-does not know (:func:`experiment_problem`) and the ``multi-robot`` room of three crossing robots
-(:func:`multi_robot_problem`).
+does not know (:func:`experiment_problem`), Fig. 3.8's own limits for it (:func:`fig3_8_limits`)
+and the ``multi-robot`` room of three crossing robots (:func:`multi_robot_problem`).
 
 Apart from the loop because they are data (scenes and tasks), read by the jobs, the benchmarks
 and the tests.
@@ -8,14 +8,16 @@ and the tests.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from switchpot.geometry import Scene
-from switchpot.vehicles.unicycle.experiment.settings import RobotTask
+from switchpot.navigation.parameters import UNICYCLE_CONTROL_TABLE_3_1, BubbleControlParameters
+from switchpot.vehicles.unicycle.experiment.settings import ExperimentSettings, RobotTask
 
-__all__ = ["experiment_problem", "multi_robot_problem"]
+__all__ = ["experiment_problem", "fig3_8_limits", "multi_robot_problem"]
 
 
 def experiment_problem() -> tuple[Scene, Scene, RobotTask]:
@@ -40,6 +42,24 @@ def experiment_problem() -> tuple[Scene, Scene, RobotTask]:
     )
     task = RobotTask("robot", (*maze.start, 0.0), (*maze.goal, math.pi / 2))
     return maze.scene, unknown, task
+
+
+def fig3_8_limits() -> tuple[BubbleControlParameters, ExperimentSettings]:
+    """Fig. 3.8's own parameters for :func:`experiment_problem`: ``U_KE_max = 0.00375 J`` and
+    ``delta = 0.5`` (the rest Table 3.1), the stall stop off.
+
+    The 36x smaller kinetic-energy bound makes the robot about 6x slower, so in the maze's
+    narrow passages it moves less than ``Ri`` in the default ``stall_time`` of 60 s (stopped as
+    stalled at 69.45 s, 4.81 m from the goal, ``docs/DEPARTURES.md`` 5): ``stall_time = t_max =
+    3000 s`` lets it run (the text has no stall stop); it arrives after 1321.2 s.
+
+    Returns
+    -------
+    control : BubbleControlParameters
+    settings : ExperimentSettings
+    """
+    control = dataclasses.replace(UNICYCLE_CONTROL_TABLE_3_1, U_KE_max=0.00375, delta=0.5)
+    return control, ExperimentSettings(t_max=3000.0, stall_time=3000.0)
 
 
 #: (x, y, r) [m] of the unknown obstacles of :func:`experiment_problem`.
