@@ -344,9 +344,9 @@ def read(source: str, data: dict, name: str) -> Scenario:
     spec = raw_vehicle.get("model", "unicycle") if isinstance(raw_vehicle, dict) else "unicycle"
     layout_given = isinstance(raw_vehicle, dict) and bool(_LAYOUT_KEYS & set(raw_vehicle))
     if spec == "unicycle" and not layout_given:
-        stripped = {**data, "vehicle": {k: v for k, v in raw_vehicle.items() if k != "model"}}
-        if "vehicle" not in data:
-            stripped.pop("vehicle")
+        stripped = dict(data)  # a `vehicle` that is not a table: the reader below names it
+        if isinstance(raw_vehicle, dict) and "vehicle" in data:
+            stripped["vehicle"] = {k: v for k, v in raw_vehicle.items() if k != "model"}
         return Scenario(
             name, *tables.unicycle_run(source, stripped, set(), NavigationSettings()), source
         )

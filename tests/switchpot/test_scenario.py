@@ -60,6 +60,10 @@ BAD = [
     ),
     ("start = [0, 0, 0]\ngoal = [1, 1, nan]\n[map]\ncircles = [[1, 1, 0.2]]\n", "must be finite"),
     ("start = [0, 0, 0\n", "not valid TOML"),
+    (  # found by tests/properties/test_bad_inputs.py: was an AttributeError
+        "start = [0, 0, 0]\ngoal = [1, 1, 0]\nvehicle = 0\n[map]\ncircles = [[1, 1, 0.2]]\n",
+        "`vehicle` must be a table",
+    ),
 ]
 
 
