@@ -24,6 +24,13 @@ Structure
   iteration (:func:`fss_inverse_sx`), ``kv`` reduced in closed form when infeasible (``kv = 0``
   always is, by the choice of ``kSigma``: :func:`k_sigma_interval`).
 
+Both controllers are Sec. 2.4's two-time-scale form (:mod:`switchpot.two_time_scale`): the
+laws compose the higher level (the reference pitch ``alpha_r`` handed down) and the lower level
+(``LowerLevelGains.pitch_loop``) with :class:`~switchpot.two_time_scale.TwoLevelController`,
+and :func:`~switchpot.vehicles.wheeled_pendulum.gains.velocity_time_scales` /
+:func:`~switchpot.vehicles.wheeled_pendulum.gains.position_time_scales` state their rates and
+separation (``eps`` 0.05 and 0.102 for the default gains, 0.0945 for the bubbles').
+
 Design choices for what Sec. 4.6.4 leaves out (its end is missing from the text)
 -----------------------------------------------------------------------------------
 1. *"The higher level runs only while |alphadot| <= eps."* Implemented smoothly: ``alpha_r`` is a

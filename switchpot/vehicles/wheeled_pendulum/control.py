@@ -382,7 +382,7 @@ def position_law(
     monitor = ca.Function(
         "position_monitor",
         [xa, ua, th],
-        [ca.vertcat(rho, V_total, ca.if_else(th[3] > 0.5, 0.0, kv_eff), alpha_star)],
+        [ca.vertcat(rho, V_total, kv_eff, alpha_star)],
     )
     return law, monitor
 
@@ -393,7 +393,7 @@ def _position_higher_level(
     """The position controller's higher level (4.61)-(4.77) and its terminal phase: the pitch
     reference ``alpha_r`` handed to the lower level (the state, following ``alpha_r*`` at the
     gated rate of design choice 1), the yaw input ``w1``, ``alpha_r'``, and ``(rho, V_Sigma,
-    kv_eff, alpha_r*)`` for the monitor."""
+    kv_eff, alpha_r*)`` for the monitor (``kv_eff`` 0 in the terminal phase)."""
     lo, sig, c = gains.lower, gains.sigma, gains.yaw_weight
     _, theta, _, alphadot, v, thetadot, alpha_r = _split(xa)
     k_sigma, gamma, terminal = th[4], th[5], th[3] > 0.5
@@ -434,7 +434,8 @@ def _position_higher_level(
     )
     gate = ca.exp(-((alphadot / gains.eps) ** 2))
     alpha_r_dot = gains.tracking_rate * gate * (alpha_star - alpha_r)
-    return alpha_r, w1, alpha_r_dot, (rho, V_sigma, kv_eff, alpha_star)
+    monitored = (rho, V_sigma, ca.if_else(terminal, 0.0, kv_eff), alpha_star)
+    return alpha_r, w1, alpha_r_dot, monitored
 
 
 def _position_lower_level(
