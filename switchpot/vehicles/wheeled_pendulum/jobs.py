@@ -259,8 +259,10 @@ def run_crossing(
         JSON-able: ``scenario``, ``source``, ``runs`` (``{label: ...}``: ``max_abs_alpha_deg``,
         ``reached_goal``, ``min_clearance_m``, ``min_containment_margin_m`` ...),
         ``certificate`` (``goal_reached``, ``alpha_within_limit``, ``collision_free``,
-        ``contained`` and ``holds``, all of them), ``figures``, ``files`` (figures and
-        ``summary.json``), ``total_s``.
+        ``contained`` and ``holds``, all of them), ``time_scales`` (Sec. 2.4's separation of
+        ``gains``: :func:`~switchpot.vehicles.wheeled_pendulum.gains.position_time_scales`, not
+        part of the certificate), ``figures``, ``files`` (figures and ``summary.json``),
+        ``total_s``.
 
     Raises
     ------
@@ -372,7 +374,8 @@ def run_iwp_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict:
         ``alpha_within_limit``, final errors, settling times, ``real_time_factor`` ...),
         ``figures`` (paths written), ``files`` (the figures, ``trajectory.npz`` and
         ``trajectory.csv``: every run of the study stacked, its column ``run`` indexing
-        ``trajectory_runs``), ``total_s`` (wall time including compilation).
+        ``trajectory_runs``), ``total_s`` (wall time including compilation), ``time_scales``
+        (Sec. 2.4's separation of the study's default gains).
         ``iwp-maze`` is :func:`run_crossing` on the default maze: its summary also has
         ``certificate`` and ``files`` (it writes ``summary.json`` itself).
 
