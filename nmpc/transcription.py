@@ -105,6 +105,7 @@ class SolveResult:
             "ipopt_time_ms": 1e3 * self.ipopt_time,
             "cost": self.cost,
             "max_violation": self.max_violation,
+            "solver": self.solver,
         }
 
 

@@ -401,8 +401,10 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
         )
         info = nmpc.nmpc_iwp(tuple(goal), out_dir, check_points=check_points)
         plan = info["plan"]
+        solver = {"dense": "dense interior point", "dense+ipopt": "IPOPT (after the dense solver)"}
         print(
-            f"  IPOPT: {plan['status']} in {plan['iterations']} iterations, "
+            f"  {solver.get(plan.get('solver', 'ipopt'), 'IPOPT')}: {plan['status']} in "
+            f"{plan['iterations']} iterations, "
             f"{plan['solve_time_ms']:.1f} ms (NLP built once in {info['build_time_ms']:.0f} ms)\n"
             f"  end point error {plan['end_point_error_m']:.2e} m, path deviation "
             f"{100 * plan['path_deviation_m']:.2f} cm, final theta {plan['final_theta']:.4f} rad, "

@@ -109,15 +109,20 @@ def test_unknown_built_in_lists_every_built_in_and_suggests_one(capsys):
 
 
 def test_global_cache_dir_reaches_run_and_is_restored(tmp_path, monkeypatch):
+    from switchpot.codegen import native
+
     monkeypatch.setenv("SWITCHPOT_CACHE_DIR", str(tmp_path / "users_cache"))
+    monkeypatch.setattr(native, "_loaded", {})  # the closed loops are looked up in this cache
     cache = tmp_path / "cache"
     arguments = ["--cache-dir", str(cache), "run", "two_rooms", "--no-progress"]
     assert main([*arguments, "--out", str(tmp_path / "out")]) == 0
     entries = [p.name.split("-")[0] for p in cache.iterdir() if (p / "meta.json").exists()]
     assert entries == ["unicycle"]
-    # the gain bounds and the model's recipe are kept beside it, not in the user's cache
+    # the gain bounds, the model's recipe and the closed loops' native code are kept beside it,
+    # not in the user's cache
     assert {p.name for p in cache.iterdir() if not (p / "meta.json").exists()} == {
         "maxima",
+        "native",
         "recipes",
     }
     assert not (tmp_path / "users_cache").exists()
@@ -199,7 +204,9 @@ def test_one_verdict_per_nmpc_plan_whichever_command_made_it(tmp_path, capsys):
             assert [(c["name"], c["holds"]) for c in by_cli[key]] == [
                 (c["name"], c["holds"]) for c in value
             ]
-        elif key != "solve_time_ms":
+        elif key not in ("solve_time_ms", "iterations"):
+            # iterations are the solver's, not the plan's: alpha_max 1e-4 apart takes the dense
+            # solver 37 or 39 of them to the same plan
             assert by_cli[key] == pytest.approx(value, rel=1e-3, abs=1e-8), key
     assert by_cli["holds"] is True and by_cli["normalised_torque_max_whole_plan"] <= 1.0 + 1e-6
 
