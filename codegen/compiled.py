@@ -678,12 +678,13 @@ def _recipe_entry(data: dict[str, Any], name: str) -> tuple[str, str]:
 
 
 def clear_cache(cache_dir: str | os.PathLike | None = None) -> int:
-    """Remove every cache entry, and the records kept beside them (gain bounds, model recipes:
-    :mod:`switchpot.codegen.records`); returns how many model entries were removed."""
+    """Remove every cache entry, and what is kept beside them (gain bounds, model recipes:
+    :mod:`switchpot.codegen.records`; native code: :mod:`switchpot.codegen.native`); returns
+    how many model entries were removed."""
     directory = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     if not directory.is_dir():
         return 0
-    for kind in records.SWITCHES:
+    for kind in (*records.SWITCHES, "native"):
         shutil.rmtree(directory / kind, ignore_errors=True)
     count = 0
     for child in directory.iterdir():

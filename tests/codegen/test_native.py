@@ -146,3 +146,12 @@ def test_switchpot_no_native_keeps_the_virtual_machine(tmp_path, monkeypatch):
     loop = _pendulum_loop(steps=5)
     assert native(loop, cache_dir=tmp_path) is loop
     assert not (tmp_path / "native").exists()
+
+
+def test_clearing_the_cache_removes_the_native_code(tmp_path):
+    from switchpot import codegen
+
+    native(_pendulum_loop(steps=6), cache_dir=tmp_path)
+    assert list((tmp_path / "native").glob("*.so"))
+    codegen.clear_cache(tmp_path)
+    assert not (tmp_path / "native").exists()
