@@ -215,6 +215,8 @@ def closed_loop(
             ["x0", "theta"],
             ["X", "TAU", "MON", "x_end"],
         )
-    return ClosedLoop(
+    loop = ClosedLoop(
         function=function, dt=float(dt), steps=int(steps), monitor_names=monitor_names
     )
+    loop._fast  # noqa: B018  (native code now, part of building the loop: never inside a timed run)
+    return loop
