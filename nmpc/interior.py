@@ -508,6 +508,20 @@ class DenseInteriorPoint:
                 else:
                     alpha_min = 0.05 * gamma_theta
                 alpha_min = max(alpha_min, 1e-12)
+
+                def filter_accepts(theta_t: float, phi_t: float, step: float) -> tuple[bool, bool]:
+                    """IPOPT's filter test of a trial point at step length ``step``:
+                    ``(acceptable, f-type step)``; an f-type step leaves the filter as it is."""
+                    if not (np.isfinite(phi_t) and theta_t <= theta_max and all(
+                        theta_t < th or phi_t < ph for th, ph in filt
+                    )):
+                        return False, False
+                    switching = dphi < 0 and step * (-dphi) ** 2.3 > theta**1.1
+                    if theta <= theta_min and switching:
+                        return phi_t <= phi + eta_phi * step * dphi, True
+                    return (theta_t <= (1 - gamma_theta) * theta
+                            or phi_t <= phi - gamma_phi * theta), False
+
                 trial_x, trial_s = x, s
                 while True:
                     trial_x = x + alpha * ddx
@@ -519,23 +533,12 @@ class DenseInteriorPoint:
                     if step_tiny:
                         accepted = True
                         break
-                    ok = np.isfinite(phi_t) and theta_t <= theta_max and all(
-                        theta_t < th or phi_t < ph for th, ph in filt
-                    )
+                    ok, f_type = filter_accepts(theta_t, phi_t, alpha)
                     if ok:
-                        switching = dphi < 0 and alpha * (-dphi) ** 2.3 > theta**1.1
-                        if theta <= theta_min and switching:
-                            ok = phi_t <= phi + eta_phi * alpha * dphi
-                            f_type = True
-                        else:
-                            ok = theta_t <= (1 - gamma_theta) * theta or \
-                                phi_t <= phi - gamma_phi * theta
-                            f_type = False
-                        if ok:
-                            if not f_type:
-                                filt.append(((1 - gamma_theta) * theta, phi - gamma_phi * theta))
-                            accepted = True
-                            break
+                        if not f_type:
+                            filt.append(((1 - gamma_theta) * theta, phi - gamma_phi * theta))
+                        accepted = True
+                        break
                     # second-order correction after a rejected full step that raised theta
                     if not soc_tried and alpha == ap and theta_t >= theta and np.isfinite(phi_t):
                         soc_tried = True
@@ -549,18 +552,7 @@ class DenseInteriorPoint:
                             fs_c, cE_c, gI_c = scaled(f_c, g_c)
                             theta_c = theta_of(cE_c, gI_c, ts)
                             phi_c = barrier(fs_c, tx, ts, mu)
-                            good = np.isfinite(phi_c) and theta_c <= theta_max and all(
-                                theta_c < th or phi_c < ph for th, ph in filt
-                            )
-                            if good:
-                                switching = dphi < 0 and ap * (-dphi) ** 2.3 > theta**1.1
-                                if theta <= theta_min and switching:
-                                    good = phi_c <= phi + eta_phi * ap * dphi
-                                    f_type = True
-                                else:
-                                    good = theta_c <= (1 - gamma_theta) * theta or \
-                                        phi_c <= phi - gamma_phi * theta
-                                    f_type = False
+                            good, f_type = filter_accepts(theta_c, phi_c, ap)
                             if good:
                                 if not f_type:
                                     filt.append(((1 - gamma_theta) * theta,
