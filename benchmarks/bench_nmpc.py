@@ -170,11 +170,17 @@ def replay_errors(planner: WheeledPendulumPlanner, plans) -> tuple[list, list]:
 
 
 def _warm_sequence(
-    planner: WheeledPendulumPlanner, plan, n: int = 20, *, keep: bool = False
+    planner: WheeledPendulumPlanner,
+    plan,
+    n: int = 20,
+    *,
+    keep: bool = False,
+    peaks: bool = True,
 ) -> tuple[list, list, list] | tuple[list, list, list, list]:
     """The receding-horizon re-plans of :func:`sinc_solves`: (solve times [s], iterations,
-    whole-plan peaks |tau|/tau_m), and with ``keep`` the plans (the first one included)."""
-    times, iters, peaks = [], [], []
+    whole-plan peaks |tau|/tau_m, empty without ``peaks``), and with ``keep`` the plans (the
+    first one included)."""
+    times, iters, ratios = [], [], []
     plans = [plan]
     p0 = plan
     for k in range(1, n + 1):
@@ -186,10 +192,11 @@ def _warm_sequence(
         assert p1.success, p1.result.status
         times.append(p1.result.solve_time)
         iters.append(p1.result.iterations)
-        peaks.append(p1.peak()[0] / planner.parameters.tau_norm)
+        if peaks:
+            ratios.append(p1.peak()[0] / planner.parameters.tau_norm)
         p0 = p1
         plans.append(p1)
-    return (times, iters, peaks, plans) if keep else (times, iters, peaks)
+    return (times, iters, ratios, plans) if keep else (times, iters, ratios)
 
 
 def check_point_comparison(planner: WheeledPendulumPlanner, rounds: int = 5) -> None:
@@ -543,18 +550,7 @@ def _ours_sequence(
     planner: WheeledPendulumPlanner, n: int
 ) -> tuple[float, int, list, list, object]:
     plan = planner.plan()
-    times, its = [], []
-    p0 = plan
-    for k in range(1, n + 1):
-        t1 = 0.5 * k
-        x1 = p0.state_at(t1)
-        goal = (GOAL[0] + 0.03 * k, GOAL[1] + 0.015 * k)
-        guess = planner.continuation_guess(p0, x1, t1, goal)
-        p1 = planner.plan(x1, goal, t_start=t1, guess=guess, warm=p0, first_inputs=p0.inputs_at(t1))
-        assert p1.success, p1.result.status
-        times.append(p1.result.solve_time)
-        its.append(p1.result.iterations)
-        p0 = p1
+    times, its, _ = _warm_sequence(planner, plan, n, peaks=False)
     return plan.result.solve_time, plan.result.iterations, times, its, plan
 
 
