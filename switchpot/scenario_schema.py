@@ -29,6 +29,7 @@ import typing
 from typing import Any, Literal, Union
 
 from switchpot import kinds
+from switchpot.errors import shown
 from switchpot.fields import Constraint, constraint_of
 from switchpot.kinds.kind import Table
 
@@ -246,12 +247,6 @@ def _join(where: str, key: str) -> str:
     return f"{where}.{key}" if where else key
 
 
-def _shown(value: Any) -> str:
-    from switchpot.errors import shown
-
-    return shown(value)
-
-
 def problems(kind: str, data: dict[str, Any], source: str) -> list[tuple[str, str]]:
     """Every problem the schema of ``kind`` finds in a file's table.
 
@@ -292,21 +287,21 @@ def problems(kind: str, data: dict[str, Any], source: str) -> list[tuple[str, st
             continue
         requirement = error.schema.get("x-requirement")
         if requirement:
-            text = f"must be {requirement}, got {_shown(error.instance)}."
+            text = f"must be {requirement}, got {shown(error.instance)}."
         elif error.validator == "enum":
             text = (
                 f"must be one of {', '.join(map(repr, error.validator_value))}, "
-                f"got {_shown(error.instance)}."
+                f"got {shown(error.instance)}."
             )
         elif error.validator in ("minItems", "maxItems") and error.schema.get(
             "minItems"
         ) == error.schema.get("maxItems"):
             text = (
                 f"must be a list of {error.schema['minItems']} entries, "
-                f"got {_shown(error.instance)}."
+                f"got {shown(error.instance)}."
             )
         elif error.validator == "const":
-            text = f"must be {error.validator_value!r}, got {_shown(error.instance)}."
+            text = f"must be {error.validator_value!r}, got {shown(error.instance)}."
         else:
             text = error.message.replace("None", "(none)") + "."
         found.append((where, f"`{where or '(the file)'}` {text}"))
