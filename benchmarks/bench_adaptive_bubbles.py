@@ -37,7 +37,7 @@ def outcome(row: dict[str, Any]) -> str:
     violated = (
         row["max_torque_ratio"] > 1.0
         or row["max_kinetic_ratio"] > 1.0
-        or row["min_clearance"] <= 0.0
+        or row["min_clearance_m"] <= 0.0
         or row["left_bubble"]
         or not row["lyapunov_monotone"]
     )
@@ -135,7 +135,8 @@ def main(scenes: int | None = None) -> None:
     for size in rows:
         missed = [
             f"{r['job_id'].rsplit(':', 1)[-1]} {outcome(r)} (position error "
-            f"{r['final_position_error']:.3f} m, heading error {r['final_heading_error']:.3f} rad)"
+            f"{r['final_position_error_m']:.3f} m, heading error "
+            f"{r['final_heading_error_rad']:.3f} rad)"
             for r in rows[size]
             if r["status"] == "certificate_failed"
         ]

@@ -246,10 +246,10 @@ def tricycle() -> None:
                 print(f"  {name}: failed: {out.stderr[-500:]}")
                 continue
         print(
-            f"  {name:8s} goal {c['goal_reached']} at {c['time']:.1f} s, switches {c['switches']}, "
-            f"position error {100 * c['final_position_error']:.2f} cm, heading error "
-            f"{math.degrees(c['final_heading_error']):.1f} deg, min clearance "
-            f"{100 * c['min_clearance']:.1f} cm, max V rise {c['max_lyapunov_increase']:.2e}, "
+            f"  {name:8s} goal {c['goal_reached']} at {c['time_s']:.1f} s, switches "
+            f"{c['switches']}, position error {100 * c['final_position_error_m']:.2f} cm, heading "
+            f"error {math.degrees(c['final_heading_error_rad']):.1f} deg, min clearance "
+            f"{100 * c['min_clearance_m']:.1f} cm, max V rise {c['max_lyapunov_increase']:.2e}, "
             f"tau {c['max_torque_ratio']:.3f}, KE {c['max_kinetic_ratio']:.3f}, holds {c['holds']}"
         )
 
@@ -531,12 +531,12 @@ def experiment() -> None:
         keys = (
             "reached",
             "goal_reached",
-            "time",
+            "time_s",
             "simulated_time_s",
-            "final_position_error",
+            "final_position_error_m",
             "max_kinetic_ratio",
             "max_torque_ratio",
-            "min_clearance",
+            "min_clearance_m",
             "switches",
             "stalled",
             "holds",

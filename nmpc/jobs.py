@@ -19,6 +19,7 @@ from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWPPlanParameters
 from switchpot.nmpc.receding import SCENARIOS, RecedingOptions, scenario
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, track_plan
+from switchpot.summary import labelled
 
 #: What this toolkit does with the degenerate cost (6.15) (SPEC section 7), for reports.
 COST_CHOICE = (
@@ -189,7 +190,7 @@ def nmpc_iwp(
                 "fig6_6",
             ),
         }
-    return summary
+    return labelled(summary)  # as summary.json holds it: keys with their units
 
 
 def plan_certificate(plan: dict[str, object], parameters: IWPPlanParameters) -> dict[str, object]:
@@ -346,4 +347,4 @@ def run_nmpc_scenario(
             "fig6_7": _save(plots.fig6_7(result), out_dir, "fig6_7"),
             "fig6_8": _save(plots.fig6_8(result), out_dir, "fig6_8"),
         }
-    return summary
+    return labelled(summary)  # as summary.json holds it: keys with their units

@@ -36,6 +36,7 @@ from switchpot.nmpc.plan import IWPPlan
 from switchpot.nmpc.planners import WheeledPendulumPlanner
 from switchpot.nmpc.problems import IWP_PLAN_TABLE_6_1, IWP_STATE, IWPPlanParameters
 from switchpot.nmpc.tracking import TrackingGains, TrackingSimulator, Trajectory, hold_reference
+from switchpot.results import unit_of
 
 _FAST = [IWP_STATE.index(n) for n in ("theta", "alpha", "alphadot", "thetadot")]
 
@@ -180,6 +181,7 @@ class PlanEvent:
         out["solve_time_ms"] = 1e3 * out.pop("solve_time")
         out["goal"] = list(self.goal)
         out["estimate"] = list(self.estimate)
+        out["estimate_units"] = [unit_of(name) for name in IWP_STATE]
         return out
 
 

@@ -124,18 +124,23 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_certificate(info: dict) -> bool:
-    import numpy as np
+def _length(metres: float | None) -> str:
+    """A length as the console shows it (in summary.json's metres), or ``None``."""
+    return "None" if metres is None else f"{metres:.4f} m"
 
+
+def _print_certificate(info: dict) -> bool:
     c = info["certificate"]
     reported = info.get("vehicle", {}).get("goal_heading") == "reported"
+    # the console's units are summary.json's (SI, angles in rad): a number read on the screen
+    # is the number in the file
     print(
-        f"  goal reached: {c['goal_reached']} (position error {100 * c['final_position_error']:.2f}"
-        f" cm, heading error {np.degrees(c['final_heading_error']):.2f} deg"
+        f"  goal reached: {c['goal_reached']} (position error {c['final_position_error_m']:.4f}"
+        f" m, heading error {c['final_heading_error_rad']:.4f} rad"
         + (", reported, not required)\n" if reported else ")\n")
         + f"  max |tau|/|tau|max = {c['max_torque_ratio']:.3f}   "
         f"max U_KE/U_KE_max = {c['max_kinetic_ratio']:.3f}\n"
-        f"  min clearance = {100 * c['min_clearance']:.1f} cm   left bubble: {c['left_bubble']}   "
+        f"  min clearance = {c['min_clearance_m']:.4f} m   left bubble: {c['left_bubble']}   "
         f"Lyapunov monotone: {c['lyapunov_monotone']}   switches: {c['switches']}\n"
         f"  simulated {info['simulated_time_s']:.1f} s in {info['wall_time_s']:.2f} s wall "
         f"(real-time factor {info['real_time_factor']:.0f})"
@@ -199,10 +204,13 @@ def _run_file(scenario: AnyScenario, out: str | None, gif: bool, sampled: bool) 
 def _report(info: dict, out_dir: Path) -> int:
     """Print a finished scenario's certificate, write its summary if the runner did not; the
     exit code (0, or 3 when the certificate does not hold)."""
-    import json
+    from switchpot.summary import write_summary
 
-    from switchpot.outputs import write_atomically
-
+    files = [str(f) for f in info.get("files", info.get("figures", []))]
+    summary = out_dir / "summary.json"
+    if str(summary) not in files:
+        info = write_summary(out_dir, info)
+        files.append(str(summary))
     _SUMMARY["summary"] = info
     top = info.get("certificate", {})
     if "checks" not in top:  # a certificate of measured quantities only (no named checks yet)
@@ -214,8 +222,8 @@ def _report(info: dict, out_dir: Path) -> int:
         print(
             f"  {robot.get('name')}: reached={robot.get('reached')} holds={c.get('holds')} "
             f"max |tau|/|tau|max={c.get('max_torque_ratio', float('nan')):.3f} "
-            f"min clearance={c.get('min_clearance')} "
-            f"min robot distance={c.get('min_robot_distance')}"
+            f"min clearance={_length(c.get('min_clearance_m'))} "
+            f"min robot distance={_length(c.get('min_robot_distance_m'))}"
             + (f" violations={c['violations']}" if c.get("violations") else "")
         )
     for label, values in info.get("runs", {}).items():
@@ -232,11 +240,6 @@ def _report(info: dict, out_dir: Path) -> int:
             if isinstance(value, dict) and {"name", "value", "holds"} <= value.keys():
                 line = certificates.describe(value)
                 print(f"  {label + ': ' if label else ''}{line} (reported, not counted)")
-    files = [str(f) for f in info.get("files", info.get("figures", []))]
-    summary = out_dir / "summary.json"
-    if str(summary) not in files:
-        write_atomically(summary, json.dumps(info, indent=2).encode())
-        files.append(str(summary))
     print("  wrote " + ", ".join(files))
     holds = certificates.verdict(info)
     print("  certificate: " + ("every bound held" if holds else "NOT MET (see summary.json)"))
@@ -383,10 +386,8 @@ def _goal(args: argparse.Namespace, count: int, what: str) -> list[float] | None
 
 
 def _cmd_nmpc(args: argparse.Namespace) -> int:
-    import json
-
     from switchpot import nmpc
-    from switchpot.outputs import write_atomically
+    from switchpot.summary import write_summary
 
     _refuse_misplaced_nmpc_arguments(args)
     if args.action == "plan":
@@ -400,6 +401,7 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
             f"-> {out_dir}"
         )
         info = nmpc.nmpc_iwp(tuple(goal), out_dir, check_points=check_points)
+        info = write_summary(out_dir, info)
         plan = info["plan"]
         solver = {"dense": "dense interior point", "dense+ipopt": "IPOPT (after the dense solver)"}
         print(
@@ -407,8 +409,8 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
             f"{plan['iterations']} iterations, "
             f"{plan['solve_time_ms']:.1f} ms (NLP built once in {info['build_time_ms']:.0f} ms)\n"
             f"  end point error {plan['end_point_error_m']:.2e} m, path deviation "
-            f"{100 * plan['path_deviation_m']:.2f} cm, final theta {plan['final_theta']:.4f} rad, "
-            f"max |alpha| {plan['max_abs_alpha']:.4f} rad, at rest: {plan['at_rest_at_end']}\n"
+            f"{plan['path_deviation_m']:.4f} m, final theta {plan['final_theta_rad']:.4f} rad, "
+            f"max |alpha| {plan['max_abs_alpha_rad']:.4f} rad, at rest: {plan['at_rest_at_end']}\n"
             f"  |tau|/tau_m: {plan['normalised_torque_max_nodes']:.3f} at the nodes, "
             f"{plan['normalised_torque_max_dense']:.3f} between them"
         )
@@ -418,7 +420,7 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
         name = args.scenario or "fig6_8"
         out_dir = check_output_folder(args.out or f"out/nmpc-{name}")
         print(f"switchpot nmpc receding {name} -> {out_dir}")
-        info = nmpc.run_nmpc_scenario(name, out_dir)
+        info = write_summary(out_dir, nmpc.run_nmpc_scenario(name, out_dir))
         keys = (
             "reached_last_waypoint",
             "final_distance_m",
@@ -432,7 +434,6 @@ def _cmd_nmpc(args: argparse.Namespace) -> int:
         print("  " + ", ".join(f"{k}={info[k]}" for k in keys if k in info))
         print(f"  failed plans (safe stops): {len(info.get('failed_plans', []))}")
         ok = bool(info.get("reached_last_waypoint")) and bool(info.get("pitch_bound_respected"))
-    write_atomically(out_dir / "summary.json", json.dumps(info, indent=2, default=str).encode())
     _SUMMARY["summary"] = info
     print(f"  wrote {out_dir}/summary.json and the figures")
     return 0 if ok else 3
@@ -499,7 +500,7 @@ def _nmpc_plan(args: argparse.Namespace) -> int:
         if closest is not None:
             print(
                 f"  closest plan (weighted end): {closest['status']}, end position error "
-                f"{closest['end_errors']['position']:.3g} m"
+                f"{closest['end_errors']['position_m']:.3g} m"
             )
     for check in info["certificate"]["checks"]:
         print(f"  {certificates.describe(check)}")

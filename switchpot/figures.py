@@ -19,6 +19,7 @@ from typing import Any
 
 from switchpot.kinds import KINDS
 from switchpot.outputs import write_atomically
+from switchpot.summary import labelled
 
 _log = logging.getLogger(__name__)
 
@@ -58,7 +59,8 @@ def make_figures(out_dir: str | Path, only: list[str] | None = None) -> dict[str
     for name in names:
         start = time.perf_counter()
         try:
-            summary = PRODUCERS[name](out)
+            # every quantity's key carries its unit, as in the runs' summary.json
+            summary = labelled(PRODUCERS[name](out))
             report[name] = {"summary": summary, "seconds": time.perf_counter() - start}
         except Exception as exc:  # noqa: BLE001 - a report lists failures, it does not stop
             report[name] = {"error": f"{type(exc).__name__}: {exc}"}

@@ -81,8 +81,8 @@ class Row:
 def _fig3_2(report: Report) -> str:
     s = _summary(report, "fig3_2_table3_2")
     return (
-        f"`chi_m` = {s['chi_m_A']:.4f} (A), {s['chi_m_B']:.4f} (B), {s['chi_m_B_last']:.4f} "
-        "(B, last bubble)"
+        f"`chi_m` = {s['chi_m_A_per_m']:.4f} (A), {s['chi_m_B_per_m']:.4f} (B), "
+        f"{s['chi_m_B_last_per_m']:.4f} (B, last bubble)"
     )
 
 
@@ -90,7 +90,8 @@ _TABLE_3_2 = {"A": (10.65178, 0.306647), "B": (9.75369, 0.504752)}
 
 
 def _table3_2(report: Report) -> str:
-    s = _summary(report, "fig3_2_table3_2")["table_3_2"]
+    table = _summary(report, "fig3_2_table3_2")["table_3_2"]
+    s = {kind: (t["v_s_per_m"], t["w_s_per_rad"]) for kind, t in table.items()}
     worst = max(
         abs(ours / text - 1)
         for kind, printed in _TABLE_3_2.items()
@@ -105,10 +106,11 @@ def _table3_2(report: Report) -> str:
 def _fig3_6(report: Report) -> str:
     c = _summary(report, "fig3_6")["certificate"]
     return (
-        f"maze: goal reached at {c['time']:.1f} s after {c['switches']} switches "
-        f"({100 * c['final_position_error']:.2f} cm, {_deg(c['final_heading_error']):.2f} deg), "
+        f"maze: goal reached at {c['time_s']:.1f} s after {c['switches']} switches "
+        f"({100 * c['final_position_error_m']:.2f} cm, "
+        f"{_deg(c['final_heading_error_rad']):.2f} deg), "
         f"max `|tau|/|tau|max` {c['max_torque_ratio']:.3f}, max `U_KE/U_KE_max` "
-        f"{c['max_kinetic_ratio']:.3f}, min clearance {100 * c['min_clearance']:.1f} cm"
+        f"{c['max_kinetic_ratio']:.3f}, min clearance {100 * c['min_clearance_m']:.1f} cm"
     )
 
 
@@ -119,10 +121,10 @@ def _fig3_8_10(report: Report) -> str:
     c = one[0]["certificate"]
     return (
         f"Sec. 3.6 loop with a ray-cast IR ring: 1 robot past 3 unknown obstacles (goal "
-        f"{'reached' if one[0]['reached'] else 'missed'} at {c['time']:.1f} s, max `|tau|` "
+        f"{'reached' if one[0]['reached'] else 'missed'} at {c['time_s']:.1f} s, max `|tau|` "
         f"ratio {c['max_torque_ratio']:.3f}); {reached} of {len(three['robots'])} robots "
         f"reached their goals, min centre distance {three['min_robot_distance_m']:.3f} m "
-        f"(> 2 Ri = {2 * c['robot_radius']:.3f} m)"
+        f"(> 2 Ri = {2 * c['robot_radius_m']:.3f} m)"
     )
 
 
@@ -132,9 +134,9 @@ def _fig3_8_own(report: Report) -> str:
     table_3_1 = _summary(report, "fig3_8_experiment")["robots"][0]["certificate"]
     return (
         f"the Fig. 3.8 loop with `U_KE_max` = 0.00375 J, `delta` = 0.5, stall stop off: goal "
-        f"{'reached' if robot['reached'] else 'missed'} at {c['time']:.1f} s "
-        f"({c['time'] / table_3_1['time']:.1f}x the Table 3.1 run), {c['switches']} switches, "
-        f"final error {100 * c['final_position_error']:.1f} cm, max `U_KE/U_KE_max` "
+        f"{'reached' if robot['reached'] else 'missed'} at {c['time_s']:.1f} s "
+        f"({c['time_s'] / table_3_1['time_s']:.1f}x the Table 3.1 run), {c['switches']} switches, "
+        f"final error {100 * c['final_position_error_m']:.1f} cm, max `U_KE/U_KE_max` "
         f"{c['max_kinetic_ratio']:.3f}, max `|tau|` ratio {c['max_torque_ratio']:.4f}"
     )
 
@@ -149,8 +151,8 @@ def _fig4_3(report: Report) -> str:
     r, r3 = runs["stop, cz = R"], runs["stop, cz = 3R"]
     return (
         f"stop from 1 m/s, 10 deg: max pitch {r['max_abs_alpha_deg']:.1f} deg <= "
-        f"{r['alpha_m_deg']:.0f} deg, `v` within 2 cm/s at {r['speed_settling_s_2cm']:.1f} s "
-        f"(cz = R), {r3['speed_settling_s_2cm']:.1f} s (3R)"
+        f"{r['alpha_m_deg']:.0f} deg, `v` within 2 cm/s at {r['speed_settling_2cm_s']:.1f} s "
+        f"(cz = R), {r3['speed_settling_2cm_s']:.1f} s (3R)"
     )
 
 
@@ -160,7 +162,7 @@ def _fig4_4(report: Report) -> str:
     return (
         f"step to 7 m/s: max pitch {a20['max_abs_alpha_deg']:.1f} deg (alpha_m 20), "
         f"{a45['max_abs_alpha_deg']:.1f} deg (45); within 2 % at "
-        f"{a20['speed_settling_s_2pc']:.1f} s, {a45['speed_settling_s_2pc']:.1f} s"
+        f"{a20['speed_settling_2pc_s']:.1f} s, {a45['speed_settling_2pc_s']:.1f} s"
     )
 
 
@@ -177,7 +179,7 @@ def _fig4_6(report: Report) -> str:
 def _table5_1(report: Report) -> str:
     s = _summary(report, "table5_1_trim")
     return (
-        f"hover trim `Tm` {s['Tm']:.2f} N, `Tt` {s['Tt']:.3f} N, `a` {s['a_deg']:.3f} deg, `b` "
+        f"hover trim `Tm` {s['Tm_N']:.2f} N, `Tt` {s['Tt_N']:.3f} N, `a` {s['a_deg']:.3f} deg, `b` "
         f"{s['b_deg']:.3f} deg, pitch {s['pitch_deg']:.2f}, roll {s['roll_deg']:.2f} deg"
     )
 
@@ -199,7 +201,7 @@ def _fig5_5_7(report: Report) -> str:
     text = (
         f"3-D path (spheres + terrain), {c['switches']} switches, `W_path` "
         f"{'drops at every switch' if drops else 'does not always drop'}, continuous and "
-        f"sampled (LLC {p['dTl']:g} s, HLC {p['dTh']:g} s)"
+        f"sampled (LLC {p['dTl_s']:g} s, HLC {p['dTh_s']:g} s)"
     )
     times = sampled["certificate"].get("sample_times")
     if times is not None:
@@ -222,8 +224,8 @@ def _fig6_3(report: Report) -> str:
     p = _summary(report, "fig6_2-6_6")["plan"]
     return (
         f"end point error {_tiny(p['end_point_error_m'])} m, max deviation from the segment "
-        f"{100 * p['path_deviation_m']:.2f} cm, final `theta` {p['final_theta']:.4f} rad, max "
-        f"`|alpha|` {p['max_abs_alpha']:.4f} rad, `v` peaks {p['max_abs_v']:.2f} m/s, "
+        f"{100 * p['path_deviation_m']:.2f} cm, final `theta` {p['final_theta_rad']:.4f} rad, max "
+        f"`|alpha|` {p['max_abs_alpha_rad']:.4f} rad, `v` peaks {p['max_abs_v_m_per_s']:.2f} m/s, "
         f"{'at rest' if p['at_rest_at_end'] else 'moving'} at the end, {p['iterations']} NLP "
         "iterations"
     )
@@ -250,11 +252,11 @@ def _fig6_5(report: Report) -> str:
 def _fig6_6(report: Report) -> str:
     s = _summary(report, "fig6_2-6_6")
     pd, ff = s["tracking_without_feedforward"], s["tracking"]
-    xy = max(pd["max_abs_xo_error"], pd["max_abs_yo_error"])
+    xy = max(pd["max_abs_xo_error_m"], pd["max_abs_yo_error_m"])
     return (
-        f"PD-only tracking: `alpha` {pd['max_abs_alpha_error']:.1e} rad, `theta` "
-        f"{pd['max_abs_theta_error']:.1e} rad, x/y {1000 * xy:.2f} mm; with feed-forward "
-        f"`alpha` {_tiny(ff['max_abs_alpha_error'])} rad"
+        f"PD-only tracking: `alpha` {pd['max_abs_alpha_error_rad']:.1e} rad, `theta` "
+        f"{pd['max_abs_theta_error_rad']:.1e} rad, x/y {1000 * xy:.2f} mm; with feed-forward "
+        f"`alpha` {_tiny(ff['max_abs_alpha_error_rad'])} rad"
     )
 
 

@@ -299,8 +299,8 @@ class TwoTimeScale:
 
         return {
             **self.check().as_dict(),
-            "lambda_f": self.fast.rate,
-            "lambda_s": self.slow.rate,
+            "lambda_f_per_s": self.fast.rate,
+            "lambda_s_per_s": self.slow.rate,
             "eps": self.eps,
             "fast_states": list(self.fast.states),
             "fast_method": self.fast.method,

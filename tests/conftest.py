@@ -29,6 +29,9 @@ def pytest_configure(config) -> None:
     # bit): compiled, each of the suite's problem variants would compile for seconds on a fresh
     # cache; tests/nmpc/test_dense_solver.py compiles one in a subprocess
     os.environ.setdefault("SWITCHPOT_NO_NATIVE_NLP", "1")
+    # every summary the suite writes (in-process and in the CLI's subprocesses) must say each
+    # number's unit: a new key without one fails the test that wrote it
+    os.environ["SWITCHPOT_STRICT_UNITS"] = "1"
 
 
 def pytest_report_header(config) -> str:

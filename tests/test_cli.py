@@ -248,8 +248,8 @@ def test_a_failed_navigation_summary_lists_its_violations(tmp_path, capsys):
     assert main(["run", str(path), "--no-progress", "--out", str(tmp_path / "out")]) == 3
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["certificate"]["holds"] is False
-    assert list(summary["violations"]) == ["goal"]  # every bound held; only time ran out
-    assert summary["violations"]["goal"] == summary["certificate"]["final_position_error"] > 0
+    assert list(summary["violations"]) == ["goal_m"]  # every bound held; only time ran out
+    assert summary["violations"]["goal_m"] == summary["certificate"]["final_position_error_m"] > 0
     assert "violations: goal" in capsys.readouterr().out
 
 

@@ -40,8 +40,8 @@ def test_run_maze_with_the_tricycle_reaches_the_goal_with_every_bound_held(tmp_p
     assert summary["vehicle"]["goal_heading"] == "reported"
     c = summary["certificate"]
     assert c["holds"] and c["goal_reached"] and not c["stalled"]
-    assert c["final_position_error"] <= 0.125 * 0.23  # delta Ri of the steered wheel
-    assert c["max_torque_ratio"] <= 1 and c["max_kinetic_ratio"] <= 1 and c["min_clearance"] > 0
+    assert c["final_position_error_m"] <= 0.125 * 0.23  # delta Ri of the steered wheel
+    assert c["max_torque_ratio"] <= 1 and c["max_kinetic_ratio"] <= 1 and c["min_clearance_m"] > 0
     assert all(check["holds"] for check in c["checks"])
     # the state is the tricycle's: [x, y, theta, beta, v, betadot]
     assert summary["vehicle"]["state"] == ["x", "y", "theta", "beta", "v", "betadot"]

@@ -1,7 +1,8 @@
 """The floors of the house: every module of the package has one, and no import runs from a lower
 floor to a higher one (module-level or lazy alike).
 
-    0 ground    errors, fields, interrupts, outputs, certificates, results, examples, the face
+    0 ground    errors, fields, interrupts, outputs, certificates, results, summary, examples,
+                the face
     1 models    symbolic vehicle definitions
     2 codegen   sympy -> CasADi, the model cache
     3 core      bounds, potentials, control, planner, geometry, maps, simulate, two_time_scale,
@@ -28,6 +29,7 @@ FLOORS: dict[str, int] = {
     "switchpot.outputs": 0,
     "switchpot.certificates": 0,
     "switchpot.results": 0,
+    "switchpot.summary": 0,
     "switchpot.examples": 0,
     "switchpot.scenarios": 0,
     "switchpot.models": 1,

@@ -84,7 +84,7 @@ class HelicopterGainUpdate:
         lines += [
             f"{'sampled' if self.sampled else 'continuous'} flight of {c['simulated_time_s']:.0f}"
             f" s: max rho/Rb {c['max_rho']:.3f}, final offset "
-            f"{100 * c['final_position_error_m']:.1f} cm, speed {c['final_speed_m_s']:.3f} m/s",
+            f"{100 * c['final_position_error_m']:.1f} cm, speed {c['final_speed_m_per_s']:.3f} m/s",
             f"certificate: {'holds' if c['holds'] else 'does not hold'}",
             *(f"  {describe(check)}" for check in c["checks"]),
         ]

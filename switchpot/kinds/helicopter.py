@@ -137,8 +137,8 @@ def _trim(out: Path) -> dict[str, Any]:
 
     trim = hover_trim(codegen.compile_named("helicopter"))
     return {
-        "Tm": trim.Tm,
-        "Tt": trim.Tt,
+        "Tm_N": trim.Tm,
+        "Tt_N": trim.Tt,
         "a_deg": math.degrees(trim.a),
         "b_deg": math.degrees(trim.b),
         "roll_deg": math.degrees(trim.roll),

@@ -19,7 +19,6 @@ that fails (bad input, a diverged simulation, a plotting error) writes nothing a
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import os
 import tempfile
@@ -45,8 +44,10 @@ from switchpot.outputs import (
     remove_stale_staging,
     staging_prefix,
 )
+from switchpot.results import unit_of
 from switchpot.scenario_fields import is_number
 from switchpot.scenario_fields import table as read_table
+from switchpot.summary import labelled, summary_bytes
 from switchpot.vehicles.tricycle import TRICYCLE_PROFILE
 from switchpot.vehicles.unicycle import (
     UNICYCLE_CONTROL_TABLE_3_1,
@@ -265,6 +266,7 @@ def summary(scenario: Scenario, result: NavigationResult, setup_time: float) -> 
         "real_time_factor": result.real_time_factor,
         "mode_start_times_s": result.mode_times(),
         "final_state": result.x[-1].tolist(),
+        "final_state_units": [unit_of(name) for name in result.state_names],
         "vehicle": {
             "model": scenario.model,
             "state": list(result.state_names),
@@ -311,7 +313,8 @@ def run_unicycle_scenario(
     }
     names = [*outputs, *(["navigation.gif"] if gif else []), "summary.json"]
     info["files"] = [str(out / name) for name in names]
-    outputs["summary.json"] = json.dumps(info, indent=2).encode()
+    info = labelled(info)
+    outputs["summary.json"] = summary_bytes(info)
     out.mkdir(parents=True, exist_ok=True)
     remove_stale_staging(out)
     with tempfile.TemporaryDirectory(prefix=staging_prefix(), dir=out) as tmp:
@@ -397,10 +400,14 @@ def _chi_figures(out: Path) -> dict[str, Any]:
     save_figure(plots.plot_kinematic_speeds("B"), out / "fig3_3b_kinematic_speeds_B.png")
     a, b = unicycle_speed_suprema("A"), unicycle_speed_suprema("B")
     return {
-        "chi_m_A": unicycle_chi_m("A").value,
-        "chi_m_B": unicycle_chi_m("B").value,
-        "chi_m_B_last": unicycle_chi_m("B", R=P.R_last).value,
-        "table_3_2": {"A": [a.v_s, a.w_s], "B": [b.v_s, b.w_s]},
+        # chi_m bounds |tau|max / (|B|m Kp) (2.45): [N m] / ([m] [J]); the suprema of Table
+        # 3.2 are those of the dimensionless U_Sigma's gradient, per m and per rad
+        "chi_m_A_per_m": unicycle_chi_m("A").value,
+        "chi_m_B_per_m": unicycle_chi_m("B").value,
+        "chi_m_B_last_per_m": unicycle_chi_m("B", R=P.R_last).value,
+        "table_3_2": {
+            kind: {"v_s_per_m": s.v_s, "w_s_per_rad": s.w_s} for kind, s in (("A", a), ("B", b))
+        },
     }
 
 

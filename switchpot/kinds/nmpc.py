@@ -9,7 +9,6 @@ Its file format is in ``docs/SCENARIO_FILES.md`` (its :attr:`Kind.tables`); the 
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -19,6 +18,7 @@ from switchpot import scenario_fields as check
 from switchpot.kinds.kind import Kind, Table, numbers
 from switchpot.outputs import write_atomically
 from switchpot.results import UNITS, UNKNOWN_UNIT, trajectory_files
+from switchpot.summary import write_summary
 
 if TYPE_CHECKING:
     from switchpot.nmpc.jobs import PlanJobSettings
@@ -115,8 +115,7 @@ def run_nmpc_plan(scenario: NmpcScenario, out_dir: str | Path) -> dict[str, Any]
         write_atomically(out / name, data)
         trajectory.append(str(out / name))
     info["files"] = [*info.get("figures", {}).values(), *trajectory, str(out / "summary.json")]
-    write_atomically(out / "summary.json", json.dumps(info, indent=2, default=str).encode())
-    return info
+    return write_summary(out, info)
 
 
 def tracking_columns(tracked: Any) -> tuple[dict[str, np.ndarray], dict[str, str]]:

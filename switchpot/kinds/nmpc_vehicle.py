@@ -18,7 +18,6 @@ registered model needs its input bound (``u_max``).
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from collections.abc import Sequence
@@ -33,7 +32,8 @@ from switchpot.errors import (
     ScenarioError,
     shown,
 )
-from switchpot.outputs import save_figure, write_atomically
+from switchpot.outputs import save_figure
+from switchpot.summary import write_summary
 
 __all__ = [
     "VEHICLE_DEFAULTS",
@@ -271,7 +271,9 @@ def run_vehicle_plan(
         "vehicle": vehicle,
         "map": None if map_file is None else str(map_file),
         "start": start_pose.tolist(),
+        "start_units": ["m", "m", "rad"],
         "goal": goal_pose.tolist(),
+        "goal_units": ["m", "m", "rad"],
         "robot_radius_m": float(radius),
         "route_length_m": length,
         "corridor_bubbles": 0 if corridor is None else len(corridor),
@@ -303,8 +305,7 @@ def run_vehicle_plan(
             files.append(str(save_figure(plan.plot(which, **options), out / f"{which}.png")))
     files.append(str(out / "summary.json"))
     info["files"] = files
-    write_atomically(out / "summary.json", json.dumps(info, indent=2, default=str).encode())
-    return info
+    return write_summary(out, info)
 
 
 def describe_failure(status: str) -> str:

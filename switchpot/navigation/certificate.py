@@ -90,8 +90,9 @@ class Certificate:
         Empty exactly when :attr:`holds` is true. ``torque``, ``kinetic_energy``: ratio - 1
         (relative excess); ``clearance``: penetration into an obstacle [m]; ``left_bubble``:
         ``None`` (the run records that it left, not by how much); ``lyapunov_increase``: the
-        largest increase minus its tolerance; ``goal``: the final position error [m] (or the
-        heading error [rad] when the position was reached); ``braking_energy`` (a braked
+        largest increase minus its tolerance; ``goal``: the final position error [m] (or
+        ``goal_heading``: the heading error [rad], when the position was reached);
+        ``braking_energy`` (a braked
         start only): the largest relative rise of ``U_KE`` while braking minus its tolerance.
         """
         out: dict[str, float | None] = {}
@@ -106,7 +107,10 @@ class Certificate:
         if not self.lyapunov_monotone:
             out["lyapunov_increase"] = self.max_lyapunov_increase - self.lyapunov_tolerance
         if not self.goal_reached:
-            out["goal"] = self.final_position_error or self.final_heading_error
+            if self.final_position_error:
+                out["goal"] = self.final_position_error
+            else:
+                out["goal_heading"] = self.final_heading_error
         if self.braking is not None and not self.braking.check.holds:
             b = self.braking
             out["braking_energy"] = b.max_kinetic_increase - b.kinetic_tolerance

@@ -274,8 +274,15 @@ class Job:
         return own.bubble_size
 
 
+#: Bumped whenever a row's columns change (2: the certificate's columns carry their units,
+#: ``min_clearance_m``): part of every fingerprint, so a resumed sweep redoes rows of the old
+#: format instead of tabulating them with blank columns.
+ROW_FORMAT = 2
+
+
 def _digest(*parts: object) -> str:
-    return hashlib.sha256("\x1f".join(map(str, parts)).encode()).hexdigest()[:16]
+    text = "\x1f".join(map(str, ("row format", ROW_FORMAT, *parts)))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 #: The most random scenes one sweep takes (a 1000-scene sweep takes ~3 min on 2 cores, so this is

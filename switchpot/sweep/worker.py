@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from switchpot.errors import SwitchpotError
 from switchpot.navigation.certificate import CERTIFICATE_COLUMNS as _CERTIFICATE_COLUMNS
+from switchpot.summary import key_for
 from switchpot.sweep.jobs import Job
 
 if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI start-up time)
@@ -30,8 +31,9 @@ if TYPE_CHECKING:  # the heavy modules are imported where they are needed (CLI s
     from switchpot.vehicles.unicycle import NavigationResult, UnicycleNavigator
 
 #: The navigation certificate's scalar entries (``as_dict`` order), one column each: derived
-#: from the class (:data:`switchpot.navigation.certificate.CERTIFICATE_COLUMNS`).
-CERTIFICATE_COLUMNS = _CERTIFICATE_COLUMNS
+#: from the class (:data:`switchpot.navigation.certificate.CERTIFICATE_COLUMNS`), named as in
+#: a run's ``summary.json`` (``min_clearance_m``: :func:`switchpot.summary.key_for`).
+CERTIFICATE_COLUMNS = tuple(key_for(name) for name in _CERTIFICATE_COLUMNS)
 
 #: Columns that measure the machine, not the run: they differ between two sweeps of one spec.
 TIMING_COLUMNS = ("wall_time_s", "job_time_s", "real_time_factor", "worker", "finished_at")
@@ -235,7 +237,7 @@ def run_job(
             row["traceback"] = "".join(traceback.format_exception(exc))[-4000:]
     else:
         certificate = result.certificate.as_dict()
-        row.update({k: certificate[k] for k in CERTIFICATE_COLUMNS})
+        row.update({key_for(k): certificate[k] for k in _CERTIFICATE_COLUMNS})
         row["status"] = "ok" if certificate["holds"] else "certificate_failed"
         if not certificate["holds"]:
             row["message"] = _missed(certificate)

@@ -20,11 +20,11 @@ def test_nmpc_iwp_summary_and_figures(tmp_path):
     p = s["plan"]
     assert p["success"] and p["end_point_error_m"] < 1e-9  # a terminal equality
     assert p["path_deviation_m"] < 0.02
-    assert abs(p["final_theta"] - 1.204) < 5e-3
-    assert p["max_abs_alpha"] <= p["alpha_max_rad"] and p["at_rest_at_end"]
+    assert abs(p["final_theta_rad"] - 1.204) < 5e-3
+    assert p["max_abs_alpha_rad"] <= p["alpha_max_rad"] and p["at_rest_at_end"]
     assert p["normalised_torque_max_nodes"] <= 1 + 1e-6
     assert s["early_stop"]["iterations"] == 10
-    assert s["tracking"]["max_abs_alpha_error"] < 1e-4
+    assert s["tracking"]["max_abs_alpha_error_rad"] < 1e-4
     assert "terminal equality" in s["cost_choice"]
     for name in ("fig6_2", "fig6_3", "fig6_4", "fig6_5", "fig6_6"):
         with open(s["figures"][name], "rb") as fh:
@@ -37,8 +37,8 @@ def test_nmpc_iwp_unreachable_goal_reports_status_and_closest_plan(tmp_path):
     closest = s["closest_plan"]
     assert closest["success"]
     # as close as 15 s of torque-limited driving allows, and well short of the goal
-    assert 3.0 < closest["end_point"][0] < 4.5  # bang-bang bound: a_max (Tp/2)^2 = 4.3 m
-    assert abs(closest["end_point"][1]) < 1e-3
+    assert 3.0 < closest["end_point_m"][0] < 4.5  # bang-bang bound: a_max (Tp/2)^2 = 4.3 m
+    assert abs(closest["end_point_m"][1]) < 1e-3
 
 
 def test_nmpc_iwp_bad_input(tmp_path):

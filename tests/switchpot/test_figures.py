@@ -16,14 +16,15 @@ from switchpot.figures import PRODUCERS, make_figures
 def test_reproduced_numbers_of_fig3_2_table3_2_and_table5_1(tmp_path):
     report = make_figures(tmp_path, ["fig3_2_table3_2", "table5_1_trim"])
     chi = report["fig3_2_table3_2"]["summary"]
-    assert chi["chi_m_A"] == pytest.approx(30.74, abs=0.05)
-    assert chi["chi_m_B"] == pytest.approx(24.80, abs=0.05)
-    assert chi["chi_m_B_last"] == pytest.approx(82.04, abs=0.05)
-    assert chi["table_3_2"]["A"] == pytest.approx([10.65178, 0.306647], rel=1e-3)
-    assert chi["table_3_2"]["B"] == pytest.approx([9.75369, 0.504752], rel=1e-3)
+    assert chi["chi_m_A_per_m"] == pytest.approx(30.74, abs=0.05)
+    assert chi["chi_m_B_per_m"] == pytest.approx(24.80, abs=0.05)
+    assert chi["chi_m_B_last_per_m"] == pytest.approx(82.04, abs=0.05)
+    for kind, (v_s, w_s) in {"A": (10.65178, 0.306647), "B": (9.75369, 0.504752)}.items():
+        assert chi["table_3_2"][kind]["v_s_per_m"] == pytest.approx(v_s, rel=1e-3)
+        assert chi["table_3_2"][kind]["w_s_per_rad"] == pytest.approx(w_s, rel=1e-3)
     trim = report["table5_1_trim"]["summary"]
-    assert trim["Tm"] == pytest.approx(48.04, abs=0.01)
-    assert trim["Tt"] == pytest.approx(2.41, abs=0.01)
+    assert trim["Tm_N"] == pytest.approx(48.04, abs=0.01)
+    assert trim["Tt_N"] == pytest.approx(2.41, abs=0.01)
     assert trim["a_deg"] == pytest.approx(-2.91, abs=0.01)
     assert trim["b_deg"] == pytest.approx(-0.69, abs=0.01)
     for name in (

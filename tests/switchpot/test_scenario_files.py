@@ -135,7 +135,8 @@ def test_injected_obstacle_file_reaches_the_goal_without_touching_anything(tmp_p
     # the obstacle appeared (not before its time) and was seen, avoided, and counted
     appeared = info["injected_obstacle"]
     assert appeared["time_s"] >= 6.0 and appeared["radius_m"] == 0.1
-    assert 0 < c["min_unknown_clearance"] and 0 < c["min_clearance"] <= c["min_unknown_clearance"]
+    unknown = c["min_unknown_clearance_m"]
+    assert 0 < unknown and 0 < c["min_clearance_m"] <= unknown
     assert c["max_torque_ratio"] <= 1 and c["max_plant_kinetic_ratio"] <= 1
     assert c["max_lyapunov_level"] < 1 and not c["left_bubble"]
     assert robot["sensed_points"] > 0 and info["source"] == str(OBSTACLE)
@@ -154,10 +155,10 @@ def test_noisy_robots_never_touch_and_the_certificate_names_what_noise_broke(tmp
     assert len(info["robots"]) == 3 and info["min_robot_distance_m"] > 2 * RI
     for robot in info["robots"]:
         c = robot["certificate"]
-        assert c["min_clearance"] > 0 and c["collision_free"]
-        assert c["min_robot_distance"] > 2 * RI and "robot_distance" not in c["violations"]
+        assert c["min_clearance_m"] > 0 and c["collision_free"]
+        assert c["min_robot_distance_m"] > 2 * RI and "robot_distance" not in c["violations"]
         assert c["max_torque_ratio"] <= 1 and c["max_plant_kinetic_ratio"] <= 1
-        assert 0 < c["max_localisation_error"] < 0.06  # 1 cm noise in x and y, many samples
+        assert 0 < c["max_localisation_error_m"] < 0.06  # 1 cm noise in x and y, many samples
         assert set(c["violations"]) <= {"lyapunov_level", "containment"}
         assert c["faults"] == ["localisation noise 0.01 m, 0.01745 rad (seed 1)"]
     assert info["settings"]["reserve_bubbles"] is True
@@ -183,7 +184,7 @@ def test_pendulum_file_crosses_the_corridor_within_its_pitch_limit(tmp_path, cap
     assert run["max_abs_alpha_deg"] <= run["alpha_m_deg"] == pytest.approx(20.0, abs=0.01)
     assert run["min_clearance_m"] > run["robot_radius_m"] == 0.3
     assert run["min_containment_margin_m"] >= 0 and run["final_goal_error_m"] <= 0.011
-    assert info["plant"] == {"Iyy": 1.914}  # the model mismatch was applied
+    assert info["plant"] == {"Iyy_kg_m2": 1.914}  # the model mismatch was applied
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == [
         "crossing.png", "crossing_signals.png", "summary.json", "trajectory.csv", "trajectory.npz"
@@ -198,7 +199,7 @@ def test_helicopter_file_flies_the_room_without_collision(tmp_path, capsys):
     assert c["min_clearance_margin_m"] > 0 and c["max_rho"] < 1
     assert c["inputs_within_limits"] and c["tilt_within_bound"] and c["W_path_drops_at_switches"]
     assert c["final_position_error_m"] <= 0.05 and info["mode"] == "sampled" and c["sampled"]
-    assert info["plan"]["bubbles"] > 2 and info["path_settings"]["goal_yaw"] == 0.1745
+    assert info["plan"]["bubbles"] > 2 and info["path_settings"]["goal_yaw_rad"] == 0.1745
     assert (tmp_path / "path3d.png").stat().st_size > 10_000
 
 
@@ -210,12 +211,12 @@ def test_kinematic_file_reaches_the_goal_within_its_speed_limits(tmp_path, capsy
     assert code == 0, capsys.readouterr().out
     c = info["certificate"]
     assert c["holds"] and c["goal_reached"] and not c["left_bubble"]
-    assert c["max_speed_ratio"] <= 1 and c["max_turn_ratio"] <= 1 and c["min_clearance"] > 0
-    assert info["v_max"] == 0.12 and info["source"] == str(KINEMATIC)
+    assert c["max_speed_ratio"] <= 1 and c["max_turn_ratio"] <= 1 and c["min_clearance_m"] > 0
+    assert info["v_max_m_per_s"] == 0.12 and info["source"] == str(KINEMATIC)
     slower = _set(doc(KINEMATIC), "kinematic.v_max", 0.06)
     code, info = run_cli(write(tmp_path, slower), tmp_path / "slower")
-    assert code == 0 and info["v_max"] == 0.06
-    assert info["certificate"]["time"] > c["time"]  # the cap is what sets the pace
+    assert code == 0 and info["v_max_m_per_s"] == 0.06
+    assert info["certificate"]["time_s"] > c["time_s"]  # the cap is what sets the pace
 
 
 def test_nmpc_file_plans_within_its_bounds_on_the_whole_plan(tmp_path, capsys):
@@ -229,7 +230,7 @@ def test_nmpc_file_plans_within_its_bounds_on_the_whole_plan(tmp_path, capsys):
     assert c["normalised_torque_max_whole_plan"] * 0.7 <= 0.7 * (1 + 1e-6)
     assert c["max_abs_alpha_rad"] <= c["alpha_max_rad"] and c["end_point_error_m"] < 1e-6
     tracking = info["tracking"]  # on a plant 2 % off the model
-    assert max(tracking["max_abs_xo_error"], tracking["max_abs_yo_error"]) < 0.05
+    assert max(tracking["max_abs_xo_error_m"], tracking["max_abs_yo_error_m"]) < 0.05
     assert {Path(f).name for f in info["files"]} >= {"fig6_3.png", "fig6_5.png", "summary.json"}
     node_only = _set(doc(NMPC), "plan.check_points", 0)
     code, info = run_cli(write(tmp_path, node_only), tmp_path / "nodes")

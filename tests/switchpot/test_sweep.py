@@ -24,6 +24,7 @@ from switchpot.codegen import CacheError
 from switchpot.errors import NoPathError
 from switchpot.kinds.navigation import navigate
 from switchpot.scenario import load_scenario
+from switchpot.summary import key_for
 from switchpot.sweep import (
     CERTIFICATE_COLUMNS,
     COLUMNS,
@@ -170,7 +171,7 @@ def test_pool_sweep_writes_tables_and_prints_the_tally(pool_sweep):
     csv_rows = _csv_rows(out / "results.csv")
     assert [c["job_id"] for c in csv_rows] == [r["job_id"] for r in rows]
     for c, r in zip(csv_rows, rows, strict=True):
-        for key in ("max_torque_ratio", "min_clearance", "final_position_error"):
+        for key in ("max_torque_ratio", "min_clearance_m", "final_position_error_m"):
             assert (c[key] == "") if r[key] is None else float(c[key]) == r[key]
     assert not list(out.glob("results.*.*"))  # no temporary files left behind
     # the pool ran in 2 worker processes, not in this one
@@ -248,8 +249,9 @@ def test_rows_have_every_certificate_field():
     dummy = Certificate(
         **{f.name: 0 for f in dataclasses.fields(Certificate) if f.name != "braking"}
     )
-    # every scalar entry is a column; the named checks are the summary's (a list, no column)
-    assert tuple(dummy.as_dict()) == (*CERTIFICATE_COLUMNS, "checks")
+    # every scalar entry is a column, named as in summary.json (min_clearance_m); the named
+    # checks are the summary's (a list, no column)
+    assert tuple(key_for(name) for name in dummy.as_dict()) == (*CERTIFICATE_COLUMNS, "checks")
 
 
 def test_our_errors_are_statuses():

@@ -81,7 +81,7 @@ def certificate(run: HeliRun, path: HeliPath | None = None) -> dict[str, Any]:
         "max_llc_residual_Nm": float(run.monitors["llc_residual"].max()),
         "max_hlc_residual": float(run.monitors["hlc_residual"].max()),
         "final_position_error_m": float(np.linalg.norm(run.X[-1, 0:3] - run.centres_ned[-1])),
-        "final_speed_m_s": float(np.linalg.norm(run.X[-1, 3:6])),
+        "final_speed_m_per_s": float(np.linalg.norm(run.X[-1, 3:6])),
         "final_heading_deg": float(np.degrees(heading_of(run.X[-1, 6:15]))),
         "simulated_time_s": float(run.t[-1]),
         "wall_time_s": float(run.wall_time),

@@ -9,8 +9,6 @@ controller itself writes nothing and imports no plotting.
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import math
 import os
 import tempfile
@@ -26,6 +24,7 @@ from switchpot.errors import (
     shown,
 )
 from switchpot.geometry import Scene
+from switchpot.summary import fields_of, write_summary
 from switchpot.vehicles.helicopter.certificate import certificate
 from switchpot.vehicles.helicopter.control import HelicopterController, controller_for
 from switchpot.vehicles.helicopter.flight import (
@@ -98,7 +97,7 @@ def run_heli_path(
     ctrl = controller_for(compiled or codegen.compile(models.get("helicopter")), params)
     path = plan_heli_path(scene, start, goal, Rb=params.Rb, **settings.plan())
     run = fly_path(ctrl, path, sampled=sampled, **settings.flight())
-    extra = {"source": source, "path_settings": dataclasses.asdict(settings)}
+    extra = {"source": source, "path_settings": fields_of(settings)}
     return _write_flight(name, ctrl, run, path, Path(out_dir), sampled, gif, tic, extra)
 
 
@@ -115,7 +114,7 @@ def _write_flight(
 ) -> dict[str, Any]:
     """The figures and summary of a finished flight (the runs are done before anything is
     written, so a refused scenario leaves ``out`` untouched)."""
-    from switchpot.outputs import save_figure, write_atomically
+    from switchpot.outputs import save_figure
     from switchpot.vehicles.helicopter import plots as plots_heli
 
     def _save(fig, target: Path) -> str:
@@ -130,7 +129,7 @@ def _write_flight(
         "simulated_time_s": float(run.t[-1]),
         "wall_time_s": float(run.wall_time),
         "real_time_factor": float(run.real_time_factor),
-        "parameters": dataclasses.asdict(ctrl.params),
+        "parameters": fields_of(ctrl.params),
         **extra,
     }
     files = [
@@ -155,8 +154,7 @@ def _write_flight(
         files.append(str(out / "flight.gif"))
     files += [str(f) for f in run.write_trajectory(out)]
     info["files"] = files + [str(out / "summary.json")]
-    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
-    return info
+    return write_summary(out, info)
 
 
 def run_heli_scenario(

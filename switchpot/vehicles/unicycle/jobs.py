@@ -9,8 +9,6 @@ the simulation modules themselves write nothing and import no plotting.
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -24,6 +22,7 @@ from switchpot.errors import InvalidParameterError, shown
 from switchpot.geometry import Scene
 from switchpot.navigation.settings import NavigationSettings
 from switchpot.results import trajectory_files
+from switchpot.summary import fields_of, write_summary
 from switchpot.vehicles.unicycle.experiment import (
     Experiment,
     ExperimentResult,
@@ -80,10 +79,10 @@ def _summary(result: ExperimentResult) -> dict[str, Any]:
         "sample_period_s": result.settings.sample_period,
         "decision_period_s": result.settings.decision_period,
         "speed_time_constant_s": result.settings.speed_time_constant,
-        "sensor": dataclasses.asdict(result.settings.sensor),
+        "sensor": fields_of(result.settings.sensor),
         "faults": list(result.settings.faults.describe()),
         "injected_obstacle": _injected(result.injected_obstacle),
-        "settings": dataclasses.asdict(result.settings),
+        "settings": fields_of(result.settings),
     }
 
 
@@ -165,8 +164,7 @@ def run_experiment_problem(
         files.append(out / file)
     info["total_time_s"] = time.perf_counter() - started
     info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
-    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
-    return info
+    return write_summary(out, info)
 
 
 def run_experiment_scenario(name: str, out_dir: Path, *, gif: bool = False) -> dict[str, Any]:
@@ -264,7 +262,7 @@ def run_kinematic_problem(
         JSON-able summary (also in ``summary.json``), with ``certificate`` and ``files``.
     """
     from switchpot import codegen, models
-    from switchpot.outputs import save_figure, write_atomically
+    from switchpot.outputs import save_figure
     from switchpot.vehicles.unicycle import experiment_plots as plots
     from switchpot.vehicles.unicycle.kinematic import KinematicNavigator
 
@@ -281,5 +279,4 @@ def run_kinematic_problem(
     ]
     info["total_time_s"] = time.perf_counter() - started
     info["files"] = [str(f) for f in files] + [str(out / "summary.json")]
-    write_atomically(out / "summary.json", json.dumps(info, indent=2).encode())
-    return info
+    return write_summary(out, info)

@@ -266,6 +266,7 @@ class KinematicResult(SimulationResult):
             "wall_time_s": self.wall_time,
             "real_time_factor": self.real_time_factor,
             "final_state": self.q[-1].tolist(),
+            "final_state_units": ["m", "m", "rad"],  # (xc, yc, theta)
         }
 
 

@@ -44,6 +44,7 @@ from switchpot.maps import default_maze
 from switchpot.models.wheeled_pendulum import WHEELED_PENDULUM_TABLE_4_1, WheeledPendulumParameters
 from switchpot.planner import plan_bubbles
 from switchpot.potentials import wrap_angle
+from switchpot.summary import overrides_of, write_summary
 from switchpot.vehicles.wheeled_pendulum import plots as plots_iwp
 from switchpot.vehicles.wheeled_pendulum.control import THETA, V, compiled_pendulum, fss_slope
 from switchpot.vehicles.wheeled_pendulum.gains import (
@@ -144,8 +145,8 @@ def _velocity(out_dir: Path, written: list[str], runs_made: dict[str, PendulumRu
         s.update(
             final_speed=round(float(run.x[-1, V]), 6),
             final_heading_error=round(float(wrap_angle(run.x[-1, THETA] - math.pi / 6)), 6),
-            speed_settling_s_2cm=_seconds(run.settling_time(run.x[:, V], 0.02)),
-            heading_settling_s_1deg=_seconds(
+            speed_settling_2cm_s=_seconds(run.settling_time(run.x[:, V], 0.02)),
+            heading_settling_1deg_s=_seconds(
                 run.settling_time(wrap_angle(run.x[:, THETA] - math.pi / 6), deg(1))
             ),
         )
@@ -161,7 +162,7 @@ def _velocity(out_dir: Path, written: list[str], runs_made: dict[str, PendulumRu
         s = _gain_study_summary(run)
         s.update(
             final_speed=round(float(run.x[-1, V]), 6),
-            speed_settling_s_2pc=_seconds(run.settling_time(run.x[:, V] - 7.0, 0.14)),
+            speed_settling_2pc_s=_seconds(run.settling_time(run.x[:, V] - 7.0, 0.14)),
         )
         summary[f"step to 7 m/s, alpha_m = {am} deg"] = s
         runs_made[f"step to 7 m/s, alpha_m = {am} deg"] = run
@@ -270,7 +271,6 @@ def run_crossing(
         No plan (:class:`~switchpot.errors.NoPathError`...), a start not certified in any
         bubble (:class:`~switchpot.errors.InfeasibleGainError`), a bad model.
     """
-    from switchpot.outputs import write_atomically
 
     s = settings
     out_dir = Path(out_dir)
@@ -297,7 +297,7 @@ def run_crossing(
         min_clearance_m=round(clearance, 4),
         collision_free=bool(clearance > s.robot_radius),
         min_containment_margin_m=round(containment, 4),
-        max_speed_m_s=round(float(np.abs(run.x[:, V]).max()), 4),
+        max_speed_m_per_s=round(float(np.abs(run.x[:, V]).max()), 4),
     )
     checks = (
         Check("goal", summary["final_goal_error_m"], None, summary["reached_goal"], "m",
@@ -342,13 +342,12 @@ def run_crossing(
         # Sec. 2.4's separation of the two levels (a statement about the gains, beside the
         # certificate's checks of the run)
         "time_scales": position_time_scales(gains).report(),
-        "plant": dict(plant or {}),
+        "plant": overrides_of(WheeledPendulumParameters, plant or {}),
         "figures": written,
         "files": [*written, *trajectory, str(out_dir / "summary.json")],
         "total_s": round(time.perf_counter() - t0, 3),
     }
-    write_atomically(out_dir / "summary.json", json.dumps(info, indent=2).encode())
-    return info
+    return write_summary(out_dir, info)
 
 
 #: Scenario names accepted by :func:`run_iwp_scenario`.
