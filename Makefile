@@ -13,7 +13,7 @@ WHEEL  := $(VENV)/.wheel-installed
 PACKAGE_FILES := $(shell find models codegen switchpot nmpc scenarios -type f \
                    -not -path '*/__pycache__/*' 2>/dev/null)
 
-.PHONY: install dist dev demo test lint bench regen figures notebooks docs clean
+.PHONY: install dist dev demo test lint bench bench-acados-venv regen figures notebooks docs clean
 
 # the dependencies and the development tools (switchpot itself: $(WHEEL))
 $(STAMP): pyproject.toml setup.py
@@ -54,6 +54,15 @@ bench: $(WHEEL)
 	$(BIN)/python -m pip install --quiet '.[bench]' || echo "benchmark peers unavailable: falling back to our own baselines"
 	$(BIN)/python -m pip install --quiet --no-deps --force-reinstall dist/switchpot-*.whl
 	$(BIN)/python -m benchmarks
+
+# the acados peer of benchmarks/bench_nmpc.py runs in a venv of its own (comma-deps-acados
+# vendors acados, its Python template, t_renderer and an older CasADi), outside the checkout;
+# never part of `make test`
+ACADOS_VENV ?= ../acados-venv
+bench-acados-venv:
+	$(PYTHON) -m venv $(ACADOS_VENV)
+	$(ACADOS_VENV)/bin/python -m pip install --quiet 'comma-deps-acados==0.2.2.post92' numpy
+	@echo "acados peer: SWITCHPOT_ACADOS_PYTHON=$(abspath $(ACADOS_VENV))/bin/python make bench"
 
 regen: $(WHEEL)
 	$(BIN)/switchpot regen

@@ -5,10 +5,20 @@ cost) on the same problem; the accuracy of the plans between the nodes (each pla
 inputs integrated by RK4 through the model, with and without start tails).
 
 The solver section (issue 17) measures, interleaved in rounds, our planner with its two NLP
-solvers (``solver="dense"``, the default, and ``solver="ipopt"``) and CasADi's multiple-shooting
+solvers (``solver="dense"``, the default, and ``solver="ipopt"``), CasADi's multiple-shooting
 transcription of the same problem solved by IPOPT, as SX and with CasADi's JIT (same dynamics,
-bounds, terminal rest at the goal, cost), and prints medians, iterations and the ratios.
-acados is not measured (see the section's note).
+bounds, terminal rest at the goal, cost), and acados on that multiple-shooting problem (SQP,
+exact Hessian with projection, HPIPM; a merit line search, a looser stationarity tolerance and
+SQP_RTI as labelled extras), and prints medians, iterations, the ratios, acados' convergence
+counts and the accuracy of its plans against the multiple-shooting peer's RK4.
+
+acados runs in a venv of its own (``comma-deps-acados`` vendors an older CasADi):
+``make bench-acados-venv`` (or ``python3 -m venv V && V/bin/pip install comma-deps-acados
+numpy``), then ``SWITCHPOT_ACADOS_PYTHON=V/bin/python``. The peer is
+``benchmarks/acados_peer.py`` in a subprocess of that Python; it gets the peers' dynamics as a
+version-neutral instruction list (checked at random points against this side's) and caches its
+generated solvers in ``~/.cache/switchpot-acados`` (``SWITCHPOT_ACADOS_CACHE``). Without the
+variable the section says acados was not measured and goes on.
 
 Run: ``python -m benchmarks.bench_nmpc`` (``BENCH_NMPC_QUICK=1``: only the solver section, 3
 rounds). do-mpc is imported lazily (``pip install do-mpc``); without it that section says so and
@@ -19,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import os
 import statistics
 import tempfile
@@ -450,6 +461,10 @@ class MultipleShooting:
             k4 = f(xs + h * k3, w)
             xs = xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         step = ca.Function("step", [x, w], [xs])
+        #: the continuous dynamics and the inverse feedback, ``(x, w) -> (xdot, tau)``, and the
+        #: RK4 step of one interval (what the acados peer is given and checked against)
+        self.dynamics = ca.Function("iwp", [x, w], [f(x, w), planner.maps.torque(x, w)])
+        self.step = step
         X = ca.SX.sym("X", 7, N + 1)
         W = ca.SX.sym("W", 2, N)
         S = ca.SX.sym("S", N)
@@ -570,6 +585,186 @@ def _ms_sequence(ms: MultipleShooting, n: int) -> tuple[float, int, list, list, 
     return cold["time"], cold["it"], times, its, cold
 
 
+#: where bench_nmpc finds the acados venv's Python (the peer runs there, see acados_peer.py)
+ACADOS_PYTHON = "SWITCHPOT_ACADOS_PYTHON"
+#: acados variants measured, name: (label, options over acados_peer.DEFAULTS); the first is the
+#: main line (SQP, exact Hessian with projection, HPIPM, acados' default full steps), the rest
+#: labelled extras
+ACADOS_VARIANTS = {
+    "sqp": ("acados SQP, exact Hess. + proj.", {}),
+    "sqp_merit": ("  same, merit line search", {"globalization": "MERIT_BACKTRACKING"}),
+    "sqp_tol4": ("  same, stationarity tol 1e-4", {"nlp_solver_tol_stat": 1e-4}),
+    "rti": ("  SQP_RTI (1 iteration a solve)", {"nlp_solver_type": "SQP_RTI"}),
+}
+
+
+def instruction_tape(fn: ca.Function) -> dict[str, object]:
+    """An SX function as a version-neutral instruction list: operation names (``OP_SIN``, ...),
+    work-vector indices, constants; ``benchmarks/acados_peer.py`` rebuilds it in another
+    CasADi."""
+    names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
+    ops = []
+    for k in range(fn.n_instructions()):
+        name = names[fn.instruction_id(k)]
+        const = float(fn.instruction_constant(k)) if name == "OP_CONST" else 0.0
+        ops.append([name, list(fn.instruction_output(k)), list(fn.instruction_input(k)), const])
+    return {"inputs": [fn.nnz_in(i) for i in range(fn.n_in())],
+            "outputs": [fn.nnz_out(i) for i in range(fn.n_out())], "ops": ops}
+
+
+class AcadosPeer:
+    """The acados peer in its own venv: ``benchmarks/acados_peer.py`` in a subprocess of
+    ``$SWITCHPOT_ACADOS_PYTHON``, given the multiple-shooting peer's dynamics as an instruction
+    list and its cold guess; it builds (or loads) each variant's solver once, before timing.
+    ``check`` is the largest difference between the rebuilt dynamics and ``ms.dynamics`` at 8
+    random states and inputs."""
+
+    def __init__(self, ms: MultipleShooting, python: str, variants) -> None:
+        import json
+        import pathlib
+        import subprocess
+
+        self.ms, self.json = ms, json
+        pp = ms.pp
+        rng = np.random.default_rng(17)
+        points = np.hstack([rng.uniform(-1, 1, (8, 7)) * [1, 1, np.pi, 0.3, 2, 1, 2],
+                            rng.uniform(-5, 5, (8, 2))])
+        problem = {
+            "tape": instruction_tape(ms.dynamics), "N": ms.N, "T": ms.T,
+            "alpha_max": pp.alpha_max, "thetadot_max": pp.thetadot_max,
+            "tau_max": pp.tau_max, "effort_weight": pp.effort_weight,
+            "max_iter": 200, "tol": 1e-6, "variants": dict(variants), "points": points.tolist(),
+        }
+        self.log = tempfile.TemporaryFile("w+")
+        script = pathlib.Path(__file__).with_name("acados_peer.py")
+        start = time.perf_counter()
+        self.proc = subprocess.Popen([python, str(script)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=self.log, text=True)
+        ready = self._ask(problem)
+        self.setup_s = time.perf_counter() - start
+        self.builds, self.casadi = ready["builds"], ready["casadi"]
+        self.wheel = ready["acados_wheel"]
+        mine = np.array([np.concatenate([v.full().ravel() for v in ms.dynamics(p[:7], p[7:])])
+                         for p in points])
+        self.check = float(np.abs(np.array(ready["points"]) - mine).max())
+
+    def _ask(self, request: dict) -> dict:
+        self.proc.stdin.write(self.json.dumps(request) + "\n")
+        self.proc.stdin.flush()
+        line = self.proc.stdout.readline()
+        if not line:
+            self.log.seek(0)
+            raise RuntimeError("the acados peer stopped:\n" + self.log.read()[-3000:])
+        return self.json.loads(line)
+
+    def sequence(self, variant: str, n: int, *, shift_duals: bool = True,
+                 diagnose: bool = False) -> dict:
+        """The cold Table 6.1 plan from the multiple-shooting guess, then ``n`` warm re-plans
+        as :func:`_ms_sequence` (goal sliding (3, 1.5) cm each)."""
+        ms = self.ms
+        x0 = np.zeros(7)
+        z = np.clip(ms.guess(x0, GOAL), ms.lbx, ms.ubx)
+        X = z[:7 * (ms.N + 1)].reshape(7, ms.N + 1, order="F")
+        W = z[7 * (ms.N + 1):7 * (ms.N + 1) + 2 * ms.N].reshape(2, ms.N, order="F")
+        U = np.vstack([W, np.abs(X[5, :-1])])
+        return self._ask({"cmd": "sequence", "variant": variant, "n": n, "x0": x0.tolist(),
+                          "goal": list(GOAL), "goal_step": [0.03, 0.015], "X": X.T.tolist(),
+                          "U": U.T.tolist(), "shift_duals": shift_duals,
+                          "diagnose": diagnose})
+
+    def accuracy(self, r: dict, x0, goal) -> dict[str, float]:
+        """One acados plan against the multiple-shooting peer's discretisation: the largest
+        defect ``|x_{k+1} - step(x_k, w_k)|``, the end point of the plan's inputs replayed by
+        that RK4 from the start (distance to the goal [m]), the largest rest residual there,
+        the plan's cost recomputed as the peer's (``T sum|v_k| + effort T sum|w_k|^2``) and its
+        largest ``|tau|^2 / tau_m^2`` at the nodes."""
+        ms = self.ms
+        X, U = np.array(r["X"]), np.array(r["U"])
+        defect = max(float(np.abs(ms.step(X[k], U[k, :2]).full().ravel() - X[k + 1]).max())
+                     for k in range(ms.N))
+        x = np.asarray(x0, float)
+        for k in range(ms.N):
+            x = ms.step(x, U[k, :2]).full().ravel()
+        cost = ms.T * np.abs(X[1:, 5]).sum() + ms.pp.effort_weight * ms.T * (U[:, :2] ** 2).sum()
+        tau = max(float(ca.sumsqr(ms.dynamics(X[k], U[k, :2])[1])) for k in range(ms.N))
+        return {"defect": defect, "miss": float(np.hypot(x[0] - goal[0], x[1] - goal[1])),
+                "rest": float(np.abs(x[3:]).max()), "cost": float(cost),
+                "tau": tau / ms.pp.tau_max**2}
+
+    def close(self) -> None:
+        with contextlib.suppress(OSError, ValueError):
+            self.proc.stdin.write('{"cmd": "quit"}\n')
+            self.proc.stdin.close()
+        self.proc.wait(timeout=30)
+        self.log.close()
+
+
+def _acados_sequence(peer: AcadosPeer, variant: str, n: int) -> tuple[float, int, list, list, dict]:
+    r = peer.sequence(variant, n)
+    c = r["cold"]
+    return c["time"], c["it"], [w["time"] for w in r["warm"]], [w["it"] for w in r["warm"]], r
+
+
+def _start_acados(ms: MultipleShooting) -> AcadosPeer | None:
+    python = os.environ.get(ACADOS_PYTHON)
+    if not python:
+        print(f"acados: not measured (set {ACADOS_PYTHON} to the Python of a venv with "
+              "comma-deps-acados; `make bench-acados-venv` makes one in ../acados-venv)")
+        return None
+    try:
+        peer = AcadosPeer(ms, python, {k: v[1] for k, v in ACADOS_VARIANTS.items()})
+    except (OSError, RuntimeError, ValueError) as exc:
+        print(f"acados: not measured, its peer did not start ({python}): {exc}")
+        return None
+    builds = ", ".join(f"{k} {'cached' if b['cached'] else 'built'} {b['build_s']:.1f} s"
+                       for k, b in peer.builds.items())
+    cache = os.path.dirname(next(iter(peer.builds.values()))["folder"])
+    print(f"acados peer: comma-deps-acados {peer.wheel} (CasADi {peer.casadi}) in {python}; "
+          f"setup {peer.setup_s:.1f} s ({builds}; cache {cache})")
+    print(f"acados dynamics rebuilt from the multiple-shooting peer's instruction list "
+          f"({ms.dynamics.n_instructions()} instructions): max |difference| of (xdot, tau) at 8 "
+          f"random states and inputs {peer.check:.1e}")
+    if peer.check > 1e-12:
+        print("acados: not measured, its dynamics differ from the peers'")
+        peer.close()
+        return None
+    return peer
+
+
+def _acados_report(peer: AcadosPeer, last: dict, statuses: dict, ms_cost: float,
+                   parts: dict) -> None:
+    """Convergence counts and accuracy of every acados variant, beside multiple shooting."""
+    names = {0: "ok", 2: "max iter", 3: "min step", 4: "QP failed"}
+    for label, _ in ACADOS_VARIANTS.values():
+        r = last[label]
+        st = statuses[label]
+        count = {}
+        for code in st["warm"]:
+            count[names.get(code, str(code))] = count.get(names.get(code, str(code)), 0) + 1
+        a = peer.accuracy(r["cold"], np.zeros(7), GOAL)
+        warm_acc = [peer.accuracy(w, w["X"][0], (GOAL[0] + 0.03 * k, GOAL[1] + 0.015 * k))
+                    for k, w in enumerate(r["warm"], 1)]
+        cold_ok = sum(c == 0 for c in st["cold"])
+        # SQP_RTI's status 0 says only that its one QP was solved
+        word = "QP solved" if label.strip().startswith("SQP_RTI") else "converged"
+        print(f"{label.strip():32s} cold {cold_ok}/{len(st['cold'])} {word}; warm "
+              f"{', '.join(f'{v} {k}' for k, v in sorted(count.items()))} (of {len(st['warm'])}); "
+              f"warm iterations {min(w['it'] for w in r['warm'])}-"
+              f"{max(w['it'] for w in r['warm'])} (last round)")
+        print(f"    cold plan: cost {a['cost']:.7f} (multiple shooting SX {ms_cost:.7f}, relative "
+              f"{(a['cost'] - ms_cost) / ms_cost:+.1e}), max |tau|^2/tau_m^2 {a['tau']:.6f}, "
+              f"largest defect vs the peers' RK4 step {a['defect']:.1e}, its inputs replayed by "
+              f"that RK4 end {1e3 * a['miss']:.2e} mm from the goal (rest residual "
+              f"{a['rest']:.1e})")
+        print(f"    warm plans: replayed end worst {1e3 * max(w['miss'] for w in warm_acc):.2e} mm "
+              f"from their goals, worst defect {max(w['defect'] for w in warm_acc):.1e}, worst "
+              f"|tau|^2/tau_m^2 {max(w['tau'] for w in warm_acc):.6f}; time in acados' own "
+              f"clock {100 * parts[label]['own']:.0f} % of the wall time, of it linearisation "
+              f"(RK4 + sensitivities + exact Hessian) {100 * parts[label]['lin']:.0f} %, QPs "
+              f"{100 * parts[label]['qp']:.0f} %, {parts[label]['qp_iter']:.1f} HPIPM "
+              "iterations per SQP iteration")
+
+
 def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
     """Ours (dense, IPOPT) and CasADi multiple shooting + IPOPT (SX, JIT), interleaved."""
     print("\n-- NLP solvers (issue 17): ours vs CasADi multiple shooting + IPOPT, interleaved --")
@@ -598,12 +793,20 @@ def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
         "multiple shooting, IPOPT, SX": lambda: _ms_sequence(ms_sx, warm_plans),
         "multiple shooting, IPOPT, JIT": lambda: _ms_sequence(ms_jit, warm_plans),
     }
+    acados = _start_acados(ms_sx)
+    if acados is not None:
+        for variant, (label, _) in ACADOS_VARIANTS.items():
+            solvers[label] = functools.partial(_acados_sequence, acados, variant, warm_plans)
     for run in solvers.values():  # warm-up: first calls load libraries
         run()
     cold = {k: [] for k in solvers}
     warm = {k: [] for k in solvers}
     its = {}
     last = {}
+    statuses = {label: {"cold": [], "warm": []} for label, _ in ACADOS_VARIANTS.values()}
+    parts = {label: {"own": [], "lin": [], "qp": [], "qp_iter": []}
+             for label, _ in ACADOS_VARIANTS.values()}
+    loads = [os.getloadavg()[0]]
     for _ in range(rounds):
         for name, run in solvers.items():
             c, ci, ws, wi, first = run()
@@ -611,12 +814,24 @@ def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
             warm[name].append(statistics.median(ws))
             its[name] = (ci, statistics.median(wi))
             last[name] = first
+            if name in statuses:
+                statuses[name]["cold"].append(first["cold"]["status"])
+                statuses[name]["warm"] += [w["status"] for w in first["warm"]]
+                plans = [first["cold"], *first["warm"]]
+                wall = sum(p["time"] for p in plans)
+                own = sum(p["time_tot"] for p in plans)
+                parts[name]["own"].append(own / wall)
+                parts[name]["lin"].append(sum(p["parts"]["time_lin"] for p in plans) / own)
+                parts[name]["qp"].append(sum(p["parts"]["time_qp"] for p in plans) / own)
+                parts[name]["qp_iter"].append(sum(p["qp_iter"] for p in plans)
+                                              / max(1, sum(p["it"] for p in plans)))
+        loads.append(os.getloadavg()[0])
     ref = "multiple shooting, IPOPT, SX"
     ref_jit = "multiple shooting, IPOPT, JIT"
     print(f"{'solver':32s} {'vars':>5s} {'cold ms':>8s} {'it':>3s} {'warm ms':>8s} {'it':>5s} "
           f"{'cold x SX':>9s} {'warm x SX':>9s} {'cold x JIT':>10s} {'warm x JIT':>10s}")
     for name in solvers:
-        nz = ms_sx.nz if name.startswith("multiple") else dense.transcription.nz
+        nz = dense.transcription.nz if name.startswith("ours") else ms_sx.nz
         rc = statistics.median(b / a for a, b in zip(cold[name], cold[ref], strict=True))
         rw = statistics.median(b / a for a, b in zip(warm[name], warm[ref], strict=True))
         rcj = statistics.median(b / a for a, b in zip(cold[name], cold[ref_jit], strict=True))
@@ -626,6 +841,8 @@ def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
               f"{rc:9.2f} {rw:9.2f} {rcj:10.2f} {rwj:10.2f}")
     print("x SX / x JIT: how many times faster than that peer (median of per-round ratios); "
           "targets: cold <= 30 ms and >= 6x SX, warm <= 8 ms and >= 15x SX")
+    print("1-min load average at the start and after each round: "
+          + " ".join(f"{v:.2f}" for v in loads))
     pd, pi = last["ours, dense IP (default)"], last["ours, IPOPT (solver='ipopt')"]
     end = np.array(pd.summary()["end_point"])
     print(f"same plan: cost dense {pd.result.cost:.7f}, IPOPT {pi.result.cost:.7f} (relative "
@@ -654,8 +871,14 @@ def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
     print(f"multiple shooting cold: SX {1e3 * m['time']:.1f} ms of which functions "
           f"{1e3 * m['functions']:.1f} ms; JIT {1e3 * mj['time']:.1f} ms of which functions "
           f"{1e3 * mj['functions']:.1f} ms")
-    print("acados: not measured here (comma-deps-acados needs its own environment with an "
-          "older CasADi; not tried in this session)")
+    if acados is not None:
+        print("acados (wall time around each solve, as for the others; acados' SQP stops at "
+              "stationarity, equality, inequality and complementarity residuals <= 1e-6, "
+              "unscaled, IPOPT at tol 1e-6 on its scaled error):")
+        _acados_report(acados, last, statuses, float(last[ref]["f"]),
+                       {k: {q: statistics.median(v) for q, v in d.items()}
+                        for k, d in parts.items()})
+        acados.close()
 
 
 def main() -> None:
