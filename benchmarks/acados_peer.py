@@ -202,13 +202,19 @@ class Peer:
                    if self.diagnose else {}),
                 **self._get()}
 
-    def cold(self, x0, goal, X, U) -> dict:
+    def cold(self, x0, goal, X, U, duals=None) -> dict:
+        """From the guess ``X, U`` with zero multipliers (or ``duals = (pi, lam)``)."""
         s = self.solver
         s.reset()  # zero iterate and multipliers, QP memory cleared
         for k in range(self.N + 1):
             s.set(k, "x", np.asarray(X[k], float))
         for k in range(self.N):
             s.set(k, "u", np.asarray(U[k], float))
+        if duals is not None:
+            for k in range(self.N):
+                s.set(k, "pi", np.asarray(duals[0][k], float))
+            for k in range(self.N + 1):
+                s.set(k, "lam", np.asarray(duals[1][k], float))
         self._bounds(x0, goal)
         return self._solve()
 
@@ -235,10 +241,16 @@ class Peer:
         self._bounds(x0, goal)
         return self._solve()
 
-    def sequence(self, req: dict) -> dict:
+    def sequence(self, req: dict, peers: dict) -> dict:
+        """Cold, then ``n`` warm re-plans; with ``init_with`` the cold solve starts from that
+        variant's cold plan and multipliers (for SQP_RTI: one iteration at the optimum)."""
         x0, goal = req["x0"], req["goal"]
         self.diagnose = req.get("diagnose", False)
-        first = self.cold(x0, goal, req["X"], req["U"])
+        X, U, duals = req["X"], req["U"], None
+        if req.get("init_with"):
+            r0 = peers[req["init_with"]].cold(x0, goal, X, U)
+            X, U, duals = r0["X"], r0["U"], (r0["pi"], r0["lam"])
+        first = self.cold(x0, goal, X, U, duals)
         warm = []
         r = first
         for k in range(1, req["n"] + 1):
@@ -273,7 +285,7 @@ def main() -> None:
         req = json.loads(line)
         if req["cmd"] == "quit":
             break
-        PROTOCOL.write(json.dumps(peers[req["variant"]].sequence(req)) + "\n")
+        PROTOCOL.write(json.dumps(peers[req["variant"]].sequence(req, peers)) + "\n")
 
 
 if __name__ == "__main__":

@@ -594,8 +594,11 @@ ACADOS_VARIANTS = {
     "sqp": ("acados SQP, exact Hess. + proj.", {}),
     "sqp_merit": ("  same, merit line search", {"globalization": "MERIT_BACKTRACKING"}),
     "sqp_tol4": ("  same, stationarity tol 1e-4", {"nlp_solver_tol_stat": 1e-4}),
-    "rti": ("  SQP_RTI (1 iteration a solve)", {"nlp_solver_type": "SQP_RTI"}),
+    "rti": ("  SQP_RTI from the SQP plan", {"nlp_solver_type": "SQP_RTI"}),
 }
+#: variants whose cold solve starts from another's cold plan and multipliers (that solve
+#: untimed): real-time iterations begin at a converged plan, then one SQP step a re-plan
+ACADOS_INIT = {"rti": "sqp"}
 
 
 def instruction_tape(fn: ca.Function) -> dict[str, object]:
@@ -658,7 +661,7 @@ class AcadosPeer:
         return self.json.loads(line)
 
     def sequence(self, variant: str, n: int, *, shift_duals: bool = True,
-                 diagnose: bool = False) -> dict:
+                 diagnose: bool = False, init_with: str | None = None) -> dict:
         """The cold Table 6.1 plan from the multiple-shooting guess, then ``n`` warm re-plans
         as :func:`_ms_sequence` (goal sliding (3, 1.5) cm each)."""
         ms = self.ms
@@ -670,7 +673,7 @@ class AcadosPeer:
         return self._ask({"cmd": "sequence", "variant": variant, "n": n, "x0": x0.tolist(),
                           "goal": list(GOAL), "goal_step": [0.03, 0.015], "X": X.T.tolist(),
                           "U": U.T.tolist(), "shift_duals": shift_duals,
-                          "diagnose": diagnose})
+                          "diagnose": diagnose, "init_with": init_with})
 
     def accuracy(self, r: dict, x0, goal) -> dict[str, float]:
         """One acados plan against the multiple-shooting peer's discretisation: the largest
@@ -700,7 +703,7 @@ class AcadosPeer:
 
 
 def _acados_sequence(peer: AcadosPeer, variant: str, n: int) -> tuple[float, int, list, list, dict]:
-    r = peer.sequence(variant, n)
+    r = peer.sequence(variant, n, init_with=ACADOS_INIT.get(variant))
     c = r["cold"]
     return c["time"], c["it"], [w["time"] for w in r["warm"]], [w["it"] for w in r["warm"]], r
 
@@ -746,7 +749,7 @@ def _acados_report(peer: AcadosPeer, last: dict, statuses: dict, ms_cost: float,
                     for k, w in enumerate(r["warm"], 1)]
         cold_ok = sum(c == 0 for c in st["cold"])
         # SQP_RTI's status 0 says only that its one QP was solved
-        word = "QP solved" if label.strip().startswith("SQP_RTI") else "converged"
+        word = "QP solved" if "SQP_RTI" in label else "converged"
         print(f"{label.strip():32s} cold {cold_ok}/{len(st['cold'])} {word}; warm "
               f"{', '.join(f'{v} {k}' for k, v in sorted(count.items()))} (of {len(st['warm'])}); "
               f"warm iterations {min(w['it'] for w in r['warm'])}-"
@@ -843,6 +846,12 @@ def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
           "targets: cold <= 30 ms and >= 6x SX, warm <= 8 ms and >= 15x SX")
     print("1-min load average at the start and after each round: "
           + " ".join(f"{v:.2f}" for v in loads))
+    if acados is not None:
+        print("acados rows: solves that converged (status 0; SQP_RTI: its one QP solved), cold "
+              "and warm, over the rounds: " + "; ".join(
+                  f"{label.strip()} {sum(c == 0 for c in statuses[label]['cold'])}/"
+                  f"{len(statuses[label]['cold'])}, {sum(c == 0 for c in statuses[label]['warm'])}/"
+                  f"{len(statuses[label]['warm'])}" for label, _ in ACADOS_VARIANTS.values()))
     pd, pi = last["ours, dense IP (default)"], last["ours, IPOPT (solver='ipopt')"]
     end = np.array(pd.summary()["end_point"])
     print(f"same plan: cost dense {pd.result.cost:.7f}, IPOPT {pi.result.cost:.7f} (relative "
