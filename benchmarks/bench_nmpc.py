@@ -769,8 +769,10 @@ def _acados_report(peer: AcadosPeer, last: dict, statuses: dict, ms_cost: float,
 
 
 def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
-    """Ours (dense, IPOPT) and CasADi multiple shooting + IPOPT (SX, JIT), interleaved."""
-    print("\n-- NLP solvers (issue 17): ours vs CasADi multiple shooting + IPOPT, interleaved --")
+    """Ours (dense, IPOPT), CasADi multiple shooting + IPOPT (SX, JIT) and, with
+    ``$SWITCHPOT_ACADOS_PYTHON``, acados on the multiple-shooting problem, interleaved."""
+    print("\n-- NLP solvers (issue 17): ours vs CasADi multiple shooting + IPOPT and acados, "
+          "interleaved --")
     print(f"{rounds} rounds; each round: every solver once cold (Table 6.1 plan), then "
           f"{warm_plans} warm re-plans 0.5 s apart with the goal sliding (3, 1.5) cm each "
           "(ours: continuation guess, first inputs fixed, multipliers; multiple shooting: its "
