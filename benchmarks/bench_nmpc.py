@@ -849,6 +849,12 @@ def solver_comparison(rounds: int = 5, warm_plans: int = 10) -> None:
     print("1-min load average at the start and after each round: "
           + " ".join(f"{v:.2f}" for v in loads))
     if acados is not None:
+        main_line = ACADOS_VARIANTS["sqp"][0]
+        ours = "ours, dense IP (default)"
+        rc = statistics.median(b / a for a, b in zip(cold[ours], cold[main_line], strict=True))
+        rw = statistics.median(b / a for a, b in zip(warm[ours], warm[main_line], strict=True))
+        print(f"ours (dense) against {main_line}: {rc:.2f}x faster cold, {rw:.2f}x warm "
+              "(median of per-round ratios)")
         print("acados rows: solves that converged (status 0; SQP_RTI: its one QP solved), cold "
               "and warm, over the rounds: " + "; ".join(
                   f"{label.strip()} {sum(c == 0 for c in statuses[label]['cold'])}/"
