@@ -12,7 +12,9 @@ binary and a CasADi 3.6) and nothing of switchpot. ``bench_nmpc`` starts it as
    benchmark compares them with its own), versions, build (or cache) times.
 2. ``{"cmd": "sequence", ...}``: one cold solve from the given guess, then the warm sliding-goal
    re-plans of the multiple-shooting peer (solution shifted one interval, multipliers shifted
-   too); the reply holds wall times, acados' own times, SQP iterations, statuses and every plan.
+   too; with ``init_with``, the cold solve starts from that variant's cold plan and
+   multipliers); the reply holds wall times, acados' own times, SQP iterations, statuses and
+   every plan.
 3. ``{"cmd": "quit"}``.
 
 The OCP is the multiple-shooting peer's: states at 31 nodes, inputs ``(thetaddot, alphaddot,
