@@ -48,6 +48,9 @@ GROUND_FLOOR: dict[str, set[str]] = {
     "switchpot.interrupts": set(),
     # atomic writes and the figure format (--format): nmpc saves its figures through it too
     "switchpot.outputs": {"switchpot.interrupts", "switchpot.errors"},
+    # the units of the trajectory columns and of the summaries' keys (nmpc labels its summaries)
+    "switchpot.results": {"switchpot.outputs"},
+    "switchpot.summary": {"switchpot.errors", "switchpot.fields", "switchpot.outputs"},
 }
 
 def _graph() -> dict[str, set[str]]:

@@ -45,7 +45,7 @@ def test_every_row_has_an_honest_status_and_reads_the_report(report):
         assert row.status.split(" ")[0] in statuses | {"reproduced /"}, row.item
     # a measured cell follows its number: change one value, the table changes with it
     changed = copy.deepcopy(data)
-    changed["fig3_6"]["summary"]["certificate"]["time"] = 999.0
+    changed["fig3_6"]["summary"]["certificate"]["time_s"] = 999.0
     assert "999.0 s" in reproduction.render_table(changed)
     assert "999.0 s" not in reproduction.render_table(data)
 
@@ -75,11 +75,11 @@ def test_the_report_has_fig3_8_with_its_own_limits_and_every_separation(report):
     c = robot["certificate"]
     # docs/DEPARTURES.md 5: 1321.2 s, 1592 switches, 7.6 cm (within delta Ri), KE ratio 0.866
     assert robot["reached"] and c["holds"] and not c["stalled"]
-    assert (c["time"], c["switches"]) == (1321.2, 1592)
-    assert c["final_position_error"] == pytest.approx(0.0755, abs=5e-4)
-    assert c["final_position_error"] < 0.5 * c["robot_radius"]  # delta Ri
+    assert (c["time_s"], c["switches"]) == (1321.2, 1592)
+    assert c["final_position_error_m"] == pytest.approx(0.0755, abs=5e-4)
+    assert c["final_position_error_m"] < 0.5 * c["robot_radius_m"]  # delta Ri
     assert c["max_kinetic_ratio"] == pytest.approx(0.8658, abs=5e-4)
-    assert own["settings"]["t_max"] == own["settings"]["stall_time"] == 3000.0
+    assert own["settings"]["t_max_s"] == own["settings"]["stall_time_s"] == 3000.0
     assert [Path(f).name for f in own["files"]][:2] == ["map.png", "speeds.png"]
     # Sec. 2.4's separation beside each underactuated set's certificate (not counted in holds)
     eps = {

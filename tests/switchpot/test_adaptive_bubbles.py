@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 from switchpot.errors import InvalidParameterError, NoPathError
 from switchpot.geometry import Scene
+from switchpot.summary import key_for
 from switchpot.vehicles.unicycle import (
     UNICYCLE_CONTROL_TABLE_3_1,
     NavigationResult,
@@ -359,7 +360,9 @@ def test_an_adaptive_sweep_runs_in_the_pool_as_it_runs_here(tmp_path):
             assert row["status"] == "no_path"
             continue
         certificate.pop("checks")  # the named checks: a list, no column of the table
-        assert {c: row[c] for c in CERTIFICATE_COLUMNS} == certificate
+        assert {c: row[c] for c in CERTIFICATE_COLUMNS} == {
+            key_for(name): value for name, value in certificate.items()
+        }
     assert run_sweep(jobs, tmp_path, workers=1, progress=False).skipped == 2
     fixed = parse_spec(["random:2"], seed=2005, bubble_size="fixed")
     logged = {r["fingerprint"] for r in report.rows}
