@@ -20,6 +20,7 @@ Units are whatever the caller uses for coordinates (metres throughout the toolki
 from __future__ import annotations
 
 import dataclasses
+import math
 import numbers
 from collections.abc import Callable, Iterable, Sequence
 
@@ -320,6 +321,73 @@ class _Pruner:
         return out
 
 
+class _PointClearance:
+    """:meth:`Scene.clearance` of one point of a 2-D scene without KD-trees, in Python floats.
+
+    Every step is the arrays' own IEEE operation on the same operands in the same order (a
+    norm is ``sqrt(x*x + y*y)``, a clip ``min(max(t, 0), 1)``, the segment's ``b - a`` and
+    ``|b - a|^2`` are the same products and sums), so the value is the same double; a point
+    that is not finite is left to the arrays (``None``: their NaN rules).
+    """
+
+    __slots__ = ("balls", "segments", "bounds")
+
+    def __init__(
+        self,
+        centres: FloatArray,
+        radii: FloatArray,
+        segs: FloatArray,
+        bounds: tuple[FloatArray, FloatArray] | None,
+    ) -> None:
+        self.balls = [
+            (float(c[0]), float(c[1]), float(r)) for c, r in zip(centres, radii, strict=True)
+        ]
+        self.segments = []
+        for (ax, ay), (bx, by) in segs.tolist():
+            abx, aby = bx - ax, by - ay
+            self.segments.append((ax, ay, abx, aby, abx * abx + aby * aby))
+        self.bounds = None if bounds is None else (*bounds[0].tolist(), *bounds[1].tolist())
+
+    def __call__(self, px: float, py: float) -> float | None:
+        if not (math.isfinite(px) and math.isfinite(py)):
+            return None
+        sqrt = math.sqrt
+        # np.minimum(a, b) is `a if a < b else b` (a tie takes b: the sign of a zero follows)
+        out = math.inf
+        if self.balls:
+            kind = math.inf
+            for cx, cy, r in self.balls:
+                dx, dy = px - cx, py - cy
+                value = sqrt(dx * dx + dy * dy) - r
+                kind = kind if kind < value else value
+            out = out if out < kind else kind
+        if self.segments:
+            kind = math.inf
+            for ax, ay, abx, aby, den in self.segments:
+                apx, apy = px - ax, py - ay
+                t = (apx * abx + apy * aby) / den if den > 0.0 else 0.0
+                t = min(max(t, 0.0), 1.0)
+                dx, dy = apx - t * abx, apy - t * aby
+                value = sqrt(dx * dx + dy * dy)
+                kind = kind if kind < value else value
+            out = out if out < kind else kind
+        if self.bounds is not None:
+            lox, loy, hix, hiy = self.bounds
+            a, b = px - lox, hix - px
+            x = a if a < b else b
+            a, b = py - loy, hiy - py
+            y = a if a < b else b
+            inner = x if x < y else y
+            if inner >= 0.0:
+                value = inner
+            else:
+                ox = max(max(lox - px, px - hix), 0.0)
+                oy = max(max(loy - py, py - hiy), 0.0)
+                value = -sqrt(ox * ox + oy * oy)
+            out = out if out < value else value
+        return out
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class Scene:
     """A union of obstacles in 2-D or 3-D, with optional axis-aligned workspace bounds.
@@ -424,6 +492,11 @@ class Scene:
         set_(self, "_ball_pruner", _Pruner(centres, radii.max()) if many_balls else None)
         set_(self, "_seg_pruner", self._make_seg_pruner(segs) if segs.shape[0] > thr else None)
         set_(self, "_tri_pruner", self._make_tri_pruner(tris) if tris.shape[0] > thr else None)
+        # One point of a small 2-D scene (every FindFreeBubble asks that first): the same
+        # arithmetic as the arrays' in plain floats, without NumPy's per-call overhead
+        small = d == 2 and not (many_balls or segs.shape[0] > thr)
+        single = _PointClearance(centres, radii, segs, bounds) if small else None
+        set_(self, "_point_clearance", single)
 
     # -- construction ------------------------------------------------------------------------
     @staticmethod
@@ -630,6 +703,11 @@ class Scene:
         """
         p = self._points(points)
         n = p.shape[0]
+        single: _PointClearance | None = self._point_clearance  # type: ignore[attr-defined]
+        if n == 1 and single is not None:
+            value = single(float(p[0, 0]), float(p[0, 1]))
+            if value is not None:
+                return np.array([value])
         out = np.full(n, np.inf)
         if n == 0:
             return out

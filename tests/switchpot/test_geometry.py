@@ -261,3 +261,36 @@ def test_malformed_geometry_raises_our_error(build):
     with pytest.raises(GeometryError) as info:
         build()
     assert isinstance(info.value, SwitchpotError) and isinstance(info.value, ValueError)
+
+
+def test_one_point_of_a_small_2d_scene_has_the_clearance_of_the_array_path_to_the_bit():
+    """The scalar path (one point, no KD-tree) returns the double the arrays return, the sign
+    of a zero included: points inside circles, outside the bounds, on walls, at -0.0."""
+    rng = np.random.default_rng(17)
+    scenes = [
+        Scene(
+            2,
+            ball_centres=[[0.55, 2.0], [3.4, 2.1], [5.35, 1.9]],
+            ball_radii=[0.3, 0.3, 0.35],
+            segments=[[[2.0, 0.0], [2.0, 2.8]], [[4.0, 1.2], [4.0, 4.0]], [[1.0, 1.0], [1.0, 1.0]]],
+            bounds=([0.0, 0.0], [6.0, 4.0]),
+        ),
+        Scene(2, ball_centres=[[0.0, 0.0]], ball_radii=[0.5]),
+        Scene(2, segments=[[[0.0, 0.0], [1.0, 3.0]]]),
+        Scene(2, bounds=([-1.0, -1.0], [1.0, 1.0])),
+    ]
+    for scene in scenes:
+        assert scene._point_clearance is not None
+        points = rng.uniform(-1.5, 6.5, size=(3000, 2))
+        points = np.vstack([points, np.round(points, 1), -np.round(points, 0) * 0.0])
+        together = scene.clearance(points)
+        alone = np.array([scene.clearance(p)[0] for p in points])
+        assert together.tobytes() == alone.tobytes()
+    nan = scenes[0].clearance([np.nan, 1.0])  # not finite: the arrays' rules
+    assert nan.shape == (1,)
+
+
+def test_a_large_or_3d_scene_has_no_scalar_path():
+    many = Scene(2, ball_centres=np.arange(200.0).reshape(100, 2), ball_radii=np.full(100, 0.1))
+    assert many._point_clearance is None
+    assert Scene(3, ball_centres=[[0.0, 0.0, 0.0]], ball_radii=[1.0])._point_clearance is None
