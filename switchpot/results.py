@@ -123,7 +123,14 @@ def _csv_bytes(columns: Mapping[str, np.ndarray], header: list[str]) -> bytes:
     writer = csv.writer(text)
     writer.writerow(header)
     # repr() of a float round-trips exactly: the CSV holds the same numbers as the NPZ
-    writer.writerows(zip(*(np.asarray(v).tolist() for v in columns.values()), strict=True))
+    arrays = [np.asarray(v) for v in columns.values()]
+    if all(a.ndim == 1 and a.dtype.kind in "biuf" for a in arrays):
+        # what the writer writes for numbers (repr, never quoted), joined a column at a time
+        cells = [list(map(repr, a.tolist())) for a in arrays]
+        text.write("".join([",".join(row) + writer.dialect.lineterminator for row in
+                            zip(*cells, strict=True)]))
+        return text.getvalue().encode()
+    writer.writerows(zip(*(a.tolist() for a in arrays), strict=True))
     return text.getvalue().encode()
 
 

@@ -180,3 +180,27 @@ def test_trajectory_columns_give_inputs_held_over_a_step_a_last_row_of_nan():
     np.testing.assert_array_equal(columns["tau_r"], [2.0, 2.0, np.nan])
     with pytest.raises(ValueError):
         held.columns()  # the plain columns still refuse the mismatch
+
+
+def test_the_csv_of_numeric_columns_is_what_the_csv_writer_writes_byte_for_byte():
+    import io
+
+    from switchpot.results import _csv_bytes
+
+    rng = np.random.default_rng(3)
+    columns = {
+        "t": np.linspace(0.0, 237.0, 500),
+        "x": np.concatenate([rng.normal(size=494) * 10.0 ** rng.integers(-30, 30, 494),
+                             [np.nan, np.inf, -np.inf, -0.0, 5e-324, 1e16]]),
+        "k": np.arange(500),
+        "b": np.arange(500) % 3 == 0,
+        "f32": rng.normal(size=500).astype(np.float32),
+    }  # fmt: skip
+    header = [f"{name} [unit, with a comma]" for name in columns]
+    text = io.StringIO()
+    writer = csv.writer(text)
+    writer.writerow(header)
+    writer.writerows(zip(*(np.asarray(v).tolist() for v in columns.values()), strict=True))
+    assert _csv_bytes(columns, header) == text.getvalue().encode()
+    with pytest.raises(ValueError):
+        _csv_bytes({"t": np.zeros(3), "x": np.zeros(2)}, ["t", "x"])
