@@ -279,9 +279,25 @@ def find_sized_bubble(
     )
     # per size: (progress towards the target, centre, its clearance) of its best centre
     best: list[tuple[float, np.ndarray | None, float]] = []
+    # the candidates of one size: its straight step, then the grid; the first size's alone
+    # (most searches end there), the others' all in one clearance query when it does not
+    # (each point's clearance is its own: the same doubles as one query per size)
+    per_size = len(unit) + 1
+    candidates: np.ndarray | None = None
+    rooms: np.ndarray | None = None
     for k, (R, xi) in enumerate(zip(radii, steps, strict=True)):
-        centres = np.vstack([straight(xi)[None, :], r + xi * unit])
-        room = scene.clearance(centres)
+        if k == 0:
+            centres = np.vstack([straight(xi)[None, :], r + xi * unit])
+            room = scene.clearance(centres)
+        else:
+            if candidates is None:
+                rest = steps[1:]
+                candidates = np.empty((len(rest), per_size, 2))
+                for j, step in enumerate(rest):
+                    candidates[j, 0] = straight(step)
+                    candidates[j, 1:] = r + step * unit
+                rooms = scene.clearance(candidates.reshape(-1, 2)).reshape(len(rest), per_size)
+            centres, room = candidates[k - 1], rooms[k - 1]  # type: ignore[index]
         free = room >= Ri + R
         if free.any():
             d = np.linalg.norm(centres[free] - g, axis=1)
