@@ -420,3 +420,78 @@ def test_a_shrinking_goal_bubble_reaches_4_of_the_5_unsettled_rooms(room):
     if expected is not None:
         assert c.holds and round(c.time) == pytest.approx(expected, abs=1.0)
     assert_safe(nav, result, scenario.scene)
+
+
+def _find_sized_bubble_one_query_per_size(scene, position, target, *, Ri, radii, steps,
+                                          directions, radial_steps, preference):
+    """find_sized_bubble as it was written first: one clearance query per size (the
+    reference the batched search must equal to the bit)."""
+    from switchpot.navigation.bubbles import _preferred
+
+    r, g = np.asarray(position, dtype=float), np.asarray(target, dtype=float)
+    gap = g - r
+    distance = float(np.hypot(*gap))
+
+    def straight(xi):
+        return g.copy() if distance <= xi else r + gap * (xi / distance)
+
+    first = straight(steps[0])
+    if scene.bubble_is_free(first, Ri + radii[0]):
+        return first, radii[0]
+    if distance <= steps[0]:
+        room = float(scene.clearance(g[None, :])[0])
+        for R, xi in zip(radii, steps, strict=True):
+            if distance <= xi and room >= Ri + R:
+                return g.copy(), R
+    fractions = np.linspace(0.0, 1.0, radial_steps + 1)
+    beta = np.linspace(-np.pi, np.pi, directions, endpoint=False) + math.atan2(gap[1], gap[0])
+    unit = np.stack(
+        [np.outer(fractions, np.cos(beta)).ravel(), np.outer(fractions, np.sin(beta)).ravel()],
+        axis=1,
+    )
+    best = []
+    for k, (R, xi) in enumerate(zip(radii, steps, strict=True)):
+        centres = np.vstack([straight(xi)[None, :], r + xi * unit])
+        room = scene.clearance(centres)
+        free = room >= Ri + R
+        if free.any():
+            d = np.linalg.norm(centres[free] - g, axis=1)
+            i = int(np.argmin(d))
+            best.append((distance - float(d[i]), centres[free][i], float(room[free][i])))
+        else:
+            best.append((-np.inf, None, 0.0))
+        rest = min(steps[k + 1], distance) if k + 1 < len(radii) else -np.inf
+        chosen = _preferred([b[0] for b in best], rest, preference)
+        if chosen is not None:
+            break
+    _, centre, room = best[chosen]
+    if centre is None:
+        return None
+    return centre.copy(), next(R for R in radii[: chosen + 1] if room >= Ri + R)
+
+
+def test_the_batched_size_search_finds_the_bubbles_of_one_query_per_size_to_the_bit():
+    from switchpot.navigation.bubbles import find_sized_bubble
+    from switchpot.sweep import random_scenario, scene_seed
+
+    rng = np.random.default_rng(5)
+    Ri, radii = 0.203, (0.203, 0.16646, 0.12992, 0.09338, 0.05684, 0.0203)
+    steps = tuple(0.7 * R for R in radii)
+    deep = 0
+    for k in range(12):
+        scene = random_scenario(scene_seed(2005, k)).scene
+        lo, hi = scene.extent()
+        for _ in range(150):
+            position = rng.uniform(lo, hi)
+            target = position + rng.normal(size=2) * 0.5
+            for preference in (0.5, 0.9):
+                kw = dict(Ri=Ri, radii=radii, steps=steps, directions=48, radial_steps=6,
+                          preference=preference)  # fmt: skip
+                got = find_sized_bubble(scene, position, target, **kw)
+                want = _find_sized_bubble_one_query_per_size(scene, position, target, **kw)
+                if want is None:
+                    assert got is None
+                    continue
+                assert got[0].tobytes() == want[0].tobytes() and got[1] == want[1]
+                deep += want[1] < radii[1]
+    assert deep > 50  # the sizes after the first were searched often
