@@ -169,6 +169,17 @@ class BubbleChain:
         """Bubble radii (m), shape (N,), start first."""
         return np.array([b.radius for b in self.bubbles])
 
+    def _arrays(self) -> tuple[FloatArray, FloatArray]:
+        """:meth:`centres` and :meth:`radii`, built once (the bubbles are immutable; every
+        decision of a navigation asks :meth:`enclosing`); read-only."""
+        cached = self.__dict__.get("_centres_radii")
+        if cached is None:
+            cached = (self.centres(), self.radii())
+            for a in cached:
+                a.setflags(write=False)
+            object.__setattr__(self, "_centres_radii", cached)
+        return cached
+
     def length(self) -> float:
         """Length (m) of the polyline through the centres."""
         return float(np.linalg.norm(np.diff(self.centres(), axis=0), axis=1).sum())
@@ -190,7 +201,8 @@ class BubbleChain:
             ``None`` when no bubble contains the point.
         """
         p = np.asarray(point, dtype=float).reshape(1, -1)
-        inside = np.linalg.norm(self.centres() - p, axis=1) <= self.radii()
+        centres, radii = self._arrays()
+        inside = np.linalg.norm(centres - p, axis=1) <= radii
         idx = np.flatnonzero(inside)
         return int(idx[-1]) if idx.size else None
 
