@@ -237,6 +237,23 @@ def point_segment_distance(p: FloatArray, a: FloatArray, b: FloatArray) -> Float
     return np.sqrt(np.sum(d * d, axis=-1))
 
 
+def _hypot2(dx: FloatArray, dy: FloatArray) -> FloatArray:
+    """``sqrt(dx*dx + dy*dy)``: what ``np.linalg.norm(..., axis=-1)`` of the stacked
+    ``[dx, dy]`` computes (its sum of two terms is one addition), without the stacking."""
+    return np.sqrt(dx * dx + dy * dy)
+
+
+def _segment_distance_2d(q: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """:func:`point_segment_distance` of the points ``q`` (N, 2) to the segments ``a -> b``
+    (K, 2) as an (N, K) array, its sums of two products written out: the same doubles."""
+    abx, aby = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+    apx, apy = q[:, :1] - a[:, 0], q[:, 1:] - a[:, 1]
+    den = abx * abx + aby * aby
+    num = apx * abx + apy * aby
+    t = np.clip(np.divide(num, den, out=np.zeros(num.shape), where=den > 0), 0.0, 1.0)
+    return _hypot2(apx - t * abx, apy - t * aby)
+
+
 def point_triangle_distance(
     p: FloatArray, a: FloatArray, b: FloatArray, c: FloatArray
 ) -> FloatArray:
@@ -818,6 +835,9 @@ class Scene:
             return pruner.min_distance(
                 p, lambda q, k: np.linalg.norm(q - c[k], axis=1) - r[k]
             )
+        if self.dim == 2:  # the norm's sum of two squares written out: the same doubles
+            cx, cy = c[:, 0], c[:, 1]
+            return self._dense_min(p, r.size, lambda q: _hypot2(q[:, :1] - cx, q[:, 1:] - cy) - r)
         return self._dense_min(
             p, r.size, lambda q: np.linalg.norm(q[:, None, :] - c[None], axis=2) - r[None]
         )
@@ -827,6 +847,8 @@ class Scene:
         pruner: _Pruner | None = self._seg_pruner  # type: ignore[attr-defined]
         if pruner is not None:
             return pruner.min_distance(p, lambda q, k: point_segment_distance(q, a[k], b[k]))
+        if self.dim == 2:
+            return self._dense_min(p, a.shape[0], lambda q: _segment_distance_2d(q, a, b))
         return self._dense_min(
             p, a.shape[0], lambda q: point_segment_distance(q[:, None, :], a[None], b[None])
         )
@@ -848,8 +870,16 @@ class Scene:
 
     def _bounds_clearance(self, p: FloatArray) -> FloatArray:
         lo, hi = self.bounds  # type: ignore[misc]
-        inner = np.minimum(p - lo, hi - p).min(axis=1)
-        outside = np.sqrt(np.sum(np.maximum(np.maximum(lo - p, p - hi), 0.0) ** 2, axis=1))
+        inward = np.minimum(p - lo, hi - p)
+        if self.dim == 2:  # the reductions over two columns written out: the same doubles
+            inner = np.minimum(inward[:, 0], inward[:, 1])
+            if (inner >= 0.0).all():  # every point inside (no NaN): the outside is not used
+                return inner
+            o = np.maximum(np.maximum(lo - p, p - hi), 0.0)
+            outside = _hypot2(o[:, 0], o[:, 1])
+        else:
+            inner = inward.min(axis=1)
+            outside = np.sqrt(np.sum(np.maximum(np.maximum(lo - p, p - hi), 0.0) ** 2, axis=1))
         return np.where(inner >= 0.0, inner, -outside)
 
 

@@ -294,3 +294,32 @@ def test_a_large_or_3d_scene_has_no_scalar_path():
     many = Scene(2, ball_centres=np.arange(200.0).reshape(100, 2), ball_radii=np.full(100, 0.1))
     assert many._point_clearance is None
     assert Scene(3, ball_centres=[[0.0, 0.0, 0.0]], ball_radii=[1.0])._point_clearance is None
+
+
+def test_the_2d_array_path_has_the_clearance_of_the_generic_formulas_to_the_bit():
+    """Circles and walls of a 2-D scene are measured with their sums of two squares written
+    out; the doubles are those of the generic (any dimension) norm and segment distance."""
+    rng = np.random.default_rng(23)
+    scene = Scene(
+        2,
+        ball_centres=rng.uniform(0, 5, size=(7, 2)),
+        ball_radii=rng.uniform(0.1, 0.5, size=7),
+        segments=np.vstack([rng.uniform(0, 5, size=(5, 2, 2)), [[[1.0, 1.0], [1.0, 1.0]]]]),
+        bounds=([0.0, 0.0], [5.0, 5.0]),
+    )
+    q = rng.uniform(-1, 6, size=(5000, 2))
+    q = np.vstack([q, np.round(q, 1), -0.0 * q[:50]])
+    c, r = scene.ball_centres, scene.ball_radii
+    a, b = scene.segments[:, 0], scene.segments[:, 1]
+    generic = np.minimum(
+        (np.linalg.norm(q[:, None, :] - c[None], axis=2) - r[None]).min(axis=1),
+        point_segment_distance(q[:, None, :], a[None], b[None]).min(axis=1),
+    )
+    lo, hi = scene.bounds
+    inner = np.minimum(q - lo, hi - q).min(axis=1)
+    outside = np.sqrt(np.sum(np.maximum(np.maximum(lo - q, q - hi), 0.0) ** 2, axis=1))
+    generic = np.minimum(generic, np.where(inner >= 0.0, inner, -outside))
+    assert scene.clearance(q).tobytes() == generic.tobytes()
+    inside = q[(q > 0.0).all(axis=1) & (q < 5.0).all(axis=1)]  # the bounds' shortcut
+    assert scene._bounds_clearance(inside).tobytes() == np.minimum(
+        inside - lo, hi - inside).min(axis=1).tobytes()
