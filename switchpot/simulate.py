@@ -52,7 +52,8 @@ class FastFunction:
     def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
         """Evaluate; outputs are fresh arrays shaped like the function's (column-major)."""
         for slot, value in zip(self._args, args, strict=True):
-            slot[:] = np.ravel(value, order="F")
+            # a flat array is copied as it is (what ravel would give); anything else flattened
+            slot[:] = value if getattr(value, "ndim", 0) == 1 else np.ravel(value, order="F")
         self._evaluate()
         return [
             r.reshape(shape, order="F").copy()

@@ -804,8 +804,9 @@ class Navigator:
         self, times, X, TAU, MON, seg, segments, plan, goal, wall, stalled=False
     ) -> NavigationResult:
         p = self.parameters
-        centres = np.array([[segments[i].bubble.x, segments[i].bubble.y] for i in seg])
-        radii = np.array([segments[i].bubble.R for i in seg])
+        # each sample's bubble: one row per segment, gathered by the samples' segment index
+        centres = np.array([[sg.bubble.x, sg.bubble.y] for sg in segments])[seg]
+        radii = np.array([sg.bubble.R for sg in segments])[seg]
         rho_ratio = np.linalg.norm(self._point(X) - centres, axis=1) / radii
         # Remark 2.2's braking phase runs in no bubble: its rho / R is undefined (NaN, so it
         # neither leaves nor stays in one), and its start may exceed U_KE_max (that is why it
