@@ -10,6 +10,7 @@ methods of the same names call them with its parameters and settings.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -270,8 +271,7 @@ def find_sized_bubble(
         for R, xi in zip(radii, steps, strict=True):
             if distance <= xi and room >= Ri + R:
                 return g.copy(), R
-    fractions = np.linspace(0.0, 1.0, radial_steps + 1)
-    beta = np.linspace(-np.pi, np.pi, directions, endpoint=False)
+    fractions, beta = _grid(directions, radial_steps)
     beta = beta + math.atan2(gap[1], gap[0])
     unit = np.stack(
         [np.outer(fractions, np.cos(beta)).ravel(), np.outer(fractions, np.sin(beta)).ravel()],
@@ -318,6 +318,18 @@ def find_sized_bubble(
     # the largest size free at that centre (each larger size's step limit is longer)
     size = next(R for R in radii[: chosen + 1] if room >= Ri + R)
     return centre.copy(), size
+
+
+@functools.lru_cache(maxsize=16)
+def _grid(directions: int, radial_steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The step fractions ``linspace(0, 1, radial_steps + 1)`` and the directions
+    ``linspace(-pi, pi, directions, endpoint=False)`` of the sized search (read-only: shared by
+    every search with these sample counts)."""
+    fractions = np.linspace(0.0, 1.0, radial_steps + 1)
+    beta = np.linspace(-np.pi, np.pi, directions, endpoint=False)
+    for a in (fractions, beta):
+        a.setflags(write=False)
+    return fractions, beta
 
 
 def _preferred(progress: list[float], rest: float, preference: float) -> int | None:
