@@ -138,7 +138,9 @@ def _read_all(source: str, data: dict, kind: str, stem: str) -> AnyScenario:
         from switchpot.scenario_schema import problems
 
         said = str(first)
-        others = [m for key, m in problems(kind, data, source) if f"`{key}`" not in said]
+        found = problems(kind, data, source)
+        others = [m for key, m in found if f"`{key}`" not in said]
+        others += _table_rules(kind, data, source, said, {key for key, _ in found})
         if not others:
             raise
         more = "\n".join(f"  - {m.removeprefix(source + ': ')}" for m in others)
@@ -146,6 +148,34 @@ def _read_all(source: str, data: dict, kind: str, stem: str) -> AnyScenario:
             f"{said}\n{source}: {len(others)} more problem{'s' if len(others) > 1 else ''} "
             f"in this file:\n{more}"
         ) from first
+
+
+def _table_rules(
+    kind: str, data: dict, source: str, said: str, flagged: set[str]
+) -> list[str]:
+    """The rules *across* fields of each table the reader did not reach: every table of the
+    kind that fills a dataclass (:attr:`switchpot.kinds.Table.fills`), has no problem of its
+    own fields (``flagged``: the schema's keys) and is not the one ``said`` names, built alone
+    from its documented defaults; the messages of the ones its class refuses."""
+    out: list[str] = []
+    for table in kinds.KINDS[kind].tables:
+        key = table.key.strip("[]")
+        value: Any = data
+        for part in key.split("."):
+            value = value.get(part) if isinstance(value, dict) else None
+        if not table.fills or not isinstance(value, dict) or f"`{key}" in said:
+            continue
+        if any(k == key or k.startswith(f"{key}.") for k in flagged):
+            continue
+        own = {k: v for k, v in value.items() if k not in table.exclude}
+        try:
+            check.table(source, key, own, table.dataclass(), table.defaults())
+        except ScenarioError as error:
+            if str(error).removeprefix(f"{source}: ") not in said:  # not the reader's own
+                out.append(str(error))
+        except Exception:  # noqa: BLE001 - a table that needs the rest of the file: the reader's
+            continue
+    return out
 
 
 def load_scenario(path: str | Path) -> Scenario:

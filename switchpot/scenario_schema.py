@@ -21,6 +21,7 @@ valid file imports none of them).
 from __future__ import annotations
 
 import collections.abc
+import copy
 import dataclasses
 import math
 import re
@@ -161,7 +162,9 @@ def _of_table(table: Table) -> dict[str, Any]:
     if cls is not None:
         out = _of_dataclass(cls, table.exclude)
     else:
-        out = dict(table.schema) if table.schema else {}
+        # a deep copy: the nested tables of a key ([map.terrain] under [map]) are written into
+        # this fragment's properties, which must not be the Table's own (a second call saw them)
+        out = copy.deepcopy(dict(table.schema)) if table.schema else {}
     out["description"] = _plain_text(table.doc)
     return out
 

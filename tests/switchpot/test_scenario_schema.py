@@ -142,7 +142,31 @@ def test_a_file_with_one_mistake_gets_the_readers_message_alone(tmp_path):
     assert "control.tau_max" in str(caught.value)
 
 
+def test_a_rule_across_fields_of_another_table_is_named_at_once(tmp_path):
+    # [control] breaks a field's bound (the reader stops there); [simulation] breaks a rule
+    # across its fields, which no schema states: both are in the one message
+    path = tmp_path / "two.toml"
+    text = examples.path("two_rooms").read_text().replace("tau_max = 0.7", "tau_max = -0.7")
+    rule = "[simulation]\ndt = 0.01\ndecision_period = 0.155"
+    path.write_text(text.replace("[simulation]", rule))
+    with pytest.raises(ScenarioError) as caught:
+        load_scenario_file(path)
+    text = str(caught.value)
+    assert "control.tau_max" in text and "1 more problem in this file" in text
+    assert "[simulation] decision_period 0.155 s must be a whole number of steps" in text
+    # mended, the simulation's rule is the reader's own first message
+    path.write_text(path.read_text().replace("tau_max = -0.7", "tau_max = 0.7"))
+    with pytest.raises(ScenarioError, match="decision_period 0.155 s") as caught:
+        load_scenario_file(path)
+    assert "more problem" not in str(caught.value)
+
+
 def test_schema_command_prints_and_writes_the_schema(tmp_path, capsys):
+    # building a schema leaves the kinds' tables as they were: a second build is the first
+    # (a shallow copy once let [map.terrain] rewrite [map]'s own schema)
+    first = schema("helicopter")
+    assert schema("helicopter") == first
+    assert first["properties"]["map"]["properties"]["terrain"]["title"] == "Terrain"
     assert main(["schema", "helicopter"]) == 0
     assert json.loads(capsys.readouterr().out) == schema("helicopter")
     target = tmp_path / "heli.schema.json"
