@@ -154,10 +154,35 @@ class CondensedNLP:
         self._values = _Buffered(functions[0])
         self._local = _Buffered(functions[1])
         self._mats = [_csc(p) for p in self._patterns]
-        # scatter positions of the unit-row blocks into dense arrays
-        ccs = self._patterns[0].get_ccs()
-        r, c = self._triplet(ccs)
-        self._jflat = r * nz + cols_i[c]
+        # the constant maps, prepared for one call each per evaluation: C with c_f^T as its
+        # first row (one product gives f and g, and its transpose the weights mu of phi), dense
+        # where dense products are cheaper than SciPy's sparse dispatch
+        Cd = _dense(C)
+        self._Cf = sparse.csr_matrix(np.vstack([self._c_f[None, :], Cd]))
+        self._CfT = np.ascontiguousarray(np.vstack([self._c_f[None, :], Cd]).T)
+        self._Npd = np.ascontiguousarray(_dense(Np))
+        self._DNp = np.ascontiguousarray(_dense(ca.mtimes(D, Np)))
+        self._Ed = np.ascontiguousarray(_dense(E))
+        self._p_key = None
+        self._w0 = self._g0 = None
+        self._identity = bool(rows_i.size == nz and np.array_equal(cols_i, np.arange(nz)))
+        self._sb = _as_slice(cols_b)
+        # [grad; jac] (flat) is linear in the unit-row Jacobian block's nonzeros: entry k at
+        # (r, c) adds Cf[:, r] to column cols_i[c]
+        r, c = self._triplet(self._patterns[0].get_ccs())
+        Cc = self._Cf.tocsc()
+        starts, ends = Cc.indptr[r], Cc.indptr[r + 1]
+        counts = ends - starts
+        take = (np.concatenate([np.arange(s, e) for s, e in zip(starts, ends, strict=True)])
+                if r.size else np.zeros(0, dtype=np.int64))
+        self._T1 = sparse.csr_matrix(
+            (Cc.data[take], (Cc.indices[take] * nz + np.repeat(cols_i[c], counts),
+                             np.repeat(np.arange(r.size), counts))),
+            shape=((self.m + 1) * nz, r.size),
+        )
+        self._DMf = np.vstack([np.zeros((1, nz)), self._DM])
+        self._DM_c = np.ascontiguousarray(self._DM)
+        # scatter positions of the unit-row Hessian block into the dense Hessian
         r, c = self._triplet(self._patterns[2].get_ccs())
         self._hflat = cols_i[r] * nz + cols_i[c]
         self._ix_ib = np.ix_(cols_i, cols_b)
@@ -170,10 +195,22 @@ class CondensedNLP:
         col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
         return np.asarray(row, dtype=np.int64), col
 
+    def _bind(self, p: np.ndarray) -> None:
+        """The parts of ``w`` and ``g`` that depend on ``p`` only (kept while ``p`` is the same)."""
+        if self._p_key is not None and np.array_equal(self._p_key, p):
+            return
+        self._p_key = np.array(p, dtype=float)
+        self._w0 = self._Npd @ self._p_key
+        self._g0 = self._DNp @ self._p_key + self._Ed @ self._p_key
+
     def lifted(self, z: np.ndarray, p: np.ndarray) -> np.ndarray:
         """``w = M z + Np P``."""
-        w = self._Np @ p
-        w[self._rows_i] += z[self._cols_i]
+        self._bind(p)
+        w = self._w0.copy()
+        if self._identity:
+            w[: self.nz] += z
+        else:
+            w[self._rows_i] += z[self._cols_i]
         if self._rows_b.size:
             w[self._rows_b] += self._B @ z[self._cols_b]
         return w
@@ -181,10 +218,10 @@ class CondensedNLP:
     def fg(self, z: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray]:
         """Objective and constraints at ``z``."""
         w = self.lifted(z, p)
-        (phi,) = self._values(w, p)
-        phi = phi.ravel()
-        g = self._C @ phi + self._D @ w + self._E @ p
-        return float(self._c_f @ phi), g
+        (phi,) = self._values.views(w, p)
+        fg = self._Cf @ phi
+        g = fg[1:] + self._DM_c @ z + self._g0
+        return float(fg[0]), g
 
     def derivatives(
         self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
@@ -192,28 +229,42 @@ class CondensedNLP:
         """Gradient of ``f`` (nz,), Jacobian of ``g`` (m, nz) and Hessian of
         ``f + lam_g^T g`` (nz, nz) at ``z``, dense."""
         w = self.lifted(z, p)
-        mu = self._c_f + self._C.T @ lam_g
-        phi, *nzs = self._local(w, p, mu)
+        y = np.empty(self.m + 1)
+        y[0] = 1.0
+        y[1:] = lam_g
+        mu = self._CfT @ y
+        _, *nzs = self._local.views(w, p, mu)
         for mat, data in zip(self._mats, nzs, strict=True):
-            mat.data[:] = data.ravel()
-        J_i, J_b, H_ii, H_ib, H_bb = self._mats
+            mat.data[:] = data
+        _, J_b, _, H_ib, H_bb = self._mats
         nz = self.nz
         B = self._B
-        # d phi / d z
-        dphi = np.zeros((phi.size, nz))
-        dphi.flat[self._jflat] = nzs[0].ravel()
+        sb = self._sb
+        # [grad; jac]: the unit rows through the map T1, the sinc rows through B
+        gj = (self._T1 @ nzs[0]).reshape(self.m + 1, nz)
+        gj += self._DMf
         if B.size:
-            dphi[:, self._cols_b] += J_b @ B
-        grad = dphi.T @ self._c_f
-        jac = self._C @ dphi + self._DM
+            gj[:, sb] += self._Cf @ (J_b @ B)
         hess = np.zeros((nz, nz))
-        hess.flat[self._hflat] = nzs[2].ravel()
+        hess.flat[self._hflat] = nzs[2]
         if B.size:
             T = H_ib @ B
-            hess[self._ix_ib] += T
-            hess[self._ix_bi] += T.T
-            hess[self._ix_bb] += B.T @ (H_bb @ B)
-        return grad, jac, hess
+            if self._identity and isinstance(sb, slice):
+                hess[:, sb] += T
+                hess[sb, :] += T.T
+                hess[sb, sb] += B.T @ (H_bb @ B)
+            else:
+                hess[self._ix_ib] += T
+                hess[self._ix_bi] += T.T
+                hess[self._ix_bb] += B.T @ (H_bb @ B)
+        return gj[0].copy(), gj[1:], hess
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is a contiguous increasing range (a view, not a copy)."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
 
 
 class _Buffered:
@@ -234,3 +285,10 @@ class _Buffered:
             slot[:] = value
         self._evaluate()
         return [r.copy() for r in self.res]
+
+    def views(self, *args: np.ndarray) -> list[np.ndarray]:
+        """Like a call, but the results are the buffers themselves (valid until the next call)."""
+        for slot, value in zip(self.args, args, strict=True):
+            slot[:] = value
+        self._evaluate()
+        return self.res

@@ -38,7 +38,7 @@ import time
 from collections.abc import Iterator
 
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import blas, lapack
 
 from switchpot.nmpc.condensed import CondensedNLP
 
@@ -182,7 +182,15 @@ class DenseInteriorPoint:
         lam_g0: np.ndarray | None = None,
         options: InteriorPointOptions = InteriorPointOptions(),
     ) -> InteriorPointResult:
-        """Solve from ``z0`` (and, with ``options.warm_start``, the multipliers given)."""
+        """Solve from ``z0`` (and, with ``options.warm_start``, the multipliers given).
+
+        The primal variables are ``v = (x, s)``: the free variables and the slacks of the
+        inequality rows. Every bound of either (lower and upper alike) is one entry of the
+        *bound vectors*: ``ib`` (which entry of ``v``), ``sg`` (+1 lower, -1 upper), ``bnd``
+        (its value), so that the gap is ``sg (v[ib] - bnd) > 0`` and its multiplier ``zb > 0``;
+        the rows are ``(E, I)`` in one vector with multipliers ``y``. One array operation per
+        step then serves all four kinds of bounds.
+        """
         o = options
         n_all, m_all = self.n, self.m
         z_full = np.clip(np.asarray(z0, dtype=float).copy(), lbx, ubx)
@@ -190,10 +198,14 @@ class DenseInteriorPoint:
         free = ~fixed
         z_full[fixed] = lbx[fixed]
         F = np.flatnonzero(free)
+        all_free = F.size == n_all
         eq = (lbg == ubg) & np.isfinite(lbg)
         ineq = ~eq & (np.isfinite(lbg) | np.isfinite(ubg))
         E, I = np.flatnonzero(eq), np.flatnonzero(ineq)
+        EI = np.concatenate([E, I])
         n, mE, mI = F.size, E.size, I.size
+        mEI = mE + mI
+        nv = n + mI
 
         clock = time.perf_counter
         started = clock()
@@ -233,6 +245,13 @@ class DenseInteriorPoint:
             mid = both & (lo_ + pl > hi_ - pu)
             v[mid] = 0.5 * (lo_ + hi_)[mid]
 
+        def restrict(grad: np.ndarray, jac: np.ndarray, hess: np.ndarray):
+            """Scaled gradient, rows ``(E, I)`` and Hessian on the free variables."""
+            if all_free:
+                return df * grad, jac[EI] * dcEI[:, None], df * hess
+            return (df * grad[F], jac[EI][:, F] * dcEI[:, None],
+                    df * hess.take(F, axis=0).take(F, axis=1))
+
         x = z_full[F].copy()
         xl, xu = relax(lbx[F].copy(), ubx[F].copy())
         ixl, ixu = np.flatnonzero(np.isfinite(xl)), np.flatnonzero(np.isfinite(xu))
@@ -245,107 +264,116 @@ class DenseInteriorPoint:
         df = min(1.0, gmax / max(np.max(np.abs(grad[F]), initial=0.0), 1e-300))
         row_max = np.max(np.abs(jac[:, F]), axis=1, initial=0.0)
         dc = np.minimum(1.0, gmax / np.maximum(row_max, 1e-300))
+        dcEI = dc[EI]
         bE = lbg[E] * dc[E]
         sl, su = relax(lbg[I] * dc[I], ubg[I] * dc[I])
         isl, isu = np.flatnonzero(np.isfinite(sl)), np.flatnonzero(np.isfinite(su))
+        lbgE, lbgI, ubgI = lbg[E], lbg[I], ubg[I]
 
         def scaled(f: float, g: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-            gs = g * dc
-            return df * f, gs[E] - bE, gs[I]
+            """Scaled objective, rows ``(E, I)`` of ``g`` unscaled and scaled."""
+            gEI = g[EI]
+            return df * f, gEI, gEI * dcEI
+
+        def residual(gs: np.ndarray, v_: np.ndarray) -> np.ndarray:
+            """Scaled constraint residuals ``(g_E - b_E, g_I - s)``."""
+            c_ = gs.copy()
+            c_[:mE] -= bE
+            c_[mE:] -= v_[n:]
+            return c_
 
         f, g = fg(x)
-        fs, cE, gI = scaled(f, g)
-        s = gI.copy()
+        fs, gEI, gs = scaled(f, g)
+        s = gs[mE:].copy()
         push(s, sl, su, o.slack_bound_push, o.slack_bound_frac)
+        # the bound vectors
+        ib = np.concatenate([ixl, n + isl, ixu, n + isu])
+        nL = ixl.size + isl.size
+        nb = ib.size
+        sg = np.ones(nb)
+        sg[nL:] = -1.0
+        bnd = np.concatenate([xl[ixl], sl[isl], xu[ixu], su[isu]])
+        v = np.concatenate([x, s])
+
+        def gaps(v_: np.ndarray) -> np.ndarray:
+            return sg * (v_[ib] - bnd)
+
+        def scatter(values: np.ndarray) -> np.ndarray:
+            """``sum`` of ``values`` per entry of ``v`` (a variable may have two bounds)."""
+            return np.bincount(ib, weights=values, minlength=nv)
+
         mu = o.mu_init
         if warm:
-            y = lam * df / dc
-            yE, yI = y[E].copy(), y[I].copy()
+            y = lam[EI] * df / dcEI
             lx = np.zeros(n) if lam_x0 is None else np.asarray(lam_x0, dtype=float)[F] * df
-            zl = np.maximum(-lx[ixl], o.mult_bound_push)
-            zu = np.maximum(lx[ixu], o.mult_bound_push)
-            vl = np.maximum(-yI[isl], o.mult_bound_push)
-            vu = np.maximum(yI[isu], o.mult_bound_push)
+            zb = np.maximum(-sg * np.concatenate([lx, y[mE:]])[ib], o.mult_bound_push)
         else:
-            zl, zu = np.ones(ixl.size), np.ones(ixu.size)
-            vl, vu = np.ones(isl.size), np.ones(isu.size)
-            yE, yI = np.zeros(mE), np.zeros(mI)
-        gf = df * grad[F]
-        JE = jac[np.ix_(E, F)] * dc[E, None]
-        JI = jac[np.ix_(I, F)] * dc[I, None]
-        W = df * hess[np.ix_(F, F)]
+            zb = np.ones(nb)
+            y = np.zeros(mEI)
+        gf, J, W = restrict(grad, jac, hess)
         if not warm:
             # least-squares multipliers: min |grad L| over y (IPOPT's, with constr_mult_init_max)
-            rx = gf.copy()
-            rx[ixl] -= zl
-            rx[ixu] += zu
-            rs = np.zeros(mI)
-            rs[isl] -= vl
-            rs[isu] += vu
-            A = np.zeros((mE + mI, n + mI))
-            A[:mE, :n], A[mE:, :n] = JE, JI
+            rhs = -scatter(sg * zb)
+            rhs[:n] += gf
+            A = np.zeros((mEI, nv))
+            A[:, :n] = J
             A[mE:, n:] = -np.eye(mI)
             try:
-                yy = -np.linalg.lstsq(A.T, np.concatenate([rx, rs]), rcond=None)[0]
+                yy = -np.linalg.lstsq(A.T, rhs, rcond=None)[0]
             except np.linalg.LinAlgError:
-                yy = np.zeros(mE + mI)
+                yy = np.zeros(mEI)
             if yy.size and np.max(np.abs(yy)) <= 1e3:
-                yE, yI = yy[:mE], yy[mE:]
-            lam[E], lam[I] = yE * dc[E] / df, yI * dc[I] / df
+                y = yy
+            lam[EI] = y * dcEI / df
             grad, jac, hess = derivatives(x, lam)
-            W = df * hess[np.ix_(F, F)]
+            W = restrict(grad, jac, hess)[2]
 
         filt: list[tuple[float, float]] = []
-        lwork = max(1, 64 * (n + mE))
+        N = n + mE
+        lwork = max(1, 64 * N)
+        K = np.zeros((N, N), order="F")
         dw_last = 0.0
         factorizations = 0
         tiny = 10 * np.finfo(float).eps
-        n_bounds = ixl.size + ixu.size + isl.size + isu.size
         status = "Maximum_Iterations_Exceeded"
         iteration = 0
-        theta0 = np.sum(np.abs(cE)) + np.sum(np.abs(gI - s))
+        c = residual(gs, v)
+        theta0 = float(np.sum(np.abs(c)))
         theta_max = 1e4 * max(1.0, theta0)
         theta_min = 1e-4 * max(1.0, theta0)
         filt.append((theta_max, -np.inf))
         monotone = o.mu_strategy == "monotone"
         kappa_sigma = 1e10
+        s_max = 100.0
+        gamma_theta, gamma_phi, eta_phi = 1e-5, 1e-8, 1e-8
 
-        def theta_of(cE_: np.ndarray, gI_: np.ndarray, s_: np.ndarray) -> float:
-            return float(np.sum(np.abs(cE_)) + np.sum(np.abs(gI_ - s_)))
-
-        def barrier(fs_: float, x_: np.ndarray, s_: np.ndarray, mu_: float) -> float:
+        def barrier(fs_: float, v_: np.ndarray, mu_: float) -> float:
             with np.errstate(divide="ignore", invalid="ignore"):
-                b = (np.sum(np.log(x_[ixl] - xl[ixl])) + np.sum(np.log(xu[ixu] - x_[ixu]))
-                     + np.sum(np.log(s_[isl] - sl[isl])) + np.sum(np.log(su[isu] - s_[isu])))
+                b = np.sum(np.log(gaps(v_)))
             return fs_ - mu_ * b if np.isfinite(b) else np.inf
 
         try:
             while True:
                 # -- residuals and convergence
-                dxl, dxu = x[ixl] - xl[ixl], xu[ixu] - x[ixu]
-                dsl, dsu = s[isl] - sl[isl], su[isu] - s[isu]
-                rx = gf + JE.T @ yE + JI.T @ yI
-                rx[ixl] -= zl
-                rx[ixu] += zu
-                rs = -yI.copy()
-                rs[isl] -= vl
-                rs[isu] += vu
-                cI = gI - s
-                compl = np.concatenate([dxl * zl, dxu * zu, dsl * vl, dsu * vu])
-                s_max = 100.0
-                z_sum = np.sum(zl) + np.sum(zu) + np.sum(vl) + np.sum(vu)
-                sd = max(s_max, (np.sum(np.abs(yE)) + np.sum(np.abs(yI)) + z_sum)
-                         / max(1, mE + mI + n_bounds)) / s_max
-                sc = max(s_max, z_sum / max(1, n_bounds)) / s_max
-                dual_inf = max(np.max(np.abs(rx), initial=0.0), np.max(np.abs(rs), initial=0.0))
-                primal_inf = max(np.max(np.abs(cE), initial=0.0), np.max(np.abs(cI), initial=0.0))
+                gap = gaps(v)
+                JI = J[mE:]
+                r0 = np.empty(nv)
+                r0[:n] = gf + J.T @ y
+                r0[n:] = -y[mE:]
+                r = r0 - scatter(sg * zb)
+                compl = gap * zb
+                z_sum = np.sum(zb)
+                sd = max(s_max, (np.sum(np.abs(y)) + z_sum) / max(1, mEI + nb)) / s_max
+                sc = max(s_max, z_sum / max(1, nb)) / s_max
+                dual_inf = np.max(np.abs(r), initial=0.0)
+                primal_inf = np.max(np.abs(c), initial=0.0)
                 compl_inf = np.max(compl, initial=0.0)
                 err0 = max(dual_inf / sd, primal_inf, compl_inf / sc)
                 # unscaled violation of the original constraints
                 viol = max(
-                    np.max(np.abs(g[E] - lbg[E]), initial=0.0),
-                    np.max(np.maximum(lbg[I] - g[I], 0), initial=0.0),
-                    np.max(np.maximum(g[I] - ubg[I], 0), initial=0.0),
+                    np.max(np.abs(gEI[:mE] - lbgE), initial=0.0),
+                    np.max(lbgI - gEI[mE:], initial=0.0),
+                    np.max(gEI[mE:] - ubgI, initial=0.0),
                 )
                 if (err0 <= o.tol and viol <= o.constr_viol_tol
                         and dual_inf / df <= o.dual_inf_tol and compl_inf / df <= o.compl_inf_tol):
@@ -357,26 +385,29 @@ class DenseInteriorPoint:
                     raise _Fail("Invalid_Number_Detected")
 
                 # -- the Newton matrix, with inertia correction
-                Sx = np.zeros(n)
-                Sx[ixl] += zl / dxl
-                Sx[ixu] += zu / dxu
-                Ss = np.zeros(mI)
-                Ss[isl] += vl / dsl
-                Ss[isu] += vu / dsu
+                Sigma = scatter(zb / gap)
+                Sx, Ss = Sigma[:n], Sigma[n:]
 
                 def factor(dw: float, dcr: float):
                     t0 = clock()
                     Ds = 1.0 / (Ss + dw)
                     Q = 1.0 / (Ds + dcr)
-                    K = np.empty((n + mE, n + mE))
-                    K[:n, :n] = W + (JI.T * Q) @ JI
-                    K[np.diag_indices(n)] += Sx + dw
+                    # lower triangle only (dsytrf reads no more): W + JI^T Q JI by dsyrk
+                    if mI:
+                        A11 = blas.dsyrk(1.0, (JI * np.sqrt(Q)[:, None]).T, trans=0, lower=1)
+                        A11 += W
+                    else:
+                        A11 = W.copy()
+                    A11.flat[:: n + 1] += Sx + dw
+                    K[:n, :n] = A11
                     K[n:, :n] = JE
-                    K[:n, n:] = JE.T
-                    K[n:, n:] = -dcr * np.eye(mE)
+                    if mE:
+                        K[n:, n:].flat[:: mE + 1] = -dcr
                     ldu, ipiv, info = lapack.dsytrf(K, lower=1, lwork=lwork)
                     timing["factorizations"] += clock() - t0
                     return ldu, ipiv, info, Ds, Q
+
+                JE = J[:mE]
 
                 def correct_inertia():
                     nonlocal dw_last, factorizations
@@ -407,51 +438,36 @@ class DenseInteriorPoint:
 
                 ldu, ipiv, Ds, Q, dw, dcr = correct_inertia()
 
-                def direction(mu_: float, cE_: np.ndarray, cI_: np.ndarray,
-                              extra: tuple[np.ndarray, ...] | None = None):
-                    """Newton step for barrier ``mu_`` (``extra``: Mehrotra's corrector terms,
-                    products of the affine step added to the complementarity targets)."""
-                    # targets of the complementarity rows: (x - l) z = mu - corr
-                    cxl = np.full(ixl.size, mu_)
-                    cxu = np.full(ixu.size, mu_)
-                    csl = np.full(isl.size, mu_)
-                    csu = np.full(isu.size, mu_)
-                    if extra is not None:
-                        cxl, cxu, csl, csu = cxl - extra[0], cxu - extra[1], csl - extra[2], \
-                            csu - extra[3]
+                def direction(mu_: float, c_: np.ndarray, extra: np.ndarray | None = None):
+                    """Newton step ``(dv, dy, dzb)`` for barrier ``mu_`` and residuals ``c_``
+                    (``extra``: Mehrotra's corrector terms, products of the affine step taken
+                    from the complementarity targets ``gap zb = mu - extra``)."""
+                    cb = np.full(nb, mu_) if extra is None else mu_ - extra
                     # gradient of the barrier Lagrangian with the multipliers eliminated
-                    ax = gf + JE.T @ yE + JI.T @ yI
-                    ax[ixl] -= cxl / dxl
-                    ax[ixu] += cxu / dxu
-                    as_ = -yI.copy()
-                    as_[isl] -= csl / dsl
-                    as_[isu] += csu / dsu
-                    rhs = np.empty(n + mE)
-                    rhs[:n] = -ax - JI.T @ (Q * (cI_ + Ds * as_))
-                    rhs[n:] = -cE_
-                    sol, info = lapack.dsytrs(ldu, ipiv, rhs, lower=1)
-                    ddx, dyE = sol[:n], sol[n:]
-                    dyI = Q * (JI @ ddx + cI_ + Ds * as_)
-                    dds = Ds * (dyI - as_)
-                    dzl = (cxl - zl * dxl - zl * ddx[ixl]) / dxl
-                    dzu = (cxu - zu * dxu + zu * ddx[ixu]) / dxu
-                    dvl = (csl - vl * dsl - vl * dds[isl]) / dsl
-                    dvu = (csu - vu * dsu + vu * dds[isu]) / dsu
-                    return ddx, dds, dyE, dyI, dzl, dzu, dvl, dvu
+                    a = r0 - scatter(sg * cb / gap)
+                    as_ = a[n:]
+                    t = Q * (c_[mE:] + Ds * as_)
+                    rhs = np.empty(N)
+                    rhs[:n] = -a[:n] - JI.T @ t
+                    rhs[n:] = -c_[:mE]
+                    sol, _ = lapack.dsytrs(ldu, ipiv, rhs, lower=1, overwrite_b=1)
+                    dv = np.empty(nv)
+                    dv[:n] = sol[:n]
+                    dy = np.empty(mEI)
+                    dy[:mE] = sol[n:]
+                    dy[mE:] = Q * (JI @ sol[:n]) + t
+                    dv[n:] = Ds * (dy[mE:] - as_)
+                    dzb = (cb - zb * gap - zb * (sg * dv[ib])) / gap
+                    return dv, dy, dzb
 
-                def max_step(tau_: float, d: tuple[np.ndarray, ...]) -> tuple[float, float]:
-                    ddx, dds, _, _, dzl, dzu, dvl, dvu = d
-                    ap = 1.0
-                    for gap, step in ((dxl, ddx[ixl]), (dxu, -ddx[ixu]), (dsl, dds[isl]),
-                                      (dsu, -dds[isu])):
-                        neg = step < 0
-                        if np.any(neg):
-                            ap = min(ap, float(np.min(-tau_ * gap[neg] / step[neg])))
-                    ad = 1.0
-                    for val, step in ((zl, dzl), (zu, dzu), (vl, dvl), (vu, dvu)):
-                        neg = step < 0
-                        if np.any(neg):
-                            ad = min(ad, float(np.min(-tau_ * val[neg] / step[neg])))
+                def max_step(tau_: float, dv: np.ndarray, dzb: np.ndarray) -> tuple[float, float]:
+                    step = sg * dv[ib]
+                    neg = step < 0
+                    ap = min(1.0, float(np.min(-tau_ * gap[neg] / step[neg]))) if np.any(
+                        neg) else 1.0
+                    neg = dzb < 0
+                    ad = min(1.0, float(np.min(-tau_ * zb[neg] / dzb[neg]))) if np.any(
+                        neg) else 1.0
                     return ap, ad
 
                 # -- barrier parameter
@@ -466,42 +482,30 @@ class DenseInteriorPoint:
                         filt = [(theta_max, -np.inf)]
                     corr = None
                 else:
-                    avg = float(np.mean(compl)) if compl.size else 0.0
-                    d_aff = direction(0.0, cE, cI)
-                    ap, ad = max_step(1.0, d_aff)
-                    ddx, dds, _, _, dzl, dzu, dvl, dvu = d_aff
-                    gaps = np.concatenate([dxl + ap * ddx[ixl], dxu - ap * ddx[ixu],
-                                           dsl + ap * dds[isl], dsu - ap * dds[isu]])
-                    mults = np.concatenate([zl + ad * dzl, zu + ad * dzu, vl + ad * dvl,
-                                            vu + ad * dvu])
-                    mu_aff = float(np.mean(gaps * mults)) if gaps.size else 0.0
+                    avg = float(np.mean(compl)) if nb else 0.0
+                    dv_a, _, dz_a = direction(0.0, c)
+                    ap, ad = max_step(1.0, dv_a, dz_a)
+                    step_a = sg * dv_a[ib]
+                    mu_aff = float(np.mean((gap + ap * step_a) * (zb + ad * dz_a))) if nb else 0.0
                     sigma = min((mu_aff / avg) ** 3, 1.0) if avg > 0 else 0.0
                     mu_new = max(sigma * avg, o.tol / 10)
                     mu = min(mu_new, 1e5)
-                    corr = (ddx[ixl] * dzl, -ddx[ixu] * dzu, dds[isl] * dvl, -dds[isu] * dvu)
-                    corr = tuple(ap * ad * c for c in corr)
+                    corr = ap * ad * (step_a * dz_a)
                     filt = [(theta_max, -np.inf)]  # a new barrier problem each iteration
                 tau = max(0.99, 1.0 - mu)
-                d = direction(mu, cE, cI, corr)
-                ddx, dds, dyE, dyI, dzl, dzu, dvl, dvu = d
-                ap, ad = max_step(tau, d)
+                dv, dy, dzb = direction(mu, c, corr)
+                ap, ad = max_step(tau, dv, dzb)
 
                 # -- filter line search
-                theta = theta_of(cE, gI, s)
-                phi = barrier(fs, x, s, mu)
-                gphi = gf.copy()
-                gphi[ixl] -= mu / dxl
-                gphi[ixu] += mu / dxu
-                gphs = np.zeros(mI)
-                gphs[isl] -= mu / dsl
-                gphs[isu] += mu / dsu
-                dphi = float(gphi @ ddx + gphs @ dds)
+                theta = float(np.sum(np.abs(c)))
+                phi = barrier(fs, v, mu)
+                gphi = -scatter(sg * mu / gap)
+                gphi[:n] += gf
+                dphi = float(gphi @ dv)
                 alpha = ap
                 accepted = False
                 soc_tried = False
-                step_tiny = np.max(np.abs(ddx) / (1 + np.abs(x)), initial=0.0) < tiny and \
-                    np.max(np.abs(dds) / (1 + np.abs(s)), initial=0.0) < tiny
-                gamma_theta, gamma_phi, eta_phi = 1e-5, 1e-8, 1e-8
+                step_tiny = np.max(np.abs(dv) / (1 + np.abs(v)), initial=0.0) < tiny
                 if dphi < 0:
                     alpha_min = 0.05 * min(gamma_theta, -gamma_phi * theta / dphi,
                                            theta**1.1 / (-dphi) ** 2.3 if theta > 0 else np.inf)
@@ -522,14 +526,15 @@ class DenseInteriorPoint:
                     return (theta_t <= (1 - gamma_theta) * theta
                             or phi_t <= phi - gamma_phi * theta), False
 
-                trial_x, trial_s = x, s
+                def trial(v_: np.ndarray):
+                    f_, g_ = fg(v_[:n])
+                    fs_, gEI_, gs_ = scaled(f_, g_)
+                    c_ = residual(gs_, v_)
+                    return f_, g_, fs_, gEI_, c_, float(np.sum(np.abs(c_))), barrier(fs_, v_, mu)
+
                 while True:
-                    trial_x = x + alpha * ddx
-                    trial_s = s + alpha * dds
-                    f_t, g_t = fg(trial_x)
-                    fs_t, cE_t, gI_t = scaled(f_t, g_t)
-                    theta_t = theta_of(cE_t, gI_t, trial_s)
-                    phi_t = barrier(fs_t, trial_x, trial_s, mu)
+                    trial_v = v + alpha * dv
+                    f_t, g_t, fs_t, gEI_t, c_t, theta_t, phi_t = trial(trial_v)
                     if step_tiny:
                         accepted = True
                         break
@@ -542,33 +547,29 @@ class DenseInteriorPoint:
                     # second-order correction after a rejected full step that raised theta
                     if not soc_tried and alpha == ap and theta_t >= theta and np.isfinite(phi_t):
                         soc_tried = True
-                        cE_soc, cI_soc = ap * cE + cE_t, ap * cI + (gI_t - trial_s)
+                        c_soc = ap * c + c_t
                         theta_old = theta
                         for _ in range(4):
-                            dsoc = direction(mu, cE_soc, cI_soc, corr)
-                            ap_soc, _ = max_step(tau, dsoc)
-                            tx, ts = x + ap_soc * dsoc[0], s + ap_soc * dsoc[1]
-                            f_c, g_c = fg(tx)
-                            fs_c, cE_c, gI_c = scaled(f_c, g_c)
-                            theta_c = theta_of(cE_c, gI_c, ts)
-                            phi_c = barrier(fs_c, tx, ts, mu)
+                            dsoc = direction(mu, c_soc, corr)
+                            ap_soc, _ = max_step(tau, dsoc[0], dsoc[2])
+                            tv = v + ap_soc * dsoc[0]
+                            f_c, g_c, fs_c, gEI_c, c_c, theta_c, phi_c = trial(tv)
                             good, f_type = filter_accepts(theta_c, phi_c, ap)
                             if good:
                                 if not f_type:
                                     filt.append(((1 - gamma_theta) * theta,
                                                  phi - gamma_phi * theta))
-                                d = dsoc
-                                ddx, dds, dyE, dyI, dzl, dzu, dvl, dvu = d
+                                dv, dy, dzb = dsoc
                                 alpha = ap_soc
-                                _, ad = max_step(tau, d)
-                                trial_x, trial_s = tx, ts
-                                f_t, g_t, fs_t, cE_t, gI_t = f_c, g_c, fs_c, cE_c, gI_c
+                                _, ad = max_step(tau, dv, dzb)
+                                trial_v = tv
+                                f_t, g_t, fs_t, gEI_t, c_t = f_c, g_c, fs_c, gEI_c, c_c
                                 accepted = True
                                 break
                             if theta_c > 0.99 * theta_old:
                                 break
                             theta_old = theta_c
-                            cE_soc, cI_soc = ap_soc * cE_soc + cE_c, ap_soc * cI_soc + (gI_c - ts)
+                            c_soc = ap_soc * c_soc + c_c
                         if accepted:
                             break
                     alpha *= 0.5
@@ -579,30 +580,24 @@ class DenseInteriorPoint:
                         # the predictor-corrector's barrier value did not give an acceptable
                         # step: go on with IPOPT's monotone rule from the current point
                         monotone = True
-                        mu = max(mu, min(0.1, float(np.mean(compl)) if compl.size else 0.1))
+                        mu = max(mu, min(0.1, float(np.mean(compl)) if nb else 0.1))
                         filt = [(theta_max, -np.inf)]
                         iteration += 1
                         continue
                     raise _Fail("Restoration_Needed")
 
                 # -- accept
-                x, s = trial_x, trial_s
+                v = trial_v
                 f, g = f_t, g_t
-                fs, cE, gI = fs_t, cE_t, gI_t
-                yE = yE + alpha * dyE
-                yI = yI + alpha * dyI
-                zl, zu = zl + ad * dzl, zu + ad * dzu
-                vl, vu = vl + ad * dvl, vu + ad * dvu
+                fs, gEI, c = fs_t, gEI_t, c_t
+                y = y + alpha * dy
+                zb = zb + ad * dzb
                 # bound-multiplier safeguard
-                for val, gap in ((zl, x[ixl] - xl[ixl]), (zu, xu[ixu] - x[ixu]),
-                                 (vl, s[isl] - sl[isl]), (vu, su[isu] - s[isu])):
-                    np.clip(val, mu / (kappa_sigma * gap), kappa_sigma * mu / gap, out=val)
-                lam[E], lam[I] = yE * dc[E] / df, yI * dc[I] / df
-                grad, jac, hess = derivatives(x, lam)
-                gf = df * grad[F]
-                JE = jac[np.ix_(E, F)] * dc[E, None]
-                JI = jac[np.ix_(I, F)] * dc[I, None]
-                W = df * hess[np.ix_(F, F)]
+                gap = gaps(v)
+                np.clip(zb, mu / (kappa_sigma * gap), kappa_sigma * mu / gap, out=zb)
+                lam[EI] = y * dcEI / df
+                grad, jac, hess = derivatives(v[:n], lam)
+                gf, J, W = restrict(grad, jac, hess)
                 iteration += 1
         except _Fail as exc:
             status = str(exc)
@@ -610,14 +605,11 @@ class DenseInteriorPoint:
             status = "Error_In_Step_Computation"
 
         # -- the result in the caller's terms (unscaled, CasADi's signs)
-        z_full[F] = x
+        z_full[F] = v[:n]
         lam_g = np.zeros(m_all)
-        lam_g[E], lam_g[I] = yE * dc[E] / df, yI * dc[I] / df
+        lam_g[EI] = y * dcEI / df
         lam_x = np.zeros(n_all)
-        bound = np.zeros(n)
-        bound[ixu] += zu
-        bound[ixl] -= zl
-        lam_x[F] = bound / df
+        lam_x[F] = -scatter(sg * zb)[:n] / df
         if np.any(fixed):
             # the fixed variables' multipliers from stationarity of the Lagrangian
             full_grad, full_jac, _ = self.nlp.derivatives(z_full, p, lam_g)
