@@ -260,6 +260,100 @@ class CondensedNLP:
         return gj[0].copy(), gj[1:], hess
 
 
+    def restricted(
+        self, rows: np.ndarray, cols: np.ndarray, row_scale: np.ndarray, f_scale: float
+    ) -> RestrictedDerivatives:
+        """:class:`RestrictedDerivatives` on the rows ``rows`` and variables ``cols``."""
+        return RestrictedDerivatives(self, rows, cols, row_scale, f_scale)
+
+
+class RestrictedDerivatives:
+    """The derivatives of a :class:`CondensedNLP` on some rows and variables, scaled, built
+    without the full arrays: what each iteration of :mod:`switchpot.nmpc.interior` uses.
+
+    ``call(z, p, lam_g)`` returns ``f_scale grad f[cols]`` (n,), ``row_scale[:, None]
+    jac[rows][:, cols]`` (len(rows), n) and ``f_scale hess[cols][:, cols]`` (n, n), equal to
+    :meth:`CondensedNLP.derivatives` restricted and scaled (up to rounding).
+    """
+
+    def __init__(
+        self,
+        nlp: CondensedNLP,
+        rows: np.ndarray,
+        cols: np.ndarray,
+        row_scale: np.ndarray,
+        f_scale: float,
+    ) -> None:
+        self.nlp = nlp
+        nz = nlp.nz
+        rows = np.asarray(rows, dtype=np.int64)
+        cols = np.asarray(cols, dtype=np.int64)
+        n = self.n = cols.size
+        self.f_scale = float(f_scale)
+        pos = np.full(nz, -1, dtype=np.int64)
+        pos[cols] = np.arange(n)
+        sel = np.concatenate([[0], 1 + rows])  # rows of [c_f^T; C]
+        weights = np.concatenate([[self.f_scale], np.asarray(row_scale, dtype=float)])
+        self.k = sel.size
+        flat = (sel[:, None] * nz + cols[None, :]).ravel()
+        self._T1 = (sparse.diags(np.repeat(weights, n)) @ nlp._T1[flat]).tocsr()
+        self._DM = nlp._DMf[sel][:, cols] * weights[:, None]
+        self._Cf = (sparse.diags(weights) @ nlp._Cf[sel]).tocsr()
+        cols_b, cols_i = nlp._cols_b, nlp._cols_i
+        free_b = pos[cols_b] >= 0
+        self._B = np.ascontiguousarray(nlp._B[:, free_b])
+        posb = pos[cols_b[free_b]]
+        self._pb = _as_slice(posb)
+        self._ix_bb = (self._pb, self._pb) if isinstance(self._pb, slice) else np.ix_(posb, posb)
+        # unit-row Hessian block: the entries on two free variables
+        r, c = CondensedNLP._triplet(nlp._patterns[2].get_ccs())
+        zr, zc = cols_i[r], cols_i[c]
+        keep = (pos[zr] >= 0) & (pos[zc] >= 0)
+        self._hkeep = np.flatnonzero(keep)
+        self._hflat = pos[zr[keep]] * n + pos[zc[keep]]
+        # H_ib with the rows of the free variables (CSC, the kept nonzeros in their order)
+        colind, row = nlp._patterns[3].get_ccs()
+        row = np.asarray(row, dtype=np.int64)
+        col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
+        keep = pos[cols_i[row]] >= 0
+        self._ibkeep = np.flatnonzero(keep)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(col[keep], minlength=len(colind) - 1))])
+        self._Hib = sparse.csc_matrix(
+            (np.zeros(int(keep.sum())), pos[cols_i[row[keep]]].astype(np.int32),
+             indptr.astype(np.int32)),
+            shape=(n, len(colind) - 1),
+        )
+
+    def __call__(
+        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        nlp = self.nlp
+        w = nlp.lifted(z, p)
+        y = np.empty(nlp.m + 1)
+        y[0] = 1.0
+        y[1:] = lam_g
+        mu = nlp._CfT @ y
+        _, J_i, J_b, H_ii, H_ib, H_bb = nlp._local.views(w, p, mu)
+        mats = nlp._mats
+        mats[1].data[:] = J_b
+        mats[4].data[:] = H_bb
+        self._Hib.data[:] = H_ib[self._ibkeep]
+        n = self.n
+        B, pb = self._B, self._pb
+        gj = (self._T1 @ J_i).reshape(self.k, n)
+        gj += self._DM
+        hess = np.zeros((n, n))
+        hess.flat[self._hflat] = H_ii[self._hkeep]
+        if B.size:
+            gj[:, pb] += self._Cf @ (mats[1] @ B)
+            T = self._Hib @ B
+            hess[:, pb] += T
+            hess[pb, :] += T.T
+            hess[self._ix_bb] += B.T @ (mats[4] @ B)
+        hess *= self.f_scale
+        return gj[0], gj[1:], hess
+
+
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:
     """``index`` as a slice when it is a contiguous increasing range (a view, not a copy)."""
     if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):

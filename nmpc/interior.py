@@ -93,6 +93,8 @@ class InteriorPointOptions:
     bound_relax_factor: float = 1e-8
     nlp_scaling_max_gradient: float = 100.0
     warm_start: bool = False
+    #: record each iteration in :attr:`InteriorPointResult.trace` (for diagnosis)
+    trace: bool = False
 
 
 @dataclasses.dataclass
@@ -111,6 +113,9 @@ class InteriorPointResult:
     #: wall time [s] in ``"derivatives"`` (gradient, Jacobian, Hessian), ``"fg"`` (line-search
     #: trials), ``"factorizations"`` (KKT assembly and LAPACK) and ``"total"``
     timing: dict[str, float] = dataclasses.field(default_factory=dict)
+    #: with ``options.trace``: per iteration ``(mu, error, constraint violation theta, primal
+    #: step, dual step, dw, "f"/"h"/"soc"/"fallback")``
+    trace: list[tuple] = dataclasses.field(default_factory=list)
 
     @property
     def success(self) -> bool:
@@ -122,34 +127,29 @@ class _Fail(Exception):
 
 
 def _inertia(ldu: np.ndarray, ipiv: np.ndarray) -> tuple[int, int, int]:
-    """(positive, negative, zero) eigenvalue counts of ``L D L^T`` from ``dsytrf`` (lower)."""
-    n = ldu.shape[0]
+    """(positive, negative, zero) eigenvalue counts of ``L D L^T`` from ``dsytrf`` (lower).
+
+    ``D`` has 1x1 blocks (``ipiv[k] > 0``) and 2x2 blocks (``ipiv[k] = ipiv[k + 1] < 0``): the
+    negative entries of ``ipiv`` come in consecutive pairs, one pair a block."""
     d = np.diagonal(ldu)
-    if np.all(ipiv > 0):  # 1x1 pivots only (most factors): signs of the diagonal
-        return int(np.sum(d > 0)), int(np.sum(d < 0)), int(np.sum(d == 0))
-    pos = neg = zero = 0
-    k = 0
-    while k < n:
-        if ipiv[k] > 0:
-            pos += d[k] > 0
-            neg += d[k] < 0
-            zero += d[k] == 0
-            k += 1
-        else:  # 2x2 block
-            a, b, c = d[k], ldu[k + 1, k], d[k + 1]
-            det = a * c - b * b
-            if det < 0:
-                pos, neg = pos + 1, neg + 1
-            elif det > 0:
-                if a + c > 0:
-                    pos += 2
-                else:
-                    neg += 2
-            else:
-                zero += 1
-                pos += a + c > 0
-                neg += a + c < 0
-            k += 2
+    one = ipiv > 0
+    d1 = d[one]
+    pos, neg = int(np.count_nonzero(d1 > 0)), int(np.count_nonzero(d1 < 0))
+    zero = int(np.count_nonzero(d1 == 0))
+    if d1.size == d.size:  # 1x1 pivots only (most factors)
+        return pos, neg, zero
+    k = np.flatnonzero(~one)[0::2]
+    a, b, c = d[k], ldu[k + 1, k], d[k + 1]
+    det = a * c - b * b
+    tr = a + c
+    indefinite = det < 0
+    definite = det > 0
+    singular = ~(indefinite | definite)
+    pos += int(np.count_nonzero(indefinite) + 2 * np.count_nonzero(definite & (tr > 0))
+               + np.count_nonzero(singular & (tr > 0)))
+    neg += int(np.count_nonzero(indefinite) + 2 * np.count_nonzero(definite & ~(tr > 0))
+               + np.count_nonzero(singular & (tr < 0)))
+    zero += int(np.count_nonzero(singular))
     return pos, neg, zero
 
 
@@ -311,6 +311,19 @@ class DenseInteriorPoint:
             zb = np.ones(nb)
             y = np.zeros(mEI)
         gf, J, W = restrict(grad, jac, hess)
+        # from here on the derivatives on the free variables and the rows (E, I), scaled
+        prepare = getattr(self.nlp, "restricted", None)
+        reduced = prepare(EI, F, dcEI, df) if prepare is not None else None
+
+        def restricted(x: np.ndarray, lam: np.ndarray):
+            if reduced is None:
+                return restrict(*derivatives(x, lam))
+            t0 = clock()
+            z_full[F] = x
+            out = reduced(z_full, p, lam)
+            timing["derivatives"] += clock() - t0
+            return out
+
         if not warm:
             # least-squares multipliers: min |grad L| over y (IPOPT's, with constr_mult_init_max)
             rhs = -scatter(sg * zb)
@@ -325,18 +338,18 @@ class DenseInteriorPoint:
             if yy.size and np.max(np.abs(yy)) <= 1e3:
                 y = yy
             lam[EI] = y * dcEI / df
-            grad, jac, hess = derivatives(x, lam)
-            W = restrict(grad, jac, hess)[2]
+            W = restricted(x, lam)[2]
 
         filt: list[tuple[float, float]] = []
         N = n + mE
-        lwork = max(1, 64 * N)
+        lwork = max(1, 32 * N)
         K = np.zeros((N, N), order="F")
         dw_last = 0.0
         factorizations = 0
         tiny = 10 * np.finfo(float).eps
         status = "Maximum_Iterations_Exceeded"
         iteration = 0
+        trace: list[tuple] = []
         c = residual(gs, v)
         theta0 = float(np.sum(np.abs(c)))
         theta_max = 1e4 * max(1.0, theta0)
@@ -362,6 +375,7 @@ class DenseInteriorPoint:
                 r0[n:] = -y[mE:]
                 r = r0 - scatter(sg * zb)
                 compl = gap * zb
+                sg_gap = sg / gap
                 z_sum = np.sum(zb)
                 sd = max(s_max, (np.sum(np.abs(y)) + z_sum) / max(1, mEI + nb)) / s_max
                 sc = max(s_max, z_sum / max(1, nb)) / s_max
@@ -393,9 +407,9 @@ class DenseInteriorPoint:
                     Ds = 1.0 / (Ss + dw)
                     Q = 1.0 / (Ds + dcr)
                     # lower triangle only (dsytrf reads no more): W + JI^T Q JI by dsyrk
-                    if mI:
-                        A11 = blas.dsyrk(1.0, (JI * np.sqrt(Q)[:, None]).T, trans=0, lower=1)
-                        A11 += W
+                    if mI:  # W symmetric: W.T is W in Fortran order, dsyrk adds into a copy
+                        A11 = blas.dsyrk(1.0, (JI * np.sqrt(Q)[:, None]).T, beta=1.0, c=W.T,
+                                         trans=0, lower=1)
                     else:
                         A11 = W.copy()
                     A11.flat[:: n + 1] += Sx + dw
@@ -444,7 +458,7 @@ class DenseInteriorPoint:
                     from the complementarity targets ``gap zb = mu - extra``)."""
                     cb = np.full(nb, mu_) if extra is None else mu_ - extra
                     # gradient of the barrier Lagrangian with the multipliers eliminated
-                    a = r0 - scatter(sg * cb / gap)
+                    a = r0 - scatter(cb * sg_gap)
                     as_ = a[n:]
                     t = Q * (c_[mE:] + Ds * as_)
                     rhs = np.empty(N)
@@ -457,11 +471,11 @@ class DenseInteriorPoint:
                     dy[:mE] = sol[n:]
                     dy[mE:] = Q * (JI @ sol[:n]) + t
                     dv[n:] = Ds * (dy[mE:] - as_)
-                    dzb = (cb - zb * gap - zb * (sg * dv[ib])) / gap
-                    return dv, dy, dzb
+                    step = sg * dv[ib]  # of the gaps
+                    dzb = (cb - compl - zb * step) / gap
+                    return dv, dy, dzb, step
 
-                def max_step(tau_: float, dv: np.ndarray, dzb: np.ndarray) -> tuple[float, float]:
-                    step = sg * dv[ib]
+                def max_step(tau_: float, step: np.ndarray, dzb: np.ndarray) -> tuple[float, float]:
                     neg = step < 0
                     ap = min(1.0, float(np.min(-tau_ * gap[neg] / step[neg]))) if np.any(
                         neg) else 1.0
@@ -483,9 +497,8 @@ class DenseInteriorPoint:
                     corr = None
                 else:
                     avg = float(np.mean(compl)) if nb else 0.0
-                    dv_a, _, dz_a = direction(0.0, c)
-                    ap, ad = max_step(1.0, dv_a, dz_a)
-                    step_a = sg * dv_a[ib]
+                    dv_a, _, dz_a, step_a = direction(0.0, c)
+                    ap, ad = max_step(1.0, step_a, dz_a)
                     mu_aff = float(np.mean((gap + ap * step_a) * (zb + ad * dz_a))) if nb else 0.0
                     sigma = min((mu_aff / avg) ** 3, 1.0) if avg > 0 else 0.0
                     mu_new = max(sigma * avg, o.tol / 10)
@@ -493,13 +506,13 @@ class DenseInteriorPoint:
                     corr = ap * ad * (step_a * dz_a)
                     filt = [(theta_max, -np.inf)]  # a new barrier problem each iteration
                 tau = max(0.99, 1.0 - mu)
-                dv, dy, dzb = direction(mu, c, corr)
-                ap, ad = max_step(tau, dv, dzb)
+                dv, dy, dzb, step = direction(mu, c, corr)
+                ap, ad = max_step(tau, step, dzb)
 
                 # -- filter line search
                 theta = float(np.sum(np.abs(c)))
                 phi = barrier(fs, v, mu)
-                gphi = -scatter(sg * mu / gap)
+                gphi = -scatter(mu * sg_gap)
                 gphi[:n] += gf
                 dphi = float(gphi @ dv)
                 alpha = ap
@@ -551,7 +564,7 @@ class DenseInteriorPoint:
                         theta_old = theta
                         for _ in range(4):
                             dsoc = direction(mu, c_soc, corr)
-                            ap_soc, _ = max_step(tau, dsoc[0], dsoc[2])
+                            ap_soc, _ = max_step(tau, dsoc[3], dsoc[2])
                             tv = v + ap_soc * dsoc[0]
                             f_c, g_c, fs_c, gEI_c, c_c, theta_c, phi_c = trial(tv)
                             good, f_type = filter_accepts(theta_c, phi_c, ap)
@@ -559,9 +572,9 @@ class DenseInteriorPoint:
                                 if not f_type:
                                     filt.append(((1 - gamma_theta) * theta,
                                                  phi - gamma_phi * theta))
-                                dv, dy, dzb = dsoc
+                                dv, dy, dzb, step = dsoc
                                 alpha = ap_soc
-                                _, ad = max_step(tau, dv, dzb)
+                                _, ad = max_step(tau, step, dzb)
                                 trial_v = tv
                                 f_t, g_t, fs_t, gEI_t, c_t = f_c, g_c, fs_c, gEI_c, c_c
                                 accepted = True
@@ -582,9 +595,14 @@ class DenseInteriorPoint:
                         monotone = True
                         mu = max(mu, min(0.1, float(np.mean(compl)) if nb else 0.1))
                         filt = [(theta_max, -np.inf)]
+                        if o.trace:
+                            trace.append((mu, err0, theta, 0.0, 0.0, dw, "fallback"))
                         iteration += 1
                         continue
                     raise _Fail("Restoration_Needed")
+                if o.trace:
+                    trace.append((mu, err0, theta, alpha, ad, dw, "soc" if soc_tried and (
+                        alpha != ap) else "f"))
 
                 # -- accept
                 v = trial_v
@@ -596,8 +614,7 @@ class DenseInteriorPoint:
                 gap = gaps(v)
                 np.clip(zb, mu / (kappa_sigma * gap), kappa_sigma * mu / gap, out=zb)
                 lam[EI] = y * dcEI / df
-                grad, jac, hess = derivatives(v[:n], lam)
-                gf, J, W = restrict(grad, jac, hess)
+                gf, J, W = restricted(v[:n], lam)
                 iteration += 1
         except _Fail as exc:
             status = str(exc)
@@ -625,4 +642,5 @@ class DenseInteriorPoint:
             lam_g=lam_g,
             factorizations=factorizations,
             timing={**timing, "total": clock() - started},
+            trace=trace,
         )
