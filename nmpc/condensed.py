@@ -296,7 +296,7 @@ class RestrictedDerivatives:
         weights = np.concatenate([[self.f_scale], np.asarray(row_scale, dtype=float)])
         self.k = sel.size
         flat = (sel[:, None] * nz + cols[None, :]).ravel()
-        self._T1 = (sparse.diags(np.repeat(weights, n)) @ nlp._T1[flat]).tocsr()
+        self._T1 = (sparse.diags(np.repeat(weights, n)) @ nlp._T1[flat]).tocsc()
         self._DM = nlp._DMf[sel][:, cols] * weights[:, None]
         self._Cf = (sparse.diags(weights) @ nlp._Cf[sel]).tocsr()
         cols_b, cols_i = nlp._cols_b, nlp._cols_i

@@ -413,11 +413,14 @@ class DenseInteriorPoint:
                     else:
                         A11 = W.copy()
                     A11.flat[:: n + 1] += Sx + dw
+                    # K is factorised in place: every entry dsytrf reads is written again
                     K[:n, :n] = A11
                     K[n:, :n] = JE
                     if mE:
-                        K[n:, n:].flat[:: mE + 1] = -dcr
-                    ldu, ipiv, info = lapack.dsytrf(K, lower=1, lwork=lwork)
+                        K22 = K[n:, n:]
+                        K22[...] = 0.0
+                        K22.flat[:: mE + 1] = -dcr
+                    ldu, ipiv, info = lapack.dsytrf(K, lower=1, lwork=lwork, overwrite_a=1)
                     timing["factorizations"] += clock() - t0
                     return ldu, ipiv, info, Ds, Q
 
