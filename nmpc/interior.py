@@ -153,6 +153,24 @@ def _inertia(ldu: np.ndarray, ipiv: np.ndarray) -> tuple[int, int, int]:
     return pos, neg, zero
 
 
+def _least_squares(A: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``-argmin_y |A^T y - r|`` (the least-squares multipliers), by the normal equations'
+    Cholesky factor when ``A`` has full row rank and is not too ill-conditioned (the same
+    solution as an SVD, which costs ten times as much here), else by NumPy's SVD ``lstsq``
+    (the least-norm solution)."""
+    if A.shape[0]:
+        factor, info = lapack.dpotrf(A @ A.T, lower=1, clean=1)
+        d = np.abs(np.diagonal(factor))
+        if info == 0 and d.min() > 1e-6 * d.max():  # cond(A A^T) < 1e12
+            y, info = lapack.dpotrs(factor, A @ r, lower=1)
+            if info == 0 and np.all(np.isfinite(y)):
+                return -y
+    try:
+        return -np.linalg.lstsq(A.T, r, rcond=None)[0]
+    except np.linalg.LinAlgError:
+        return np.zeros(A.shape[0])
+
+
 class DenseInteriorPoint:
     """IPOPT's interior-point algorithm on dense arrays for ``min f(z)`` s.t.
     ``lbg <= g(z) <= ubg``, ``lbx <= z <= ubx`` (module docstring).
@@ -331,10 +349,7 @@ class DenseInteriorPoint:
             A = np.zeros((mEI, nv))
             A[:, :n] = J
             A[mE:, n:] = -np.eye(mI)
-            try:
-                yy = -np.linalg.lstsq(A.T, rhs, rcond=None)[0]
-            except np.linalg.LinAlgError:
-                yy = np.zeros(mEI)
+            yy = _least_squares(A, rhs)
             if yy.size and np.max(np.abs(yy)) <= 1e3:
                 y = yy
             lam[EI] = y * dcEI / df
