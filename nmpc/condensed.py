@@ -263,66 +263,87 @@ class CondensedNLP:
     def restricted(
         self, rows: np.ndarray, cols: np.ndarray, row_scale: np.ndarray, f_scale: float
     ) -> RestrictedDerivatives:
-        """:class:`RestrictedDerivatives` on the rows ``rows`` and variables ``cols``."""
-        return RestrictedDerivatives(self, rows, cols, row_scale, f_scale)
+        """:class:`RestrictedDerivatives` on the rows ``rows`` and variables ``cols`` (the index
+        work is kept per ``(rows, cols)``: a receding-horizon loop meets the same few)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        cols = np.asarray(cols, dtype=np.int64)
+        key = (rows.tobytes(), cols.tobytes())
+        cache = self.__dict__.setdefault("_restrictions", {})
+        pattern = cache.get(key)
+        if pattern is None:
+            if len(cache) >= 16:
+                cache.pop(next(iter(cache)))
+            pattern = cache[key] = _RestrictionPattern(self, rows, cols)
+        return RestrictedDerivatives(pattern, row_scale, f_scale)
+
+
+class _RestrictionPattern:
+    """The index work of :class:`RestrictedDerivatives` for one ``(rows, cols)``, unscaled."""
+
+    def __init__(self, nlp: CondensedNLP, rows: np.ndarray, cols: np.ndarray) -> None:
+        self.nlp = nlp
+        nz = nlp.nz
+        n = self.n = cols.size
+        pos = np.full(nz, -1, dtype=np.int64)
+        pos[cols] = np.arange(n)
+        sel = np.concatenate([[0], 1 + rows])  # rows of [c_f^T; C]
+        self.k = sel.size
+        flat = (sel[:, None] * nz + cols[None, :]).ravel()
+        self.T1 = nlp._T1[flat].tocsc()
+        self.T1_row = self.T1.indices // n  # the row of [grad; jac] of each nonzero
+        self.DM = nlp._DMf[sel][:, cols]
+        self.Cf = nlp._Cf[sel].tocsr()
+        self.Cf_row = np.repeat(np.arange(self.k), np.diff(self.Cf.indptr))
+        cols_b, cols_i = nlp._cols_b, nlp._cols_i
+        free_b = pos[cols_b] >= 0
+        self.B = np.ascontiguousarray(nlp._B[:, free_b])
+        posb = pos[cols_b[free_b]]
+        self.pb = _as_slice(posb)
+        self.ix_bb = (self.pb, self.pb) if isinstance(self.pb, slice) else np.ix_(posb, posb)
+        # unit-row Hessian block: the entries on two free variables
+        r, c = CondensedNLP._triplet(nlp._patterns[2].get_ccs())
+        zr, zc = cols_i[r], cols_i[c]
+        keep = (pos[zr] >= 0) & (pos[zc] >= 0)
+        self.hkeep = np.flatnonzero(keep)
+        self.hflat = pos[zr[keep]] * n + pos[zc[keep]]
+        # H_ib with the rows of the free variables (CSC, the kept nonzeros in their order)
+        colind, row = nlp._patterns[3].get_ccs()
+        row = np.asarray(row, dtype=np.int64)
+        col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
+        keep = pos[cols_i[row]] >= 0
+        self.ibkeep = np.flatnonzero(keep)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(col[keep], minlength=len(colind) - 1))])
+        self.Hib = sparse.csc_matrix(
+            (np.zeros(int(keep.sum())), pos[cols_i[row[keep]]].astype(np.int32),
+             indptr.astype(np.int32)),
+            shape=(n, len(colind) - 1),
+        )
 
 
 class RestrictedDerivatives:
     """The derivatives of a :class:`CondensedNLP` on some rows and variables, scaled, built
     without the full arrays: what each iteration of :mod:`switchpot.nmpc.interior` uses.
 
-    ``call(z, p, lam_g)`` returns ``f_scale grad f[cols]`` (n,), ``row_scale[:, None]
+    A call ``(z, p, lam_g)`` returns ``f_scale grad f[cols]`` (n,), ``row_scale[:, None]
     jac[rows][:, cols]`` (len(rows), n) and ``f_scale hess[cols][:, cols]`` (n, n), equal to
     :meth:`CondensedNLP.derivatives` restricted and scaled (up to rounding).
     """
 
-    def __init__(
-        self,
-        nlp: CondensedNLP,
-        rows: np.ndarray,
-        cols: np.ndarray,
-        row_scale: np.ndarray,
-        f_scale: float,
-    ) -> None:
-        self.nlp = nlp
-        nz = nlp.nz
-        rows = np.asarray(rows, dtype=np.int64)
-        cols = np.asarray(cols, dtype=np.int64)
-        n = self.n = cols.size
+    def __init__(self, pattern: _RestrictionPattern, row_scale: np.ndarray, f_scale: float) -> None:
+        self.nlp = pattern.nlp
+        self.n, self.k = pattern.n, pattern.k
         self.f_scale = float(f_scale)
-        pos = np.full(nz, -1, dtype=np.int64)
-        pos[cols] = np.arange(n)
-        sel = np.concatenate([[0], 1 + rows])  # rows of [c_f^T; C]
         weights = np.concatenate([[self.f_scale], np.asarray(row_scale, dtype=float)])
-        self.k = sel.size
-        flat = (sel[:, None] * nz + cols[None, :]).ravel()
-        self._T1 = (sparse.diags(np.repeat(weights, n)) @ nlp._T1[flat]).tocsc()
-        self._DM = nlp._DMf[sel][:, cols] * weights[:, None]
-        self._Cf = (sparse.diags(weights) @ nlp._Cf[sel]).tocsr()
-        cols_b, cols_i = nlp._cols_b, nlp._cols_i
-        free_b = pos[cols_b] >= 0
-        self._B = np.ascontiguousarray(nlp._B[:, free_b])
-        posb = pos[cols_b[free_b]]
-        self._pb = _as_slice(posb)
-        self._ix_bb = (self._pb, self._pb) if isinstance(self._pb, slice) else np.ix_(posb, posb)
-        # unit-row Hessian block: the entries on two free variables
-        r, c = CondensedNLP._triplet(nlp._patterns[2].get_ccs())
-        zr, zc = cols_i[r], cols_i[c]
-        keep = (pos[zr] >= 0) & (pos[zc] >= 0)
-        self._hkeep = np.flatnonzero(keep)
-        self._hflat = pos[zr[keep]] * n + pos[zc[keep]]
-        # H_ib with the rows of the free variables (CSC, the kept nonzeros in their order)
-        colind, row = nlp._patterns[3].get_ccs()
-        row = np.asarray(row, dtype=np.int64)
-        col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
-        keep = pos[cols_i[row]] >= 0
-        self._ibkeep = np.flatnonzero(keep)
-        indptr = np.concatenate([[0], np.cumsum(np.bincount(col[keep], minlength=len(colind) - 1))])
-        self._Hib = sparse.csc_matrix(
-            (np.zeros(int(keep.sum())), pos[cols_i[row[keep]]].astype(np.int32),
-             indptr.astype(np.int32)),
-            shape=(n, len(colind) - 1),
-        )
+        T1 = pattern.T1
+        self._T1 = sparse.csc_matrix((T1.data * weights[pattern.T1_row], T1.indices, T1.indptr),
+                                     shape=T1.shape)
+        self._DM = pattern.DM * weights[:, None]
+        Cf = pattern.Cf
+        self._Cf = sparse.csr_matrix((Cf.data * weights[pattern.Cf_row], Cf.indices, Cf.indptr),
+                                     shape=Cf.shape)
+        self._B, self._pb, self._ix_bb = pattern.B, pattern.pb, pattern.ix_bb
+        self._hkeep, self._hflat, self._ibkeep = pattern.hkeep, pattern.hflat, pattern.ibkeep
+        self._Hib = pattern.Hib.copy()
 
     def __call__(
         self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
