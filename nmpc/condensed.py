@@ -224,10 +224,10 @@ class CondensedNLP:
         return float(fg[0]), g
 
     def derivatives(
-        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray, *, hessian: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """Gradient of ``f`` (nz,), Jacobian of ``g`` (m, nz) and Hessian of
-        ``f + lam_g^T g`` (nz, nz) at ``z``, dense."""
+        ``f + lam_g^T g`` (nz, nz) at ``z``, dense (``None`` without ``hessian``)."""
         w = self.lifted(z, p)
         y = np.empty(self.m + 1)
         y[0] = 1.0
@@ -245,6 +245,8 @@ class CondensedNLP:
         gj += self._DMf
         if B.size:
             gj[:, sb] += self._Cf @ (J_b @ B)
+        if not hessian:
+            return gj[0].copy(), gj[1:], None
         hess = np.zeros((nz, nz))
         hess.flat[self._hflat] = nzs[2]
         if B.size:

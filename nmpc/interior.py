@@ -227,6 +227,8 @@ class DenseInteriorPoint:
 
         clock = time.perf_counter
         started = clock()
+        # CondensedNLP can leave the Hessian out; another NLP object may not
+        has_hessian_option = isinstance(self.nlp, CondensedNLP)
         timing = {"derivatives": 0.0, "fg": 0.0, "factorizations": 0.0}
 
         def fg(x: np.ndarray) -> tuple[float, np.ndarray]:
@@ -236,10 +238,11 @@ class DenseInteriorPoint:
             timing["fg"] += clock() - t0
             return out
 
-        def derivatives(x: np.ndarray, lam: np.ndarray):
+        def derivatives(x: np.ndarray, lam: np.ndarray, hessian: bool = True):
             t0 = clock()
             z_full[F] = x
-            out = self.nlp.derivatives(z_full, p, lam)
+            out = (self.nlp.derivatives(z_full, p, lam) if hessian or not has_hessian_option
+                   else self.nlp.derivatives(z_full, p, lam, hessian=False))
             timing["derivatives"] += clock() - t0
             return out
 
@@ -265,10 +268,13 @@ class DenseInteriorPoint:
 
         def restrict(grad: np.ndarray, jac: np.ndarray, hess: np.ndarray):
             """Scaled gradient, rows ``(E, I)`` and Hessian on the free variables."""
+            if hess is None:
+                W_ = None
+            else:
+                W_ = df * hess if all_free else df * hess.take(F, axis=0).take(F, axis=1)
             if all_free:
-                return df * grad, jac[EI] * dcEI[:, None], df * hess
-            return (df * grad[F], jac[EI][:, F] * dcEI[:, None],
-                    df * hess.take(F, axis=0).take(F, axis=1))
+                return df * grad, jac[EI] * dcEI[:, None], W_
+            return df * grad[F], jac[EI][:, F] * dcEI[:, None], W_
 
         x = z_full[F].copy()
         xl, xu = relax(lbx[F].copy(), ubx[F].copy())
@@ -277,7 +283,8 @@ class DenseInteriorPoint:
         warm = o.warm_start and lam_g0 is not None
         lam = np.asarray(lam_g0, dtype=float).copy() if warm else np.zeros(m_all)
         # -- scaling at the start point (IPOPT's gradient-based scaling), scaled rows
-        grad, jac, hess = derivatives(x, lam)
+        # the Hessian at the start only for a warm start (a cold one has new multipliers)
+        grad, jac, hess = derivatives(x, lam, hessian=warm)
         gmax = o.nlp_scaling_max_gradient
         df = min(1.0, gmax / max(np.max(np.abs(grad[F]), initial=0.0), 1e-300))
         row_max = np.max(np.abs(jac[:, F]), axis=1, initial=0.0)
@@ -647,7 +654,9 @@ class DenseInteriorPoint:
         lam_x[F] = -scatter(sg * zb)[:n] / df
         if np.any(fixed):
             # the fixed variables' multipliers from stationarity of the Lagrangian
-            full_grad, full_jac, _ = self.nlp.derivatives(z_full, p, lam_g)
+            full_grad, full_jac, _ = (self.nlp.derivatives(z_full, p, lam_g, hessian=False)
+                                      if has_hessian_option
+                                      else self.nlp.derivatives(z_full, p, lam_g))
             r = full_grad + full_jac.T @ lam_g
             lam_x[fixed] = -r[fixed]
         return InteriorPointResult(
