@@ -383,8 +383,10 @@ class DenseInteriorPoint:
         gamma_theta, gamma_phi, eta_phi = 1e-5, 1e-8, 1e-8
 
         def barrier(fs_: float, v_: np.ndarray, mu_: float) -> float:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                b = np.sum(np.log(gaps(v_)))
+            gap_ = gaps(v_)
+            if nb and not gap_.min() > 0:  # outside the bounds (or NaN): no barrier value
+                return np.inf
+            b = np.sum(np.log(gap_))
             return fs_ - mu_ * b if np.isfinite(b) else np.inf
 
         try:
@@ -501,12 +503,14 @@ class DenseInteriorPoint:
                     return dv, dy, dzb, step
 
                 def max_step(tau_: float, step: np.ndarray, dzb: np.ndarray) -> tuple[float, float]:
-                    neg = step < 0
-                    ap = min(1.0, float(np.min(-tau_ * gap[neg] / step[neg]))) if np.any(
-                        neg) else 1.0
-                    neg = dzb < 0
-                    ad = min(1.0, float(np.min(-tau_ * zb[neg] / dzb[neg]))) if np.any(
-                        neg) else 1.0
+                    """Fraction to the boundary: the largest steps ``<= 1`` that keep a
+                    fraction ``1 - tau_`` of every gap and bound multiplier."""
+                    if not nb:
+                        return 1.0, 1.0
+                    ratio = np.divide(gap, step, out=np.full(nb, -np.inf), where=step < 0)
+                    ap = min(1.0, float(-tau_ * ratio.max()))
+                    ratio = np.divide(zb, dzb, out=np.full(nb, -np.inf), where=dzb < 0)
+                    ad = min(1.0, float(-tau_ * ratio.max()))
                     return ap, ad
 
                 # -- barrier parameter
