@@ -165,6 +165,7 @@ class CondensedNLP:
         self._Ed = np.ascontiguousarray(_dense(E))
         self._p_key = None
         self._w0 = self._g0 = None
+        self._restrictions: dict[tuple[bytes, bytes], _RestrictionPattern] = {}
         self._identity = bool(rows_i.size == nz and np.array_equal(cols_i, np.arange(nz)))
         self._sb = _as_slice(cols_b)
         # [grad; jac] (flat) is linear in the unit-row Jacobian block's nonzeros: entry k at
@@ -261,7 +262,6 @@ class CondensedNLP:
                 hess[self._ix_bb] += B.T @ (H_bb @ B)
         return gj[0].copy(), gj[1:], hess
 
-
     def restricted(
         self, rows: np.ndarray, cols: np.ndarray, row_scale: np.ndarray, f_scale: float
     ) -> RestrictedDerivatives:
@@ -270,7 +270,7 @@ class CondensedNLP:
         rows = np.asarray(rows, dtype=np.int64)
         cols = np.asarray(cols, dtype=np.int64)
         key = (rows.tobytes(), cols.tobytes())
-        cache = self.__dict__.setdefault("_restrictions", {})
+        cache = self._restrictions
         pattern = cache.get(key)
         if pattern is None:
             if len(cache) >= 16:

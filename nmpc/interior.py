@@ -114,7 +114,8 @@ class InteriorPointResult:
     #: trials), ``"factorizations"`` (KKT assembly and LAPACK) and ``"total"``
     timing: dict[str, float] = dataclasses.field(default_factory=dict)
     #: with ``options.trace``: per iteration ``(mu, error, constraint violation theta, primal
-    #: step, dual step, dw, "f"/"h"/"soc"/"fallback")``
+    #: step, dual step, dw, kind)``, kind ``"step"``, ``"soc"`` (a second-order correction
+    #: taken) or ``"fallback"`` (no step; the monotone barrier rule from here on)
     trace: list[tuple] = dataclasses.field(default_factory=list)
 
     @property
@@ -631,7 +632,7 @@ class DenseInteriorPoint:
                     raise _Fail("Restoration_Needed")
                 if o.trace:
                     trace.append((mu, err0, theta, alpha, ad, dw, "soc" if soc_tried and (
-                        alpha != ap) else "f"))
+                        alpha != ap) else "step"))
 
                 # -- accept
                 v = trial_v

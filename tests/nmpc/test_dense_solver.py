@@ -110,6 +110,77 @@ def test_dense_solver_with_check_points_and_lifted(planners):
         assert abs(a.result.cost - b.result.cost) <= COST_TOLERANCE * b.result.cost, change
 
 
+def test_restricted_derivatives_are_the_full_ones_cut_and_scaled(planners):
+    """What each iteration uses (free variables, rows (E, I), scaled) equals the full
+    derivatives restricted, whichever variables are fixed (the sinc columns included)."""
+    dense, _ = planners
+    nlp = dense.transcription._dense.nlp
+    rng = np.random.default_rng(5)
+    p = dense.parameter_vector(np.zeros(7), (0.5, 1.3), None)
+    for cols in (np.arange(nlp.nz), np.r_[0:60, 62:120, 122:124], np.r_[1:30, 33:nlp.nz:2]):
+        rows = rng.permutation(nlp.m)[: nlp.m - 3]
+        row_scale, f_scale = rng.uniform(0.1, 1.0, rows.size), 0.37
+        z, lam = 0.1 * rng.normal(size=nlp.nz), rng.normal(size=nlp.m)
+        grad, jac, hess = nlp.derivatives(z, p, lam)
+        for _ in range(2):  # the second time from the kept index work
+            gf, J, W = nlp.restricted(rows, cols, row_scale, f_scale)(z, p, lam)
+            np.testing.assert_allclose(gf, f_scale * grad[cols], rtol=1e-13, atol=1e-13)
+            np.testing.assert_allclose(J, row_scale[:, None] * jac[np.ix_(rows, cols)],
+                                       rtol=1e-13, atol=1e-12)
+            np.testing.assert_allclose(W, f_scale * hess[np.ix_(cols, cols)], rtol=1e-13,
+                                       atol=1e-9 * np.abs(hess).max())
+        g2, j2, h2 = nlp.derivatives(z, p, lam, hessian=False)
+        assert h2 is None
+        np.testing.assert_array_equal(g2, grad)
+        np.testing.assert_array_equal(j2, jac)
+
+
+def test_inertia_from_the_pivots_counts_the_eigenvalues():
+    """1x1 and 2x2 pivots of dsytrf, singular matrices included."""
+    from scipy.linalg import lapack
+
+    from switchpot.nmpc.interior import _inertia
+
+    rng = np.random.default_rng(0)
+    two_by_two = 0
+    for trial in range(300):
+        n = int(rng.integers(1, 25))
+        A = rng.normal(size=(n, n))
+        A = A + A.T
+        if trial % 3 == 0:  # low rank: zero eigenvalues
+            r = int(rng.integers(0, n))
+            U = rng.normal(size=(n, r))
+            A = U @ np.diag(rng.choice([-1.0, 1.0], r)) @ U.T
+            A = np.round(A * 8) / 8  # exact arithmetic keeps the zeros zero
+        if trial % 5 == 0:
+            A[np.diag_indices(n)] = 0.0
+        ldu, ipiv, _ = lapack.dsytrf(A, lower=1)
+        two_by_two += bool(np.any(ipiv < 0))
+        eig = np.linalg.eigvalsh(A)
+        tol = 1e-9 * max(1.0, np.abs(eig).max())
+        pos, neg, zero = _inertia(ldu, ipiv)
+        if np.all(np.abs(eig) > tol):  # the counts are unambiguous
+            assert (pos, neg, zero) == (np.sum(eig > 0), np.sum(eig < 0), 0), trial
+        assert pos + neg + zero <= n
+    assert two_by_two > 100
+
+
+def test_least_squares_multipliers_match_an_svd():
+    from switchpot.nmpc.interior import _least_squares
+
+    rng = np.random.default_rng(1)
+    for m, k in ((37, 120), (128, 211)):
+        A, r = rng.normal(size=(m, k)), rng.normal(size=k)
+        np.testing.assert_allclose(_least_squares(A, r), -np.linalg.lstsq(A.T, r, rcond=None)[0],
+                                   rtol=1e-10, atol=1e-12)
+    A = rng.normal(size=(6, 10))
+    A[3] = A[1]  # rank deficient: the least-norm solution, as lstsq
+    r = rng.normal(size=10)
+    np.testing.assert_allclose(_least_squares(A, r), -np.linalg.lstsq(A.T, r, rcond=None)[0],
+                               rtol=1e-10, atol=1e-12)
+    assert _least_squares(np.zeros((0, 4)), np.ones(4)).shape == (0,)
+
+
 def test_unknown_solver_is_refused():
     planner = UnicyclePlanner(UnicyclePlanParameters(N=6))
     with pytest.raises(ProblemDefinitionError, match="solver"):
