@@ -154,10 +154,36 @@ class CondensedNLP:
         self._values = _Buffered(functions[0])
         self._local = _Buffered(functions[1])
         self._mats = [_csc(p) for p in self._patterns]
-        # scatter positions of the unit-row blocks into dense arrays
-        ccs = self._patterns[0].get_ccs()
-        r, c = self._triplet(ccs)
-        self._jflat = r * nz + cols_i[c]
+        # the constant maps, prepared for one call each per evaluation: C with c_f^T as its
+        # first row (one product gives f and g, and its transpose the weights mu of phi), dense
+        # where dense products are cheaper than SciPy's sparse dispatch
+        Cd = _dense(C)
+        self._Cf = sparse.csr_matrix(np.vstack([self._c_f[None, :], Cd]))
+        self._CfT = np.ascontiguousarray(np.vstack([self._c_f[None, :], Cd]).T)
+        self._Npd = np.ascontiguousarray(_dense(Np))
+        self._DNp = np.ascontiguousarray(_dense(ca.mtimes(D, Np)))
+        self._Ed = np.ascontiguousarray(_dense(E))
+        self._p_key = None
+        self._w0 = self._g0 = None
+        self._restrictions: dict[tuple[bytes, bytes], _RestrictionPattern] = {}
+        self._identity = bool(rows_i.size == nz and np.array_equal(cols_i, np.arange(nz)))
+        self._sb = _as_slice(cols_b)
+        # [grad; jac] (flat) is linear in the unit-row Jacobian block's nonzeros: entry k at
+        # (r, c) adds Cf[:, r] to column cols_i[c]
+        r, c = self._triplet(self._patterns[0].get_ccs())
+        Cc = self._Cf.tocsc()
+        starts, ends = Cc.indptr[r], Cc.indptr[r + 1]
+        counts = ends - starts
+        take = (np.concatenate([np.arange(s, e) for s, e in zip(starts, ends, strict=True)])
+                if r.size else np.zeros(0, dtype=np.int64))
+        self._T1 = sparse.csr_matrix(
+            (Cc.data[take], (Cc.indices[take] * nz + np.repeat(cols_i[c], counts),
+                             np.repeat(np.arange(r.size), counts))),
+            shape=((self.m + 1) * nz, r.size),
+        )
+        self._DMf = np.vstack([np.zeros((1, nz)), self._DM])
+        self._DM_c = np.ascontiguousarray(self._DM)
+        # scatter positions of the unit-row Hessian block into the dense Hessian
         r, c = self._triplet(self._patterns[2].get_ccs())
         self._hflat = cols_i[r] * nz + cols_i[c]
         self._ix_ib = np.ix_(cols_i, cols_b)
@@ -170,10 +196,22 @@ class CondensedNLP:
         col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
         return np.asarray(row, dtype=np.int64), col
 
+    def _bind(self, p: np.ndarray) -> None:
+        """The parts of ``w`` and ``g`` that depend on ``p`` only (kept while ``p`` is the same)."""
+        if self._p_key is not None and np.array_equal(self._p_key, p):
+            return
+        self._p_key = np.array(p, dtype=float)
+        self._w0 = self._Npd @ self._p_key
+        self._g0 = self._DNp @ self._p_key + self._Ed @ self._p_key
+
     def lifted(self, z: np.ndarray, p: np.ndarray) -> np.ndarray:
         """``w = M z + Np P``."""
-        w = self._Np @ p
-        w[self._rows_i] += z[self._cols_i]
+        self._bind(p)
+        w = self._w0.copy()
+        if self._identity:
+            w[: self.nz] += z
+        else:
+            w[self._rows_i] += z[self._cols_i]
         if self._rows_b.size:
             w[self._rows_b] += self._B @ z[self._cols_b]
         return w
@@ -181,39 +219,169 @@ class CondensedNLP:
     def fg(self, z: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray]:
         """Objective and constraints at ``z``."""
         w = self.lifted(z, p)
-        (phi,) = self._values(w, p)
-        phi = phi.ravel()
-        g = self._C @ phi + self._D @ w + self._E @ p
-        return float(self._c_f @ phi), g
+        (phi,) = self._values.views(w, p)
+        fg = self._Cf @ phi
+        g = fg[1:] + self._DM_c @ z + self._g0
+        return float(fg[0]), g
 
     def derivatives(
-        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray, *, hessian: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """Gradient of ``f`` (nz,), Jacobian of ``g`` (m, nz) and Hessian of
-        ``f + lam_g^T g`` (nz, nz) at ``z``, dense."""
+        ``f + lam_g^T g`` (nz, nz) at ``z``, dense (``None`` without ``hessian``)."""
         w = self.lifted(z, p)
-        mu = self._c_f + self._C.T @ lam_g
-        phi, *nzs = self._local(w, p, mu)
+        y = np.empty(self.m + 1)
+        y[0] = 1.0
+        y[1:] = lam_g
+        mu = self._CfT @ y
+        _, *nzs = self._local.views(w, p, mu)
         for mat, data in zip(self._mats, nzs, strict=True):
-            mat.data[:] = data.ravel()
-        J_i, J_b, H_ii, H_ib, H_bb = self._mats
+            mat.data[:] = data
+        _, J_b, _, H_ib, H_bb = self._mats
         nz = self.nz
         B = self._B
-        # d phi / d z
-        dphi = np.zeros((phi.size, nz))
-        dphi.flat[self._jflat] = nzs[0].ravel()
+        sb = self._sb
+        # [grad; jac]: the unit rows through the map T1, the sinc rows through B
+        gj = (self._T1 @ nzs[0]).reshape(self.m + 1, nz)
+        gj += self._DMf
         if B.size:
-            dphi[:, self._cols_b] += J_b @ B
-        grad = dphi.T @ self._c_f
-        jac = self._C @ dphi + self._DM
+            gj[:, sb] += self._Cf @ (J_b @ B)
+        if not hessian:
+            return gj[0].copy(), gj[1:], None
         hess = np.zeros((nz, nz))
-        hess.flat[self._hflat] = nzs[2].ravel()
+        hess.flat[self._hflat] = nzs[2]
         if B.size:
             T = H_ib @ B
-            hess[self._ix_ib] += T
-            hess[self._ix_bi] += T.T
-            hess[self._ix_bb] += B.T @ (H_bb @ B)
-        return grad, jac, hess
+            if self._identity and isinstance(sb, slice):
+                hess[:, sb] += T
+                hess[sb, :] += T.T
+                hess[sb, sb] += B.T @ (H_bb @ B)
+            else:
+                hess[self._ix_ib] += T
+                hess[self._ix_bi] += T.T
+                hess[self._ix_bb] += B.T @ (H_bb @ B)
+        return gj[0].copy(), gj[1:], hess
+
+    def restricted(
+        self, rows: np.ndarray, cols: np.ndarray, row_scale: np.ndarray, f_scale: float
+    ) -> RestrictedDerivatives:
+        """:class:`RestrictedDerivatives` on the rows ``rows`` and variables ``cols`` (the index
+        work is kept per ``(rows, cols)``: a receding-horizon loop meets the same few)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        cols = np.asarray(cols, dtype=np.int64)
+        key = (rows.tobytes(), cols.tobytes())
+        cache = self._restrictions
+        pattern = cache.get(key)
+        if pattern is None:
+            if len(cache) >= 16:
+                cache.pop(next(iter(cache)))
+            pattern = cache[key] = _RestrictionPattern(self, rows, cols)
+        return RestrictedDerivatives(pattern, row_scale, f_scale)
+
+
+class _RestrictionPattern:
+    """The index work of :class:`RestrictedDerivatives` for one ``(rows, cols)``, unscaled."""
+
+    def __init__(self, nlp: CondensedNLP, rows: np.ndarray, cols: np.ndarray) -> None:
+        self.nlp = nlp
+        nz = nlp.nz
+        n = self.n = cols.size
+        pos = np.full(nz, -1, dtype=np.int64)
+        pos[cols] = np.arange(n)
+        sel = np.concatenate([[0], 1 + rows])  # rows of [c_f^T; C]
+        self.k = sel.size
+        flat = (sel[:, None] * nz + cols[None, :]).ravel()
+        self.T1 = nlp._T1[flat].tocsc()
+        self.T1_row = self.T1.indices // n  # the row of [grad; jac] of each nonzero
+        self.DM = nlp._DMf[sel][:, cols]
+        self.Cf = nlp._Cf[sel].tocsr()
+        self.Cf_row = np.repeat(np.arange(self.k), np.diff(self.Cf.indptr))
+        cols_b, cols_i = nlp._cols_b, nlp._cols_i
+        free_b = pos[cols_b] >= 0
+        self.B = np.ascontiguousarray(nlp._B[:, free_b])
+        posb = pos[cols_b[free_b]]
+        self.pb = _as_slice(posb)
+        self.ix_bb = (self.pb, self.pb) if isinstance(self.pb, slice) else np.ix_(posb, posb)
+        # unit-row Hessian block: the entries on two free variables
+        r, c = CondensedNLP._triplet(nlp._patterns[2].get_ccs())
+        zr, zc = cols_i[r], cols_i[c]
+        keep = (pos[zr] >= 0) & (pos[zc] >= 0)
+        self.hkeep = np.flatnonzero(keep)
+        self.hflat = pos[zr[keep]] * n + pos[zc[keep]]
+        # H_ib with the rows of the free variables (CSC, the kept nonzeros in their order)
+        colind, row = nlp._patterns[3].get_ccs()
+        row = np.asarray(row, dtype=np.int64)
+        col = np.repeat(np.arange(len(colind) - 1), np.diff(colind))
+        keep = pos[cols_i[row]] >= 0
+        self.ibkeep = np.flatnonzero(keep)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(col[keep], minlength=len(colind) - 1))])
+        self.Hib = sparse.csc_matrix(
+            (np.zeros(int(keep.sum())), pos[cols_i[row[keep]]].astype(np.int32),
+             indptr.astype(np.int32)),
+            shape=(n, len(colind) - 1),
+        )
+
+
+class RestrictedDerivatives:
+    """The derivatives of a :class:`CondensedNLP` on some rows and variables, scaled, built
+    without the full arrays: what each iteration of :mod:`switchpot.nmpc.interior` uses.
+
+    A call ``(z, p, lam_g)`` returns ``f_scale grad f[cols]`` (n,), ``row_scale[:, None]
+    jac[rows][:, cols]`` (len(rows), n) and ``f_scale hess[cols][:, cols]`` (n, n), equal to
+    :meth:`CondensedNLP.derivatives` restricted and scaled (up to rounding).
+    """
+
+    def __init__(self, pattern: _RestrictionPattern, row_scale: np.ndarray, f_scale: float) -> None:
+        self.nlp = pattern.nlp
+        self.n, self.k = pattern.n, pattern.k
+        self.f_scale = float(f_scale)
+        weights = np.concatenate([[self.f_scale], np.asarray(row_scale, dtype=float)])
+        T1 = pattern.T1
+        self._T1 = sparse.csc_matrix((T1.data * weights[pattern.T1_row], T1.indices, T1.indptr),
+                                     shape=T1.shape)
+        self._DM = pattern.DM * weights[:, None]
+        Cf = pattern.Cf
+        self._Cf = sparse.csr_matrix((Cf.data * weights[pattern.Cf_row], Cf.indices, Cf.indptr),
+                                     shape=Cf.shape)
+        self._B, self._pb, self._ix_bb = pattern.B, pattern.pb, pattern.ix_bb
+        self._hkeep, self._hflat, self._ibkeep = pattern.hkeep, pattern.hflat, pattern.ibkeep
+        self._Hib = pattern.Hib.copy()
+
+    def __call__(
+        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        nlp = self.nlp
+        w = nlp.lifted(z, p)
+        y = np.empty(nlp.m + 1)
+        y[0] = 1.0
+        y[1:] = lam_g
+        mu = nlp._CfT @ y
+        _, J_i, J_b, H_ii, H_ib, H_bb = nlp._local.views(w, p, mu)
+        mats = nlp._mats
+        mats[1].data[:] = J_b
+        mats[4].data[:] = H_bb
+        self._Hib.data[:] = H_ib[self._ibkeep]
+        n = self.n
+        B, pb = self._B, self._pb
+        gj = (self._T1 @ J_i).reshape(self.k, n)
+        gj += self._DM
+        hess = np.zeros((n, n))
+        hess.flat[self._hflat] = H_ii[self._hkeep]
+        if B.size:
+            gj[:, pb] += self._Cf @ (mats[1] @ B)
+            T = self._Hib @ B
+            hess[:, pb] += T
+            hess[pb, :] += T.T
+            hess[self._ix_bb] += B.T @ (mats[4] @ B)
+        hess *= self.f_scale
+        return gj[0], gj[1:], hess
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is a contiguous increasing range (a view, not a copy)."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
 
 
 class _Buffered:
@@ -234,3 +402,10 @@ class _Buffered:
             slot[:] = value
         self._evaluate()
         return [r.copy() for r in self.res]
+
+    def views(self, *args: np.ndarray) -> list[np.ndarray]:
+        """Like a call, but the results are the buffers themselves (valid until the next call)."""
+        for slot, value in zip(self.args, args, strict=True):
+            slot[:] = value
+        self._evaluate()
+        return self.res
