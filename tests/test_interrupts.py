@@ -167,7 +167,9 @@ def test_ctrl_c_on_run_prints_no_traceback_and_leaves_no_staging_folder(tmp_path
     out = tmp_path / "out"
     process = _start(["run", "maze", "--out", str(out)], tmp_path)
     _first_line(process)
-    time.sleep(1.5)
+    # a warm run takes ~0.3 s to navigate and ~0.6 s to draw and write on a quiet machine (1.7 s
+    # with its imports): 0.5 s after the first line lands in the run or among the outputs
+    time.sleep(0.5)
     os.killpg(process.pid, signal.SIGINT)
     returncode, _, err = _finish(process, timeout=20)
     assert returncode == 130, err
