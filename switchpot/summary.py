@@ -117,9 +117,6 @@ KEY_UNITS: Mapping[str, str | tuple[str, ...]] = {
     # rates of the two-time-scale check [1/s]
     "rate": "1/s", "fastest": "1/s", "lambda_f_appendix_b": "1/s",
     "lambda_s_appendix_b": "1/s",
-    # the kinematic unicycle's gains (3.29): kv = v_m / v_s with v_s a supremum of the
-    # dimensionless U_Sigma's gradient [1/m], kw = w_m / w_s with w_s's [1/rad]
-    "kv": "m^2/s", "kw": "rad^2/s",
     # a penetration into an obstacle (the other violations are relative excesses)
     "violations.clearance": "m", "violations.goal": "m", "violations.goal_heading": "rad",
     # poses

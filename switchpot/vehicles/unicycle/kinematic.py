@@ -256,8 +256,11 @@ class KinematicResult(SimulationResult):
         """
         return {
             "certificate": self.certificate.as_dict(),
+            # (3.29): kv = v_m / v_s, v_s a supremum of the dimensionless U_Sigma's gradient
+            # [1/m]; kw = w_m / w_s, w_s's [1/rad]
             "gains": {
-                f"{k}, R={R:.4g}": {"kv": kv, "kw": kw} for (k, R), (kv, kw) in self.gains.items()
+                f"{k}, R={R:.4g}": {"kv_m2_per_s": kv, "kw_rad2_per_s": kw}
+                for (k, R), (kv, kw) in self.gains.items()
             },
             "v_max": self.limits.v_max,
             "w_max": self.limits.w_max,
