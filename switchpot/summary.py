@@ -80,8 +80,7 @@ DIMENSIONLESS: frozenset[str] = frozenset({
     "real_time_factor", "Tc_over_Tp_max", "eps", "eps_appendix_b", "kp_fraction",
     "perturbation", "tracking_plant_perturbation", "bound_margin", "cost", "max_violation",
     "lagrange_max_error", "sinc_max_error", "max_input_norm_nodes", "lambda_u", "delta_sq",
-    "eps_f", "enclose", "llc_thrust_weight", "llc_damping", "explained_tolerance",
-    "containment_margin", "beta_h", "delta_offset",
+    "eps_f", "enclose", "containment_margin", "beta_h", "delta_offset",
     # Lyapunov functions and potentials, relative or normalised: increases relative to V,
     # levels V / Kp, the kinematic unicycle's V = U_Sigma; the helicopter's scaled residual
     "max_lyapunov_increase", "lyapunov_tolerance", "max_potential_increase",
@@ -155,7 +154,7 @@ def _dimensionless(name: str) -> bool:
     return (
         name in DIMENSIONLESS
         or name.endswith(("ratio", "fraction", "_ratio_max"))
-        or name.startswith(("normalised_", "max_abs_tau_ratio"))
+        or name.startswith("normalised_")
     )
 
 
