@@ -207,7 +207,7 @@ def suffixed(summary: Mapping[str, Any], *, parent: str = "") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name, value in summary.items():
         if isinstance(value, Mapping):
-            unit = None if _SUFFIX_RE.search(name) else _unit_of_key(parent, name)
+            unit = _unit_of_key(parent, name)
             if _SUFFIX_RE.search(name):  # the key's unit covers its entries
                 out[name] = dict(value)
             elif isinstance(unit, str) and unit and all(map(_is_numeric, value.values())):
@@ -231,6 +231,25 @@ def suffixed(summary: Mapping[str, Any], *, parent: str = "") -> dict[str, Any]:
     return out
 
 
+def _field_entry(name: str, value: Any, f: dataclasses.Field | None) -> dict[str, Any]:
+    """The summary entries of one field's value: its key suffixed by the field's declared unit
+    (else by :data:`KEY_UNITS`), plus ``<name>_units`` for a unit without a suffix or a name
+    that only looks suffixed."""
+    value = _plain(value)
+    if not _is_numeric(value):
+        return {name: value}
+    constraint = constraint_of(f) if f is not None else None
+    unit = constraint.unit if constraint is not None and constraint.unit else None
+    if unit is None:
+        unit = _unit_of_key("", name)
+    looks = _SUFFIX_RE.search(name)
+    if looks and (unit is None or suffix_of(unit) != looks.group(1)):
+        # a symbol that ends like a unit (eps_s: the slow scale's weight, not seconds)
+        return {name: value, f"{name}_units": unit or "1"}
+    key, beside = _renamed(name, unit)
+    return {key: value} if beside is None else {key: value, f"{name}_units": beside}
+
+
 def fields_of(obj: Any) -> dict[str, Any]:
     """A dataclass instance as a summary table, each key suffixed by its field's declared unit.
 
@@ -243,22 +262,8 @@ def fields_of(obj: Any) -> dict[str, Any]:
         value = getattr(obj, f.name)
         if dataclasses.is_dataclass(value) and not isinstance(value, type):
             out[f.name] = fields_of(value)
-            continue
-        value = _plain(value)
-        constraint = constraint_of(f)
-        unit = constraint.unit if constraint is not None and constraint.unit else None
-        if unit is None and _is_numeric(value):
-            unit = _unit_of_key("", f.name)
-        looks = _SUFFIX_RE.search(f.name)
-        if looks and _is_numeric(value) and (unit is None or suffix_of(unit) != looks.group(1)):
-            # a symbol that ends like a unit (eps_s: the slow scale's weight, not seconds)
-            out[f.name] = value
-            out[f"{f.name}_units"] = unit or "1"
-            continue
-        key, beside = _renamed(f.name, unit) if _is_numeric(value) else (f.name, None)
-        out[key] = value
-        if beside is not None:
-            out[f"{f.name}_units"] = beside
+        else:
+            out.update(_field_entry(f.name, value, f))
     return out
 
 
@@ -269,12 +274,7 @@ def overrides_of(cls: type, values: Mapping[str, Any]) -> dict[str, Any]:
     declared = {f.name: f for f in dataclasses.fields(cls)}
     out: dict[str, Any] = {}
     for name, value in values.items():
-        constraint = constraint_of(declared[name]) if name in declared else None
-        unit = constraint.unit if constraint is not None and constraint.unit else None
-        key, beside = _renamed(name, unit)
-        out[key] = _plain(value)
-        if beside is not None:
-            out[f"{name}_units"] = beside
+        out.update(_field_entry(name, value, declared.get(name)))
     return out
 
 
