@@ -113,11 +113,14 @@ class SolveResult:
 #: is small, and exact second derivatives keep the iteration count low. The adaptive barrier
 #: update roughly halves the iterations on these problems (measured: 12-22 instead of 26-38 for
 #: cold IWP plans); ``tol = 1e-6`` with ``constr_viol_tol = 1e-6`` keeps end points and
-#: dynamic consistency exact to micrometres.
+#: dynamic consistency exact to micrometres. ``record_time``: CasADi 3.6+ puts ``t_wall_total``
+#: (IPOPT's own wall time, :attr:`SolveResult.ipopt_time`) in the solver's stats only with it
+#: (the per-function ``t_wall_nlp_*`` are always there); ``print_time`` only prints.
 COLD_OPTIONS: dict[str, object] = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
     "print_time": False,
+    "record_time": True,
     "ipopt.mu_strategy": "adaptive",
     "ipopt.tol": 1e-6,
     "ipopt.constr_viol_tol": 1e-6,

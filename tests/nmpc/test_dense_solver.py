@@ -63,6 +63,18 @@ def test_dense_is_the_default_and_gives_ipopts_cold_plan(planners):
         np.testing.assert_allclose(a.nodes[name], b.nodes[name], atol=5e-3)
 
 
+def test_ipopt_solves_report_ipopts_own_wall_time(planners):
+    """``record_time``: without it CasADi 3.8 leaves ``t_wall_total`` out of the stats, and the
+    benchmark printed IPOPT's own wall time as 0.0 ms."""
+    _, ipopt = planners
+    r = ipopt.plan().result
+    assert r.solver == "ipopt"
+    t = r.solver_timing
+    assert 0.0 < t["total"] <= r.solve_time
+    assert 0.0 < t["functions"] < t["total"]
+    assert r.ipopt_time == t["total"]
+
+
 def test_dense_warm_re_plans_match_ipopts_from_the_same_start(planners):
     """Warm re-plans (continuation guess, first inputs fixed, multipliers) of one IPOPT plan."""
     dense, ipopt = planners
