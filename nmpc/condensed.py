@@ -269,6 +269,9 @@ class CondensedNLP:
         work is kept per ``(rows, cols)``: a receding-horizon loop meets the same few)."""
         rows = np.asarray(rows, dtype=np.int64)
         cols = np.asarray(cols, dtype=np.int64)
+        return RestrictedDerivatives(self._pattern(rows, cols), row_scale, f_scale)
+
+    def _pattern(self, rows: np.ndarray, cols: np.ndarray) -> _RestrictionPattern:
         key = (rows.tobytes(), cols.tobytes())
         cache = self._restrictions
         pattern = cache.get(key)
@@ -276,7 +279,14 @@ class CondensedNLP:
             if len(cache) >= 16:
                 cache.pop(next(iter(cache)))
             pattern = cache[key] = _RestrictionPattern(self, rows, cols)
-        return RestrictedDerivatives(pattern, row_scale, f_scale)
+        return pattern
+
+    def restricted_unit(self, rows: np.ndarray, cols: np.ndarray) -> RestrictedDerivatives:
+        """The unscaled :class:`RestrictedDerivatives` on ``rows`` and ``cols`` (kept with their
+        index work): :meth:`derivatives` cut to them, without the full arrays."""
+        rows = np.asarray(rows, dtype=np.int64)
+        cols = np.asarray(cols, dtype=np.int64)
+        return self._pattern(rows, cols).unit()
 
 
 class _RestrictionPattern:
@@ -320,6 +330,35 @@ class _RestrictionPattern:
              indptr.astype(np.int32)),
             shape=(n, len(colind) - 1),
         )
+        # the three products with B in one: S = [J_b; H_ib (free rows); H_bb] as CSR, its
+        # nonzeros taken from the local outputs (J_b, H_ib, H_bb concatenated) by ``stack``.
+        # A CSR row sums its products in increasing column order as CSC @ dense does: the
+        # same numbers to the bit as the three products apart
+        n_jb = nlp._patterns[1].nnz()
+        n_ib = nlp._patterns[3].nnz()
+        ids = [sparse.csc_matrix((np.arange(1, m.nnz + 1, dtype=float) + off, m.indices,
+                                  m.indptr), shape=m.shape)
+               for m, off in ((nlp._mats[1], 0), (self.Hib, 0), (nlp._mats[4], n_jb + n_ib))]
+        ids[1] = sparse.csc_matrix((n_jb + self.ibkeep.astype(float) + 1, self.Hib.indices,
+                                    self.Hib.indptr), shape=self.Hib.shape)
+        S = sparse.vstack(ids, format="csr")
+        S.sort_indices()
+        self.stack = (S.data - 1).astype(np.int64)
+        self.S = sparse.csr_matrix((np.zeros(S.nnz), S.indices, S.indptr), shape=S.shape)
+        self.rows_jb = jb = nlp._mats[1].shape[0]
+        self.nnz_jb = nnz_jb = int(S.indptr[jb])
+        self.Sj = sparse.csr_matrix((np.zeros(nnz_jb), S.indices[:nnz_jb], S.indptr[: jb + 1]),
+                                    shape=(jb, S.shape[1]))
+        #: the unscaled derivatives on these rows and variables (:meth:`unit`), made once
+        self._unit: RestrictedDerivatives | None = None
+
+    def unit(self) -> RestrictedDerivatives:
+        """:class:`RestrictedDerivatives` with unit scales: the same numbers to the bit as
+        :meth:`CondensedNLP.derivatives` cut to these rows and variables (same sums in the same
+        order; only the dense ``B^T H_BB B`` block is BLAS's ``dgemm`` on a narrower matrix)."""
+        if self._unit is None:
+            self._unit = RestrictedDerivatives(self, np.ones(self.k - 1), 1.0)
+        return self._unit
 
 
 class RestrictedDerivatives:
@@ -344,35 +383,44 @@ class RestrictedDerivatives:
         self._Cf = sparse.csr_matrix((Cf.data * weights[pattern.Cf_row], Cf.indices, Cf.indptr),
                                      shape=Cf.shape)
         self._B, self._pb, self._ix_bb = pattern.B, pattern.pb, pattern.ix_bb
-        self._hkeep, self._hflat, self._ibkeep = pattern.hkeep, pattern.hflat, pattern.ibkeep
-        self._Hib = pattern.Hib.copy()
+        self._hkeep, self._hflat = pattern.hkeep, pattern.hflat
+        self._S, self._stack, self._rows_jb = pattern.S.copy(), pattern.stack, pattern.rows_jb
+        self._Sj, self._stack_j = pattern.Sj.copy(), pattern.stack[: pattern.nnz_jb]
+        self._y = np.empty(self.nlp.m + 1)
+        self._y[0] = 1.0
 
     def __call__(
-        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self, z: np.ndarray, p: np.ndarray, lam_g: np.ndarray, *, hessian: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         nlp = self.nlp
         w = nlp.lifted(z, p)
-        y = np.empty(nlp.m + 1)
-        y[0] = 1.0
+        y = self._y
         y[1:] = lam_g
         mu = nlp._CfT @ y
         _, J_i, J_b, H_ii, H_ib, H_bb = nlp._local.views(w, p, mu)
-        mats = nlp._mats
-        mats[1].data[:] = J_b
-        mats[4].data[:] = H_bb
-        self._Hib.data[:] = H_ib[self._ibkeep]
         n = self.n
         B, pb = self._B, self._pb
         gj = (self._T1 @ J_i).reshape(self.k, n)
         gj += self._DM
+        if not hessian:
+            if B.size:
+                Sj = self._Sj
+                np.take(J_b, self._stack_j, out=Sj.data)
+                gj[:, pb] += self._Cf @ (Sj @ B)
+            return gj[0], gj[1:], None
         hess = np.zeros((n, n))
         hess.flat[self._hflat] = H_ii[self._hkeep]
         if B.size:
-            gj[:, pb] += self._Cf @ (mats[1] @ B)
-            T = self._Hib @ B
+            # [J_b; H_ib; H_bb] @ B in one product (_RestrictionPattern.stack)
+            S = self._S
+            np.take(np.concatenate([J_b, H_ib, H_bb]), self._stack, out=S.data)
+            SB = S @ B
+            jb, ib = self._rows_jb, self._rows_jb + n
+            gj[:, pb] += self._Cf @ SB[:jb]
+            T = SB[jb:ib]
             hess[:, pb] += T
             hess[pb, :] += T.T
-            hess[self._ix_bb] += B.T @ (mats[4] @ B)
+            hess[self._ix_bb] += B.T @ SB[ib:]
         hess *= self.f_scale
         return gj[0], gj[1:], hess
 

@@ -133,12 +133,13 @@ def _inertia(ldu: np.ndarray, ipiv: np.ndarray) -> tuple[int, int, int]:
     ``D`` has 1x1 blocks (``ipiv[k] > 0``) and 2x2 blocks (``ipiv[k] = ipiv[k + 1] < 0``): the
     negative entries of ``ipiv`` come in consecutive pairs, one pair a block."""
     d = np.diagonal(ldu)
+    if ipiv.min() > 0:  # 1x1 pivots only (most factors): the signs of the diagonal
+        pos, neg = int(np.count_nonzero(d > 0)), int(np.count_nonzero(d < 0))
+        return pos, neg, int(np.count_nonzero(d == 0))  # a NaN pivot counts nowhere
     one = ipiv > 0
     d1 = d[one]
     pos, neg = int(np.count_nonzero(d1 > 0)), int(np.count_nonzero(d1 < 0))
     zero = int(np.count_nonzero(d1 == 0))
-    if d1.size == d.size:  # 1x1 pivots only (most factors)
-        return pos, neg, zero
     k = np.flatnonzero(~one)[0::2]
     a, b, c = d[k], ldu[k + 1, k], d[k + 1]
     det = a * c - b * b
@@ -284,15 +285,26 @@ class DenseInteriorPoint:
         warm = o.warm_start and lam_g0 is not None
         lam = np.asarray(lam_g0, dtype=float).copy() if warm else np.zeros(m_all)
         # -- scaling at the start point (IPOPT's gradient-based scaling), scaled rows
-        # the Hessian at the start only for a warm start (a cold one has new multipliers)
-        grad, jac, hess = derivatives(x, lam, hessian=warm)
+        # the Hessian at the start only for a warm start (a cold one has new multipliers).
+        # A CondensedNLP gives the derivatives on the free variables and the rows (E, I)
+        # directly (the same numbers as the full arrays cut, without them)
+        unit = (self.nlp.restricted_unit(EI, F)
+                if isinstance(self.nlp, CondensedNLP) else None)
+        if unit is not None:
+            t0 = clock()
+            z_full[F] = x
+            grad, jac, hess = unit(z_full, p, lam, hessian=warm)
+            timing["derivatives"] += clock() - t0
+            grad_F, jac_EI = grad, jac
+        else:
+            grad, jac, hess = derivatives(x, lam, hessian=warm)
+            grad_F, jac_EI = grad[F], jac[EI][:, F]
         gmax = o.nlp_scaling_max_gradient
-        df = min(1.0, gmax / max(np.max(np.abs(grad[F]), initial=0.0), 1e-300))
-        row_max = np.max(np.abs(jac[:, F]), axis=1, initial=0.0)
-        dc = np.minimum(1.0, gmax / np.maximum(row_max, 1e-300))
-        dcEI = dc[EI]
-        bE = lbg[E] * dc[E]
-        sl, su = relax(lbg[I] * dc[I], ubg[I] * dc[I])
+        df = min(1.0, gmax / max(np.max(np.abs(grad_F), initial=0.0), 1e-300))
+        row_max = np.max(np.abs(jac_EI), axis=1, initial=0.0)
+        dcEI = np.minimum(1.0, gmax / np.maximum(row_max, 1e-300))
+        bE = lbg[E] * dcEI[:mE]
+        sl, su = relax(lbg[I] * dcEI[mE:], ubg[I] * dcEI[mE:])
         isl, isu = np.flatnonzero(np.isfinite(sl)), np.flatnonzero(np.isfinite(su))
         lbgE, lbgI, ubgI = lbg[E], lbg[I], ubg[I]
 
@@ -336,7 +348,13 @@ class DenseInteriorPoint:
         else:
             zb = np.ones(nb)
             y = np.zeros(mEI)
-        gf, J, W = restrict(grad, jac, hess)
+        if unit is not None:  # restrict()'s products on the cut arrays
+            gf, J = df * grad_F, jac_EI * dcEI[:, None]
+            if not all_free:  # in restrict()'s memory order (jac[EI][:, F] is Fortran-ordered):
+                J = np.asfortranarray(J)  # the BLAS products with J then sum as they did
+            W = None if hess is None else df * hess
+        else:
+            gf, J, W = restrict(grad, jac, hess)
         # from here on the derivatives on the free variables and the rows (E, I), scaled
         prepare = getattr(self.nlp, "restricted", None)
         reduced = prepare(EI, F, dcEI, df) if prepare is not None else None
@@ -383,8 +401,10 @@ class DenseInteriorPoint:
         s_max = 100.0
         gamma_theta, gamma_phi, eta_phi = 1e-5, 1e-8, 1e-8
 
-        def barrier(fs_: float, v_: np.ndarray, mu_: float) -> float:
-            gap_ = gaps(v_)
+        def barrier(fs_: float, v_: np.ndarray, mu_: float,
+                    gap_: np.ndarray | None = None) -> float:
+            if gap_ is None:  # the gaps of v_ (given when known)
+                gap_ = gaps(v_)
             if nb and not gap_.min() > 0:  # outside the bounds (or NaN): no barrier value
                 return np.inf
             b = np.sum(np.log(gap_))
@@ -408,13 +428,12 @@ class DenseInteriorPoint:
                 primal_inf = np.max(np.abs(c), initial=0.0)
                 compl_inf = np.max(compl, initial=0.0)
                 err0 = max(dual_inf / sd, primal_inf, compl_inf / sc)
-                # unscaled violation of the original constraints
-                viol = max(
+                # unscaled violation of the original constraints (only once err0 is small)
+                if (err0 <= o.tol and max(
                     np.max(np.abs(gEI[:mE] - lbgE), initial=0.0),
                     np.max(lbgI - gEI[mE:], initial=0.0),
                     np.max(gEI[mE:] - ubgI, initial=0.0),
-                )
-                if (err0 <= o.tol and viol <= o.constr_viol_tol
+                ) <= o.constr_viol_tol
                         and dual_inf / df <= o.dual_inf_tol and compl_inf / df <= o.compl_inf_tol):
                     status = "Solve_Succeeded"
                     break
@@ -541,7 +560,7 @@ class DenseInteriorPoint:
 
                 # -- filter line search
                 theta = float(np.sum(np.abs(c)))
-                phi = barrier(fs, v, mu)
+                phi = barrier(fs, v, mu, gap)
                 gphi = -scatter(mu * sg_gap)
                 gphi[:n] += gf
                 dphi = float(gphi @ dv)
@@ -659,11 +678,14 @@ class DenseInteriorPoint:
         lam_x[F] = -scatter(sg * zb)[:n] / df
         if np.any(fixed):
             # the fixed variables' multipliers from stationarity of the Lagrangian
-            full_grad, full_jac, _ = (self.nlp.derivatives(z_full, p, lam_g, hessian=False)
-                                      if has_hessian_option
-                                      else self.nlp.derivatives(z_full, p, lam_g))
-            r = full_grad + full_jac.T @ lam_g
-            lam_x[fixed] = -r[fixed]
+            if has_hessian_option:  # the gradient and Jacobian columns of those variables
+                cut = self.nlp.restricted_unit(np.arange(m_all), np.flatnonzero(fixed))
+                g_fx, j_fx, _ = cut(z_full, p, lam_g, hessian=False)
+                lam_x[fixed] = -(g_fx + j_fx.T @ lam_g)
+            else:
+                full_grad, full_jac, _ = self.nlp.derivatives(z_full, p, lam_g)
+                r = full_grad + full_jac.T @ lam_g
+                lam_x[fixed] = -r[fixed]
         return InteriorPointResult(
             status=status,
             iterations=iteration,
