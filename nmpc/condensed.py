@@ -147,12 +147,19 @@ class CondensedNLP:
                     for e in (J_i, J_b, H_ii, H_ib, H_bb)]],
             {"cse": True},
         )
+        parts = _node_parts(w, P, phi, rows_i, rows_b, self._patterns) if NODE_PARTS else None
+        if parts is not None:  # the same functions, one compiled copy per node form
+            (values, v_targets), (local, d_targets) = parts
         functions = [values, local]
         if compiled:
             functions = [compiled_function(f) for f in functions]
         self.compiled = functions[1] is not local
-        self._values = _Buffered(functions[0])
-        self._local = _Buffered(functions[1])
+        if parts is not None:
+            self._values = _Scattered(functions[0], v_targets)
+            self._local = _Scattered(functions[1], d_targets)
+        else:
+            self._values = _Buffered(functions[0])
+            self._local = _Buffered(functions[1])
         self._mats = [_csc(p) for p in self._patterns]
         # the constant maps, prepared for one call each per evaluation: C with c_f^T as its
         # first row (one product gives f and g, and its transpose the weights mu of phi), dense
@@ -423,6 +430,158 @@ class RestrictedDerivatives:
             hess[self._ix_bb] += B.T @ SB[ib:]
         hess *= self.f_scale
         return gj[0], gj[1:], hess
+
+
+#: Evaluate the node-local functions as one compiled copy per distinct node function (a loop
+#: over the nodes, CasADi's ``map``) instead of one straight-line function of every node.
+NODE_PARTS = os.environ.get("SWITCHPOT_NLP_NODE_PARTS", "1") not in ("", "0")
+
+
+def _node_parts(w: ca.SX, P: ca.SX, phi: ca.SX, rows_i: np.ndarray, rows_b: np.ndarray,
+                patterns: list[ca.Sparsity]):
+    """``phi`` and its node-local derivative blocks as *node functions* mapped over the nodes.
+
+    The entries of ``phi`` that share variables of ``w`` form a component (one node, the start
+    tails, a terminal function); components with the same function of their own variables
+    share one CasADi function, evaluated for all of them by ``map``. The generated code is then
+    one copy per distinct function (for the IWP: 8 functions, one of them for 29 nodes), about
+    1/20 of the straight-line code of all nodes, which is what the solver's caches could not
+    hold between two calls. Returns the values function ``(w, P) -> out`` and the derivatives
+    function ``(w, P, mu) -> out``, each with its ``targets``: a list (one per output of the
+    straight-line functions: phi, then the nonzeros of J_i, J_b, H_ii, H_ib, H_bb) of the
+    indices of ``out`` each entry is taken from (``-1``: a structural zero here, 0).
+    """
+    nphi, nw = int(phi.numel()), int(w.numel())
+    if nphi == 0:
+        return None
+    r, c = (np.asarray(a, dtype=np.int64) for a in ca.jacobian(phi, w).sparsity().get_triplet())
+    parent = np.arange(nphi + nw)
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for i, j in zip(r.tolist(), c.tolist(), strict=True):
+        a, b = find(i), find(nphi + j)
+        if a != b:
+            parent[a] = b
+    comps: dict[int, list[int]] = {}
+    for i in range(nphi):
+        comps.setdefault(find(i), []).append(i)
+    col_sets: dict[int, set[int]] = {k: set() for k in comps}
+    for i, j in zip(r.tolist(), c.tolist(), strict=True):
+        col_sets[find(i)].add(j)
+    # position of each w entry among the unit rows / the B rows (-1: not one of them)
+    pos_i = np.full(nw, -1, dtype=np.int64)
+    pos_i[rows_i] = np.arange(rows_i.size)
+    pos_b = np.full(nw, -1, dtype=np.int64)
+    pos_b[rows_b] = np.arange(rows_b.size)
+    # global nonzero index of every (row, col) of the five blocks
+    lookup = []
+    for pat in patterns:
+        rr, cc = pat.get_triplet()
+        lookup.append({(a, b): k for k, (a, b) in enumerate(zip(rr, cc, strict=True))})
+    forms: dict[str, dict] = {}
+    for key, rows in comps.items():
+        cols = sorted(col_sets[key])
+        wc = ca.SX.sym("w", len(cols))
+        expr = ca.substitute(phi[rows], w[cols], wc) if cols else phi[rows]
+        if ca.depends_on(expr, w):
+            return None  # not separable after all: keep the straight-line functions
+        ident = ca.Function("node", [wc, P], [expr]).serialize()
+        form = forms.setdefault(ident, {"expr": expr, "wc": wc, "comps": []})
+        form["comps"].append((rows, cols))
+    wm, Pm, mum = ca.MX.sym("w", nw), ca.MX.sym("P", int(P.numel())), ca.MX.sym("mu", nphi)
+    v_outs, d_outs = [], []
+    v_size = d_size = 0
+    v_targets = [np.full(nphi, -1, dtype=np.int64)]
+    d_targets = [np.full(nphi, -1, dtype=np.int64)] + [
+        np.full(pat.nnz(), -1, dtype=np.int64) for pat in patterns]
+    for form in forms.values():
+        expr, wc, cs = form["expr"], form["wc"], form["comps"]
+        k, m = int(wc.numel()), int(expr.numel())
+        muc = ca.SX.sym("mu", m)
+        J = ca.jacobian(expr, wc)
+        H = ca.jacobian(ca.gradient(ca.dot(muc, expr), wc), wc)
+        fv = ca.Function("node_phi", [wc, P], [expr], {"cse": True})
+        fd = ca.Function("node_local", [wc, P, muc],
+                         [expr, ca.densify(J.nz[:]) if J.nnz() else ca.SX(0, 1),
+                          ca.densify(H.nz[:]) if H.nnz() else ca.SX(0, 1)], {"cse": True})
+        count = len(cs)
+        cols_all = [j for _, cl in cs for j in cl]
+        rows_all = [i for rw, _ in cs for i in rw]
+        Wg = ca.reshape(wm[cols_all], k, count) if k else ca.MX(0, count)
+        Mg = ca.reshape(mum[rows_all], m, count)
+        if count > 1:
+            fv = fv.map(count, [False, True], [False])
+            fd = fd.map(count, [False, True, False], [False, False, False])
+        e_out = fv(Wg, Pm)
+        e2, j_out, h_out = fd(Wg, Pm, Mg)
+        v_outs.append(ca.vec(e_out))
+        d_outs += [ca.vec(e2), ca.vec(j_out), ca.vec(h_out)]
+        jr, jc = (np.asarray(a, dtype=np.int64) for a in J.sparsity().get_triplet())
+        hr, hc = (np.asarray(a, dtype=np.int64) for a in H.sparsity().get_triplet())
+        nj, nh = jr.size, hr.size
+        base_e, base_j, base_h = d_size, d_size + m * count, d_size + (m + nj) * count
+        for n_c, (rows, cols) in enumerate(cs):
+            cols_a = np.asarray(cols, dtype=np.int64)
+            rows_a = np.asarray(rows, dtype=np.int64)
+            v_targets[0][rows_a] = v_size + n_c * m + np.arange(m)
+            d_targets[0][rows_a] = base_e + n_c * m + np.arange(m)
+            for q in range(nj):  # Jacobian entry (row, w column): J_i or J_b
+                row, col = int(rows_a[jr[q]]), int(cols_a[jc[q]])
+                which, at = (1, pos_i[col]) if pos_i[col] >= 0 else (2, pos_b[col])
+                hit = lookup[which - 1].get((row, int(at)))
+                if hit is None:
+                    return None
+                d_targets[which][hit] = base_j + n_c * nj + q
+            for q in range(nh):  # Hessian entry: H_ii, H_ib (B-I entries are H_ib's transpose)
+                a_, b_ = int(cols_a[hr[q]]), int(cols_a[hc[q]])
+                if pos_i[a_] >= 0 and pos_i[b_] >= 0:
+                    which, key = 3, (int(pos_i[a_]), int(pos_i[b_]))
+                elif pos_i[a_] >= 0 and pos_b[b_] >= 0:
+                    which, key = 4, (int(pos_i[a_]), int(pos_b[b_]))
+                elif pos_b[a_] >= 0 and pos_b[b_] >= 0:
+                    which, key = 5, (int(pos_b[a_]), int(pos_b[b_]))
+                else:
+                    continue
+                hit = lookup[which - 1].get(key)
+                if hit is None:
+                    return None
+                d_targets[which][hit] = base_h + n_c * nh + q
+        v_size += m * count
+        d_size += (m + nj + nh) * count
+    if np.any(v_targets[0] < 0) or np.any(d_targets[0] < 0):
+        return None
+    values = ca.Function("node_parts_phi", [wm, Pm], [ca.vertcat(*v_outs)])
+    local = ca.Function("node_parts_local", [wm, Pm, mum], [ca.vertcat(*d_outs)])
+    return (values, v_targets), (local, d_targets)
+
+
+class _Scattered:
+    """A function of :func:`_node_parts` called through its buffer, its one output spread over
+    the outputs of the straight-line function it replaces (``views`` as :class:`_Buffered`)."""
+
+    def __init__(self, function: ca.Function, targets: list[np.ndarray]) -> None:
+        self.function = function
+        self._inner = _Buffered(function)
+        out = self._inner.res[0]
+        self._ext = np.zeros(out.size + 1)  # the last entry: 0, for structural zeros
+        self._inner._buffer.set_res(0, memoryview(self._ext[:-1]))
+        self._inner.res = [self._ext[:-1]]
+        self._targets = [np.where(t < 0, out.size, t) for t in targets]
+        self.res = [np.zeros(t.size) for t in targets]
+
+    def views(self, *args: np.ndarray) -> list[np.ndarray]:
+        self._inner.views(*args)
+        for t, r in zip(self._targets, self.res, strict=True):
+            np.take(self._ext, t, out=r)
+        return self.res
+
+    def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
+        return [r.copy() for r in self.views(*args)]
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:

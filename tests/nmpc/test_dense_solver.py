@@ -145,6 +145,43 @@ def test_restricted_derivatives_are_the_full_ones_cut_and_scaled(planners):
         assert h2 is None
         np.testing.assert_array_equal(g2, grad)
         np.testing.assert_array_equal(j2, jac)
+        # unscaled, they are the full arrays cut, to the bit (what the solver's start and its
+        # fixed variables' multipliers use instead of the full arrays)
+        unit = nlp.restricted_unit(rows, cols)
+        gu, ju, hu = unit(z, p, lam)
+        np.testing.assert_array_equal(gu, grad[cols])
+        np.testing.assert_array_equal(ju, jac[np.ix_(rows, cols)])
+        np.testing.assert_allclose(hu, hess[np.ix_(cols, cols)], rtol=1e-14,
+                                   atol=1e-12 * np.abs(hess).max())
+        gn, jn, hn = unit(z, p, lam, hessian=False)
+        assert hn is None
+        np.testing.assert_array_equal(gn, gu)
+        np.testing.assert_array_equal(jn, ju)
+
+
+def test_node_functions_mapped_give_the_straight_line_values_to_the_bit(planners, monkeypatch):
+    """The node-local functions evaluated as one function per distinct node (CasADi's map,
+    condensed._node_parts) equal the one straight-line function of all nodes, every output
+    entry, and the IWP does take that path (8 node functions, one of them for 29 nodes)."""
+    from switchpot.nmpc import condensed
+
+    dense, _ = planners
+    parts = dense.transcription._dense_parts
+    mapped = condensed.CondensedNLP(**parts, compiled=False)
+    monkeypatch.setattr(condensed, "NODE_PARTS", False)
+    plain = condensed.CondensedNLP(**parts, compiled=False)
+    assert isinstance(mapped._local, condensed._Scattered)
+    assert isinstance(plain._local, condensed._Buffered)
+    rng = np.random.default_rng(11)
+    p = dense.parameter_vector(np.zeros(7), (0.5, 1.3), None)
+    for _ in range(3):
+        z, lam = 0.3 * rng.normal(size=mapped.nz), rng.normal(size=mapped.m)
+        w, mu = mapped.lifted(z, p), mapped._CfT @ np.r_[1.0, lam]
+        for a, b in zip(mapped._local.views(w, p, mu), plain._local.views(w, p, mu), strict=True):
+            np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(mapped._values.views(w, p)[0], plain._values.views(w, p)[0])
+        for a, b in zip(mapped.derivatives(z, p, lam), plain.derivatives(z, p, lam), strict=True):
+            np.testing.assert_array_equal(a, b)
 
 
 def test_inertia_from_the_pivots_counts_the_eigenvalues():
