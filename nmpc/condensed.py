@@ -137,19 +137,21 @@ class CondensedNLP:
         H_bb = ca.jacobian(g_b, w_b)
         self._patterns = [J_i.sparsity(), J_b.sparsity(), H_ii.sparsity(), H_ib.sparsity(),
                           H_bb.sparsity()]
-        # common subexpressions merged (CasADi's cse): 94k -> 53k instructions for the IWP, the
-        # same operations on the same values (the same numbers to the bit)
-        values = ca.Function(f"{name}_phi", [w, P], [phi], {"cse": True})
-        local = ca.Function(
-            f"{name}_local",
-            [w, P, mu],
-            [phi, *[ca.densify(e.nz[:]) if e.nnz() else ca.SX(0, 1)
-                    for e in (J_i, J_b, H_ii, H_ib, H_bb)]],
-            {"cse": True},
-        )
+        # one function per distinct node function (_node_parts), else one straight-line
+        # function of all nodes; common subexpressions merged (CasADi's cse: 94k -> 53k
+        # instructions for the IWP's straight-line one), the same numbers to the bit
         parts = _node_parts(w, P, phi, rows_i, rows_b, self._patterns) if NODE_PARTS else None
         if parts is not None:  # the same functions, one compiled copy per node form
             (values, v_targets), (local, d_targets) = parts
+        else:
+            values = ca.Function(f"{name}_phi", [w, P], [phi], {"cse": True})
+            local = ca.Function(
+                f"{name}_local",
+                [w, P, mu],
+                [phi, *[ca.densify(e.nz[:]) if e.nnz() else ca.SX(0, 1)
+                        for e in (J_i, J_b, H_ii, H_ib, H_bb)]],
+                {"cse": True},
+            )
         functions = [values, local]
         if compiled:
             functions = [compiled_function(f) for f in functions]
