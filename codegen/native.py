@@ -14,10 +14,15 @@ Without a C compiler, or when compiling fails, :func:`native` warns once
 (:class:`~switchpot.errors.CacheWarning`) and returns the function itself: the run is slower,
 not different. ``SWITCHPOT_NO_NATIVE=1`` turns native code off (the virtual machine everywhere),
 for comparisons and debugging.
+
+:func:`shared_library` does the same for hand-written C (the bubble search of
+:mod:`switchpot.navigation.native`): compiled with the same flags, kept in the same folder under
+a key of its source, the compiler and the flags, loaded with :mod:`ctypes`.
 """
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import hashlib
 import logging
@@ -33,7 +38,7 @@ from switchpot.codegen.cexport import find_compiler
 from switchpot.codegen.records import default_cache_dir
 from switchpot.errors import CacheWarning, CCompilerError
 
-__all__ = ["COUNTS", "FLAGS", "enabled", "native"]
+__all__ = ["COUNTS", "FLAGS", "enabled", "native", "shared_library"]
 
 _log = logging.getLogger(__name__)
 
@@ -182,3 +187,94 @@ def _compile(
         library,
     )
     return ca.external(name, str(library))
+
+
+#: Hand-written libraries this process loaded, by key (a library is loaded once per process).
+_libraries: dict[str, ctypes.CDLL] = {}
+
+
+def shared_library(
+    source: str,
+    name: str,
+    *,
+    cache_dir: str | os.PathLike | None = None,
+    flags: tuple[str, ...] = FLAGS,
+    fallback: str = "the Python code runs instead (slower)",
+) -> ctypes.CDLL | None:
+    """Hand-written C ``source`` as a :class:`ctypes.CDLL`, from the disk cache or compiled now.
+
+    Parameters
+    ----------
+    source : str
+        The C file's text (plain C99 with ``<math.h>``; linked with ``-lm``).
+    name : str
+        A short identifier (``[A-Za-z0-9_]``): the library is
+        ``<cache>/native/switchpot_<name>_<key>.so``, the key a digest of the source, the
+        compiler's ``--version`` and ``flags``.
+    cache_dir : path, optional
+        As in :func:`native`.
+    flags : tuple of str, optional
+        As in :func:`native` (keep ``-ffp-contract=off``).
+    fallback : str, optional
+        What happens instead, for the one warning.
+
+    Returns
+    -------
+    ctypes.CDLL or None
+        ``None`` when native code is off (``SWITCHPOT_NO_NATIVE=1``, silently), or no compiler
+        exists or compiling fails (one :class:`~switchpot.errors.CacheWarning` per ``name`` and
+        reason).
+    """
+    if not enabled():
+        return None
+    try:
+        compiler = find_compiler()
+    except CCompilerError as exc:
+        _warn_once(f"compiler:{name}", f"{exc} {fallback[:1].upper()}{fallback[1:]}.")
+        return None
+    digest = hashlib.sha256()
+    for part in (
+        f"native-source {NATIVE_VERSION}|{_compiler_identity(compiler)}",
+        " ".join(flags),
+        source,
+    ):
+        digest.update(part.encode() + b"\0")
+    key = digest.hexdigest()[:24]
+    if key in _libraries:
+        return _libraries[key]
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    library = folder / "native" / f"switchpot_{name}_{key}.so"
+    if library.is_file():
+        try:
+            _libraries[key] = ctypes.CDLL(str(library))
+            COUNTS["loaded"] += 1
+            return _libraries[key]
+        except OSError:  # truncated or foreign file: compile it again
+            _log.info("the native library %s does not load; compiling it again", library)
+    try:
+        library.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix=".native-", dir=library.parent) as work:
+            c_file = Path(work) / f"switchpot_{name}.c"
+            c_file.write_text(source)
+            staged = Path(work) / library.name
+            done = subprocess.run(
+                [compiler, *flags, str(c_file), "-o", str(staged), "-lm"],
+                capture_output=True,
+                text=True,
+                check=False,
+            )
+            if done.returncode != 0:
+                raise CCompilerError(
+                    f"{compiler} exited with {done.returncode}: {done.stderr.strip()[-400:]}"
+                )
+            os.replace(staged, library)  # atomic, never rewritten in place (see native)
+        _libraries[key] = ctypes.CDLL(str(library))
+    except (OSError, CCompilerError) as exc:
+        _warn_once(
+            f"compile:{name}",
+            f"cannot compile {name} to native code ({exc}); {fallback}. Set "
+            "SWITCHPOT_NO_NATIVE=1 to skip trying.",
+        )
+        return None
+    COUNTS["built"] += 1
+    return _libraries[key]

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 
 from switchpot.bounds import gain_interval
 from switchpot.geometry import Scene
+from switchpot.navigation import native
 from switchpot.navigation.parameters import BubbleControlParameters
 from switchpot.navigation.settings import NavigationSettings
 
@@ -169,7 +170,40 @@ def find_free_bubble(
     -------
     numpy.ndarray or None
         Shape ``(2,)``.
+
+    Notes
+    -----
+    For a small 2-D scene this runs in compiled C (:mod:`~switchpot.navigation.native`), with
+    the same result to the bit; :func:`_find_free_bubble_python` is the reference.
     """
+    compiled = native.kernel(scene)
+    if compiled is not None:
+        found = compiled.find_free(position, target, radius, step, directions, radial_steps)
+        if found is not NotImplemented:
+            return found  # type: ignore[return-value]
+    return _find_free_bubble_python(
+        scene,
+        position,
+        target,
+        radius=radius,
+        step=step,
+        directions=directions,
+        radial_steps=radial_steps,
+    )
+
+
+def _find_free_bubble_python(
+    scene: Scene,
+    position: ArrayLike,
+    target: ArrayLike,
+    *,
+    radius: float,
+    step: float,
+    directions: int,
+    radial_steps: int,
+) -> np.ndarray | None:
+    """:func:`find_free_bubble` in NumPy: the reference of the compiled search, and the search
+    of 3-D, large or KD-tree scenes and of a run without native code."""
     r = np.asarray(position, dtype=float)
     g = np.asarray(target, dtype=float)
     gap = g - r
@@ -248,7 +282,47 @@ def find_sized_bubble(
         The centre, shape ``(2,)``, and the free radius ``R`` [m] (workspace radius
         ``Ri + R``: the bubble with that radius is obstacle-free), or ``None`` when no
         sampled centre is free for any size.
+
+    Notes
+    -----
+    For a small 2-D scene this runs in compiled C (:mod:`~switchpot.navigation.native`), with
+    the same result to the bit; :func:`_find_sized_bubble_python` is the reference.
     """
+    compiled = native.kernel(scene)
+    if compiled is not None:
+        found = compiled.find_sized(
+            position, target, Ri, radii, steps, directions, radial_steps, preference,
+            _grid(directions, radial_steps)[0],
+        )
+        if found is not NotImplemented:
+            return found  # type: ignore[return-value]
+    return _find_sized_bubble_python(
+        scene,
+        position,
+        target,
+        Ri=Ri,
+        radii=radii,
+        steps=steps,
+        directions=directions,
+        radial_steps=radial_steps,
+        preference=preference,
+    )
+
+
+def _find_sized_bubble_python(
+    scene: Scene,
+    position: ArrayLike,
+    target: ArrayLike,
+    *,
+    Ri: float,
+    radii: Sequence[float],
+    steps: Sequence[float],
+    directions: int,
+    radial_steps: int,
+    preference: float,
+) -> tuple[np.ndarray, float] | None:
+    """:func:`find_sized_bubble` in NumPy: the reference of the compiled search, and the
+    search of 3-D, large or KD-tree scenes and of a run without native code."""
     r = np.asarray(position, dtype=float)
     g = np.asarray(target, dtype=float)
     gap = g - r

@@ -1,0 +1,267 @@
+/* FindFreeBubble of switchpot.navigation.bubbles in C: the clearance of a point of a small 2-D
+ * scene (circles, segments, axis-aligned bounds) and the fixed and adaptive searches.
+ *
+ * Every value is the same double as the Python reference (switchpot.geometry._PointClearance,
+ * Scene.clearance's arrays, bubbles.find_free_bubble / find_sized_bubble / _preferred): the same
+ * IEEE operations on the same operands in the same order, compiled with -ffp-contract=off (no
+ * fused multiply-add). The grid's cosines and sines are NumPy's, passed in by the caller (a
+ * vectorised np.cos need not round as libm's cos does), as are the sample steps (np.linspace).
+ *
+ * The scene is packed by switchpot.navigation.native._pack:
+ *   scene[0] number of circles nb, scene[1] number of segments ns, scene[2] 1 with bounds,
+ *   scene[3..6] lox, loy, hix, hiy, then nb x (cx, cy, r), then ns x (ax, ay, abx, aby, den)
+ *   with ab = b - a and den = abx*abx + aby*aby (the reference's own products and sum).
+ */
+#include <math.h>
+
+#define NEED_TRIG 2
+
+static double clearance(const double *scene, double px, double py)
+{
+    long nb = (long)scene[0], ns = (long)scene[1];
+    const double *ball = scene + 7, *seg = scene + 7 + 3 * nb;
+    double out = INFINITY, kind, value;
+    long k;
+    if (nb > 0) {
+        kind = INFINITY;
+        for (k = 0; k < nb; k++, ball += 3) {
+            double dx = px - ball[0], dy = py - ball[1];
+            value = sqrt(dx * dx + dy * dy) - ball[2];
+            kind = kind < value ? kind : value;
+        }
+        out = out < kind ? out : kind;
+    }
+    if (ns > 0) {
+        kind = INFINITY;
+        for (k = 0; k < ns; k++, seg += 5) {
+            double apx = px - seg[0], apy = py - seg[1], abx = seg[2], aby = seg[3];
+            double t = seg[4] > 0.0 ? (apx * abx + apy * aby) / seg[4] : 0.0;
+            double dx, dy;
+            /* np.clip(t, 0, 1) = minimum(maximum(t, 0), 1) */
+            t = t > 0.0 ? t : 0.0;
+            t = t < 1.0 ? t : 1.0;
+            dx = apx - t * abx;
+            dy = apy - t * aby;
+            value = sqrt(dx * dx + dy * dy);
+            kind = kind < value ? kind : value;
+        }
+        out = out < kind ? out : kind;
+    }
+    if (scene[2] != 0.0) {
+        double lox = scene[3], loy = scene[4], hix = scene[5], hiy = scene[6];
+        double a = px - lox, b = hix - px, x, y, inner;
+        x = a < b ? a : b;
+        a = py - loy;
+        b = hiy - py;
+        y = a < b ? a : b;
+        inner = x < y ? x : y;
+        if (inner >= 0.0) {
+            value = inner;
+        } else {
+            double ox, oy;
+            a = lox - px; b = px - hix;
+            ox = a > b ? a : b;
+            ox = ox > 0.0 ? ox : 0.0;
+            a = loy - py; b = py - hiy;
+            oy = a > b ? a : b;
+            oy = oy > 0.0 ? oy : 0.0;
+            value = -sqrt(ox * ox + oy * oy);
+        }
+        out = out < value ? out : value;
+    }
+    return out;
+}
+
+/* Scene.clearance of n points (x0, y0, x1, y1, ...) into out. */
+void switchpot_clearance(const double *scene, long n, const double *points, double *out)
+{
+    long i;
+    for (i = 0; i < n; i++)
+        out[i] = clearance(scene, points[2 * i], points[2 * i + 1]);
+}
+
+/* find_free_bubble: the straight step (the target itself when in reach) when its bubble is
+ * free, else the free grid centre r + xi_i (cos_j, sin_j) closest to the target (the first
+ * such in the order i * directions + j). Returns 1 (found: out = centre), 0 (no free centre)
+ * or NEED_TRIG (the straight step is not free and trig = 0: call again with cos / sin set). */
+int switchpot_find_free(const double *scene, double rx, double ry, double gx, double gy,
+                        double radius, double step, long directions, long radial_steps,
+                        const double *xi, const double *cosb, const double *sinb, int trig,
+                        double *out)
+{
+    double gapx = gx - rx, gapy = gy - ry, distance = hypot(gapx, gapy);
+    double sx, sy, best = INFINITY;
+    long i, j;
+    int found = 0;
+    if (distance <= step) {
+        sx = gx;
+        sy = gy;
+    } else {
+        double s = step / distance;
+        sx = rx + gapx * s;
+        sy = ry + gapy * s;
+    }
+    if (clearance(scene, sx, sy) >= radius) {
+        out[0] = sx;
+        out[1] = sy;
+        return 1;
+    }
+    if (!trig)
+        return NEED_TRIG;
+    for (i = 0; i <= radial_steps; i++) {
+        for (j = 0; j < directions; j++) {
+            double cx = rx + xi[i] * cosb[j], cy = ry + xi[i] * sinb[j], dx, dy, d;
+            if (!(clearance(scene, cx, cy) >= radius))
+                continue;
+            dx = cx - gx;
+            dy = cy - gy;
+            d = sqrt(dx * dx + dy * dy);
+            if (!found || d < best) { /* argmin: the first of equal distances */
+                best = d;
+                out[0] = cx;
+                out[1] = cy;
+                found = 1;
+            }
+        }
+    }
+    return found;
+}
+
+static double threshold(double b, double f)
+{
+    double m = 0.0 > b ? 0.0 : b; /* Python's max(b, 0.0) */
+    return b - (1.0 - f) * m;
+}
+
+/* bubbles._preferred: the size to take (>= 0) or -1 (the sizes not yet searched may change
+ * the choice). */
+static long preferred(const double *progress, long n, double rest, double f)
+{
+    double known = progress[0], high, low;
+    long i;
+    for (i = 1; i < n; i++)
+        if (progress[i] > known)
+            known = progress[i];
+    if (known == -INFINITY && rest == -INFINITY)
+        return 0;
+    high = threshold(rest > known ? rest : known, f);
+    low = threshold(known, f);
+    for (i = 0; i < n; i++) {
+        if (progress[i] >= high)
+            return i;
+        if (progress[i] >= low)
+            return -1;
+    }
+    return -1;
+}
+
+#define MAX_SIZES 64
+
+/* find_sized_bubble: returns 1 (out = centre x, y and the index of its radius), 0 (no free
+ * centre for any size) or NEED_TRIG (as in switchpot_find_free). fractions has radial_steps + 1
+ * entries, cosb / sinb directions; radii and steps n (n <= MAX_SIZES, largest first). */
+int switchpot_find_sized(const double *scene, double rx, double ry, double gx, double gy,
+                         double Ri, long n, const double *radii, const double *steps,
+                         long directions, long radial_steps, double preference,
+                         const double *fractions, const double *cosb, const double *sinb,
+                         int trig, double *out)
+{
+    double gapx = gx - rx, gapy = gy - ry, distance = hypot(gapx, gapy);
+    double progress[MAX_SIZES], bx[MAX_SIZES], by[MAX_SIZES], broom[MAX_SIZES];
+    long k, i, j, chosen = -1;
+    if (n < 1 || n > MAX_SIZES)
+        return -1;
+    {
+        double sx, sy;
+        if (distance <= steps[0]) {
+            sx = gx;
+            sy = gy;
+        } else {
+            double s = steps[0] / distance;
+            sx = rx + gapx * s;
+            sy = ry + gapy * s;
+        }
+        if (clearance(scene, sx, sy) >= Ri + radii[0]) {
+            out[0] = sx;
+            out[1] = sy;
+            out[2] = 0.0;
+            return 1;
+        }
+    }
+    if (distance <= steps[0]) {
+        double room = clearance(scene, gx, gy);
+        for (k = 0; k < n; k++) {
+            if (distance <= steps[k] && room >= Ri + radii[k]) {
+                out[0] = gx;
+                out[1] = gy;
+                out[2] = (double)k;
+                return 1;
+            }
+        }
+    }
+    if (!trig)
+        return NEED_TRIG;
+    for (k = 0; k < n; k++) {
+        double xi = steps[k], need = Ri + radii[k], best = INFINITY, room, sx, sy, rest;
+        int found = 0;
+        if (distance <= xi) {
+            sx = gx;
+            sy = gy;
+        } else {
+            double s = xi / distance;
+            sx = rx + gapx * s;
+            sy = ry + gapy * s;
+        }
+        /* the candidates in the reference's order: the straight step, then the grid */
+        for (i = -1; i <= radial_steps; i++) {
+            for (j = (i < 0 ? directions - 1 : 0); j < directions; j++) {
+                double cx, cy, dx, dy, d;
+                if (i < 0) {
+                    cx = sx;
+                    cy = sy;
+                } else {
+                    /* unit = outer(fractions, cos(beta)); centre = r + xi * unit */
+                    cx = rx + xi * (fractions[i] * cosb[j]);
+                    cy = ry + xi * (fractions[i] * sinb[j]);
+                }
+                room = clearance(scene, cx, cy);
+                if (!(room >= need))
+                    continue;
+                dx = cx - gx;
+                dy = cy - gy;
+                d = sqrt(dx * dx + dy * dy);
+                if (!found || d < best) {
+                    best = d;
+                    bx[k] = cx;
+                    by[k] = cy;
+                    broom[k] = room;
+                    found = 1;
+                }
+            }
+        }
+        progress[k] = found ? distance - best : -INFINITY;
+        if (!found)
+            broom[k] = 0.0;
+        if (k + 1 < n) {
+            /* Python's min(steps[k + 1], distance) */
+            rest = distance < steps[k + 1] ? distance : steps[k + 1];
+        } else {
+            rest = -INFINITY;
+        }
+        chosen = preferred(progress, k + 1, rest, preference);
+        if (chosen >= 0)
+            break;
+    }
+    if (chosen < 0 || progress[chosen] == -INFINITY)
+        return 0;
+    /* the largest size free at that centre (each larger size's step limit is longer) */
+    for (k = 0; k <= chosen; k++) {
+        if (broom[chosen] >= Ri + radii[k]) {
+            out[0] = bx[chosen];
+            out[1] = by[chosen];
+            out[2] = (double)k;
+            return 1;
+        }
+    }
+    return -1; /* unreachable: the chosen size itself is free there */
+}

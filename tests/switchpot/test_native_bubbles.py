@@ -1,0 +1,163 @@
+"""The compiled bubble search (switchpot.navigation.native, bubbles.c) against its Python
+reference: the same centre and radius to the bit on random scenes and points, and the Python
+code itself (with one warning when no compiler exists) wherever the C cannot serve."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from switchpot.codegen import native as native_module
+from switchpot.errors import CacheWarning, CCompilerError
+from switchpot.geometry import Scene
+from switchpot.navigation import bubbles, native
+
+RADII = (0.3, 0.25, 0.2, 0.15, 0.1)
+
+
+def _random_scene(rng) -> Scene:
+    nb, ns = int(rng.integers(0, 9)), int(rng.integers(0, 4))
+    bounds = ((0.0, 0.0), (5.0, 4.0)) if rng.random() < 0.7 else None
+    return Scene(
+        2,
+        ball_centres=rng.uniform(0.0, 5.0, (nb, 2)),
+        ball_radii=rng.uniform(0.1, 0.8, nb),
+        segments=rng.uniform(0.0, 5.0, (ns, 2, 2)),
+        bounds=bounds,
+    )
+
+
+def _same(a, b) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    if isinstance(b, tuple):
+        return np.array_equal(a[0], b[0]) and a[1] == b[1] and type(a[1]) is type(b[1])
+    return np.array_equal(a, b)
+
+
+def _compare(scene, rng, cases: int, tally: dict[str, int]) -> None:
+    assert native.kernel(scene) is not None
+    for _ in range(cases):
+        position = rng.uniform(-0.5, 5.5, 2)  # outside the bounds too
+        spread = 0.1 if rng.random() < 0.4 else 2.0  # target often within reach
+        target = position + rng.normal(0.0, spread, 2)
+        directions, radial = int(rng.integers(3, 50)), int(rng.integers(1, 7))
+        radii = RADII[: int(rng.integers(1, len(RADII) + 1))]
+        sized = dict(
+            Ri=0.1,
+            radii=radii,
+            steps=tuple(0.5 * R for R in radii),
+            directions=directions,
+            radial_steps=radial,
+            preference=float(rng.choice([0.0, 0.5, 0.8, 1.0])),
+        )
+        got = bubbles.find_sized_bubble(scene, position, target, **sized)
+        want = bubbles._find_sized_bubble_python(scene, position, target, **sized)
+        assert _same(got, want), (position, target, sized, got, want)
+        fixed = dict(radius=0.35, step=0.15, directions=directions, radial_steps=radial)
+        got = bubbles.find_free_bubble(scene, position, target, **fixed)
+        want = bubbles._find_free_bubble_python(scene, position, target, **fixed)
+        assert _same(got, want), (position, target, fixed, got, want)
+        tally["none" if want is None else "found"] += 1
+        if want is not None and np.array_equal(want, target):
+            tally["target"] += 1
+        points = rng.uniform(-1.0, 6.0, (int(rng.integers(1, 30)), 2))
+        assert np.array_equal(native.kernel(scene).clearance(points), scene.clearance(points))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_compiled_search_gives_the_python_results_to_the_bit(seed):
+    rng = np.random.default_rng(1000 + seed)
+    tally = {"none": 0, "found": 0, "target": 0}
+    for _ in range(40):
+        _compare(_random_scene(rng), rng, 20, tally)
+    # the cases that matter were met: no free centre, a free one, the target itself
+    assert min(tally.values()) > 10, tally
+
+
+def test_edge_scenes_give_the_python_results_to_the_bit(rng):
+    tally = {"none": 0, "found": 0, "target": 0}
+    scenes = [
+        Scene(2),  # empty and unbounded: every centre is free
+        Scene(2, bounds=((0.0, 0.0), (1.0, 1.0))),  # bounds only (a tight box)
+        Scene(2, segments=[[[0.0, 0.0], [0.0, 0.0]], [[1.0, 0.0], [1.0, 3.0]]]),  # a point wall
+        Scene(2, ball_centres=[[2.0, 2.0]], ball_radii=[1.9]),  # nearly all blocked
+        Scene(2, ball_centres=[[0.5 * i, 2.0] for i in range(10)], ball_radii=[0.2] * 10,
+              bounds=((0.0, 0.0), (5.0, 4.0))),
+    ]
+    for scene in scenes:
+        _compare(scene, rng, 150, tally)
+    assert tally["none"] and tally["found"] and tally["target"], tally
+
+
+def test_a_boxed_robot_has_no_bubble_either_way():
+    boxed = Scene(2, bounds=((0.0, 0.0), (0.3, 0.3)))
+    kw = dict(Ri=0.1, radii=RADII, steps=tuple(0.5 * R for R in RADII), directions=12,
+              radial_steps=3, preference=0.8)
+    position, target = np.array([0.15, 0.15]), np.array([3.0, 3.0])
+    assert native.kernel(boxed) is not None
+    assert bubbles.find_sized_bubble(boxed, position, target, **kw) is None
+    assert bubbles._find_sized_bubble_python(boxed, position, target, **kw) is None
+
+
+def test_the_python_code_serves_3d_large_and_non_finite_queries(rng):
+    assert native.kernel(Scene(3, ball_centres=[[0.0, 0.0, 0.0]], ball_radii=[1.0])) is None
+    many = Scene(2, ball_centres=rng.uniform(0, 20, (80, 2)), ball_radii=np.full(80, 0.1))
+    assert native.kernel(many) is None  # its clearance goes through a KD-tree
+    small = Scene(2, ball_centres=[[1.0, 1.0]], ball_radii=[0.5])
+    kernel = native.kernel(small)
+    nan = np.array([np.nan, 0.0])
+    assert kernel.find_free(nan, np.zeros(2), 0.3, 0.1, 8, 2) is NotImplemented
+    kw = dict(Ri=0.1, radii=RADII, steps=RADII, directions=8, radial_steps=2, preference=0.8)
+    assert _same(
+        bubbles.find_sized_bubble(small, nan, np.zeros(2), **kw),
+        bubbles._find_sized_bubble_python(small, nan, np.zeros(2), **kw),
+    )
+
+
+def test_switchpot_no_native_runs_the_python_search(monkeypatch):
+    monkeypatch.setenv("SWITCHPOT_NO_NATIVE", "1")
+    scene = Scene(2, ball_centres=[[1.0, 0.0]], ball_radii=[0.5])
+    assert native.kernel(scene) is None and native.library() is None
+    called = []
+    reference = bubbles._find_free_bubble_python
+    monkeypatch.setattr(
+        bubbles, "_find_free_bubble_python", lambda *a, **k: called.append(1) or reference(*a, **k)
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # turned off on purpose: no warning
+        centre = bubbles.find_free_bubble(
+            scene, np.zeros(2), np.array([2.0, 0.0]), radius=0.3, step=0.2, directions=16,
+            radial_steps=3,
+        )
+    assert called == [1] and centre is not None
+
+
+def test_without_a_compiler_the_python_search_runs_with_one_warning(monkeypatch):
+    def no_compiler():
+        raise CCompilerError("no C compiler found (tried $CC, cc, gcc, clang)")
+
+    monkeypatch.setattr(native_module, "find_compiler", no_compiler)
+    monkeypatch.setattr(native_module, "_warned", set())
+    monkeypatch.setattr(native, "_state", {})
+    monkeypatch.setattr(native, "_kernels", native.weakref.WeakKeyDictionary())
+    kw = dict(radius=0.3, step=0.2, directions=16, radial_steps=3)
+    scene = Scene(2, ball_centres=[[1.0, 0.0]], ball_radii=[0.5])
+    with pytest.warns(CacheWarning, match="bubble search runs in Python"):
+        first = bubbles.find_free_bubble(scene, np.zeros(2), np.array([2.0, 0.0]), **kw)
+    assert native.kernel(scene) is None
+    other = Scene(2, ball_centres=[[1.0, 1.0]], ball_radii=[0.5])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # once only
+        bubbles.find_free_bubble(other, np.zeros(2), np.array([2.0, 0.0]), **kw)
+    assert _same(first, bubbles._find_free_bubble_python(
+        scene, np.zeros(2), np.array([2.0, 0.0]), **kw))
+
+
+def test_the_c_source_ships_beside_its_module():
+    from importlib import resources
+
+    source = resources.files("switchpot.navigation").joinpath("bubbles.c").read_text()
+    assert "switchpot_find_sized" in source and "switchpot_find_free" in source
