@@ -288,7 +288,7 @@ class BubbleFrame:
             raise SwitchpotError(
                 f"BubbleFrame.R = {shown(self.R)} must be finite and > 0 (Ro - Ri)."
             )
-        if not all(math.isfinite(v) for v in (self.x, self.y, self.angle)):
+        if not (math.isfinite(self.x) and math.isfinite(self.y) and math.isfinite(self.angle)):
             raise SwitchpotError("BubbleFrame centre and angle must be finite.")
 
     def vector(self) -> np.ndarray:

@@ -92,6 +92,15 @@ def wrap_angle(angle: Number) -> Number:
     same type as ``angle``
         Equivalent angle(s) in ``(-pi, pi]``.
     """
+    if isinstance(angle, float) and math.isfinite(angle):
+        # one number (every decision wraps a few): NumPy's operations in floats, np.ceil's
+        # signed zero included
+        angle = float(angle)
+        turns = (angle - math.pi) / (2 * math.pi)
+        ceil = float(math.ceil(turns))
+        if ceil == 0.0:
+            ceil = math.copysign(0.0, turns)
+        return angle - 2 * math.pi * ceil
     if isinstance(angle, (ca.SX, ca.MX, ca.DM)):
         return angle - 2 * math.pi * ca.ceil((angle - math.pi) / (2 * math.pi))
     wrapped = np.asarray(angle, dtype=float)

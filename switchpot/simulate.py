@@ -49,16 +49,27 @@ class FastFunction:
                 )
             self._buffer.set_res(i, memoryview(r))
 
-    def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
-        """Evaluate; outputs are fresh arrays shaped like the function's (column-major)."""
+    def _set(self, args: tuple) -> None:
         for slot, value in zip(self._args, args, strict=True):
             # a flat array is copied as it is (what ravel would give); anything else flattened
             slot[:] = value if getattr(value, "ndim", 0) == 1 else np.ravel(value, order="F")
+
+    def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
+        """Evaluate; outputs are fresh arrays shaped like the function's (column-major)."""
+        self._set(args)
         self._evaluate()
+        # a fresh flat copy viewed in the function's column-major shape
         return [
-            r.reshape(shape, order="F").copy()
+            r.copy().reshape(shape, order="F")
             for r, shape in zip(self._res, self._shapes, strict=True)
         ]
+
+    def scalars(self, *args: np.ndarray) -> list[float]:
+        """Evaluate; the first entry of each output as a float (no arrays copied: for outputs
+        of one entry, a decision's energies)."""
+        self._set(args)
+        self._evaluate()
+        return [r[0].item() for r in self._res]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,8 +110,18 @@ class ClosedLoop:
 
     def __call__(self, x0: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, ...]:
         """Run one period; returns numpy arrays ``(X, TAU, MON, x_end)``."""
-        X, TAU, MON, x_end = self._fast(x0, theta)
-        return X, TAU, MON, x_end.ravel()
+        fast = self._fast
+        fast._set((x0, theta))
+        fast._evaluate()
+        X, TAU, MON, x_end = fast._res
+        shapes = fast._shapes
+        # fresh copies (the buffers are reused by the next call), X / TAU / MON column-major
+        return (
+            X.copy().reshape(shapes[0], order="F"),
+            TAU.copy().reshape(shapes[1], order="F"),
+            MON.copy().reshape(shapes[2], order="F"),
+            x_end.copy(),
+        )
 
 
 def rk4_step(

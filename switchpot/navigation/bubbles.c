@@ -15,6 +15,7 @@
 #include <math.h>
 
 #define NEED_TRIG 2
+#define NOT_FINITE -2 /* a point that is not finite: the Python code's NaN rules apply */
 
 static double clearance(const double *scene, double px, double py)
 {
@@ -82,8 +83,9 @@ void switchpot_clearance(const double *scene, long n, const double *points, doub
 
 /* find_free_bubble: the straight step (the target itself when in reach) when its bubble is
  * free, else the free grid centre r + xi_i (cos_j, sin_j) closest to the target (the first
- * such in the order i * directions + j). Returns 1 (found: out = centre), 0 (no free centre)
- * or NEED_TRIG (the straight step is not free and trig = 0: call again with cos / sin set). */
+ * such in the order i * directions + j). Returns 1 (found: out = centre), 0 (no free centre),
+ * NEED_TRIG (the straight step is not free and trig = 0: call again with cos / sin set) or
+ * NOT_FINITE. */
 int switchpot_find_free(const double *scene, double rx, double ry, double gx, double gy,
                         double radius, double step, long directions, long radial_steps,
                         const double *xi, const double *cosb, const double *sinb, int trig,
@@ -93,6 +95,8 @@ int switchpot_find_free(const double *scene, double rx, double ry, double gx, do
     double sx, sy, best = INFINITY;
     long i, j;
     int found = 0;
+    if (!(isfinite(rx) && isfinite(ry) && isfinite(gx) && isfinite(gy)))
+        return NOT_FINITE;
     if (distance <= step) {
         sx = gx;
         sy = gy;
@@ -158,7 +162,8 @@ static long preferred(const double *progress, long n, double rest, double f)
 #define MAX_SIZES 64
 
 /* find_sized_bubble: returns 1 (out = centre x, y and the index of its radius), 0 (no free
- * centre for any size) or NEED_TRIG (as in switchpot_find_free). fractions has radial_steps + 1
+ * centre for any size), NEED_TRIG or NOT_FINITE (as in switchpot_find_free), -1 (n out of
+ * range). fractions has radial_steps + 1
  * entries, cosb / sinb directions; radii and steps n (n <= MAX_SIZES, largest first). */
 int switchpot_find_sized(const double *scene, double rx, double ry, double gx, double gy,
                          double Ri, long n, const double *radii, const double *steps,
@@ -171,6 +176,8 @@ int switchpot_find_sized(const double *scene, double rx, double ry, double gx, d
     long k, i, j, chosen = -1;
     if (n < 1 || n > MAX_SIZES)
         return -1;
+    if (!(isfinite(rx) && isfinite(ry) && isfinite(gx) && isfinite(gy)))
+        return NOT_FINITE;
     {
         double sx, sy;
         if (distance <= steps[0]) {
@@ -264,4 +271,51 @@ int switchpot_find_sized(const double *scene, double rx, double ry, double gx, d
         }
     }
     return -1; /* unreachable: the chosen size itself is free there */
+}
+
+/* BubbleChain.enclosing of a 2-D plan: the last index i with |centre_i - p| <= radius_i
+ * (np.linalg.norm of a row of two: sqrt(dx*dx + dy*dy)), or -1 when none holds p. */
+long switchpot_enclosing(const double *centres, const double *radii, long n, double px,
+                         double py)
+{
+    long i;
+    for (i = n - 1; i >= 0; i--) {
+        double dx = centres[2 * i] - px, dy = centres[2 * i + 1] - py;
+        if (sqrt(dx * dx + dy * dy) <= radii[i])
+            return i;
+    }
+    return -1;
+}
+
+/* The constant arguments of a search, set up once per scene and sampling (the ctypes call
+ * then converts six arguments, not seventeen). */
+typedef struct {
+    const double *scene;
+    double Ri;
+    long n;
+    const double *radii;
+    const double *steps;
+    long directions;
+    long radial_steps;
+    double preference;
+    const double *fractions; /* find_sized: step fractions; find_free: the steps xi */
+    const double *cosb;
+    const double *sinb;
+    double *out;
+} switchpot_search;
+
+int switchpot_search_sized(const switchpot_search *c, double rx, double ry, double gx,
+                           double gy, int trig)
+{
+    return switchpot_find_sized(c->scene, rx, ry, gx, gy, c->Ri, c->n, c->radii, c->steps,
+                                c->directions, c->radial_steps, c->preference, c->fractions,
+                                c->cosb, c->sinb, trig, c->out);
+}
+
+/* find_free_bubble with radius = Ri and step = steps[0]. */
+int switchpot_search_free(const switchpot_search *c, double rx, double ry, double gx,
+                          double gy, int trig)
+{
+    return switchpot_find_free(c->scene, rx, ry, gx, gy, c->Ri, c->steps[0], c->directions,
+                               c->radial_steps, c->fractions, c->cosb, c->sinb, trig, c->out);
 }

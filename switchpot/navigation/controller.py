@@ -256,7 +256,8 @@ class BubbleController:
         numpy.ndarray
             Shape ``(5,)``.
         """
-        return np.concatenate([[float(Kp)], bubble.vector()])
+        # np.concatenate([[float(Kp)], bubble.vector()]) in one array: the same doubles
+        return np.array((float(Kp), bubble.x, bubble.y, bubble.angle, bubble.R), dtype=float)
 
     @functools.cached_property
     def B_norm(self) -> float:

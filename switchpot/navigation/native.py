@@ -12,7 +12,8 @@ The library is compiled once per machine by :func:`switchpot.codegen.native.shar
 (kept in ``<model cache>/native/``). Without a compiler (one warning), with
 ``SWITCHPOT_NO_NATIVE=1``, for 3-D scenes and for scenes whose clearance goes through a
 KD-tree (more than ``kdtree_threshold`` obstacles of one kind), :func:`kernel` returns ``None``
-and the Python code runs.
+and the Python code runs. ``SWITCHPOT_NO_NATIVE`` is read when a scene is first searched
+(:func:`reset` forgets every scene's choice).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from numpy.typing import ArrayLike
 from switchpot.codegen.native import enabled, shared_library
 from switchpot.geometry import Scene
 
-__all__ = ["Kernel", "kernel", "library"]
+__all__ = ["Kernel", "enclosing", "kernel", "library", "reset"]
 
 #: Status codes of the C searches.
 _FOUND, _NONE, _NEED_TRIG = 1, 0, 2
@@ -38,8 +39,28 @@ MAX_SIZES = 64
 
 _state: dict[str, ctypes.CDLL | None] = {}
 _kernels: weakref.WeakKeyDictionary[Scene, Kernel | None] = weakref.WeakKeyDictionary()
+_plans: weakref.WeakKeyDictionary[object, tuple | None] = weakref.WeakKeyDictionary()
 
 _D, _L, _P, _I = ctypes.c_double, ctypes.c_long, ctypes.c_void_p, ctypes.c_int
+
+
+class _Search(ctypes.Structure):
+    """``switchpot_search`` of bubbles.c: a search's constant arguments."""
+
+    _fields_ = [
+        ("scene", _P),
+        ("Ri", _D),
+        ("n", _L),
+        ("radii", _P),
+        ("steps", _P),
+        ("directions", _L),
+        ("radial_steps", _L),
+        ("preference", _D),
+        ("fractions", _P),
+        ("cosb", _P),
+        ("sinb", _P),
+        ("out", _P),
+    ]
 
 
 def library() -> ctypes.CDLL | None:
@@ -53,21 +74,28 @@ def library() -> ctypes.CDLL | None:
         if lib is not None:
             lib.switchpot_clearance.argtypes = [_P, _L, _P, _P]
             lib.switchpot_clearance.restype = None
-            lib.switchpot_find_free.argtypes = [_P, _D, _D, _D, _D, _D, _D, _L, _L, _P, _P, _P,
-                                                _I, _P]
-            lib.switchpot_find_free.restype = _I
-            lib.switchpot_find_sized.argtypes = [_P, _D, _D, _D, _D, _D, _L, _P, _P, _L, _L, _D,
-                                                 _P, _P, _P, _I, _P]
-            lib.switchpot_find_sized.restype = _I
+            for name in ("switchpot_search_free", "switchpot_search_sized"):
+                function = getattr(lib, name)
+                function.argtypes = [ctypes.POINTER(_Search), _D, _D, _D, _D, _I]
+                function.restype = _I
+            lib.switchpot_enclosing.argtypes = [_P, _P, _L, _D, _D]
+            lib.switchpot_enclosing.restype = _L
         _state["lib"] = lib
     return _state["lib"]
 
 
+def reset() -> None:
+    """Forget the compiled searches of every scene and plan (and the library): the next
+    search reads ``SWITCHPOT_NO_NATIVE`` again. Whether a scene's search is compiled is
+    decided when it is first searched (as a closed loop is compiled when it is built)."""
+    _state.clear()
+    _kernels.clear()
+    _plans.clear()
+
+
 def kernel(scene: Scene) -> Kernel | None:
-    """The compiled searches for ``scene`` (built once per scene), or ``None`` where the
+    """The compiled searches for ``scene`` (built on its first search), or ``None`` where the
     Python code must run (see the module's notes)."""
-    if not enabled():
-        return None
     try:
         return _kernels[scene]
     except KeyError:
@@ -77,6 +105,25 @@ def kernel(scene: Scene) -> Kernel | None:
     found = Kernel(lib, single) if lib is not None and single is not None else None
     _kernels[scene] = found
     return found
+
+
+def enclosing(plan: object, x: float, y: float) -> int | None | type[NotImplemented]:
+    """:meth:`switchpot.planner.BubbleChain.enclosing` of the point ``(x, y)`` of a 2-D plan
+    in C (the same comparisons), or ``NotImplemented`` where the NumPy code must run."""
+    entry = _plans.get(plan, False)
+    if entry is False:
+        entry = None
+        lib = library()
+        centres, radii = plan._arrays()  # type: ignore[attr-defined]
+        if lib is not None and centres.ndim == 2 and centres.shape[1] == 2:
+            c = np.ascontiguousarray(centres, dtype=np.float64)
+            r = np.ascontiguousarray(radii, dtype=np.float64)
+            entry = (lib.switchpot_enclosing, c, r, _pointer(c), _pointer(r), len(r))
+        _plans[plan] = entry
+    if entry is None or not math.isfinite(x + y):
+        return NotImplemented
+    i = entry[0](entry[3], entry[4], entry[5], x, y)
+    return None if i < 0 else int(i)
 
 
 def _pointer(a: np.ndarray) -> int:
@@ -102,38 +149,55 @@ class Kernel:
         ]
         flat = [v for ball in balls for v in ball] + [v for s in segments for v in s]
         self._scene = np.array(head + flat, dtype=np.float64)
-        self._scene_p = _pointer(self._scene)
-        self._out = np.zeros(3)
-        self._out_p = _pointer(self._out)
         self._clearance = lib.switchpot_clearance
-        self._free = lib.switchpot_find_free
-        self._sized = lib.switchpot_find_sized
-        # per sampling: (fractions or xi, beta, angles, cos, sin) arrays and their pointers
-        self._grids: dict[tuple, tuple] = {}
-        self._sizes: dict[tuple, tuple] = {}
+        self._free = lib.switchpot_search_free
+        self._sized = lib.switchpot_search_sized
+        # per sampling: the search's arguments and the arrays they point into
+        self._searches: dict[tuple, tuple] = {}
+        self._last_free: tuple | None = None
+        self._last_sized: tuple | None = None
 
     def clearance(self, points: ArrayLike) -> np.ndarray:
         """:meth:`Scene.clearance` of finite points, shape ``(N, 2)``."""
         p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         out = np.empty(len(p))
-        self._clearance(self._scene_p, len(p), _pointer(p), _pointer(out))
+        self._clearance(_pointer(self._scene), len(p), _pointer(p), _pointer(out))
         return out
 
-    def _grid(self, key: tuple, steps: np.ndarray) -> tuple:
-        grid = self._grids.get(key)
-        if grid is None:
-            directions = key[0]
+    def _search(
+        self,
+        Ri: float,
+        radii: Sequence[float],
+        steps: Sequence[float],
+        directions: int,
+        radial_steps: int,
+        preference: float,
+        fractions: np.ndarray,
+    ) -> tuple:
+        key = (Ri, tuple(radii), tuple(steps), directions, radial_steps, preference,
+               fractions.tobytes())
+        entry = self._searches.get(key)
+        if entry is None:
             beta = np.linspace(-np.pi, np.pi, directions, endpoint=False)
             angles, cos, sin = np.empty(directions), np.empty(directions), np.empty(directions)
-            steps = np.ascontiguousarray(steps, dtype=np.float64)
-            grid = (beta, angles, cos, sin, steps, _pointer(cos), _pointer(sin), _pointer(steps))
-            self._grids[key] = grid
-        return grid
+            r = np.array(radii, dtype=np.float64)
+            s = np.array(steps, dtype=np.float64)
+            f = np.array(fractions, dtype=np.float64)
+            out = np.zeros(3)
+            search = _Search(
+                _pointer(self._scene), Ri, len(r), _pointer(r), _pointer(s), directions,
+                radial_steps, preference, _pointer(f), _pointer(cos), _pointer(sin),
+                _pointer(out),
+            )
+            # the arrays are kept with the structure that points into them
+            entry = (ctypes.byref(search), beta, angles, cos, sin, out, search, r, s, f)
+            self._searches[key] = entry
+        return entry
 
     @staticmethod
-    def _trig(grid: tuple, rx: float, ry: float, gx: float, gy: float) -> None:
+    def _trig(entry: tuple, rx: float, ry: float, gx: float, gy: float) -> None:
         # the reference's beta + atan2(gap[1], gap[0]), then NumPy's cos and sin
-        beta, angles, cos, sin = grid[:4]
+        _, beta, angles, cos, sin = entry[:5]
         np.add(beta, math.atan2(gy - ry, gx - rx), out=angles)
         np.cos(angles, out=cos)
         np.sin(angles, out=sin)
@@ -149,24 +213,24 @@ class Kernel:
     ) -> np.ndarray | None | type[NotImplemented]:
         """:func:`~switchpot.navigation.bubbles.find_free_bubble`; ``NotImplemented`` for a
         point that is not finite (the Python code's NaN rules)."""
+        last = self._last_free
+        if last is not None and last[0] == (radius, step, directions, radial_steps):
+            entry = last[1]
+        else:
+            xi = np.linspace(0.0, step, radial_steps + 1)
+            entry = self._search(radius, (0.0,), (step,), directions, radial_steps, 0.0, xi)
+            self._last_free = ((radius, step, directions, radial_steps), entry)
         rx, ry = float(position[0]), float(position[1])  # type: ignore[index]
         gx, gy = float(target[0]), float(target[1])  # type: ignore[index]
-        if not math.isfinite(rx + ry + gx + gy):
-            return NotImplemented
-        key = (directions, radial_steps, step)
-        grid = self._grids.get(key)
-        if grid is None:
-            grid = self._grid(key, np.linspace(0.0, step, radial_steps + 1))
-        args = [self._scene_p, rx, ry, gx, gy, radius, step, directions, radial_steps,
-                grid[7], grid[5], grid[6], 0, self._out_p]
-        status = self._free(*args)
+        status = self._free(entry[0], rx, ry, gx, gy, 0)
         if status == _NEED_TRIG:
-            self._trig(grid, rx, ry, gx, gy)
-            args[12] = 1
-            status = self._free(*args)
+            self._trig(entry, rx, ry, gx, gy)
+            status = self._free(entry[0], rx, ry, gx, gy, 1)
         if status == _FOUND:
-            return self._out[:2].copy()
-        return None
+            return entry[5][:2].copy()
+        if status == _NONE:
+            return None
+        return NotImplemented
 
     def find_sized(
         self,
@@ -182,31 +246,31 @@ class Kernel:
     ) -> tuple[np.ndarray, float] | None | type[NotImplemented]:
         """:func:`~switchpot.navigation.bubbles.find_sized_bubble` (``fractions``: its step
         fractions); ``NotImplemented`` for a point that is not finite or too many sizes."""
+        last = self._last_sized
+        # a navigator passes the same tuples every time: compared by identity first
+        if (
+            last is not None
+            and last[0] is radii
+            and last[1] is steps
+            and last[2] is fractions
+            and last[3] == (Ri, directions, radial_steps, preference)
+        ):
+            entry = last[4]
+        else:
+            if not 0 < len(radii) <= MAX_SIZES:
+                return NotImplemented
+            entry = self._search(Ri, radii, steps, directions, radial_steps, preference,
+                                 fractions)
+            self._last_sized = (radii, steps, fractions, (Ri, directions, radial_steps,
+                                                          preference), entry)
         rx, ry = float(position[0]), float(position[1])  # type: ignore[index]
         gx, gy = float(target[0]), float(target[1])  # type: ignore[index]
-        n = len(radii)
-        if not math.isfinite(rx + ry + gx + gy) or not 0 < n <= MAX_SIZES:
-            return NotImplemented
-        size_key = (tuple(radii), tuple(steps))
-        sizes = self._sizes.get(size_key)
-        if sizes is None:
-            r = np.array(radii, dtype=np.float64)
-            s = np.array(steps, dtype=np.float64)
-            sizes = (r, s, _pointer(r), _pointer(s))
-            self._sizes[size_key] = sizes
-        key = (directions, radial_steps, None)
-        grid = self._grids.get(key)
-        if grid is None:
-            grid = self._grid(key, fractions)
-        args = [self._scene_p, rx, ry, gx, gy, Ri, n, sizes[2], sizes[3], directions,
-                radial_steps, preference, grid[7], grid[5], grid[6], 0, self._out_p]
-        status = self._sized(*args)
+        status = self._sized(entry[0], rx, ry, gx, gy, 0)
         if status == _NEED_TRIG:
-            self._trig(grid, rx, ry, gx, gy)
-            args[15] = 1
-            status = self._sized(*args)
+            self._trig(entry, rx, ry, gx, gy)
+            status = self._sized(entry[0], rx, ry, gx, gy, 1)
         if status == _FOUND:
-            out = self._out
+            out = entry[5]
             return out[:2].copy(), radii[int(out[2])]
         if status == _NONE:
             return None

@@ -54,7 +54,7 @@ from numpy.typing import ArrayLike
 from switchpot.control import BubbleFrame
 from switchpot.errors import shown
 from switchpot.geometry import Scene
-from switchpot.navigation import braking, bubbles
+from switchpot.navigation import braking, bubbles, native
 from switchpot.navigation.certificate import Certificate
 from switchpot.navigation.controller import bubble_controller
 from switchpot.navigation.parameters import UNICYCLE_CONTROL_TABLE_3_1, BubbleControlParameters
@@ -120,6 +120,8 @@ class Navigator:
         self._loops: dict[str, ClosedLoop] = {}
         self._radii = bubbles.bubble_radii(parameters, self.settings)
         self._steps = tuple(self.step_limit(R) for R in self._radii)
+        # (plan, x, y, target) of the last target(): it changes only when the bubble does
+        self._last_target: tuple | None = None
 
     @property
     def bubble_radii(self) -> tuple[float, ...]:
@@ -146,6 +148,7 @@ class Navigator:
         cache: :func:`switchpot.bounds.maximise`)."""
         for kind in ("A", "B"):
             self.loop(kind)
+        native.kernel(self.scene)  # the compiled bubble search: compiled once per machine
         needed = [
             ("B", self.parameters.R),
             ("A", self.parameters.R),
@@ -323,10 +326,12 @@ class Navigator:
         key = (kind, bubble.R)
         if key not in self._chi_m:
             self._chi_m[key] = controller.chi_m(bubble.R)
-        _, U_sigma, U_KE = self.energies(kind, x, controller.params(0.0, bubble))
+        # the energies as floats straight from the compiled function's buffer (energies() would
+        # copy its three outputs into arrays first)
+        _, U_sigma, U_KE = self._lyapunov[kind].scalars(x, controller.params(0.0, bubble))
         return bubbles.certified_gain(
-            float(U_sigma[0, 0]),
-            float(U_KE[0, 0]),
+            U_sigma,
+            U_KE,
             self.parameters,
             B_norm=self._B_norm,
             chi_m=self._chi_m[key],
@@ -355,9 +360,11 @@ class Navigator:
     def _frame(
         self, centre: np.ndarray, axis_towards: np.ndarray, fallback_angle: float, R: float
     ) -> BubbleFrame:
-        d = np.asarray(axis_towards, dtype=float) - centre
-        angle = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else fallback_angle
-        return BubbleFrame(float(centre[0]), float(centre[1]), float(wrap_angle(angle)), float(R))
+        # in floats: the arrays' subtraction, np.hypot (libm's, not math.hypot's) and atan2
+        cx, cy = float(centre[0]), float(centre[1])
+        dx, dy = float(axis_towards[0]) - cx, float(axis_towards[1]) - cy
+        angle = math.atan2(dy, dx) if np.hypot(dx, dy) > 1e-9 else fallback_angle
+        return BubbleFrame(cx, cy, float(wrap_angle(angle)), float(R))
 
     def target(self, plan: BubbleChain, centre: np.ndarray) -> np.ndarray:
         """The switching target of Fig. 3.5 for a bubble centred at ``centre``: the centre of the
@@ -377,13 +384,21 @@ class Navigator:
             left the plan's union (a detour around a sensed obstacle), the parent of the plan
             bubble whose centre is nearest to it.
         """
-        i = plan.enclosing(centre)
+        x, y = float(centre[0]), float(centre[1])
+        last = self._last_target
+        if last is not None and last[0] is plan and last[1] == x and last[2] == y:
+            return last[3]
+        i = native.enclosing(plan, x, y)  # in C for a 2-D plan (the same comparisons)
+        if i is NotImplemented:
+            i = plan.enclosing(centre)
         if i is None:
             # the current bubble's centre left the plan's union (a detour around a sensed
             # obstacle): head for the plan bubble nearest to it
             i = int(np.argmin(np.linalg.norm(plan.centres() - centre, axis=1)))
         nxt = plan.bubbles[i].parent
-        return plan.bubbles[nxt if nxt is not None else i].centre
+        found = plan.bubbles[nxt if nxt is not None else i].centre
+        self._last_target = (plan, x, y, found)
+        return found
 
     def first_segment(
         self, x: np.ndarray, plan: BubbleChain, *, feasibility: Feasibility | None = None
@@ -496,7 +511,7 @@ class Navigator:
         switched = False
         here = self._point(x)  # the reference point (a view x[:2] for the unicycle)
         if mode == "run":
-            target = self.target(plan, np.array([bubble.x, bubble.y]))
+            target = self.target(plan, (bubble.x, bubble.y))
             found = self.find_sized_bubble(here, target, scene=scene)
             if found is not None:
                 candidate, R_new = found
@@ -646,19 +661,25 @@ class Navigator:
             bar = tqdm(
                 total=round(s.t_max), unit="sim s", desc="navigating", leave=False, mininterval=0.25
             )
+        ran: tuple | None = None  # (kind, bubble, Kp) of the last period's params
         while t < s.t_max:
             current = segments[-1]
             loop = self.loop(current.kind)
-            params = self.controllers[current.kind].params(current.Kp, current.bubble)
+            if ran is None or not (
+                ran[0] == current.kind and ran[1] is current.bubble and ran[2] == current.Kp
+            ):  # a kept bubble runs with the same parameters
+                params = self.controllers[current.kind].params(current.Kp, current.bubble)
+                ran = (current.kind, current.bubble, current.Kp)
             X, TAU, MON, x_end = loop(x, params)
             chunks_x.append(X.T)
             chunks_tau.append(TAU.T)
             chunks_mon.append(MON.T)
-            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            chunks_seg.append(len(segments) - 1)
             x, t = x_end, t + loop.period
             if bar is not None and int(t) > bar.n:
                 bar.update(min(int(t), bar.total) - bar.n)  # tqdm throttles the redraws
-            if not np.isfinite(x).all():
+            # a finite sum has finite terms; only an inf / NaN sum needs the exact test
+            if not math.isfinite(sum(x.tolist())) and not np.isfinite(x).all():
                 if bar is not None:
                     bar.close()
                 raise SimulationError(
@@ -683,7 +704,7 @@ class Navigator:
         wall = time.perf_counter() - started
 
         # the final state, with the torque and energies of the segment that produced it
-        last = int(chunks_seg[-1][-1])
+        last = chunks_seg[-1]
         active = segments[last]
         theta = self.controllers[active.kind].params(active.Kp, active.bubble)
         tau_end = np.asarray(self.controllers[active.kind].law(x, theta)).ravel()
@@ -692,7 +713,8 @@ class Navigator:
         TAU = np.vstack(chunks_tau + [tau_end[None, :]])
         end = np.array([[np.linalg.norm(tau_end), U_KE_end[0, 0], V_end[0, 0]]])
         MON = np.vstack(chunks_mon + [end])
-        seg = np.concatenate(chunks_seg + [np.array([last])])
+        # each sample's segment: every chunk's index repeated over its samples
+        seg = np.repeat(np.array(chunks_seg + [last]), [len(c) for c in chunks_x] + [1])
         times = np.arange(len(X)) * s.dt
         return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall, stalled)
 
@@ -763,7 +785,7 @@ class Navigator:
             chunks_x.append(X.T)
             chunks_tau.append(TAU.T)
             chunks_mon.append(MON.T)
-            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            chunks_seg.append(len(segments) - 1)
             x, t = x_end, t + loop.period
 
     def _stalled(self, track: collections.deque[tuple[float, np.ndarray]], t: float) -> bool:
@@ -774,9 +796,23 @@ class Navigator:
             track.popleft()
         if t < window:
             return False
+        # the oldest sample (the one most likely to be far) alone decides most checks: when it
+        # lies Ri or more from the latest the spread does too (the same distance as below)
+        (_, (x0, y0)), (_, (x1, y1)) = track[0], track[-1]
+        dx, dy = float(x0) - float(x1), float(y0) - float(y1)
+        if math.sqrt(dx * dx + dy * dy) >= self.parameters.Ri:
+            return False
         recent = np.array([xy for _, xy in track])
         spread = np.linalg.norm(recent - recent[-1], axis=1).max()
         return bool(spread < self.parameters.Ri)
+
+    def _clearance(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`Scene.clearance` of the known scene at many finite points, in C when the
+        compiled bubble search serves this scene (the same doubles, ~10x faster)."""
+        compiled = native.kernel(self.scene)
+        if compiled is not None and np.isfinite(points).all():
+            return compiled.clearance(points)
+        return self.scene.clearance(points)
 
     def _braking_record(
         self, times: np.ndarray, X: np.ndarray, MON: np.ndarray, braked: np.ndarray
@@ -823,7 +859,7 @@ class Navigator:
         same = bubble_id[1:] == bubble_id[:-1]
         rise = (V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300)
         max_rise = float(rise[same].max()) if same.any() else 0.0
-        clearance = self.scene.clearance(self._point(X)) - p.Ri
+        clearance = self._clearance(self._point(X)) - p.Ri
         position_error = float(np.hypot(*(self._point(X[-1]) - goal[:2])))
         heading_error = abs(float(wrap_angle(self._heading(X[-1]) - goal[2])))
         certificate = Certificate(
