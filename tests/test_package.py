@@ -105,6 +105,7 @@ def test_wheel_holds_every_tracked_module_and_nothing_at_top_level_but_switchpot
     assert top == {"switchpot", f"switchpot-{switchpot.__version__}.dist-info"}, top
     assert "switchpot/py.typed" in names
     assert "switchpot/scenarios/two_rooms.toml" in names
+    assert "switchpot/navigation/bubbles.c" in names  # the compiled search's source
 
 
 def test_wheel_metadata(wheel):

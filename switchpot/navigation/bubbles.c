@@ -73,6 +73,57 @@ static double clearance(const double *scene, double px, double py)
     return out;
 }
 
+/* clearance(scene, px, py) >= need, stopping at the first obstacle closer than need; when
+ * free, *room is the clearance itself (every obstacle was measured, in clearance()'s order).
+ * min(values) >= need holds exactly when every value does, so the verdict is clearance()'s. */
+static int is_free(const double *scene, double px, double py, double need, double *room)
+{
+    long nb = (long)scene[0], ns = (long)scene[1];
+    const double *ball = scene + 7, *seg = scene + 7 + 3 * nb;
+    double out = INFINITY, kind, value;
+    long k;
+    if (nb > 0) {
+        kind = INFINITY;
+        for (k = 0; k < nb; k++, ball += 3) {
+            double dx = px - ball[0], dy = py - ball[1];
+            value = sqrt(dx * dx + dy * dy) - ball[2];
+            if (!(value >= need))
+                return 0;
+            kind = kind < value ? kind : value;
+        }
+        out = out < kind ? out : kind;
+    }
+    if (ns > 0) {
+        kind = INFINITY;
+        for (k = 0; k < ns; k++, seg += 5) {
+            double apx = px - seg[0], apy = py - seg[1], abx = seg[2], aby = seg[3];
+            double t = seg[4] > 0.0 ? (apx * abx + apy * aby) / seg[4] : 0.0;
+            double dx, dy;
+            t = t > 0.0 ? t : 0.0;
+            t = t < 1.0 ? t : 1.0;
+            dx = apx - t * abx;
+            dy = apy - t * aby;
+            value = sqrt(dx * dx + dy * dy);
+            if (!(value >= need))
+                return 0;
+            kind = kind < value ? kind : value;
+        }
+        out = out < kind ? out : kind;
+    }
+    if (scene[2] != 0.0) {
+        /* the bounds: one value, as in clearance() */
+        double bounded_only[7] = {0.0, 0.0, 1.0, scene[3], scene[4], scene[5], scene[6]};
+        value = clearance(bounded_only, px, py);
+        if (!(value >= need))
+            return 0;
+        out = out < value ? out : value;
+    }
+    if (!(out >= need))
+        return 0;
+    *room = out;
+    return 1;
+}
+
 /* Scene.clearance of n points (x0, y0, x1, y1, ...) into out. */
 void switchpot_clearance(const double *scene, long n, const double *points, double *out)
 {
@@ -114,13 +165,17 @@ int switchpot_find_free(const double *scene, double rx, double ry, double gx, do
         return NEED_TRIG;
     for (i = 0; i <= radial_steps; i++) {
         for (j = 0; j < directions; j++) {
-            double cx = rx + xi[i] * cosb[j], cy = ry + xi[i] * sinb[j], dx, dy, d;
-            if (!(clearance(scene, cx, cy) >= radius))
-                continue;
+            double cx = rx + xi[i] * cosb[j], cy = ry + xi[i] * sinb[j], dx, dy, d, room;
             dx = cx - gx;
             dy = cy - gy;
             d = sqrt(dx * dx + dy * dy);
-            if (!found || d < best) { /* argmin: the first of equal distances */
+            /* argmin over the free centres: the first of equal distances, so a centre no
+             * closer than the best so far cannot change it, free or not */
+            if (found && !(d < best))
+                continue;
+            if (!is_free(scene, cx, cy, radius, &room))
+                continue;
+            {
                 best = d;
                 out[0] = cx;
                 out[1] = cy;
@@ -231,13 +286,14 @@ int switchpot_find_sized(const double *scene, double rx, double ry, double gx, d
                     cx = rx + xi * (fractions[i] * cosb[j]);
                     cy = ry + xi * (fractions[i] * sinb[j]);
                 }
-                room = clearance(scene, cx, cy);
-                if (!(room >= need))
-                    continue;
                 dx = cx - gx;
                 dy = cy - gy;
                 d = sqrt(dx * dx + dy * dy);
-                if (!found || d < best) {
+                if (found && !(d < best)) /* cannot become the best (see find_free) */
+                    continue;
+                if (!is_free(scene, cx, cy, need, &room))
+                    continue;
+                {
                     best = d;
                     bx[k] = cx;
                     by[k] = cy;

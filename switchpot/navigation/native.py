@@ -3,23 +3,27 @@
 
 A decision's search asks the clearance of up to ``sizes x (directions x (radial_steps + 1) + 1)``
 points (the maze: 5 x 295); in NumPy that is ~40-100 us of array overhead per decision, in C a
-few microseconds. ``bubbles.c`` (shipped beside this module) repeats the Python reference's
-arithmetic operation by operation (compiled with ``-ffp-contract=off``), so a search returns
-the same centre and radius to the bit; the grid's cosines and sines are NumPy's, computed here
-and passed in, only when the straight step is not free.
+few microseconds (a centre no closer to the target than the best free one so far is not
+measured, and a measurement stops at the first obstacle too close: neither changes the
+choice). ``bubbles.c`` (shipped beside this module) repeats the Python reference's arithmetic
+operation by operation (compiled with ``-ffp-contract=off``), so a search returns the same
+centre and radius to the bit; the grid's cosines and sines are NumPy's, computed here and
+passed in, only when the straight step is not free.
 
 The library is compiled once per machine by :func:`switchpot.codegen.native.shared_library`
 (kept in ``<model cache>/native/``). Without a compiler (one warning), with
-``SWITCHPOT_NO_NATIVE=1``, for 3-D scenes and for scenes whose clearance goes through a
-KD-tree (more than ``kdtree_threshold`` obstacles of one kind), :func:`kernel` returns ``None``
-and the Python code runs. ``SWITCHPOT_NO_NATIVE`` is read when a scene is first searched
-(:func:`reset` forgets every scene's choice).
+``SWITCHPOT_NO_NATIVE=1`` (or ``SWITCHPOT_NO_NATIVE_SEARCH=1``: the searches only), for 3-D
+scenes and for scenes whose clearance goes through a KD-tree (more than ``kdtree_threshold``
+obstacles of one kind), :func:`kernel` returns ``None`` and the Python code runs. The
+environment is read when a scene is first searched (:func:`reset` forgets every scene's
+choice).
 """
 
 from __future__ import annotations
 
 import ctypes
 import math
+import os
 import weakref
 from collections.abc import Sequence
 from importlib import resources
@@ -30,7 +34,7 @@ from numpy.typing import ArrayLike
 from switchpot.codegen.native import enabled, shared_library
 from switchpot.geometry import Scene
 
-__all__ = ["Kernel", "enclosing", "kernel", "library", "reset"]
+__all__ = ["Kernel", "enclosing", "kernel", "library", "reset", "search_enabled"]
 
 #: Status codes of the C searches.
 _FOUND, _NONE, _NEED_TRIG = 1, 0, 2
@@ -63,10 +67,17 @@ class _Search(ctypes.Structure):
     ]
 
 
+def search_enabled() -> bool:
+    """Whether the searches may be compiled: native code on (:func:`switchpot.codegen.native.
+    enabled`) and ``SWITCHPOT_NO_NATIVE_SEARCH`` unset or ``0`` (that one keeps the closed loops
+    native and only the searches in Python: the comparison the benchmarks make)."""
+    return enabled() and os.environ.get("SWITCHPOT_NO_NATIVE_SEARCH", "0") in ("", "0")
+
+
 def library() -> ctypes.CDLL | None:
     """The compiled ``bubbles.c`` (compiled or loaded on the first call of the process), or
     ``None`` when native code is off or cannot be built."""
-    if not enabled():
+    if not search_enabled():
         return None
     if "lib" not in _state:
         source = resources.files(__package__).joinpath("bubbles.c").read_text()

@@ -515,25 +515,28 @@ class Navigator:
             found = self.find_sized_bubble(here, target, scene=scene)
             if found is not None:
                 candidate, R_new = found
+                # in floats: the arrays' elementwise operations, np.hypot (libm's)
+                cx, cy = float(candidate[0]), float(candidate[1])
+                sx, sy = cx - float(here[0]), cy - float(here[1])  # the step robot -> centre
                 # exact: FindFreeBubble returns the target itself when it is in reach (and
                 # np.allclose costs ~40 us, a tenth of a decision)
-                at_goal = math.hypot(candidate[0] - goal[0], candidate[1] - goal[1]) <= 1e-12
+                at_goal = math.hypot(cx - float(goal[0]), cy - float(goal[1])) <= 1e-12
                 new_kind = "A" if at_goal else "B"
                 towards = target
                 # "step": the X axis continues the step robot -> centre (undefined for a
                 # zero step, which keeps the target)
-                if bubble_axis == "step" and np.hypot(*(candidate - here)) > 1e-9:
-                    towards = candidate + (candidate - here)
+                if bubble_axis == "step" and np.hypot(sx, sy) > 1e-9:
+                    towards = (cx + sx, cy + sy)
                 new_bubble = self._frame(candidate, towards, self._heading(x), R_new)
                 if at_goal:  # A is heading-free; orient its frame along the approach
-                    approach = candidate + (candidate - here)
+                    approach = (cx + sx, cy + sy)
                     new_bubble = self._frame(candidate, approach, self._heading(x), R_new)
                 new_Kp = feasibility(x, new_bubble, new_kind)
                 if new_Kp is not None:
                     kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
                     mode = "goal" if at_goal else "run"
         elif mode == "goal":
-            rho = float(np.hypot(*(here - goal[:2])))
+            rho = float(np.hypot(float(here[0]) - float(goal[0]), float(here[1]) - float(goal[1])))
             if rho < p.delta * p.Ri:
                 final = BubbleFrame(
                     float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last

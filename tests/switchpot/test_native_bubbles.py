@@ -161,3 +161,75 @@ def test_the_c_source_ships_beside_its_module():
 
     source = resources.files("switchpot.navigation").joinpath("bubbles.c").read_text()
     assert "switchpot_find_sized" in source and "switchpot_find_free" in source
+
+
+def test_switchpot_no_native_search_keeps_the_python_search_only(monkeypatch):
+    monkeypatch.setenv("SWITCHPOT_NO_NATIVE_SEARCH", "1")
+    assert not native.search_enabled() and native_module.enabled()
+    assert native.kernel(Scene(2, ball_centres=[[1.0, 0.0]], ball_radii=[0.5])) is None
+
+
+def test_the_plan_lookup_in_c_is_enclosing_to_the_bit(rng):
+    from switchpot.kinds.navigation import navigator_for
+    from switchpot.scenario import default_scenario
+
+    scenario = default_scenario()  # the maze: 60-odd plan bubbles
+    plan = navigator_for(scenario).plan(scenario.start[:2], scenario.goal[:2])
+    lo, hi = scenario.scene.extent(0.5)
+    points = list(rng.uniform(lo, hi, (3000, 2)))
+    # on the bubbles' boundaries (the comparison is <=) and at their centres
+    points += [b.centre + b.radius * np.array([1.0, 0.0]) for b in plan.bubbles]
+    points += [b.centre for b in plan.bubbles]
+    found = 0
+    for p in points:
+        got = native.enclosing(plan, float(p[0]), float(p[1]))
+        assert got == plan.enclosing(p)
+        found += got is not None
+    assert 100 < found < len(points)
+
+
+def test_certified_gain_is_gain_interval_pick_to_the_bit(rng):
+    from switchpot.bounds import gain_interval
+    from switchpot.navigation.parameters import UNICYCLE_CONTROL_TABLE_3_1 as P
+
+    hits = 0
+    for _ in range(3000):
+        U_sigma = float(rng.choice([0.0, 1.0, rng.uniform(-0.1, 1.1)]))
+        U_KE = float(rng.uniform(0.0, 1.5 * P.U_KE_max))
+        B, chi, f, margin = rng.uniform(0.5, 2), rng.uniform(0.1, 5), rng.uniform(0.05, 0.95), 0.0
+        if rng.random() < 0.3:
+            margin = float(rng.uniform(0.0, 0.2))
+        want = gain_interval(U_sigma + margin, U_KE, U_KE_max=P.U_KE_max, tau_max=P.tau_max,
+                             B_norm=B, chi_m=chi)
+        got = bubbles.certified_gain(U_sigma, U_KE, P, B_norm=B, chi_m=chi, kp_fraction=f,
+                                     margin=margin)
+        assert got == (want.pick(f) if want.feasible else None)
+        hits += want.feasible
+    assert 100 < hits < 2900
+
+
+def test_wrap_angle_of_a_number_is_the_arrays_value_and_sign(rng):
+    import math
+
+    from switchpot.potentials import wrap_angle
+
+    values = [*rng.uniform(-40.0, 40.0, 5000), 0.0, -0.0, math.pi, -math.pi, 1e300, -1e-300]
+    values += [k * math.pi for k in range(-9, 10)]
+    for v in values:
+        arrays = float(np.asarray(v) - 2 * np.pi * np.ceil((np.asarray(v) - np.pi) / (2 * np.pi)))
+        got = wrap_angle(float(v))
+        assert got == arrays and math.copysign(1.0, got) == math.copysign(1.0, arrays)
+    assert math.isnan(wrap_angle(float("nan")))
+
+
+def test_fast_function_scalars_are_the_first_entries_of_a_call(rng):
+    import casadi as ca
+
+    from switchpot.simulate import FastFunction
+
+    x = ca.SX.sym("x", 3)
+    f = FastFunction(ca.Function("f", [x], [ca.sin(x[0]) * x[1], ca.vertcat(x[2] ** 2, x[0])]))
+    for _ in range(20):
+        v = rng.normal(size=3)
+        a, b = f(v)
+        assert f.scalars(v) == [a[0, 0], b[0, 0]]
