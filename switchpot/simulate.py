@@ -111,7 +111,12 @@ class ClosedLoop:
     def __call__(self, x0: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, ...]:
         """Run one period; returns numpy arrays ``(X, TAU, MON, x_end)``."""
         fast = self._fast
-        fast._set((x0, theta))
+        slot_x, slot_theta = fast._args
+        if getattr(x0, "ndim", 0) == 1 and getattr(theta, "ndim", 0) == 1:
+            slot_x[:] = x0  # what FastFunction's own copy does for flat arrays
+            slot_theta[:] = theta
+        else:
+            fast._set((x0, theta))
         fast._evaluate()
         X, TAU, MON, x_end = fast._res
         shapes = fast._shapes
