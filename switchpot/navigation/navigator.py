@@ -712,10 +712,10 @@ class Navigator:
         theta = self.controllers[active.kind].params(active.Kp, active.bubble)
         tau_end = np.asarray(self.controllers[active.kind].law(x, theta)).ravel()
         V_end, _, U_KE_end = self.energies(active.kind, x, theta)
-        X = np.vstack(chunks_x + [x[None, :]])
-        TAU = np.vstack(chunks_tau + [tau_end[None, :]])
+        X = np.concatenate(chunks_x + [x[None, :]])  # vstack of 2-D chunks, without its atleast_2d
+        TAU = np.concatenate(chunks_tau + [tau_end[None, :]])
         end = np.array([[np.linalg.norm(tau_end), U_KE_end[0, 0], V_end[0, 0]]])
-        MON = np.vstack(chunks_mon + [end])
+        MON = np.concatenate(chunks_mon + [end])
         # each sample's segment: every chunk's index repeated over its samples
         seg = np.repeat(np.array(chunks_seg + [last]), [len(c) for c in chunks_x] + [1])
         times = np.arange(len(X)) * s.dt
