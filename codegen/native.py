@@ -38,7 +38,7 @@ from switchpot.codegen.cexport import find_compiler
 from switchpot.codegen.records import default_cache_dir
 from switchpot.errors import CacheWarning, CCompilerError
 
-__all__ = ["COUNTS", "FLAGS", "enabled", "native", "shared_library"]
+__all__ = ["COUNTS", "FLAGS", "enabled", "library_path", "native", "shared_library"]
 
 _log = logging.getLogger(__name__)
 
@@ -53,6 +53,8 @@ NATIVE_VERSION = "1"
 COUNTS = {"built": 0, "loaded": 0}
 _loaded: dict[str, ca.Function] = {}
 _warned: set[str] = set()
+#: The library file of each compiled function this process loaded, by the function's name.
+_paths: dict[str, Path] = {}
 
 
 def enabled() -> bool:
@@ -133,6 +135,7 @@ def native(
     if library.is_file():
         try:
             _loaded[key] = ca.external(name, str(library))
+            _paths[name] = library
             COUNTS["loaded"] += 1
             _log.debug("%s: native code loaded from %s", function.name(), library)
             return _loaded[key]
@@ -149,8 +152,16 @@ def native(
         )
         return function
     _loaded[key] = compiled
+    _paths[name] = library
     COUNTS["built"] += 1
     return compiled
+
+
+def library_path(compiled: ca.Function) -> Path | None:
+    """The shared library a function returned by :func:`native` was loaded from (its C symbol
+    is ``compiled.name()``, CasADi's calling convention), or ``None`` for a function that is
+    not native code."""
+    return _paths.get(compiled.name())
 
 
 def _compile(

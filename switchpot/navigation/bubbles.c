@@ -375,3 +375,159 @@ int switchpot_search_free(const switchpot_search *c, double rx, double ry, doubl
     return switchpot_find_free(c->scene, rx, ry, gx, gy, c->Ri, c->steps[0], c->directions,
                                c->radial_steps, c->fractions, c->cosb, c->sinb, trig, c->out);
 }
+
+/* -- one "run" decision of Navigator.decide ------------------------------------------------
+ * The plan's target, FindFreeBubble, the new bubble's frame and CheckDynamicFeasibility (the
+ * controller's Lyapunov function through its CasADi-generated C, certified_gain's arithmetic)
+ * for the navigator's default settings. Whatever this does not cover returns DECIDE_PYTHON and
+ * the Python decision runs instead (it also raises what must be raised). */
+
+typedef long long switchpot_casadi_int;
+typedef int (*switchpot_casadi_fn)(const double **arg, double **res, switchpot_casadi_int *iw,
+                                   double *w, int mem);
+
+#define DECIDE_STAY 0
+#define DECIDE_SWITCH 1
+#define DECIDE_PYTHON -1
+#define DECIDE_MAX_CHI 64
+
+typedef struct {
+    const switchpot_search *search; /* the FindFreeBubble search (fixed: Ri = Ro, steps[0] = xi_m) */
+    int adaptive;                   /* find_sized (1) or find_free (0, radius fixed_R) */
+    double fixed_R;
+    const double *plan_centres;     /* n_plan x 2 */
+    const double *plan_radii;
+    const long *plan_target;        /* each plan bubble's target index (its parent, or itself) */
+    long n_plan;
+    const double *x;                /* the state (copied in by the caller) */
+    long px, py, heading;
+    double goal_x, goal_y;
+    int step_axis;                  /* bubble_axis == "step" */
+    /* per kind (0 = B, 1 = A): the Lyapunov function and its buffers, chi_m by radius */
+    switchpot_casadi_fn lyapunov[2];
+    const double **arg[2];
+    double **res[2];
+    switchpot_casadi_int *iw[2];
+    double *w[2];
+    double *theta;                  /* 5 entries: [0, x, y, angle, R] */
+    long n_chi[2];
+    const double *chi_R[2];
+    const double *chi_value[2];
+    double B_norm, U_KE_max, tau_max, kp_fraction;
+    double *out; /* kind, x, y, angle, R index, Kp, at_goal */
+} switchpot_decide;
+
+static int frame_angle(double cx, double cy, double tx, double ty, double fallback,
+                       double *angle)
+{
+    /* Navigator._frame: atan2 of the axis, or the fallback for a zero one; wrap_angle */
+    double dx = tx - cx, dy = ty - cy, a, turns, c;
+    a = hypot(dx, dy) > 1e-9 ? atan2(dy, dx) : fallback;
+    if (!isfinite(a))
+        return 0;
+    turns = (a - M_PI) / (2 * M_PI);
+    c = ceil(turns);
+    *angle = a - (2 * M_PI) * c;
+    return isfinite(*angle);
+}
+
+int switchpot_decide_run(const switchpot_decide *c, double bx, double by, int trig)
+{
+    const switchpot_search *s = c->search;
+    double hx = c->x[c->px], hy = c->x[c->py], tx, ty, cx, cy, R, sx, sy, angle, d;
+    double tox, toy, U_sigma, U_KE, upper_torque, lower, upper_kinetic, upper, chi = 0.0;
+    long i, k, size = 0;
+    int status, at_goal, kind, found_chi = 0;
+    /* the target: the parent of the last plan bubble enclosing the bubble's centre */
+    for (i = c->n_plan - 1; i >= 0; i--) {
+        double ex = c->plan_centres[2 * i] - bx, ey = c->plan_centres[2 * i + 1] - by;
+        if (sqrt(ex * ex + ey * ey) <= c->plan_radii[i])
+            break;
+    }
+    if (i < 0)
+        return DECIDE_PYTHON; /* left the plan: the nearest bubble's, in NumPy */
+    tx = c->plan_centres[2 * c->plan_target[i]];
+    ty = c->plan_centres[2 * c->plan_target[i] + 1];
+    if (c->adaptive) {
+        status = switchpot_find_sized(s->scene, hx, hy, tx, ty, s->Ri, s->n, s->radii, s->steps,
+                                      s->directions, s->radial_steps, s->preference,
+                                      s->fractions, s->cosb, s->sinb, trig, s->out);
+    } else {
+        status = switchpot_find_free(s->scene, hx, hy, tx, ty, s->Ri, s->steps[0],
+                                     s->directions, s->radial_steps, s->fractions, s->cosb,
+                                     s->sinb, trig, s->out);
+    }
+    if (status == NEED_TRIG) {
+        c->out[0] = tx; /* the target, for the caller's cosines */
+        c->out[1] = ty;
+        return NEED_TRIG;
+    }
+    if (status == 0)
+        return DECIDE_STAY;
+    if (status != 1)
+        return DECIDE_PYTHON;
+    cx = s->out[0];
+    cy = s->out[1];
+    if (c->adaptive) {
+        size = (long)s->out[2];
+        R = s->radii[size];
+    } else {
+        R = c->fixed_R;
+    }
+    sx = cx - hx;
+    sy = cy - hy;
+    /* at_goal is math.hypot(...) <= 1e-12 (CPython's own hypot): decided here only where
+     * libm's hypot agrees whatever their last bits */
+    d = hypot(cx - c->goal_x, cy - c->goal_y);
+    if (d <= 0.5e-12)
+        at_goal = 1;
+    else if (d > 2e-12)
+        at_goal = 0;
+    else
+        return DECIDE_PYTHON;
+    kind = at_goal ? 1 : 0;
+    tox = tx;
+    toy = ty;
+    if (at_goal || (c->step_axis && hypot(sx, sy) > 1e-9)) {
+        tox = cx + sx;
+        toy = cy + sy;
+    }
+    if (!frame_angle(cx, cy, tox, toy, c->x[c->heading], &angle))
+        return DECIDE_PYTHON;
+    if (!(isfinite(cx) && isfinite(cy) && isfinite(R) && R > 0))
+        return DECIDE_PYTHON;
+    for (k = 0; k < c->n_chi[kind]; k++) {
+        if (c->chi_R[kind][k] == R) {
+            chi = c->chi_value[kind][k];
+            found_chi = 1;
+            break;
+        }
+    }
+    if (!found_chi)
+        return DECIDE_PYTHON; /* chi_m not computed yet: Python computes and keeps it */
+    c->theta[0] = 0.0;
+    c->theta[1] = cx;
+    c->theta[2] = cy;
+    c->theta[3] = angle;
+    c->theta[4] = R;
+    if (c->lyapunov[kind](c->arg[kind], c->res[kind], c->iw[kind], c->w[kind], 0))
+        return DECIDE_PYTHON;
+    U_sigma = c->res[kind][1][0] + 0.0; /* certified_gain: float(U_sigma0 + margin) */
+    U_KE = c->res[kind][2][0];
+    upper_torque = c->tau_max / (c->B_norm * chi);
+    c->out[0] = kind;
+    c->out[1] = cx;
+    c->out[2] = cy;
+    c->out[3] = angle;
+    c->out[4] = (double)size;
+    c->out[6] = at_goal;
+    if (!(0 <= U_sigma && U_sigma < 1))
+        return DECIDE_STAY;
+    lower = U_KE / (1 - U_sigma);
+    upper_kinetic = U_sigma > 0 ? (c->U_KE_max - U_KE) / U_sigma : INFINITY;
+    if (!(lower < upper_kinetic && lower < upper_torque))
+        return DECIDE_STAY;
+    upper = upper_torque < upper_kinetic ? upper_torque : upper_kinetic; /* Python's min */
+    c->out[5] = lower + c->kp_fraction * (upper - lower);
+    return DECIDE_SWITCH;
+}

@@ -10,6 +10,15 @@ operation by operation (compiled with ``-ffp-contract=off``), so a search return
 centre and radius to the bit; the grid's cosines and sines are NumPy's, computed here and
 passed in, only when the straight step is not free.
 
+:class:`Decision` goes one step further for :meth:`Navigator.decide
+<switchpot.navigation.navigator.Navigator.decide>` in mode "run" with the navigator's own
+scene, feasibility test and bubble axis: the plan's target, the search, the new bubble's frame
+and ``CheckDynamicFeasibility`` (the controller's Lyapunov function through its native code
+from :func:`switchpot.codegen.native.native`, ``certified_gain``'s arithmetic) in one call;
+what it does not cover (a centre outside the plan, a ``chi_m`` not computed yet, a distance to
+the goal within a factor 2 of the ``1e-12`` test, where CPython's ``math.hypot`` and libm's
+might disagree) it hands back to the Python decision.
+
 The library is compiled once per machine by :func:`switchpot.codegen.native.shared_library`
 (kept in ``<model cache>/native/``). Without a compiler (one warning), with
 ``SWITCHPOT_NO_NATIVE=1`` (or ``SWITCHPOT_NO_NATIVE_SEARCH=1``: the searches only), for 3-D
@@ -91,6 +100,8 @@ def library() -> ctypes.CDLL | None:
                 function.restype = _I
             lib.switchpot_enclosing.argtypes = [_P, _P, _L, _D, _D]
             lib.switchpot_enclosing.restype = _L
+            lib.switchpot_decide_run.argtypes = [ctypes.POINTER(_Decide), _D, _D, _I]
+            lib.switchpot_decide_run.restype = _I
         _state["lib"] = lib
     return _state["lib"]
 
@@ -286,3 +297,141 @@ class Kernel:
         if status == _NONE:
             return None
         return NotImplemented
+
+
+# -- one "run" decision ------------------------------------------------------------------------
+STAY, SWITCH, PYTHON = 0, 1, -1
+
+
+class _Decide(ctypes.Structure):
+    """``switchpot_decide`` of bubbles.c."""
+
+    _fields_ = [
+        ("search", _P),
+        ("adaptive", _I),
+        ("fixed_R", _D),
+        ("plan_centres", _P),
+        ("plan_radii", _P),
+        ("plan_target", _P),
+        ("n_plan", _L),
+        ("x", _P),
+        ("px", _L),
+        ("py", _L),
+        ("heading", _L),
+        ("goal_x", _D),
+        ("goal_y", _D),
+        ("step_axis", _I),
+        ("lyapunov", _P * 2),
+        ("arg", _P * 2),
+        ("res", _P * 2),
+        ("iw", _P * 2),
+        ("w", _P * 2),
+        ("theta", _P),
+        ("n_chi", _L * 2),
+        ("chi_R", _P * 2),
+        ("chi_value", _P * 2),
+        ("B_norm", _D),
+        ("U_KE_max", _D),
+        ("tau_max", _D),
+        ("kp_fraction", _D),
+        ("out", _P),
+    ]
+
+
+def _casadi_entry(compiled: object) -> tuple | None:
+    """The C entry point of a function compiled by :func:`switchpot.codegen.native.native` and
+    buffers for one call: ``(address, arg, res, iw, w, inputs, outputs, keep)``, or ``None``."""
+    from switchpot.codegen.native import library_path
+
+    path = library_path(compiled)  # type: ignore[arg-type]
+    if path is None:
+        return None
+    lib = ctypes.CDLL(str(path))  # the library CasADi has loaded: the same handle
+    name = compiled.name()  # type: ignore[attr-defined]
+    size = getattr(lib, f"{name}_casadi_int_size", None)
+    if size is None:
+        return None
+    size.restype = _I
+    if size() != 8:
+        return None
+    entry = getattr(lib, name)
+    inputs = [np.zeros(compiled.nnz_in(i)) for i in range(compiled.n_in())]  # type: ignore
+    outputs = [np.zeros(compiled.nnz_out(i)) for i in range(compiled.n_out())]  # type: ignore
+    arg = (_P * max(compiled.sz_arg(), 1))(*[_pointer(a) for a in inputs])  # type: ignore
+    res = (_P * max(compiled.sz_res(), 1))(*[_pointer(r) for r in outputs])  # type: ignore
+    iw = np.zeros(max(compiled.sz_iw(), 1), dtype=np.int64)  # type: ignore[attr-defined]
+    w = np.zeros(max(compiled.sz_w(), 1))  # type: ignore[attr-defined]
+    address = ctypes.cast(entry, _P).value
+    return address, arg, res, iw, w, inputs, outputs, (lib, entry)
+
+
+class Decision:
+    """``Navigator.decide`` in mode "run" for one scene, plan and goal, in one C call (see
+    ``switchpot_decide_run`` in bubbles.c); built by :func:`decision`."""
+
+    def __init__(self, lib, kernel, entry, search_args, plan, goal, lyapunov, chi, layout,
+                 constants) -> None:
+        self._call = lib.switchpot_decide_run
+        self._kernel = kernel
+        self._entry = entry  # the search's structure, arrays and trig buffers
+        centres, radii = plan._arrays()
+        self._centres = np.ascontiguousarray(centres, dtype=np.float64)
+        self._radii = np.ascontiguousarray(radii, dtype=np.float64)
+        self._targets = np.array(
+            [b.parent if b.parent is not None else i for i, b in enumerate(plan.bubbles)],
+            dtype=np.int64,
+        )
+        nx, px, py, heading = layout
+        self._x = np.zeros(nx)
+        self._theta = np.zeros(5)
+        self._out = np.zeros(8)
+        self._lyapunov = lyapunov
+        self._chi = [
+            (np.array([R for R, _ in table], dtype=np.float64),
+             np.array([v for _, v in table], dtype=np.float64))
+            for table in chi
+        ]
+        adaptive, fixed_R, step_axis = search_args
+        B_norm, U_KE_max, tau_max, kp_fraction = constants
+        d = _Decide()
+        d.search = ctypes.addressof(entry[6])
+        d.adaptive = int(adaptive)
+        d.fixed_R = fixed_R
+        d.plan_centres = _pointer(self._centres)
+        d.plan_radii = _pointer(self._radii)
+        d.plan_target = _pointer(self._targets)
+        d.n_plan = len(self._radii)
+        d.x = _pointer(self._x)
+        d.px, d.py, d.heading = px, py, heading
+        d.goal_x, d.goal_y = float(goal[0]), float(goal[1])
+        d.step_axis = int(step_axis)
+        for k, (address, arg, res, iw, w, _, _, _) in enumerate(lyapunov):
+            d.lyapunov[k] = address
+            d.arg[k] = ctypes.addressof(arg)
+            d.res[k] = ctypes.addressof(res)
+            d.iw[k] = _pointer(iw)
+            d.w[k] = _pointer(w)
+            arg[0] = _pointer(self._x)  # the state and theta: this object's own buffers
+            arg[1] = _pointer(self._theta)
+            d.n_chi[k] = len(self._chi[k][0])
+            d.chi_R[k] = _pointer(self._chi[k][0])
+            d.chi_value[k] = _pointer(self._chi[k][1])
+        d.theta = _pointer(self._theta)
+        d.B_norm, d.U_KE_max, d.tau_max, d.kp_fraction = B_norm, U_KE_max, tau_max, kp_fraction
+        d.out = _pointer(self._out)
+        self._struct = d
+        self._ref = ctypes.byref(d)
+
+    def __call__(self, x: np.ndarray, bx: float, by: float) -> tuple[int, np.ndarray]:
+        """``(status, out)``: :data:`STAY`, :data:`SWITCH` (``out``: kind 0 = B / 1 = A, centre
+        x, y, angle, radius index, Kp, at_goal) or :data:`PYTHON` (decide in Python)."""
+        self._x[:] = x
+        status = self._call(self._ref, bx, by, 0)
+        if status == _NEED_TRIG:
+            out = self._out
+            self._kernel._trig(self._entry, float(x[int(self._struct.px)]),
+                               float(x[int(self._struct.py)]), float(out[0]), float(out[1]))
+            status = self._call(self._ref, bx, by, 1)
+            if status == _NEED_TRIG:
+                status = PYTHON
+        return status, self._out

@@ -122,6 +122,9 @@ class Navigator:
         self._steps = tuple(self.step_limit(R) for R in self._radii)
         # (plan, x, y, target) of the last target(): it changes only when the bubble does
         self._last_target: tuple | None = None
+        # (plan, scene, goal x, goal y, native.Decision or None) of the last run decision
+        self._last_decision: tuple | None = None
+        self._native_lyapunov: dict[str, ca.Function] = {}
 
     @property
     def bubble_radii(self) -> tuple[float, ...]:
@@ -148,7 +151,13 @@ class Navigator:
         cache: :func:`switchpot.bounds.maximise`)."""
         for kind in ("A", "B"):
             self.loop(kind)
-        native.kernel(self.scene)  # the compiled bubble search: compiled once per machine
+        # the compiled bubble search and, for the decisions in C, the Lyapunov functions as
+        # native code: compiled once per machine, never inside a timed run
+        if native.kernel(self.scene) is not None and not self._native_lyapunov:
+            from switchpot.codegen.native import native as native_code
+
+            for kind in ("B", "A"):
+                self._native_lyapunov[kind] = native_code(self.controllers[kind].lyapunov)
         needed = [
             ("B", self.parameters.R),
             ("A", self.parameters.R),
@@ -473,7 +482,10 @@ class Navigator:
         ``SwitchTo``, ``HandleLastBubble``) for state ``x`` at time ``t``.
 
         The navigator keeps no per-run state (it all lives in ``current``), so one instance can
-        serve several robots stepped in lock-step.
+        serve several robots stepped in lock-step. In mode "run", with ``scene``,
+        ``feasibility`` and ``bubble_axis`` left at their defaults, the decision runs in
+        compiled C (:class:`~switchpot.navigation.native.Decision`: the same doubles); passing
+        any of them takes the Python decision.
 
         Parameters
         ----------
@@ -504,10 +516,27 @@ class Navigator:
             The segment to run next (``switched=False`` when the bubble is kept), or ``None``
             once the robot has settled in the final bubble (the run is over).
         """
+        kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
+        if mode == "run" and scene is None and feasibility is None and bubble_axis is None:
+            # the whole decision in one C call where it can be (the same doubles)
+            fast = self._decision(plan, goal)
+            if fast is not None:
+                status, out = fast(x, bubble.x, bubble.y)
+                if status == native.SWITCH:
+                    at_goal = bool(out[6])
+                    R_new = self._radii[int(out[4])] if self._adaptive else self.parameters.R
+                    new_bubble = BubbleFrame(
+                        float(out[1]), float(out[2]), float(out[3]), float(R_new)
+                    )
+                    return Segment(
+                        t, "A" if out[0] else "B", new_bubble, float(out[5]),
+                        "goal" if at_goal else "run", True,
+                    )
+                if status == native.STAY:
+                    return Segment(t, kind, bubble, Kp, mode, False)
         feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
         p, s = self.parameters, self.settings
         bubble_axis = s.bubble_axis if bubble_axis is None else bubble_axis
-        kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
         switched = False
         here = self._point(x)  # the reference point (a view x[:2] for the unicycle)
         if mode == "run":
@@ -574,6 +603,67 @@ class Navigator:
             ):
                 return None
         return Segment(t, kind, bubble, Kp, mode, switched)
+
+    @property
+    def _adaptive(self) -> bool:
+        return self.settings.bubble_size != "fixed"
+
+    def _decision(self, plan: BubbleChain, goal: np.ndarray) -> native.Decision | None:
+        """The C decision for this scene, plan and goal (built once per plan and goal), or
+        ``None`` where the Python decision must run."""
+        gx, gy = float(goal[0]), float(goal[1])
+        last = self._last_decision
+        if (
+            last is not None
+            and last[0] is plan
+            and last[1] is self.scene
+            and last[2] == gx
+            and last[3] == gy
+        ):
+            return last[4]
+        found = self._build_decision(plan, goal)
+        self._last_decision = (plan, self.scene, gx, gy, found)
+        return found
+
+    def _build_decision(self, plan: BubbleChain, goal: np.ndarray) -> native.Decision | None:
+        p, s = self.parameters, self.settings
+        kernel = native.kernel(self.scene)
+        lib = native.library()
+        if (
+            kernel is None
+            or lib is None
+            or self._pos is None
+            or self.vehicle.steering
+            or not 0 < s.kp_fraction < 1
+            or set(self._native_lyapunov) != {"B", "A"}
+            or plan.centres().ndim != 2
+            or plan.centres().shape[1] != 2
+            or not (math.isfinite(float(goal[0])) and math.isfinite(float(goal[1])))
+        ):
+            return None
+        entries = [native._casadi_entry(self._native_lyapunov[k]) for k in ("B", "A")]
+        if any(e is None for e in entries):
+            return None
+        fractions = bubbles._grid(s.directions, s.radial_steps)[0]
+        if self._adaptive:
+            if not 0 < len(self._radii) <= native.MAX_SIZES:
+                return None
+            entry = kernel._search(p.Ri, self._radii, self._steps, s.directions,
+                                   s.radial_steps, s.bubble_preference, fractions)
+        else:
+            xi = np.linspace(0.0, self.xi_m, s.radial_steps + 1)
+            entry = kernel._search(p.Ro, (0.0,), (self.xi_m,), s.directions, s.radial_steps,
+                                   0.0, xi)
+        chi = [
+            [(R, float(v)) for (k, R), v in self._chi_m.items() if k == kind]
+            for kind in ("B", "A")
+        ]
+        px = self._pos.start
+        return native.Decision(
+            lib, kernel, entry, (self._adaptive, float(p.R), s.bubble_axis == "step"), plan,
+            goal, entries, chi, (self.model.nx, px, px + 1, self._h),
+            (float(self._B_norm), float(p.U_KE_max), float(p.tau_max), float(s.kp_fraction)),
+        )
 
     # -- the run ------------------------------------------------------------------------------
     def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:

@@ -233,3 +233,60 @@ def test_fast_function_scalars_are_the_first_entries_of_a_call(rng):
         v = rng.normal(size=3)
         a, b = f(v)
         assert f.scalars(v) == [a[0, 0], b[0, 0]]
+
+
+def _bits(segment) -> tuple:
+    b = segment.bubble
+    return (segment.t0, segment.kind, segment.mode, segment.switched, float(segment.Kp).hex(),
+            *(float(v).hex() for v in (b.x, b.y, b.angle, b.R)))
+
+
+@pytest.mark.parametrize("size", ["adaptive", "fixed"])
+def test_the_c_decision_is_the_python_decision_to_the_bit(size, rng):
+    import dataclasses
+
+    from switchpot.kinds.navigation import navigator_for
+    from switchpot.scenario import default_scenario
+
+    scenario = default_scenario()
+    settings = dataclasses.replace(scenario.settings, bubble_size=size)
+    navigator = navigator_for(dataclasses.replace(scenario, settings=settings))
+    navigator.prepare()
+    plan = navigator.plan(scenario.start[:2], scenario.goal[:2])
+    result = navigator.run(scenario.start, scenario.goal, plan=plan)
+    goal = np.asarray(scenario.goal, dtype=float)
+    assert navigator._decision(plan, goal) is not None  # the C decision serves this run
+    steps = navigator.settings.steps
+    tally: dict[tuple, int] = {}
+    for i, segment in enumerate(result.segments[:-1]):
+        if segment.mode != "run" or i % 3:
+            continue
+        for trial in range(4):
+            x = result.x[(i + 1) * steps].copy()
+            if trial:  # off the trajectory: other positions, headings and speeds
+                x[:2] += rng.normal(0.0, 0.05, 2)
+                x[2] += rng.normal(0.0, 1.0)
+                x[3:] += rng.normal(0.0, 0.3, 2)
+            got = navigator.decide(segment, x, 1.5, plan, goal)
+            # an explicit bubble_axis takes the Python decision
+            want = navigator.decide(segment, x, 1.5, plan, goal,
+                                    bubble_axis=navigator.settings.bubble_axis)
+            assert _bits(got) == _bits(want)
+            key = (want.switched, want.mode)
+            tally[key] = tally.get(key, 0) + 1
+    # kept, switched, and the goal bubble reached
+    assert {(False, "run"), (True, "run"), (True, "goal")} <= set(tally), tally
+
+
+def test_without_the_native_search_the_python_decision_runs(monkeypatch):
+    from switchpot.kinds.navigation import navigator_for
+    from switchpot.scenario import default_scenario
+
+    monkeypatch.setenv("SWITCHPOT_NO_NATIVE_SEARCH", "1")
+    scenario = default_scenario()
+    navigator = navigator_for(scenario)
+    navigator.scene = Scene(2, ball_centres=scenario.scene.ball_centres,
+                            ball_radii=scenario.scene.ball_radii,
+                            segments=scenario.scene.segments, bounds=scenario.scene.bounds)
+    plan = navigator.plan(scenario.start[:2], scenario.goal[:2])
+    assert navigator._decision(plan, np.asarray(scenario.goal, dtype=float)) is None
