@@ -1,11 +1,12 @@
-"""The navigation decisions with the compiled bubble search (``switchpot/navigation/bubbles.c``)
-against the Python search, in one run: the cost of a decision, the maze's real-time factor and a
-sweep of random rooms, each as a ratio, with the results required to be the same.
+"""The navigation decisions in C (``switchpot/navigation/bubbles.c``: the run decision, the bubble
+searches, the plan look-up, the certificate's clearance) against the Python decisions, in one
+run: the cost of a decision, the maze's real-time factor and a sweep of random rooms, each as a
+ratio, with the results required to be the same.
 
-The Python path is ``SWITCHPOT_NO_NATIVE_SEARCH=1`` (the searches, the plan look-up and the
-certificate's clearance in NumPy; the closed loops stay compiled), so the ratios show what the C
-search buys on top of the rest of the decision's trimming; ``benchmarks/results/
-bench_decisions.txt`` also records the same figures of the commit before it (e399935).
+The Python path is ``SWITCHPOT_NO_NATIVE_SEARCH=1`` (the decisions in Python and NumPy; the
+closed loops stay compiled), so the ratios show what the C buys on top of the rest of the
+decision's trimming; ``benchmarks/results/bench_decisions.txt`` also records the figures of the
+commit before this work (e399935), measured interleaved from the command line.
 
 Run: ``python -m benchmarks.bench_decisions`` (about a minute on 2 cores);
 ``SWITCHPOT_BENCH_DECISIONS_SCENES=1000`` for the full sweep (default 200).
@@ -153,7 +154,7 @@ def _sweep(scenes: int) -> dict[bool, tuple[float, object]]:
 def main(scenes: int | None = None) -> None:
     scenes = scenes or int(os.environ.get("SWITCHPOT_BENCH_DECISIONS_SCENES", "200"))
     header(
-        "navigation decisions: compiled bubble search (bubbles.c) vs the Python search "
+        "navigation decisions: in C (bubbles.c) vs in Python "
         f"(SWITCHPOT_NO_NATIVE_SEARCH=1), interleaved, medians of {ROUNDS}"
     )
     print(f"load average at the start: {os.getloadavg()[0]:.2f}")
