@@ -444,8 +444,21 @@ int switchpot_decide_run(const switchpot_decide *c, double bx, double by, int tr
         if (sqrt(ex * ex + ey * ey) <= c->plan_radii[i])
             break;
     }
-    if (i < 0)
-        return DECIDE_PYTHON; /* left the plan: the nearest bubble's, in NumPy */
+    if (i < 0) {
+        /* left the plan's union: the plan bubble whose centre is nearest (np.argmin: the
+         * first of equal distances) */
+        double best = INFINITY;
+        for (k = 0; k < c->n_plan; k++) {
+            double ex = c->plan_centres[2 * k] - bx, ey = c->plan_centres[2 * k + 1] - by;
+            double e = sqrt(ex * ex + ey * ey);
+            if (k == 0 || e < best) {
+                best = e;
+                i = k;
+            }
+        }
+        if (i < 0 || !isfinite(best))
+            return DECIDE_PYTHON;
+    }
     tx = c->plan_centres[2 * c->plan_target[i]];
     ty = c->plan_centres[2 * c->plan_target[i] + 1];
     if (c->adaptive) {

@@ -15,7 +15,7 @@ passed in, only when the straight step is not free.
 scene, feasibility test and bubble axis: the plan's target, the search, the new bubble's frame
 and ``CheckDynamicFeasibility`` (the controller's Lyapunov function through its native code
 from :func:`switchpot.codegen.native.native`, ``certified_gain``'s arithmetic) in one call;
-what it does not cover (a centre outside the plan, a ``chi_m`` not computed yet, a distance to
+what it does not cover (a ``chi_m`` not computed yet, a distance to
 the goal within a factor 2 of the ``1e-12`` test, where CPython's ``math.hypot`` and libm's
 might disagree) it hands back to the Python decision.
 
@@ -33,6 +33,7 @@ from __future__ import annotations
 import ctypes
 import math
 import os
+import threading
 import weakref
 from collections.abc import Sequence
 from importlib import resources
@@ -51,6 +52,7 @@ _FOUND, _NONE, _NEED_TRIG = 1, 0, 2
 MAX_SIZES = 64
 
 _state: dict[str, ctypes.CDLL | None] = {}
+_lock = threading.Lock()  # building a library, kernel or plan entry (threads of a Dask worker)
 _kernels: weakref.WeakKeyDictionary[Scene, Kernel | None] = weakref.WeakKeyDictionary()
 _plans: weakref.WeakKeyDictionary[object, tuple | None] = weakref.WeakKeyDictionary()
 
@@ -88,6 +90,13 @@ def library() -> ctypes.CDLL | None:
     ``None`` when native code is off or cannot be built."""
     if not search_enabled():
         return None
+    if "lib" in _state:
+        return _state["lib"]
+    with _lock:
+        return _load()
+
+
+def _load() -> ctypes.CDLL | None:
     if "lib" not in _state:
         source = resources.files(__package__).joinpath("bubbles.c").read_text()
         lib = shared_library(source, "bubbles", fallback="the bubble search runs in Python")
@@ -123,9 +132,12 @@ def kernel(scene: Scene) -> Kernel | None:
     except KeyError:
         pass
     lib = library()
-    single = getattr(scene, "_point_clearance", None)
-    found = Kernel(lib, single) if lib is not None and single is not None else None
-    _kernels[scene] = found
+    with _lock:
+        found = _kernels.get(scene, False)
+        if found is False:
+            single = getattr(scene, "_point_clearance", None)
+            found = Kernel(lib, single) if lib is not None and single is not None else None
+            _kernels[scene] = found
     return found
 
 
@@ -134,14 +146,15 @@ def enclosing(plan: object, x: float, y: float) -> int | None | type[NotImplemen
     in C (the same comparisons), or ``NotImplemented`` where the NumPy code must run."""
     entry = _plans.get(plan, False)
     if entry is False:
-        entry = None
         lib = library()
-        centres, radii = plan._arrays()  # type: ignore[attr-defined]
-        if lib is not None and centres.ndim == 2 and centres.shape[1] == 2:
-            c = np.ascontiguousarray(centres, dtype=np.float64)
-            r = np.ascontiguousarray(radii, dtype=np.float64)
-            entry = (lib.switchpot_enclosing, c, r, _pointer(c), _pointer(r), len(r))
-        _plans[plan] = entry
+        with _lock:
+            entry = None
+            centres, radii = plan._arrays()  # type: ignore[attr-defined]
+            if lib is not None and centres.ndim == 2 and centres.shape[1] == 2:
+                c = np.ascontiguousarray(centres, dtype=np.float64)
+                r = np.ascontiguousarray(radii, dtype=np.float64)
+                entry = (lib.switchpot_enclosing, c, r, _pointer(c), _pointer(r), len(r))
+            _plans[plan] = entry
     if entry is None or not math.isfinite(x + y):
         return NotImplemented
     i = entry[0](entry[3], entry[4], entry[5], x, y)
@@ -155,8 +168,8 @@ def _pointer(a: np.ndarray) -> int:
 class Kernel:
     """The C searches of one scene: its packed obstacles and the buffers of a call.
 
-    Not thread-safe (one buffer per kernel); the navigators of a sweep's threads have scenes
-    of their own.
+    Not thread-safe (one set of buffers per kernel): two threads must not search one scene at
+    the same time (the navigators of a sweep's threads have scenes of their own).
     """
 
     def __init__(self, lib: ctypes.CDLL, single: object) -> None:

@@ -627,6 +627,11 @@ class Navigator:
 
     def _build_decision(self, plan: BubbleChain, goal: np.ndarray) -> native.Decision | None:
         p, s = self.parameters, self.settings
+        # a subclass that changes a step of the decision keeps the Python decision
+        own = ("check_dynamic_feasibility", "energies", "find_sized_bubble", "find_free_bubble",
+               "target", "_frame", "_heading", "_point", "decide")
+        if any(getattr(type(self), name) is not getattr(Navigator, name) for name in own):
+            return None
         kernel = native.kernel(self.scene)
         lib = native.library()
         if (

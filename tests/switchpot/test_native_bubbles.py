@@ -258,6 +258,7 @@ def test_the_c_decision_is_the_python_decision_to_the_bit(size, rng):
     assert navigator._decision(plan, goal) is not None  # the C decision serves this run
     steps = navigator.settings.steps
     tally: dict[tuple, int] = {}
+    outside = 0
     for i, segment in enumerate(result.segments[:-1]):
         if segment.mode != "run" or i % 3:
             continue
@@ -267,15 +268,21 @@ def test_the_c_decision_is_the_python_decision_to_the_bit(size, rng):
                 x[:2] += rng.normal(0.0, 0.05, 2)
                 x[2] += rng.normal(0.0, 1.0)
                 x[3:] += rng.normal(0.0, 0.3, 2)
-            got = navigator.decide(segment, x, 1.5, plan, goal)
+            current = segment
+            if trial == 3:  # a bubble moved off, often outside the plan's union
+                moved = dataclasses.replace(segment.bubble, x=segment.bubble.x + 0.5)
+                current = dataclasses.replace(segment, bubble=moved)
+                outside += plan.enclosing((moved.x, moved.y)) is None
+            got = navigator.decide(current, x, 1.5, plan, goal)
             # an explicit bubble_axis takes the Python decision
-            want = navigator.decide(segment, x, 1.5, plan, goal,
+            want = navigator.decide(current, x, 1.5, plan, goal,
                                     bubble_axis=navigator.settings.bubble_axis)
             assert _bits(got) == _bits(want)
             key = (want.switched, want.mode)
             tally[key] = tally.get(key, 0) + 1
-    # kept, switched, and the goal bubble reached
+    # kept, switched, and the goal bubble reached; bubbles outside the plan
     assert {(False, "run"), (True, "run"), (True, "goal")} <= set(tally), tally
+    assert outside > 5
 
 
 def test_without_the_native_search_the_python_decision_runs(monkeypatch):
