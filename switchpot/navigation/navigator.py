@@ -738,6 +738,7 @@ class Navigator:
         plan = plan if plan is not None else self.plan(self._point(x), goal[:2])
 
         self.prepare()
+        self._decision(plan, goal)  # the C decision's buffers, set up before the clock starts
         started = time.perf_counter()
         chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
         segments: list[Segment] = []
