@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 
 from switchpot.bounds import gain_interval
 from switchpot.geometry import Scene
+from switchpot.navigation import native
 from switchpot.navigation.parameters import BubbleControlParameters
 from switchpot.navigation.settings import NavigationSettings
 
@@ -169,7 +170,40 @@ def find_free_bubble(
     -------
     numpy.ndarray or None
         Shape ``(2,)``.
+
+    Notes
+    -----
+    For a small 2-D scene this runs in compiled C (:mod:`~switchpot.navigation.native`), with
+    the same result to the bit; :func:`_find_free_bubble_python` is the reference.
     """
+    compiled = native.kernel(scene)
+    if compiled is not None:
+        found = compiled.find_free(position, target, radius, step, directions, radial_steps)
+        if found is not NotImplemented:
+            return found  # type: ignore[return-value]
+    return _find_free_bubble_python(
+        scene,
+        position,
+        target,
+        radius=radius,
+        step=step,
+        directions=directions,
+        radial_steps=radial_steps,
+    )
+
+
+def _find_free_bubble_python(
+    scene: Scene,
+    position: ArrayLike,
+    target: ArrayLike,
+    *,
+    radius: float,
+    step: float,
+    directions: int,
+    radial_steps: int,
+) -> np.ndarray | None:
+    """:func:`find_free_bubble` in NumPy: the reference of the compiled search, and the search
+    of 3-D, large or KD-tree scenes and of a run without native code."""
     r = np.asarray(position, dtype=float)
     g = np.asarray(target, dtype=float)
     gap = g - r
@@ -248,7 +282,47 @@ def find_sized_bubble(
         The centre, shape ``(2,)``, and the free radius ``R`` [m] (workspace radius
         ``Ri + R``: the bubble with that radius is obstacle-free), or ``None`` when no
         sampled centre is free for any size.
+
+    Notes
+    -----
+    For a small 2-D scene this runs in compiled C (:mod:`~switchpot.navigation.native`), with
+    the same result to the bit; :func:`_find_sized_bubble_python` is the reference.
     """
+    compiled = native.kernel(scene)
+    if compiled is not None:
+        found = compiled.find_sized(
+            position, target, Ri, radii, steps, directions, radial_steps, preference,
+            _grid(directions, radial_steps)[0],
+        )
+        if found is not NotImplemented:
+            return found  # type: ignore[return-value]
+    return _find_sized_bubble_python(
+        scene,
+        position,
+        target,
+        Ri=Ri,
+        radii=radii,
+        steps=steps,
+        directions=directions,
+        radial_steps=radial_steps,
+        preference=preference,
+    )
+
+
+def _find_sized_bubble_python(
+    scene: Scene,
+    position: ArrayLike,
+    target: ArrayLike,
+    *,
+    Ri: float,
+    radii: Sequence[float],
+    steps: Sequence[float],
+    directions: int,
+    radial_steps: int,
+    preference: float,
+) -> tuple[np.ndarray, float] | None:
+    """:func:`find_sized_bubble` in NumPy: the reference of the compiled search, and the
+    search of 3-D, large or KD-tree scenes and of a run without native code."""
     r = np.asarray(position, dtype=float)
     g = np.asarray(target, dtype=float)
     gap = g - r
@@ -400,14 +474,19 @@ def certified_gain(
         ``Kp`` [J].
     """
     p = parameters
-    interval = gain_interval(
-        U_sigma0 + margin,
-        U_KE0,
-        U_KE_max=p.U_KE_max,
-        tau_max=p.tau_max,
-        B_norm=B_norm,
-        chi_m=chi_m,
-    )
-    if not interval.feasible:
+    # gain_interval's arithmetic and verdict without building its explanation (a few
+    # formatted numbers, a tenth of a decision): the same doubles, the same gain
+    U_sigma, U_KE = float(U_sigma0 + margin), float(U_KE0)
+    upper_torque = p.tau_max / (B_norm * chi_m)
+    if not (0 <= U_sigma < 1):
         return None
-    return interval.pick(kp_fraction)
+    lower = U_KE / (1 - U_sigma)
+    upper_kinetic = (p.U_KE_max - U_KE) / U_sigma if U_sigma > 0 else math.inf
+    if not (lower < upper_kinetic and lower < upper_torque):
+        return None
+    if not 0 < kp_fraction < 1:  # what GainInterval.pick raises
+        return gain_interval(
+            U_sigma, U_KE, U_KE_max=p.U_KE_max, tau_max=p.tau_max, B_norm=B_norm, chi_m=chi_m
+        ).pick(kp_fraction)
+    upper = min(upper_kinetic, upper_torque)
+    return lower + kp_fraction * (upper - lower)

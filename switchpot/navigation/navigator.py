@@ -54,7 +54,7 @@ from numpy.typing import ArrayLike
 from switchpot.control import BubbleFrame
 from switchpot.errors import shown
 from switchpot.geometry import Scene
-from switchpot.navigation import braking, bubbles
+from switchpot.navigation import braking, bubbles, native
 from switchpot.navigation.certificate import Certificate
 from switchpot.navigation.controller import bubble_controller
 from switchpot.navigation.parameters import UNICYCLE_CONTROL_TABLE_3_1, BubbleControlParameters
@@ -120,6 +120,11 @@ class Navigator:
         self._loops: dict[str, ClosedLoop] = {}
         self._radii = bubbles.bubble_radii(parameters, self.settings)
         self._steps = tuple(self.step_limit(R) for R in self._radii)
+        # (plan, x, y, target) of the last target(): it changes only when the bubble does
+        self._last_target: tuple | None = None
+        # (plan, scene, goal x, goal y, native.Decision or None) of the last run decision
+        self._last_decision: tuple | None = None
+        self._native_lyapunov: dict[str, ca.Function] = {}
 
     @property
     def bubble_radii(self) -> tuple[float, ...]:
@@ -146,6 +151,13 @@ class Navigator:
         cache: :func:`switchpot.bounds.maximise`)."""
         for kind in ("A", "B"):
             self.loop(kind)
+        # the compiled bubble search and, for the decisions in C, the Lyapunov functions as
+        # native code: compiled once per machine, never inside a timed run
+        if native.kernel(self.scene) is not None and not self._native_lyapunov:
+            from switchpot.codegen.native import native as native_code
+
+            for kind in ("B", "A"):
+                self._native_lyapunov[kind] = native_code(self.controllers[kind].lyapunov)
         needed = [
             ("B", self.parameters.R),
             ("A", self.parameters.R),
@@ -323,10 +335,12 @@ class Navigator:
         key = (kind, bubble.R)
         if key not in self._chi_m:
             self._chi_m[key] = controller.chi_m(bubble.R)
-        _, U_sigma, U_KE = self.energies(kind, x, controller.params(0.0, bubble))
+        # the energies as floats straight from the compiled function's buffer (energies() would
+        # copy its three outputs into arrays first)
+        _, U_sigma, U_KE = self._lyapunov[kind].scalars(x, controller.params(0.0, bubble))
         return bubbles.certified_gain(
-            float(U_sigma[0, 0]),
-            float(U_KE[0, 0]),
+            U_sigma,
+            U_KE,
             self.parameters,
             B_norm=self._B_norm,
             chi_m=self._chi_m[key],
@@ -355,9 +369,11 @@ class Navigator:
     def _frame(
         self, centre: np.ndarray, axis_towards: np.ndarray, fallback_angle: float, R: float
     ) -> BubbleFrame:
-        d = np.asarray(axis_towards, dtype=float) - centre
-        angle = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else fallback_angle
-        return BubbleFrame(float(centre[0]), float(centre[1]), float(wrap_angle(angle)), float(R))
+        # in floats: the arrays' subtraction, np.hypot (libm's, not math.hypot's) and atan2
+        cx, cy = float(centre[0]), float(centre[1])
+        dx, dy = float(axis_towards[0]) - cx, float(axis_towards[1]) - cy
+        angle = math.atan2(dy, dx) if np.hypot(dx, dy) > 1e-9 else fallback_angle
+        return BubbleFrame(cx, cy, float(wrap_angle(angle)), float(R))
 
     def target(self, plan: BubbleChain, centre: np.ndarray) -> np.ndarray:
         """The switching target of Fig. 3.5 for a bubble centred at ``centre``: the centre of the
@@ -377,13 +393,21 @@ class Navigator:
             left the plan's union (a detour around a sensed obstacle), the parent of the plan
             bubble whose centre is nearest to it.
         """
-        i = plan.enclosing(centre)
+        x, y = float(centre[0]), float(centre[1])
+        last = self._last_target
+        if last is not None and last[0] is plan and last[1] == x and last[2] == y:
+            return last[3]
+        i = native.enclosing(plan, x, y)  # in C for a 2-D plan (the same comparisons)
+        if i is NotImplemented:
+            i = plan.enclosing(centre)
         if i is None:
             # the current bubble's centre left the plan's union (a detour around a sensed
             # obstacle): head for the plan bubble nearest to it
             i = int(np.argmin(np.linalg.norm(plan.centres() - centre, axis=1)))
         nxt = plan.bubbles[i].parent
-        return plan.bubbles[nxt if nxt is not None else i].centre
+        found = plan.bubbles[nxt if nxt is not None else i].centre
+        self._last_target = (plan, x, y, found)
+        return found
 
     def first_segment(
         self, x: np.ndarray, plan: BubbleChain, *, feasibility: Feasibility | None = None
@@ -458,7 +482,10 @@ class Navigator:
         ``SwitchTo``, ``HandleLastBubble``) for state ``x`` at time ``t``.
 
         The navigator keeps no per-run state (it all lives in ``current``), so one instance can
-        serve several robots stepped in lock-step.
+        serve several robots stepped in lock-step. In mode "run", with ``scene``,
+        ``feasibility`` and ``bubble_axis`` left at their defaults, the decision runs in
+        compiled C (:class:`~switchpot.navigation.native.Decision`: the same doubles); passing
+        any of them takes the Python decision.
 
         Parameters
         ----------
@@ -489,36 +516,56 @@ class Navigator:
             The segment to run next (``switched=False`` when the bubble is kept), or ``None``
             once the robot has settled in the final bubble (the run is over).
         """
+        kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
+        if mode == "run" and scene is None and feasibility is None and bubble_axis is None:
+            # the whole decision in one C call where it can be (the same doubles)
+            fast = self._decision(plan, goal)
+            if fast is not None:
+                status, out = fast(x, bubble.x, bubble.y)
+                if status == native.SWITCH:
+                    at_goal = bool(out[6])
+                    R_new = self._radii[int(out[4])] if self._adaptive else self.parameters.R
+                    new_bubble = BubbleFrame(
+                        float(out[1]), float(out[2]), float(out[3]), float(R_new)
+                    )
+                    return Segment(
+                        t, "A" if out[0] else "B", new_bubble, float(out[5]),
+                        "goal" if at_goal else "run", True,
+                    )
+                if status == native.STAY:
+                    return Segment(t, kind, bubble, Kp, mode, False)
         feasibility = self.check_dynamic_feasibility if feasibility is None else feasibility
         p, s = self.parameters, self.settings
         bubble_axis = s.bubble_axis if bubble_axis is None else bubble_axis
-        kind, bubble, Kp, mode = current.kind, current.bubble, current.Kp, current.mode
         switched = False
         here = self._point(x)  # the reference point (a view x[:2] for the unicycle)
         if mode == "run":
-            target = self.target(plan, np.array([bubble.x, bubble.y]))
+            target = self.target(plan, (bubble.x, bubble.y))
             found = self.find_sized_bubble(here, target, scene=scene)
             if found is not None:
                 candidate, R_new = found
+                # in floats: the arrays' elementwise operations, np.hypot (libm's)
+                cx, cy = float(candidate[0]), float(candidate[1])
+                sx, sy = cx - float(here[0]), cy - float(here[1])  # the step robot -> centre
                 # exact: FindFreeBubble returns the target itself when it is in reach (and
                 # np.allclose costs ~40 us, a tenth of a decision)
-                at_goal = math.hypot(candidate[0] - goal[0], candidate[1] - goal[1]) <= 1e-12
+                at_goal = math.hypot(cx - float(goal[0]), cy - float(goal[1])) <= 1e-12
                 new_kind = "A" if at_goal else "B"
                 towards = target
                 # "step": the X axis continues the step robot -> centre (undefined for a
                 # zero step, which keeps the target)
-                if bubble_axis == "step" and np.hypot(*(candidate - here)) > 1e-9:
-                    towards = candidate + (candidate - here)
+                if bubble_axis == "step" and np.hypot(sx, sy) > 1e-9:
+                    towards = (cx + sx, cy + sy)
                 new_bubble = self._frame(candidate, towards, self._heading(x), R_new)
                 if at_goal:  # A is heading-free; orient its frame along the approach
-                    approach = candidate + (candidate - here)
+                    approach = (cx + sx, cy + sy)
                     new_bubble = self._frame(candidate, approach, self._heading(x), R_new)
                 new_Kp = feasibility(x, new_bubble, new_kind)
                 if new_Kp is not None:
                     kind, bubble, Kp, switched = new_kind, new_bubble, new_Kp, True
                     mode = "goal" if at_goal else "run"
         elif mode == "goal":
-            rho = float(np.hypot(*(here - goal[:2])))
+            rho = float(np.hypot(float(here[0]) - float(goal[0]), float(here[1]) - float(goal[1])))
             if rho < p.delta * p.Ri:
                 final = BubbleFrame(
                     float(goal[0]), float(goal[1]), float(wrap_angle(goal[2])), p.R_last
@@ -556,6 +603,72 @@ class Navigator:
             ):
                 return None
         return Segment(t, kind, bubble, Kp, mode, switched)
+
+    @property
+    def _adaptive(self) -> bool:
+        return self.settings.bubble_size != "fixed"
+
+    def _decision(self, plan: BubbleChain, goal: np.ndarray) -> native.Decision | None:
+        """The C decision for this scene, plan and goal (built once per plan and goal), or
+        ``None`` where the Python decision must run."""
+        gx, gy = float(goal[0]), float(goal[1])
+        last = self._last_decision
+        if (
+            last is not None
+            and last[0] is plan
+            and last[1] is self.scene
+            and last[2] == gx
+            and last[3] == gy
+        ):
+            return last[4]
+        found = self._build_decision(plan, goal)
+        self._last_decision = (plan, self.scene, gx, gy, found)
+        return found
+
+    def _build_decision(self, plan: BubbleChain, goal: np.ndarray) -> native.Decision | None:
+        p, s = self.parameters, self.settings
+        # a subclass that changes a step of the decision keeps the Python decision
+        own = ("check_dynamic_feasibility", "energies", "find_sized_bubble", "find_free_bubble",
+               "target", "_frame", "_heading", "_point", "decide")
+        if any(getattr(type(self), name) is not getattr(Navigator, name) for name in own):
+            return None
+        kernel = native.kernel(self.scene)
+        lib = native.library()
+        if (
+            kernel is None
+            or lib is None
+            or self._pos is None
+            or self.vehicle.steering
+            or not 0 < s.kp_fraction < 1
+            or set(self._native_lyapunov) != {"B", "A"}
+            or plan.centres().ndim != 2
+            or plan.centres().shape[1] != 2
+            or not (math.isfinite(float(goal[0])) and math.isfinite(float(goal[1])))
+        ):
+            return None
+        entries = [native._casadi_entry(self._native_lyapunov[k]) for k in ("B", "A")]
+        if any(e is None for e in entries):
+            return None
+        fractions = bubbles._grid(s.directions, s.radial_steps)[0]
+        if self._adaptive:
+            if not 0 < len(self._radii) <= native.MAX_SIZES:
+                return None
+            entry = kernel._search(p.Ri, self._radii, self._steps, s.directions,
+                                   s.radial_steps, s.bubble_preference, fractions)
+        else:
+            xi = np.linspace(0.0, self.xi_m, s.radial_steps + 1)
+            entry = kernel._search(p.Ro, (0.0,), (self.xi_m,), s.directions, s.radial_steps,
+                                   0.0, xi)
+        chi = [
+            [(R, float(v)) for (k, R), v in self._chi_m.items() if k == kind]
+            for kind in ("B", "A")
+        ]
+        px = self._pos.start
+        return native.Decision(
+            lib, kernel, entry, (self._adaptive, float(p.R), s.bubble_axis == "step"), plan,
+            goal, entries, chi, (self.model.nx, px, px + 1, self._h),
+            (float(self._B_norm), float(p.U_KE_max), float(p.tau_max), float(s.kp_fraction)),
+        )
 
     # -- the run ------------------------------------------------------------------------------
     def plan(self, start: ArrayLike, goal: ArrayLike) -> BubbleChain:
@@ -625,6 +738,7 @@ class Navigator:
         plan = plan if plan is not None else self.plan(self._point(x), goal[:2])
 
         self.prepare()
+        self._decision(plan, goal)  # the C decision's buffers, set up before the clock starts
         started = time.perf_counter()
         chunks_x, chunks_tau, chunks_mon, chunks_seg = [], [], [], []
         segments: list[Segment] = []
@@ -646,19 +760,25 @@ class Navigator:
             bar = tqdm(
                 total=round(s.t_max), unit="sim s", desc="navigating", leave=False, mininterval=0.25
             )
+        ran: tuple | None = None  # (kind, bubble, Kp) of the last period's params
         while t < s.t_max:
             current = segments[-1]
             loop = self.loop(current.kind)
-            params = self.controllers[current.kind].params(current.Kp, current.bubble)
+            if ran is None or not (
+                ran[0] == current.kind and ran[1] is current.bubble and ran[2] == current.Kp
+            ):  # a kept bubble runs with the same parameters
+                params = self.controllers[current.kind].params(current.Kp, current.bubble)
+                ran = (current.kind, current.bubble, current.Kp)
             X, TAU, MON, x_end = loop(x, params)
             chunks_x.append(X.T)
             chunks_tau.append(TAU.T)
             chunks_mon.append(MON.T)
-            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            chunks_seg.append(len(segments) - 1)
             x, t = x_end, t + loop.period
             if bar is not None and int(t) > bar.n:
                 bar.update(min(int(t), bar.total) - bar.n)  # tqdm throttles the redraws
-            if not np.isfinite(x).all():
+            # a finite sum has finite terms; only an inf / NaN sum needs the exact test
+            if not math.isfinite(sum(x.tolist())) and not np.isfinite(x).all():
                 if bar is not None:
                     bar.close()
                 raise SimulationError(
@@ -683,16 +803,17 @@ class Navigator:
         wall = time.perf_counter() - started
 
         # the final state, with the torque and energies of the segment that produced it
-        last = int(chunks_seg[-1][-1])
+        last = chunks_seg[-1]
         active = segments[last]
         theta = self.controllers[active.kind].params(active.Kp, active.bubble)
         tau_end = np.asarray(self.controllers[active.kind].law(x, theta)).ravel()
         V_end, _, U_KE_end = self.energies(active.kind, x, theta)
-        X = np.vstack(chunks_x + [x[None, :]])
-        TAU = np.vstack(chunks_tau + [tau_end[None, :]])
+        X = np.concatenate(chunks_x + [x[None, :]])  # vstack of 2-D chunks, without its atleast_2d
+        TAU = np.concatenate(chunks_tau + [tau_end[None, :]])
         end = np.array([[np.linalg.norm(tau_end), U_KE_end[0, 0], V_end[0, 0]]])
-        MON = np.vstack(chunks_mon + [end])
-        seg = np.concatenate(chunks_seg + [np.array([last])])
+        MON = np.concatenate(chunks_mon + [end])
+        # each sample's segment: every chunk's index repeated over its samples
+        seg = np.repeat(np.array(chunks_seg + [last]), [len(c) for c in chunks_x] + [1])
         times = np.arange(len(X)) * s.dt
         return self._result(times, X, TAU, MON, seg, segments, plan, goal, wall, stalled)
 
@@ -763,7 +884,7 @@ class Navigator:
             chunks_x.append(X.T)
             chunks_tau.append(TAU.T)
             chunks_mon.append(MON.T)
-            chunks_seg.append(np.full(X.shape[1], len(segments) - 1))
+            chunks_seg.append(len(segments) - 1)
             x, t = x_end, t + loop.period
 
     def _stalled(self, track: collections.deque[tuple[float, np.ndarray]], t: float) -> bool:
@@ -774,9 +895,23 @@ class Navigator:
             track.popleft()
         if t < window:
             return False
+        # the oldest sample (the one most likely to be far) alone decides most checks: when it
+        # lies Ri or more from the latest the spread does too (the same distance as below)
+        (_, (x0, y0)), (_, (x1, y1)) = track[0], track[-1]
+        dx, dy = float(x0) - float(x1), float(y0) - float(y1)
+        if math.sqrt(dx * dx + dy * dy) >= self.parameters.Ri:
+            return False
         recent = np.array([xy for _, xy in track])
         spread = np.linalg.norm(recent - recent[-1], axis=1).max()
         return bool(spread < self.parameters.Ri)
+
+    def _clearance(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`Scene.clearance` of the known scene at many finite points, in C when the
+        compiled bubble search serves this scene (the same doubles, ~10x faster)."""
+        compiled = native.kernel(self.scene)
+        if compiled is not None and np.isfinite(points).all():
+            return compiled.clearance(points)
+        return self.scene.clearance(points)
 
     def _braking_record(
         self, times: np.ndarray, X: np.ndarray, MON: np.ndarray, braked: np.ndarray
@@ -823,7 +958,7 @@ class Navigator:
         same = bubble_id[1:] == bubble_id[:-1]
         rise = (V[1:] - V[:-1]) / np.maximum(np.abs(V[:-1]), 1e-300)
         max_rise = float(rise[same].max()) if same.any() else 0.0
-        clearance = self.scene.clearance(self._point(X)) - p.Ri
+        clearance = self._clearance(self._point(X)) - p.Ri
         position_error = float(np.hypot(*(self._point(X[-1]) - goal[:2])))
         heading_error = abs(float(wrap_angle(self._heading(X[-1]) - goal[2])))
         certificate = Certificate(
