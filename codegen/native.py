@@ -201,7 +201,7 @@ def _compile(
 
 
 #: Hand-written libraries this process loaded, by key (a library is loaded once per process).
-_libraries: dict[str, ctypes.CDLL] = {}
+_libraries: dict[str, ctypes.PyDLL] = {}
 
 
 def shared_library(
@@ -211,8 +211,12 @@ def shared_library(
     cache_dir: str | os.PathLike | None = None,
     flags: tuple[str, ...] = FLAGS,
     fallback: str = "the Python code runs instead (slower)",
-) -> ctypes.CDLL | None:
-    """Hand-written C ``source`` as a :class:`ctypes.CDLL`, from the disk cache or compiled now.
+) -> ctypes.PyDLL | None:
+    """Hand-written C ``source`` as a :class:`ctypes.PyDLL`, from the disk cache or compiled now.
+
+    ``PyDLL``, not ``CDLL``: a call keeps the GIL. The functions are microseconds of arithmetic
+    that never call back into Python, and releasing and taking the GIL around each of them cost
+    ~8 % of the maze's run (5700-5760 vs 6200-6260 real-time factor, interleaved).
 
     Parameters
     ----------
@@ -231,7 +235,7 @@ def shared_library(
 
     Returns
     -------
-    ctypes.CDLL or None
+    ctypes.PyDLL or None
         ``None`` when native code is off (``SWITCHPOT_NO_NATIVE=1``, silently), or no compiler
         exists or compiling fails (one :class:`~switchpot.errors.CacheWarning` per ``name`` and
         reason).
@@ -257,7 +261,7 @@ def shared_library(
     library = folder / "native" / f"switchpot_{name}_{key}.so"
     if library.is_file():
         try:
-            _libraries[key] = ctypes.CDLL(str(library))
+            _libraries[key] = ctypes.PyDLL(str(library))
             COUNTS["loaded"] += 1
             return _libraries[key]
         except OSError:  # truncated or foreign file: compile it again
@@ -279,7 +283,7 @@ def shared_library(
                     f"{compiler} exited with {done.returncode}: {done.stderr.strip()[-400:]}"
                 )
             os.replace(staged, library)  # atomic, never rewritten in place (see native)
-        _libraries[key] = ctypes.CDLL(str(library))
+        _libraries[key] = ctypes.PyDLL(str(library))
     except (OSError, CCompilerError) as exc:
         _warn_once(
             f"compile:{name}",
