@@ -179,18 +179,7 @@ def _compile(
         generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
         generator.add(renamed)
         generator.generate(work + os.sep)
-        staged = Path(work) / f"{name}.so"
-        done = subprocess.run(
-            [compiler, *flags, str(Path(work) / f"{name}.c"), "-o", str(staged), "-lm"],
-            capture_output=True,
-            text=True,
-            check=False,
-        )
-        if done.returncode != 0:
-            raise CCompilerError(
-                f"{compiler} exited with {done.returncode}: {done.stderr.strip()[-400:]}"
-            )
-        os.replace(staged, library)  # atomic: another process loads a whole library or none
+        _build(compiler, flags, Path(work) / f"{name}.c", library)
     _log.info(
         "%s: compiled to native code in %.1f s (%s)",
         function.name(),
@@ -271,18 +260,7 @@ def shared_library(
         with tempfile.TemporaryDirectory(prefix=".native-", dir=library.parent) as work:
             c_file = Path(work) / f"switchpot_{name}.c"
             c_file.write_text(source)
-            staged = Path(work) / library.name
-            done = subprocess.run(
-                [compiler, *flags, str(c_file), "-o", str(staged), "-lm"],
-                capture_output=True,
-                text=True,
-                check=False,
-            )
-            if done.returncode != 0:
-                raise CCompilerError(
-                    f"{compiler} exited with {done.returncode}: {done.stderr.strip()[-400:]}"
-                )
-            os.replace(staged, library)  # atomic, never rewritten in place (see native)
+            _build(compiler, flags, c_file, library)
         _libraries[key] = ctypes.PyDLL(str(library))
     except (OSError, CCompilerError) as exc:
         _warn_once(
@@ -293,3 +271,21 @@ def shared_library(
         return None
     COUNTS["built"] += 1
     return _libraries[key]
+
+
+def _build(compiler: str, flags: tuple[str, ...], c_file: Path, library: Path) -> None:
+    """Compile ``c_file`` into ``library`` beside it first, then move it into place: atomic, so
+    another process loads a whole library or none, and a loaded ``.so`` is never rewritten in
+    place (that kills the process using it, SIGBUS). Raises :class:`CCompilerError`."""
+    staged = c_file.with_suffix(".so")
+    done = subprocess.run(
+        [compiler, *flags, str(c_file), "-o", str(staged), "-lm"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if done.returncode != 0:
+        raise CCompilerError(
+            f"{compiler} exited with {done.returncode}: {done.stderr.strip()[-400:]}"
+        )
+    os.replace(staged, library)
