@@ -641,6 +641,11 @@ class Navigator:
             or self.vehicle.steering
             or not 0 < s.kp_fraction < 1
             or set(self._native_lyapunov) != {"B", "A"}
+            # the C fills a state of nx and the parameters [Kp, x0, y0, angle, R] (params())
+            or any(
+                f.nnz_in(0) != self.model.nx or f.nnz_in(1) != 5 or f.n_out() != 3
+                for f in self._native_lyapunov.values()
+            )
             or plan.centres().ndim != 2
             or plan.centres().shape[1] != 2
             or not (math.isfinite(float(goal[0])) and math.isfinite(float(goal[1])))
