@@ -297,3 +297,27 @@ def test_without_the_native_search_the_python_decision_runs(monkeypatch):
                             segments=scenario.scene.segments, bounds=scenario.scene.bounds)
     plan = navigator.plan(scenario.start[:2], scenario.goal[:2])
     assert navigator._decision(plan, np.asarray(scenario.goal, dtype=float)) is None
+
+
+def test_a_lyapunov_function_of_another_shape_keeps_the_python_decision():
+    """The C decision fills a state of nx and the parameters [Kp, x0, y0, angle, R]: a native
+    Lyapunov function with another parameter layout would be read out of bounds."""
+    import casadi as ca
+
+    from switchpot.kinds.navigation import navigator_for
+    from switchpot.scenario import default_scenario
+
+    scenario = default_scenario()
+    navigator = navigator_for(scenario)
+    navigator.prepare()
+    plan = navigator.plan(scenario.start[:2], scenario.goal[:2])
+    goal = np.asarray(scenario.goal, dtype=float)
+    assert navigator._build_decision(plan, goal) is not None
+    x, theta = ca.SX.sym("x", navigator.model.nx), ca.SX.sym("theta", 6)
+    from switchpot.codegen.native import native as native_code
+
+    # compiled like the real one (a function the C could call): only its shape differs
+    other = native_code(ca.Function("other_shape", [x, theta], [theta[0], theta[5], x[0]]))
+    assert native._casadi_entry(other) is not None
+    navigator._native_lyapunov = {**navigator._native_lyapunov, "A": other}
+    assert navigator._build_decision(plan, goal) is None
