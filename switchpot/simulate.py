@@ -48,6 +48,11 @@ class FastFunction:
                     f"output {function.name_out(i)} of {function.name()} is sparse"
                 )
             self._buffer.set_res(i, memoryview(r))
+        # each output buffer viewed in the function's column-major shape, made once: a call
+        # copies the views (copying and reshaping anew cost ~1 us an output)
+        self._views = [
+            r.reshape(shape, order="F") for r, shape in zip(self._res, self._shapes, strict=True)
+        ]
 
     def _set(self, args: tuple) -> None:
         for slot, value in zip(self._args, args, strict=True):
@@ -58,11 +63,7 @@ class FastFunction:
         """Evaluate; outputs are fresh arrays shaped like the function's (column-major)."""
         self._set(args)
         self._evaluate()
-        # a fresh flat copy viewed in the function's column-major shape
-        return [
-            r.copy().reshape(shape, order="F")
-            for r, shape in zip(self._res, self._shapes, strict=True)
-        ]
+        return [view.copy(order="K") for view in self._views]  # column-major, fresh
 
     def scalars(self, *args: np.ndarray) -> list[float]:
         """Evaluate; the first entry of each output as a float (no arrays copied: for outputs
@@ -110,23 +111,8 @@ class ClosedLoop:
 
     def __call__(self, x0: np.ndarray, theta: np.ndarray) -> tuple[np.ndarray, ...]:
         """Run one period; returns numpy arrays ``(X, TAU, MON, x_end)``."""
-        fast = self._fast
-        slot_x, slot_theta = fast._args
-        if getattr(x0, "ndim", 0) == 1 and getattr(theta, "ndim", 0) == 1:
-            slot_x[:] = x0  # what FastFunction's own copy does for flat arrays
-            slot_theta[:] = theta
-        else:
-            fast._set((x0, theta))
-        fast._evaluate()
-        X, TAU, MON, x_end = fast._res
-        shapes = fast._shapes
-        # fresh copies (the buffers are reused by the next call), X / TAU / MON column-major
-        return (
-            X.copy().reshape(shapes[0], order="F"),
-            TAU.copy().reshape(shapes[1], order="F"),
-            MON.copy().reshape(shapes[2], order="F"),
-            x_end.copy(),
-        )
+        X, TAU, MON, x_end = self._fast(x0, theta)
+        return X, TAU, MON, x_end.ravel()
 
 
 def rk4_step(
