@@ -50,6 +50,7 @@ __all__ = [
     "chi_m",
     "damping_gain",
     "gain_interval",
+    "gain_interval_ends",
     "kinematic_speed_suprema",
     "kinetic_energy_feasible",
     "kinetic_energy_speed_limits",
@@ -607,6 +608,41 @@ class GainInterval:
         return self
 
 
+def gain_interval_ends(
+    U_sigma0: float,
+    U_KE0: float,
+    *,
+    U_KE_max: float,
+    tau_max: float,
+    B_norm: float,
+    chi_m: float,
+) -> tuple[float, float, float]:
+    """The ends of the ``Kp`` interval, ``(lower, upper_kinetic, upper_torque)`` of
+    :class:`GainInterval`, without its verdict and explanation (what a decision loop needs).
+
+    Parameters
+    ----------
+    U_sigma0, U_KE0, U_KE_max, tau_max, B_norm, chi_m
+        As in :func:`gain_interval`.
+
+    Returns
+    -------
+    tuple of float
+        (2.24) ``U_KE0 / (1 - U_Sigma0)``, (2.33) ``(U_KE_max - U_KE0) / U_Sigma0`` (``inf``
+        at ``U_Sigma0 = 0``), (2.45) ``tau_max / (|B|_m chi_m)`` [J]; ``(inf, -inf,
+        upper_torque)`` when ``U_Sigma0`` is not in ``[0, 1)`` (containment fails). The
+        interval is feasible exactly when ``lower < upper_kinetic`` and ``lower <
+        upper_torque``.
+    """
+    U_sigma0, U_KE0 = float(U_sigma0), float(U_KE0)
+    upper_torque = tau_max / (B_norm * chi_m)
+    if not (0 <= U_sigma0 < 1):
+        return math.inf, -math.inf, upper_torque
+    lower = U_KE0 / (1 - U_sigma0)
+    upper_kinetic = (U_KE_max - U_KE0) / U_sigma0 if U_sigma0 > 0 else math.inf
+    return lower, upper_kinetic, upper_torque
+
+
 def gain_interval(
     U_sigma0: float,
     U_KE0: float,
@@ -641,15 +677,15 @@ def gain_interval(
         :meth:`GainInterval.pick` for that.
     """
     U_sigma0, U_KE0 = float(U_sigma0), float(U_KE0)
-    upper_torque = tau_max / (B_norm * chi_m)
+    lower, upper_kinetic, upper_torque = gain_interval_ends(
+        U_sigma0, U_KE0, U_KE_max=U_KE_max, tau_max=tau_max, B_norm=B_norm, chi_m=chi_m
+    )
     if not (0 <= U_sigma0 < 1):
         return GainInterval(
-            math.inf, upper_torque, -math.inf, upper_torque, False, "(2.24) containment",
+            lower, upper_torque, upper_kinetic, upper_torque, False, "(2.24) containment",
             f"(2.24) containment fails: U_Sigma(q0) = {U_sigma0:.6g} is not in [0, 1), so the "
             "state is not inside this bubble; choose a bubble that encloses the robot.",
         )
-    lower = U_KE0 / (1 - U_sigma0)
-    upper_kinetic = (U_KE_max - U_KE0) / U_sigma0 if U_sigma0 > 0 else math.inf
     upper = min(upper_kinetic, upper_torque)
     kinetic_ok = lower < upper_kinetic  # (2.34), equivalent to U_KE0/(1-U_Sigma0) < U_KE_max
     torque_ok = lower < upper_torque  # (2.46)

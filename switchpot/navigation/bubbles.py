@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from switchpot.bounds import gain_interval
+from switchpot.bounds import gain_interval, gain_interval_ends
 from switchpot.geometry import Scene
 from switchpot.navigation import native
 from switchpot.navigation.parameters import BubbleControlParameters
@@ -474,19 +474,13 @@ def certified_gain(
         ``Kp`` [J].
     """
     p = parameters
-    # gain_interval's arithmetic and verdict without building its explanation (a few
-    # formatted numbers, a tenth of a decision): the same doubles, the same gain
-    U_sigma, U_KE = float(U_sigma0 + margin), float(U_KE0)
-    upper_torque = p.tau_max / (B_norm * chi_m)
-    if not (0 <= U_sigma < 1):
-        return None
-    lower = U_KE / (1 - U_sigma)
-    upper_kinetic = (p.U_KE_max - U_KE) / U_sigma if U_sigma > 0 else math.inf
+    # gain_interval's ends and verdict without building its explanation (a few formatted
+    # numbers, a tenth of a decision): the same doubles, the same gain
+    ends = {"U_KE_max": p.U_KE_max, "tau_max": p.tau_max, "B_norm": B_norm, "chi_m": chi_m}
+    lower, upper_kinetic, upper_torque = gain_interval_ends(U_sigma0 + margin, U_KE0, **ends)
     if not (lower < upper_kinetic and lower < upper_torque):
         return None
     if not 0 < kp_fraction < 1:  # what GainInterval.pick raises
-        return gain_interval(
-            U_sigma, U_KE, U_KE_max=p.U_KE_max, tau_max=p.tau_max, B_norm=B_norm, chi_m=chi_m
-        ).pick(kp_fraction)
+        return gain_interval(U_sigma0 + margin, U_KE0, **ends).pick(kp_fraction)
     upper = min(upper_kinetic, upper_torque)
     return lower + kp_fraction * (upper - lower)
