@@ -17,7 +17,13 @@
 #define NEED_TRIG 2
 #define NOT_FINITE -2 /* a point that is not finite: the Python code's NaN rules apply */
 
-static double clearance(const double *scene, double px, double py)
+/* The clearance of (px, py): the minimum over the circles, then the segments, then the bounds,
+ * with Python's operations in its order. With early != 0, return 0 at the first obstacle closer
+ * than need (min(values) >= need holds exactly when every value does, so the verdict is the
+ * clearance's); otherwise, or when every value is >= need, *room is the clearance and 1 is
+ * returned (0 for a clearance below need). */
+static int measure(const double *scene, double px, double py, int early, double need,
+                   double *room)
 {
     long nb = (long)scene[0], ns = (long)scene[1];
     const double *ball = scene + 7, *seg = scene + 7 + 3 * nb;
@@ -28,6 +34,8 @@ static double clearance(const double *scene, double px, double py)
         for (k = 0; k < nb; k++, ball += 3) {
             double dx = px - ball[0], dy = py - ball[1];
             value = sqrt(dx * dx + dy * dy) - ball[2];
+            if (early && !(value >= need))
+                return 0;
             kind = kind < value ? kind : value;
         }
         out = out < kind ? out : kind;
@@ -44,6 +52,8 @@ static double clearance(const double *scene, double px, double py)
             dx = apx - t * abx;
             dy = apy - t * aby;
             value = sqrt(dx * dx + dy * dy);
+            if (early && !(value >= need))
+                return 0;
             kind = kind < value ? kind : value;
         }
         out = out < kind ? out : kind;
@@ -68,60 +78,26 @@ static double clearance(const double *scene, double px, double py)
             oy = oy > 0.0 ? oy : 0.0;
             value = -sqrt(ox * ox + oy * oy);
         }
-        out = out < value ? out : value;
-    }
-    return out;
-}
-
-/* clearance(scene, px, py) >= need, stopping at the first obstacle closer than need; when
- * free, *room is the clearance itself (every obstacle was measured, in clearance()'s order).
- * min(values) >= need holds exactly when every value does, so the verdict is clearance()'s. */
-static int is_free(const double *scene, double px, double py, double need, double *room)
-{
-    long nb = (long)scene[0], ns = (long)scene[1];
-    const double *ball = scene + 7, *seg = scene + 7 + 3 * nb;
-    double out = INFINITY, kind, value;
-    long k;
-    if (nb > 0) {
-        kind = INFINITY;
-        for (k = 0; k < nb; k++, ball += 3) {
-            double dx = px - ball[0], dy = py - ball[1];
-            value = sqrt(dx * dx + dy * dy) - ball[2];
-            if (!(value >= need))
-                return 0;
-            kind = kind < value ? kind : value;
-        }
-        out = out < kind ? out : kind;
-    }
-    if (ns > 0) {
-        kind = INFINITY;
-        for (k = 0; k < ns; k++, seg += 5) {
-            double apx = px - seg[0], apy = py - seg[1], abx = seg[2], aby = seg[3];
-            double t = seg[4] > 0.0 ? (apx * abx + apy * aby) / seg[4] : 0.0;
-            double dx, dy;
-            t = t > 0.0 ? t : 0.0;
-            t = t < 1.0 ? t : 1.0;
-            dx = apx - t * abx;
-            dy = apy - t * aby;
-            value = sqrt(dx * dx + dy * dy);
-            if (!(value >= need))
-                return 0;
-            kind = kind < value ? kind : value;
-        }
-        out = out < kind ? out : kind;
-    }
-    if (scene[2] != 0.0) {
-        /* the bounds: one value, as in clearance() */
-        double bounded_only[7] = {0.0, 0.0, 1.0, scene[3], scene[4], scene[5], scene[6]};
-        value = clearance(bounded_only, px, py);
-        if (!(value >= need))
+        if (early && !(value >= need))
             return 0;
         out = out < value ? out : value;
     }
-    if (!(out >= need))
-        return 0;
     *room = out;
-    return 1;
+    return out >= need;
+}
+
+static double clearance(const double *scene, double px, double py)
+{
+    double room;
+    measure(scene, px, py, 0, 0.0, &room);
+    return room;
+}
+
+/* clearance(scene, px, py) >= need, stopping at the first obstacle closer than need; when
+ * free, *room is the clearance itself (every obstacle was measured). */
+static int is_free(const double *scene, double px, double py, double need, double *room)
+{
+    return measure(scene, px, py, 1, need, room);
 }
 
 /* Scene.clearance of n points (x0, y0, x1, y1, ...) into out. */
